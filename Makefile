@@ -1,0 +1,39 @@
+# The two commands of the README:
+#   make demo   set up (system packages, .venv, posemotion) and run the main job
+#   make test   set up and run every test: C++ (ctest), Python (pytest), notebooks
+# Both are idempotent. `make sanitize` runs the C++ tests under ASan + UBSan.
+SHELL := /bin/bash
+JOBS ?= 2
+export CMAKE_POLICY_VERSION_MINIMUM := 3.5
+export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
+CMAKE_TEST_FLAGS := -DPOSEMOTION_BUILD_TESTS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
+
+.PHONY: setup demo test test-cpp test-python sanitize wheel clean
+
+setup:
+	./scripts/setup.sh
+
+demo: setup
+	.venv/bin/posemotion demo --output demo-output
+
+test: setup test-cpp test-python
+
+test-cpp:
+	cmake -S . -B build/cpp -DCMAKE_BUILD_TYPE=Release $(CMAKE_TEST_FLAGS)
+	cmake --build build/cpp -j $(JOBS)
+	ctest --test-dir build/cpp --output-on-failure -j $(JOBS)
+
+test-python:
+	.venv/bin/python -m pytest tests/python
+
+sanitize:
+	cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOSEMOTION_SANITIZE=ON $(CMAKE_TEST_FLAGS)
+	cmake --build build/asan -j $(JOBS)
+	ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --test-dir build/asan --output-on-failure -j $(JOBS)
+
+wheel:
+	mkdir -p dist && time .venv/bin/python -m pip wheel . -w dist --no-deps
+
+clean:
+	rm -rf build dist demo-output

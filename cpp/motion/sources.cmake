@@ -1,0 +1,3 @@
+# Sources of the motion component, relative to this folder.
+set(COMPONENT_SOURCES
+)

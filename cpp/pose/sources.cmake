@@ -1,0 +1,3 @@
+# Sources of the pose component, relative to this folder.
+set(COMPONENT_SOURCES
+)

@@ -1,0 +1,3 @@
+# Sources of the render component, relative to this folder.
+set(COMPONENT_SOURCES
+)

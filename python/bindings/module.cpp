@@ -1,0 +1,18 @@
+// posemotion._core: the private extension module. Each area binds itself in its
+// own bind_<area>.cpp; this file only assembles them.
+#include <pybind11/pybind11.h>
+
+#include "bindings.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "posemotion C++ core (private; use the posemotion package)";
+  m.attr("__version__") = POSEMOTION_VERSION_STRING;
+  m.attr("PYBIND11_VERSION") = PYBIND11_VERSION_MAJOR * 100 + PYBIND11_VERSION_MINOR;
+  posemotion::bindings::bind_geometry(m);
+  posemotion::bindings::bind_motion(m);
+  posemotion::bindings::bind_linemod(m);
+  posemotion::bindings::bind_render(m);
+  posemotion::bindings::bind_icp(m);
+  posemotion::bindings::bind_pose(m);
+  posemotion::bindings::bind_io(m);
+}

@@ -1,0 +1,25 @@
+"""posemotion: find a known object in an RGB-D image and move a robot arm to it safely.
+
+The performance-critical parts (LINEMOD matching, rendering, ICP, the motion
+set-point evaluator) live in the C++ extension ``posemotion._core``; this package
+composes them. Units: metres, radians and seconds unless a name says otherwise
+(``depth_mm``, ``*_deg``). Frames are named explicitly: ``T_cam_obj`` is the pose of
+the object in the camera frame.
+"""
+from __future__ import annotations
+
+import numpy as _np
+
+from . import _core
+
+if int(_np.__version__.split(".")[0]) >= 2 and _core.PYBIND11_VERSION < 212:
+    raise ImportError(
+        f"posemotion's extension was built with pybind11 {_core.PYBIND11_VERSION // 100}."
+        f"{_core.PYBIND11_VERSION % 100}, which cannot read NumPy {_np.__version__} arrays; "
+        "install numpy<2 (pip install 'numpy<2')"
+    )
+from ._core import rigid_inverse, skew, validate_pose, vee
+
+__version__: str = _core.__version__
+
+__all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]

@@ -1,0 +1,4 @@
+"""``python -m posemotion`` runs the command-line interface."""
+from .cli import main
+
+raise SystemExit(main())

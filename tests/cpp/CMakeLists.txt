@@ -1,0 +1,19 @@
+# One GoogleTest executable per component: tests/cpp/<component>/*.cpp -> test_<component>.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+file(GLOB component_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS component_dirs)
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(component ${dir} NAME)
+    file(GLOB test_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+    if(test_sources)
+      add_executable(test_${component} ${test_sources})
+      target_link_libraries(test_${component} PRIVATE posemotion_core GTest::gtest GTest::gtest_main)
+      target_compile_definitions(test_${component} PRIVATE
+        POSEMOTION_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        POSEMOTION_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+      gtest_discover_tests(test_${component} DISCOVERY_TIMEOUT 60
+        PROPERTIES ENVIRONMENT "POSEMOTION_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    endif()
+  endif()
+endforeach()
