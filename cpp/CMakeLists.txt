@@ -1,28 +1,41 @@
-# One static library, posemotion_core, made of one folder per component.
-# Each component folder lists its sources in its own sources.cmake, so work on one
-# component never touches another's build file.
-set(POSEMOTION_COMPONENTS geometry motion linemod render icp pose io)
-set(POSEMOTION_CORE_SOURCES "")
+# One static library per component (posemotion_<component>), each listing its
+# sources and the components it depends on in its own sources.cmake, so that work on
+# one component never touches another's build file and a component's tests build
+# only what it needs. posemotion_core links them all (used by the extension).
+set(POSEMOTION_COMPONENTS geometry io motion linemod render icp pose)
+
+add_library(posemotion_core INTERFACE)
+target_compile_definitions(posemotion_core INTERFACE POSEMOTION_VERSION="${PROJECT_VERSION}")
+
 foreach(component IN LISTS POSEMOTION_COMPONENTS)
   set(COMPONENT_SOURCES "")
+  set(COMPONENT_DEPS "")
+  set(COMPONENT_USES_PCL OFF)
   include(${CMAKE_CURRENT_SOURCE_DIR}/${component}/sources.cmake)
-  foreach(src IN LISTS COMPONENT_SOURCES)
-    list(APPEND POSEMOTION_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${component}/${src})
+  set(target posemotion_${component})
+  if(COMPONENT_SOURCES)
+    list(TRANSFORM COMPONENT_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${component}/)
+    add_library(${target} STATIC ${COMPONENT_SOURCES})
+    set(scope PUBLIC)
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  else()
+    add_library(${target} INTERFACE)
+    set(scope INTERFACE)
+  endif()
+  target_include_directories(${target} ${scope} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} ${scope} Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads)
+  target_include_directories(${target} SYSTEM ${scope} ${OpenCV_INCLUDE_DIRS})
+  if(OpenMP_CXX_FOUND)
+    target_link_libraries(${target} ${scope} OpenMP::OpenMP_CXX)
+  endif()
+  foreach(dep IN LISTS COMPONENT_DEPS)
+    target_link_libraries(${target} ${scope} posemotion_${dep})
   endforeach()
+  if(COMPONENT_USES_PCL AND POSEMOTION_WITH_PCL AND COMPONENT_SOURCES)
+    # PCL stays private to the components that read its file formats.
+    target_include_directories(${target} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_link_libraries(${target} PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
+    target_compile_definitions(${target} PUBLIC POSEMOTION_WITH_PCL=1)
+  endif()
+  target_link_libraries(posemotion_core INTERFACE ${target})
 endforeach()
-
-add_library(posemotion_core STATIC ${POSEMOTION_CORE_SOURCES})
-target_include_directories(posemotion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(posemotion_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads)
-target_include_directories(posemotion_core PUBLIC ${OpenCV_INCLUDE_DIRS})
-if(OpenMP_CXX_FOUND)
-  target_link_libraries(posemotion_core PUBLIC OpenMP::OpenMP_CXX)
-endif()
-target_compile_options(posemotion_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
-target_compile_definitions(posemotion_core PUBLIC POSEMOTION_VERSION="${PROJECT_VERSION}")
-if(POSEMOTION_WITH_PCL)
-  # PCL is confined to the translation units that read PCD files (io/pcd_*.cpp).
-  target_include_directories(posemotion_core PRIVATE ${PCL_INCLUDE_DIRS})
-  target_link_libraries(posemotion_core PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_IO_LIBRARIES})
-  target_compile_definitions(posemotion_core PUBLIC POSEMOTION_WITH_PCL=1)
-endif()

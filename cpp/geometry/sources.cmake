@@ -1,4 +1,5 @@
-# Sources of the geometry component, relative to this folder.
+# Sources of the geometry component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
   rigid.cpp
 )
+set(COMPONENT_DEPS)

@@ -1,3 +1,4 @@
-# Sources of the pose component, relative to this folder.
+# Sources of the pose component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
 )
+set(COMPONENT_DEPS geometry)

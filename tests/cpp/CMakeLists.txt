@@ -8,7 +8,12 @@ foreach(dir IN LISTS component_dirs)
     file(GLOB test_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     if(test_sources)
       add_executable(test_${component} ${test_sources})
-      target_link_libraries(test_${component} PRIVATE posemotion_core GTest::gtest GTest::gtest_main)
+      if(TARGET posemotion_${component})
+        set(lib posemotion_${component})
+      else()
+        set(lib posemotion_core)  # cross-component suites (tests/cpp/integration, ...)
+      endif()
+      target_link_libraries(test_${component} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
       target_compile_definitions(test_${component} PRIVATE
         POSEMOTION_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         POSEMOTION_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
