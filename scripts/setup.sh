@@ -26,6 +26,6 @@ fi
 # Debian's CMake configs of some packages predate CMake 4's minimum policy version.
 export CMAKE_POLICY_VERSION_MINIMUM=3.5
 export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
-.venv/bin/python -m pip install -q --upgrade pip
+.venv/bin/python -m pip install -qq --upgrade pip
 echo "setup: building and installing posemotion into .venv"
-.venv/bin/python -m pip install -q ".[test]"
+.venv/bin/python -m pip install -qq ".[test]"
