@@ -1,6 +1,93 @@
-// Bindings of the pose component (cpp/pose). Nothing is bound yet.
+// Bindings of the pose component (cpp/pose): pose from a LINEMOD match, in-plane roll,
+// position from depth (eq. 3.26) and 3-D non-maximum suppression.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <limits>
+#include <stdexcept>
+
 #include "bindings.hpp"
+#include "pose/inplane_roll.hpp"
+#include "pose/nms3d.hpp"
+#include "pose/pose_from_match.hpp"
+
+namespace py = pybind11;
 
 namespace posemotion::bindings {
-void bind_pose(pybind11::module_& m) { (void)m; }
+namespace {
+
+std::vector<cv::Point> to_pixels(const py::array_t<int, py::array::c_style | py::array::forcecast>& px) {
+  if (px.ndim() != 2 || px.shape(1) != 2) throw std::invalid_argument("pixels: expected an (N, 2) array of (x, y)");
+  std::vector<cv::Point> out(static_cast<size_t>(px.shape(0)));
+  auto r = px.unchecked<2>();
+  for (py::ssize_t i = 0; i < px.shape(0); ++i) out[static_cast<size_t>(i)] = cv::Point(r(i, 0), r(i, 1));
+  return out;
+}
+
+}  // namespace
+
+void bind_pose(py::module_& m) {
+  using namespace posemotion::pose;
+  py::class_<RollEstimate>(m, "RollEstimate", "Residual in-plane roll (eq. 3.9) from unquantised gradient orientations.")
+      .def_readonly("theta", &RollEstimate::theta, "radians, counter-clockwise in the image (y down)")
+      .def_readonly("resultant", &RollEstimate::resultant, "agreement of the orientation pairs in [0, 1]")
+      .def_readonly("inliers", &RollEstimate::inliers)
+      .def("__repr__", [](const RollEstimate& r) {
+        return "RollEstimate(theta=" + std::to_string(r.theta) + ", resultant=" + std::to_string(r.resultant) +
+               ", inliers=" + std::to_string(r.inliers) + ")";
+      });
+  m.def("estimate_inplane_roll", &estimate_inplane_roll, py::arg("template_angles"), py::arg("scene_angles"),
+        py::arg("inlier_band") = 0.3927,
+        "Residual in-plane roll from pairs of gradient orientations (radians, modulo pi).");
+  m.def(
+      "gradient_angles_at",
+      [](const py::array_t<uint8_t, py::array::c_style>& color, const py::array& pixels, double min_magnitude) {
+        if (color.ndim() != 3 || color.shape(2) != 3) throw std::invalid_argument("color: expected an HxWx3 uint8 image");
+        const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
+                          const_cast<uint8_t*>(color.data()));
+        const auto px = to_pixels(pixels);
+        std::vector<double> out;
+        {
+          py::gil_scoped_release release;
+          out = gradient_angles_at(img, px, min_magnitude);
+        }
+        return py::array_t<double>(static_cast<py::ssize_t>(out.size()), out.data());
+      },
+      py::arg("color"), py::arg("pixels"), py::arg("min_magnitude") = 10.0,
+      "Unquantised gradient orientation atan2(gy, gx) (radians, y down) at (N, 2) pixels (x, y); NaN where weak.");
+
+  py::class_<OriginDepth>(m, "OriginDepth", "Depth of the object origin from the features' depths (eq. 3.26).")
+      .def_readonly("z", &OriginDepth::z, "metres")
+      .def_readonly("inlier_fraction", &OriginDepth::inlier_fraction)
+      .def_readonly("inliers", &OriginDepth::inliers)
+      .def_readonly("valid", &OriginDepth::valid);
+  m.def("depth_from_features", &depth_from_features, py::arg("scene_depth_mm"), py::arg("template_feature_depth_mm"),
+        py::arg("template_origin_depth_mm"), py::arg("tolerance_mm") = 15.0,
+        "Origin depth (m) = mean over inlier features of scene depth minus the feature's depth below the origin "
+        "at training (eq. 3.26), inliers within tolerance_mm of the median.");
+
+  py::class_<TemplateView>(m, "TemplateView", "What a template set knows of its training view.")
+      .def(py::init([](const Eigen::Matrix4d& T_cam_obj, const Eigen::Matrix3d& K, const Eigen::Vector2d& box_origin_px) {
+             TemplateView v;
+             v.T_cam_obj = T_cam_obj;
+             v.K = K;
+             v.box_origin_px = box_origin_px;
+             return v;
+           }),
+           py::arg("T_cam_obj"), py::arg("K"), py::arg("box_origin_px"))
+      .def_readwrite("T_cam_obj", &TemplateView::T_cam_obj)
+      .def_readwrite("K", &TemplateView::K)
+      .def_readwrite("box_origin_px", &TemplateView::box_origin_px);
+  m.def("pose_from_match", &pose_from_match, py::arg("view"), py::arg("x"), py::arg("y"), py::arg("K"),
+        py::arg("roll") = 0.0, py::arg("pivot_px") = Eigen::Vector2d::Zero(),
+        py::arg("z_origin") = std::numeric_limits<double>::quiet_NaN(),
+        "T_cam_obj (metres) from a match at box top-left (x, y): orientation by eq. 3.7-3.9 plus the ray "
+        "correction, position on the origin's ray at depth z_origin (NaN: the template's distance scaled by the "
+        "focal-length ratio).");
+  m.def("origin_pixel_from_match", &origin_pixel_from_match, py::arg("view"), py::arg("x"), py::arg("y"),
+        py::arg("roll") = 0.0, py::arg("pivot_px") = Eigen::Vector2d::Zero());
+  m.def("nms_3d", &nms_3d, py::arg("positions"), py::arg("scores"), py::arg("class_ids"), py::arg("radius_per_class"),
+        "Indices of the hypotheses kept (best first): same-class origins closer than the radius are merged.");
+}
 }  // namespace posemotion::bindings
