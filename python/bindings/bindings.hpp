@@ -10,4 +10,5 @@ void bind_render(pybind11::module_& m);
 void bind_icp(pybind11::module_& m);
 void bind_pose(pybind11::module_& m);
 void bind_io(pybind11::module_& m);
+void bind_image_io(pybind11::module_& m);
 }  // namespace posemotion::bindings

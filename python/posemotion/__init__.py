@@ -19,7 +19,9 @@ if int(_np.__version__.split(".")[0]) >= 2 and _core.PYBIND11_VERSION < 212:
         "install numpy<2 (pip install 'numpy<2')"
     )
 from ._core import rigid_inverse, skew, validate_pose, vee
+from . import datasets, imageio, metrics  # noqa: E402  (after the NumPy check)
 
 __version__: str = _core.__version__
 
 __all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]
+__all__ += ["datasets", "imageio", "metrics"]
