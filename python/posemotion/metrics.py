@@ -26,7 +26,7 @@ from typing import Dict, Iterable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from ._core import validate_pose
+from ._core import rigid_inverse, validate_pose
 
 __all__ = [
     "rotation_error_deg",
@@ -161,7 +161,7 @@ def add_s(T_est, T_gt, points, max_points: int = ADD_S_MAX_POINTS) -> float:
         raise ValueError(f"max_points: expected a positive integer, got {max_points!r}")
     X = _subsample(_points(points), int(max_points))
     # Both sets in the ground-truth object frame: distances are invariant under T_gt.
-    T_rel = np.linalg.inv(_pose(T_gt, "T_gt")) @ _pose(T_est, "T_est")
+    T_rel = rigid_inverse(_pose(T_gt, "T_gt")) @ _pose(T_est, "T_est")
     Q = _transform(T_rel, X)
     target_sq = np.einsum("ij,ij->i", X, X)
     closest = np.empty(len(Q))
