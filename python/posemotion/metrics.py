@@ -163,23 +163,27 @@ def add_s(T_est, T_gt, points, max_points: int = ADD_S_MAX_POINTS) -> float:
     # Both sets in the ground-truth object frame: distances are invariant under T_gt.
     T_rel = rigid_inverse(_pose(T_gt, "T_gt")) @ _pose(T_est, "T_est")
     Q = _transform(T_rel, X)
+    minus_2xt = -2.0 * X.T
     target_sq = np.einsum("ij,ij->i", X, X)
     closest = np.empty(len(Q))
-    chunk = max(1, 2_000_000 // len(X))
+    chunk = max(1, 262_144 // len(X))  # ~2 MB blocks stay in cache
     for start in range(0, len(Q), chunk):
         q = Q[start : start + chunk]
-        d2 = np.einsum("ij,ij->i", q, q)[:, None] + target_sq[None, :] - 2.0 * (q @ X.T)
-        closest[start : start + chunk] = d2.min(axis=1)
+        block = q @ minus_2xt
+        block += target_sq
+        closest[start : start + chunk] = block.min(axis=1) + np.einsum("ij,ij->i", q, q)
     return float(np.sqrt(np.maximum(closest, 0.0)).mean())
 
 
 def mssd(T_est, T_gt, points, symmetries=None) -> float:
     """Maximum symmetry-aware surface distance (BOP), metres."""
     X = _points(points)
-    est = _transform(_pose(T_est, "T_est"), X)
-    gt_poses = _pose(T_gt, "T_gt")[None] @ _symmetries(symmetries)  # (M, 4, 4)
-    gt = np.einsum("mij,nj->mni", gt_poses[:, :3, :3], X) + gt_poses[:, None, :3, 3]
-    return float(np.linalg.norm(gt - est[None], axis=2).max(axis=1).min())
+    # In the ground-truth frame: || T_est x - T_gt S x || = || T_gt^-1 T_est x - S x ||.
+    Q = _transform(rigid_inverse(_pose(T_gt, "T_gt")) @ _pose(T_est, "T_est"), X)
+    S = _symmetries(symmetries)
+    SX = np.matmul(X[None], S[:, :3, :3].transpose(0, 2, 1)) + S[:, None, :3, 3]  # (M, N, 3)
+    SX -= Q[None]
+    return float(np.sqrt(np.einsum("mni,mni->mn", SX, SX).max(axis=1).min()))
 
 
 def mspd(T_est, T_gt, points, K, symmetries=None) -> float:
