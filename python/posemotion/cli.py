@@ -21,6 +21,21 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return run_demo(output_dir=args.output)
 
 
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from .datasets import open_dataset
+    from .evaluation import OracleEstimator, evaluate
+
+    dataset = open_dataset(args.dataset, args.scene)
+    if args.estimator != "oracle":
+        raise CliError("no pose estimator is wired into this build yet (--estimator oracle scores the ground truth)")
+    result = evaluate(dataset, OracleEstimator(dataset), objects=args.objects, progress=False if args.quiet else None)
+    print(result.table())
+    if args.csv:
+        result.to_csv(args.csv)
+        print(f"wrote {args.csv}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="posemotion",
@@ -32,6 +47,15 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="run the main job on the bundled sample data")
     demo.add_argument("--output", default="posemotion-demo", help="output folder (default: %(default)s)")
     demo.set_defaults(func=_cmd_demo)
+
+    ev = sub.add_parser("evaluate", help="score the pose estimator on a data set (recall, errors, timing)")
+    ev.add_argument("dataset", help="a BOP scene or split folder, or 'bearing' for the bundled frame")
+    ev.add_argument("--objects", type=int, nargs="+", metavar="ID", help="object ids to evaluate (default: all)")
+    ev.add_argument("--scene", type=int, default=None, help="scene id inside a BOP split folder")
+    ev.add_argument("--csv", default=None, metavar="PATH", help="write the per-object table as CSV")
+    ev.add_argument("--quiet", action="store_true", help="no progress bar")
+    ev.add_argument("--estimator", default="linemod", help=argparse.SUPPRESS)  # 'oracle': debug, scores the ground truth
+    ev.set_defaults(func=_cmd_evaluate)
     return parser
 
 

@@ -32,7 +32,7 @@ import numpy as np
 from . import imageio
 from ._core import validate_pose
 
-__all__ = ["GtPose", "Frame", "ModelInfo", "BopScene", "BearingFrame", "read_ply_vertices"]
+__all__ = ["GtPose", "Frame", "ModelInfo", "BopScene", "BearingFrame", "open_dataset", "read_ply_vertices"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 MM = 1e-3  # metres per millimetre
@@ -535,3 +535,10 @@ def _diameter(X: np.ndarray, directions: int = 500) -> float:
     P = np.unique(X[np.concatenate([proj.argmax(axis=0), proj.argmin(axis=0)])], axis=0)
     d2 = np.einsum("ij,ij->i", P, P)
     return float(np.sqrt(max(float((d2[:, None] + d2[None] - 2 * P @ P.T).max()), 0.0)))
+
+
+def open_dataset(spec: PathLike, scene_id: Optional[int] = None) -> Union[BopScene, BearingFrame]:
+    """``"bearing"`` (the bundled frame) or the path of a BOP scene or split folder."""
+    if os.fspath(spec) == "bearing":
+        return BearingFrame()
+    return BopScene(spec, scene_id)
