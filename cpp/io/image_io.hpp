@@ -7,6 +7,8 @@
 // colour (or the other way round) is an error naming the file, never silent garbage.
 // Conventions (CONTRIBUTING.md): colour is HxWx3 uint8 RGB, depth HxW uint16 millimetres.
 // Every failure throws std::invalid_argument whose message starts with the path.
+// IMREAD_UNCHANGED also means no EXIF re-orientation: pixels stay as the sensor stored
+// them, which is the frame the camera intrinsics refer to.
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 #include <string>
