@@ -194,3 +194,38 @@ def test_recall_table_relative_to_diameter():
 def test_bad_input_raises_value_error_naming_the_argument(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def random_rotation(rng):
+    q = rng.normal(size=4)
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def axis_angle(axis, angle_deg):
+    a = axis / np.linalg.norm(axis)
+    S = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    t = np.radians(angle_deg)
+    return np.eye(3) + np.sin(t) * S + (1 - np.cos(t)) * S @ S
+
+
+def test_random_poses_satisfy_the_metric_identities():
+    import os
+
+    rng = np.random.default_rng(2024)
+    for _ in range(int(os.environ.get("POSEMOTION_PROPERTY_CASES", "40"))):
+        T_gt = pose(random_rotation(rng), rng.normal(size=3) * 0.2 + (0, 0, 1.0))
+        angle = rng.uniform(0, 180)
+        delta = rng.normal(size=3) * 0.02
+        T_est = T_gt @ pose(axis_angle(rng.normal(size=3), angle))
+        T_est[:3, 3] += delta
+        X = rng.normal(size=(50, 3)) * 0.04
+        assert M.rotation_error_deg(T_est, T_gt) == pytest.approx(angle, abs=1e-7)
+        assert M.translation_error(T_est, T_gt) == pytest.approx(np.linalg.norm(delta), abs=1e-12)
+        add, add_s, mssd = M.add(T_est, T_gt, X), M.add_s(T_est, T_gt, X), M.mssd(T_est, T_gt, X)
+        assert add_s <= add + 1e-9 and add <= mssd + 1e-12
+        S = pose(axis_angle(rng.normal(size=3), 90), rng.normal(size=3) * 0.01)
+        assert M.mssd(T_est, T_gt, X, [S]) <= mssd + 1e-12  # more symmetries never increase it
+        assert M.mssd(T_gt @ S, T_gt, X, [S]) == pytest.approx(0.0, abs=1e-12)
