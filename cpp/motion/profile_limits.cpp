@@ -1,0 +1,226 @@
+#include "motion/profile_limits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "motion/soft_motion_profile.hpp"
+
+namespace posemotion::motion {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
+// violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.
+double solve_hyperbolic(double P, double Q, double a, double c2) {
+  if (P == 0.0) return Q == 0.0 ? kInf : a / Q;
+  const double num = a * a - P * P * c2;
+  if (num < 0.0) return -1.0;
+  const double disc = std::max(0.0, a * a + (Q * Q - P * P) * c2);
+  return num / (a * Q + P * std::sqrt(disc));
+}
+
+// The helix geometry entering the bounds, per world axis.
+struct Helix {
+  double rho, lambda, L;
+  Eigen::Vector3d P, Q;  // P_i = rho s_i, Q_i = |lambda n_i|
+};
+
+Helix make_helix(const ScrewParameters& s) {
+  Helix h;
+  h.rho = s.r.norm();
+  h.lambda = s.pitch;
+  h.L = std::hypot(h.rho, h.lambda);
+  for (int i = 0; i < 3; ++i) {
+    const double ni = s.axis[i];
+    h.P[i] = h.rho * std::sqrt(std::max(0.0, 1.0 - ni * ni));
+    h.Q[i] = std::abs(h.lambda * ni);
+  }
+  return h;
+}
+
+// Largest V allowed by the linear velocity limit.
+double velocity_cap(const Helix& h, const Limit& lim) {
+  if (!lim.per_axis) return h.L > 0.0 ? lim.value.x() / h.L : kInf;
+  double cap = kInf;
+  for (int i = 0; i < 3; ++i) {
+    const double k = h.P[i] + h.Q[i];
+    if (k > 0.0) cap = std::min(cap, lim.value[i] / k);
+  }
+  return cap;
+}
+
+// Supremum of V for which some A > 0 and J > 0 are feasible (centripetal terms alone).
+double centripetal_velocity_cap(const Helix& h, const Limit& acc, const Limit& jerk) {
+  double cap = kInf;
+  for (int i = 0; i < (acc.per_axis ? 3 : 1); ++i) {
+    const double P = acc.per_axis ? h.P[i] : h.rho;
+    if (P > 0.0) cap = std::min(cap, std::sqrt(acc.value[i] / P));
+  }
+  for (int i = 0; i < (jerk.per_axis ? 3 : 1); ++i) {
+    const double P = jerk.per_axis ? h.P[i] : h.rho;
+    if (P > 0.0) cap = std::min(cap, std::cbrt(jerk.value[i] / P));
+  }
+  return cap;
+}
+
+// Largest A allowed by the linear acceleration limit at velocity bound V (-1: none).
+double acceleration_cap(const Helix& h, const Limit& lim, double V) {
+  const double V4 = V * V * V * V;
+  if (!lim.per_axis) {
+    const double a = lim.value.x();
+    const double num = a * a - V4 * h.rho * h.rho;
+    if (num < 0.0) return -1.0;
+    return h.L > 0.0 ? std::sqrt(num) / h.L : kInf;
+  }
+  double cap = kInf;
+  for (int i = 0; i < 3; ++i) cap = std::min(cap, solve_hyperbolic(h.P[i], h.Q[i], lim.value[i], V4));
+  return cap;
+}
+
+// Supremum of A for which some J > 0 is feasible at velocity bound V.
+double acceleration_cap_from_jerk(const Helix& h, const Limit& lim, double V) {
+  const double V6 = V * V * V * V * V * V;
+  double cap = kInf;
+  for (int i = 0; i < (lim.per_axis ? 3 : 1); ++i) {
+    const double P = lim.per_axis ? h.P[i] : h.rho;
+    if (P == 0.0) continue;
+    const double x = lim.value[i] * lim.value[i] / (P * P) - V6;
+    cap = std::min(cap, x > 0.0 ? std::sqrt(x) / (3.0 * V) : -1.0);
+  }
+  return cap;
+}
+
+// Largest J allowed by the linear jerk limit at bounds V, A (-1: none).
+double jerk_cap(const Helix& h, const Limit& lim, double V, double A) {
+  const double V3 = V * V * V;
+  const double K2 = 9.0 * V * V * A * A;
+  if (!lim.per_axis) {
+    // rho^2 (J + V^3)^2 + lambda^2 J^2 + rho^2 K2 <= j^2, a quadratic in J.
+    const double j = lim.value.x();
+    const double r2 = h.rho * h.rho, L2 = h.L * h.L;
+    if (L2 == 0.0) return kInf;
+    const double num = j * j - r2 * (V3 * V3 + K2);
+    if (num < 0.0) return -1.0;
+    const double disc = r2 * r2 * V3 * V3 + L2 * num;
+    return num / (r2 * V3 + std::sqrt(disc));
+  }
+  double cap = kInf;
+  for (int i = 0; i < 3; ++i) {
+    // P sqrt(u^2 + K2) + Q u <= j + Q V^3 with u = J + V^3.
+    const double u = solve_hyperbolic(h.P[i], h.Q[i], lim.value[i] + h.Q[i] * V3, K2);
+    cap = std::min(cap, u < 0.0 ? -1.0 : u - V3);
+  }
+  return cap;
+}
+
+struct Caps {
+  double V, A, J;  // angular limits along the axis
+};
+
+// Golden-section minimisation of f on [lo, hi]; also tries hi itself (the limits are
+// often binding there) and returns the best argument found.
+template <class F>
+double golden_minimise(F f, double lo, double hi, int iterations) {
+  constexpr double g = 0.6180339887498949;
+  double best_x = hi, best_f = f(hi);
+  double a = lo, b = hi;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  double f1 = f(x1), f2 = f(x2);
+  for (int k = 0; k < iterations; ++k) {
+    if (f1 <= f2) {
+      b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = f(x1);
+    } else {
+      a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = f(x2);
+    }
+  }
+  if (f1 < best_f) { best_f = f1; best_x = x1; }
+  if (f2 < best_f) { best_x = x2; }
+  return best_x;
+}
+
+}  // namespace
+
+bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V,
+                         double A, double J, double rel) {
+  const Helix h = make_helix(screw);
+  const double r = 1.0 + rel;
+  const Limit& lv = limits.linear_velocity;
+  const Limit& la = limits.linear_acceleration;
+  const Limit& lj = limits.linear_jerk;
+  const double V2 = V * V, V3 = V2 * V;
+  const double in_plane_a = std::sqrt(A * A + V2 * V2);
+  const double in_plane_j = std::sqrt((J + V3) * (J + V3) + 9.0 * V2 * A * A);
+  if (!lv.per_axis && V * h.L > lv.value.x() * r) return false;
+  if (!la.per_axis && std::hypot(A * h.L, V2 * h.rho) > la.value.x() * r) return false;
+  if (!lj.per_axis && std::hypot(h.rho * in_plane_j, h.lambda * J) > lj.value.x() * r) return false;
+  for (int i = 0; i < 3; ++i) {
+    if (lv.per_axis && V * (h.P[i] + h.Q[i]) > lv.value[i] * r) return false;
+    if (la.per_axis && h.P[i] * in_plane_a + h.Q[i] * A > la.value[i] * r) return false;
+    if (lj.per_axis && h.P[i] * in_plane_j + h.Q[i] * J > lj.value[i] * r) return false;
+  }
+  return true;
+}
+
+ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits) {
+  ProfileLimits out;
+  if (path.kind == MotionKind::None) return out;
+  if (path.kind == MotionKind::Linear) {
+    out.velocity = limits.linear_velocity.along(path.direction);
+    out.acceleration = limits.linear_acceleration.along(path.direction);
+    out.jerk = limits.linear_jerk.along(path.direction);
+    return out;
+  }
+  const Eigen::Vector3d& n = path.screw.axis;
+  const Caps caps{limits.angular_velocity.along(n), limits.angular_acceleration.along(n),
+                  limits.angular_jerk.along(n)};
+  out.velocity = caps.V;
+  out.acceleration = caps.A;
+  out.jerk = caps.J;
+  if (path.kind == MotionKind::Rotation) return out;
+
+  const Helix h = make_helix(path.screw);
+  const double V_top = std::min(caps.V, velocity_cap(h, limits.linear_velocity));
+  // Fast path: the largest V, then the largest A at V, then the largest J at (V, A);
+  // optimal whenever A and J are not reduced by the centripetal terms.
+  {
+    const double A = std::min(caps.A, acceleration_cap(h, limits.linear_acceleration, V_top));
+    const double J = A > 0.0 ? std::min(caps.J, jerk_cap(h, limits.linear_jerk, V_top, A)) : -1.0;
+    if (A == caps.A && J == caps.J) {
+      out.velocity = V_top;
+      return out;
+    }
+  }
+  out.searched = true;
+  const double theta = path.screw.angle;
+  const double V_hi = std::min(V_top, centripetal_velocity_cap(h, limits.linear_acceleration,
+                                                               limits.linear_jerk));
+  auto best_A = [&](double V, double* duration) {
+    const double A_hi = std::min({caps.A, acceleration_cap(h, limits.linear_acceleration, V),
+                                  acceleration_cap_from_jerk(h, limits.linear_jerk, V)});
+    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
+    auto T_of_A = [&](double A) {
+      if (!(A > 0.0)) return kInf;
+      const double J = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+      return J > 0.0 ? SoftMotionProfile::duration_of(theta, V, A, J) : kInf;
+    };
+    const double A = golden_minimise(T_of_A, 0.0, A_hi, 28);
+    *duration = T_of_A(A);
+    return A;
+  };
+  auto T_of_V = [&](double V) {
+    if (!(V > 0.0)) return kInf;
+    double T;
+    best_A(V, &T);
+    return T;
+  };
+  const double V = golden_minimise(T_of_V, 0.0, V_hi, 28);
+  double T;
+  const double A = best_A(V, &T);
+  out.velocity = V;
+  out.acceleration = A;
+  out.jerk = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+  return out;
+}
+
+}  // namespace posemotion::motion

@@ -1,0 +1,47 @@
+#pragma once
+// Limits of the 1-DoF profile of a path (report eq. 4.69-4.86, corrected and completed).
+//
+// Linear motion, profile on the travelled length q, p = p_B + q u: the linear limits
+// along u (alpha = min_i limit_i/|u_i|, eq. 4.72-4.74 with min and abs). Pure rotation,
+// profile on the angle phi about the fixed axis n: the angular limits along n. Both are
+// exactly time-optimal: the path is fixed and the profile is the time-optimal one.
+//
+// Screw, profile on phi: the angular limits along n bound (V, A, J) directly. The
+// set-point origin moves on a helix (screw_path.hpp); with e = -r(phi) (|e| = rho = |r|,
+// perpendicular to n) and L = sqrt(rho^2 + lambda^2) its derivatives are
+//   v = phi' (n x e + lambda n)
+//   a = phi'' (n x e + lambda n) - phi'^2 e                       (centripetal term)
+//   j = (phi''' - phi'^3)(n x e) - 3 phi' phi'' e + phi''' lambda n
+// where n x e, e, n are orthogonal. With |phi'| <= V, |phi''| <= A, |phi'''| <= J:
+//   norm:     |v| <= V L,  |a|^2 <= A^2 L^2 + V^4 rho^2,
+//             |j|^2 <= rho^2 ((J + V^3)^2 + 9 V^2 A^2) + lambda^2 J^2;
+//   axis i:   the in-plane part is a vector of known magnitude rotating in the plane
+//             normal to n, whose i-component is at most its magnitude times
+//             s_i = sqrt(1 - n_i^2); the axial part is lambda n_i times phi', phi'', phi''':
+//             |v_i| <= V (rho s_i + |lambda n_i|),
+//             |a_i| <= rho s_i sqrt(A^2 + V^4) + |lambda n_i| A,
+//             |j_i| <= rho s_i sqrt((J + V^3)^2 + 9 V^2 A^2) + |lambda n_i| J.
+// These hold over the whole path, whatever its angle. (V, A, J) are chosen inside this
+// feasible set to minimise the profile's duration: if every bound is slack at the
+// angular limits, those are used (time-optimal); otherwise a nested golden-section search
+// over V and A (J then at its largest feasible value). Screws are therefore safe but not
+// exactly time-optimal: the bounds are worst cases over the path.
+#include "motion/motion_limits.hpp"
+#include "motion/screw_path.hpp"
+
+namespace posemotion::motion {
+
+struct ProfileLimits {
+  double velocity = 0.0, acceleration = 0.0, jerk = 0.0;
+  bool searched = false;  // true when the helix bounds were binding (screws only)
+};
+
+ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits);
+
+// Worst-case linear velocity/acceleration/jerk of the set-point origin on the helix for
+// profile bounds (V, A, J): true when all three linear limits hold (with relative slack
+// rel). Exposed for tests.
+bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V,
+                         double A, double J, double rel);
+
+}  // namespace posemotion::motion
