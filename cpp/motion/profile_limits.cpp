@@ -9,6 +9,11 @@
 namespace posemotion::motion {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Golden-section iterations of the screw search (interval shrinks by 0.618 each): the
+// result is always feasible; these only set how close to the best duration it gets
+// (0.618^16 ~ 5e-4 of the search interval).
+constexpr int kOuterIterations = 16;
+constexpr int kInnerIterations = 16;
 
 // Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
 // violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.
@@ -16,8 +21,10 @@ double solve_hyperbolic(double P, double Q, double a, double c2) {
   if (P == 0.0) return Q == 0.0 ? kInf : a / Q;
   const double num = a * a - P * P * c2;
   if (num < 0.0) return -1.0;
+  if (num == 0.0) return 0.0;  // on the boundary (and 0/0 below otherwise)
   const double disc = std::max(0.0, a * a + (Q * Q - P * P) * c2);
-  return num / (a * Q + P * std::sqrt(disc));
+  const double den = a * Q + P * std::sqrt(disc);
+  return den > 0.0 ? num / den : 0.0;
 }
 
 // The helix geometry entering the bounds, per world axis.
@@ -33,7 +40,10 @@ Helix make_helix(const ScrewParameters& s) {
   h.L = std::hypot(h.rho, h.lambda);
   for (int i = 0; i < 3; ++i) {
     const double ni = s.axis[i];
-    h.P[i] = h.rho * std::sqrt(std::max(0.0, 1.0 - ni * ni));
+    // s_i = sqrt(1 - n_i^2) computed from the other two components: 1 - n_i^2 cancels
+    // when n is nearly axis i, and s_i then decides the in-plane bound.
+    const double nj = s.axis[(i + 1) % 3], nk = s.axis[(i + 2) % 3];
+    h.P[i] = h.rho * std::hypot(nj, nk);
     h.Q[i] = std::abs(h.lambda * ni);
   }
   return h;
@@ -108,8 +118,28 @@ double jerk_cap(const Helix& h, const Limit& lim, double V, double A) {
   double cap = kInf;
   for (int i = 0; i < 3; ++i) {
     // P sqrt(u^2 + K2) + Q u <= j + Q V^3 with u = J + V^3.
-    const double u = solve_hyperbolic(h.P[i], h.Q[i], lim.value[i] + h.Q[i] * V3, K2);
-    cap = std::min(cap, u < 0.0 ? -1.0 : u - V3);
+    const double P = h.P[i], Q = h.Q[i], j = lim.value[i];
+    if (P == 0.0) {  // axial component only: Q J <= j
+      if (Q > 0.0) cap = std::min(cap, j / Q);
+      continue;
+    }
+    const double u = solve_hyperbolic(P, Q, j + Q * V3, K2);
+    if (!(u >= V3)) { cap = -1.0; break; }
+    // u - V^3 cancels when V^3 >> J (tiny rho) and may land on the infeasible side by
+    // rounding: check g(J) = P sqrt((J + V^3)^2 + K2) + Q J - j <= 0 directly and, if it
+    // fails, bisect on [0, J] (g is increasing) for the largest feasible J.
+    auto g = [&](double x) { return P * std::sqrt((x + V3) * (x + V3) + K2) + Q * x - j; };
+    double J = u - V3;
+    if (g(J) > 0.0) {
+      double lo = 0.0, hi = J;
+      if (g(lo) > 0.0) { cap = -1.0; break; }
+      for (int it = 0; it < 64 && hi - lo > 1e-15 * hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (g(mid) <= 0.0 ? lo : hi) = mid;
+      }
+      J = lo;
+    }
+    cap = std::min(cap, J);
   }
   return cap;
 }
@@ -141,25 +171,36 @@ double golden_minimise(F f, double lo, double hi, int iterations) {
 
 }  // namespace
 
-bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V,
-                         double A, double J, double rel) {
+double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V,
+                         double A, double J, int* which) {
   const Helix h = make_helix(screw);
-  const double r = 1.0 + rel;
   const Limit& lv = limits.linear_velocity;
   const Limit& la = limits.linear_acceleration;
   const Limit& lj = limits.linear_jerk;
   const double V2 = V * V, V3 = V2 * V;
   const double in_plane_a = std::sqrt(A * A + V2 * V2);
   const double in_plane_j = std::sqrt((J + V3) * (J + V3) + 9.0 * V2 * A * A);
-  if (!lv.per_axis && V * h.L > lv.value.x() * r) return false;
-  if (!la.per_axis && std::hypot(A * h.L, V2 * h.rho) > la.value.x() * r) return false;
-  if (!lj.per_axis && std::hypot(h.rho * in_plane_j, h.lambda * J) > lj.value.x() * r) return false;
+  double worst = 0.0;
+  auto take = [&](double ratio, int id) {
+    if (ratio > worst) {
+      worst = ratio;
+      if (which) *which = id;
+    }
+  };
+  if (!lv.per_axis) take(V * h.L / lv.value.x(), 0);
+  if (!la.per_axis) take(std::hypot(A * h.L, V2 * h.rho) / la.value.x(), 1);
+  if (!lj.per_axis) take(std::hypot(h.rho * in_plane_j, h.lambda * J) / lj.value.x(), 2);
   for (int i = 0; i < 3; ++i) {
-    if (lv.per_axis && V * (h.P[i] + h.Q[i]) > lv.value[i] * r) return false;
-    if (la.per_axis && h.P[i] * in_plane_a + h.Q[i] * A > la.value[i] * r) return false;
-    if (lj.per_axis && h.P[i] * in_plane_j + h.Q[i] * J > lj.value[i] * r) return false;
+    if (lv.per_axis) take(V * (h.P[i] + h.Q[i]) / lv.value[i], 3 + i);
+    if (la.per_axis) take((h.P[i] * in_plane_a + h.Q[i] * A) / la.value[i], 6 + i);
+    if (lj.per_axis) take((h.P[i] * in_plane_j + h.Q[i] * J) / lj.value[i], 9 + i);
   }
-  return true;
+  return worst;
+}
+
+bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V,
+                         double A, double J, double rel) {
+  return helix_limit_ratio(screw, limits, V, A, J, nullptr) <= 1.0 + rel;
 }
 
 ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits) {
@@ -204,7 +245,7 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
       const double J = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
       return J > 0.0 ? SoftMotionProfile::duration_of(theta, V, A, J) : kInf;
     };
-    const double A = golden_minimise(T_of_A, 0.0, A_hi, 28);
+    const double A = golden_minimise(T_of_A, 0.0, A_hi, kInnerIterations);
     *duration = T_of_A(A);
     return A;
   };
@@ -214,7 +255,7 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
     best_A(V, &T);
     return T;
   };
-  const double V = golden_minimise(T_of_V, 0.0, V_hi, 28);
+  const double V = golden_minimise(T_of_V, 0.0, V_hi, kOuterIterations);
   double T;
   const double A = best_A(V, &T);
   out.velocity = V;

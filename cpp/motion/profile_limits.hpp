@@ -17,7 +17,7 @@
 //             |j|^2 <= rho^2 ((J + V^3)^2 + 9 V^2 A^2) + lambda^2 J^2;
 //   axis i:   the in-plane part is a vector of known magnitude rotating in the plane
 //             normal to n, whose i-component is at most its magnitude times
-//             s_i = sqrt(1 - n_i^2); the axial part is lambda n_i times phi', phi'', phi''':
+//             s_i = sqrt(1 - n_i^2) = |n x e_i|; the axial part is lambda n_i times phi', phi'', phi''':
 //             |v_i| <= V (rho s_i + |lambda n_i|),
 //             |a_i| <= rho s_i sqrt(A^2 + V^4) + |lambda n_i| A,
 //             |j_i| <= rho s_i sqrt((J + V^3)^2 + 9 V^2 A^2) + |lambda n_i| J.
@@ -43,5 +43,9 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
 // rel). Exposed for tests.
 bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V,
                          double A, double J, double rel);
+// Largest ratio bound / limit over the linear limits (which: 0-2 norm v/a/j, 3 + 3k + i
+// per-axis quantity k on axis i).
+double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V,
+                         double A, double J, int* which);
 
 }  // namespace posemotion::motion
