@@ -19,7 +19,22 @@ if int(_np.__version__.split(".")[0]) >= 2 and _core.PYBIND11_VERSION < 212:
         "install numpy<2 (pip install 'numpy<2')"
     )
 from ._core import rigid_inverse, skew, validate_pose, vee
+from .motion import (
+    Motion,
+    MotionLimits,
+    MotionSequence,
+    ScrewParameters,
+    SoftMotionProfile,
+    axis_angle,
+    plan_motion,
+    rodrigues,
+    se3_exp,
+    se3_log,
+    so3_log,
+)
 
 __version__: str = _core.__version__
 
 __all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]
+__all__ += ["Motion", "MotionLimits", "MotionSequence", "ScrewParameters", "SoftMotionProfile",
+            "axis_angle", "plan_motion", "rodrigues", "se3_exp", "se3_log", "so3_log"]
