@@ -51,7 +51,9 @@ Eigen::Matrix4d validate_rigid(const Eigen::Matrix4d& H, const std::string& name
     throw std::invalid_argument(name + ": rotation block is a reflection (det R < 0), not a rotation");
   }
   Eigen::Matrix4d out = Eigen::Matrix4d::Identity();
-  out.topLeftCorner<3, 3>() = ortho_error > 0.0 ? project_to_so3(R) : R;
+  // Rotations already orthonormal to rounding are kept as they are (the SVD would only
+  // move them by ~1e-16 and costs more than planning a motion).
+  out.topLeftCorner<3, 3>() = ortho_error > kProjectionThreshold ? project_to_so3(R) : R;
   out.topRightCorner<3, 1>() = H.topRightCorner<3, 1>();
   return out;
 }

@@ -17,6 +17,8 @@ namespace posemotion::geometry {
 // printed to 4 digits and is orthonormal only to about 4e-5, so printed poses
 // must pass; a matrix 1e-3 away from orthonormal is a bug, not rounding.
 inline constexpr double kOrthonormalTolerance = 1e-3;
+// Below this |R^T R - I| a rotation counts as orthonormal to rounding and is not projected.
+inline constexpr double kProjectionThreshold = 4e-16;
 // Largest accepted deviation of the last row from [0 0 0 1].
 inline constexpr double kLastRowTolerance = 1e-9;
 

@@ -31,6 +31,14 @@ Motion::Motion(const Eigen::Matrix4d& H_start, const Eigen::Matrix4d& H_end,
   K2R_ = K * KR_;
 }
 
+namespace {
+// sin q, cos q and 1 - cos q (without cancellation for small q), computed once per sample.
+struct Trig {
+  double s, c, omc;
+  explicit Trig(double q) : s(std::sin(q)), c(std::cos(q)), omc(c > 0.0 ? s * s / (1.0 + c) : 1.0 - c) {}
+};
+}  // namespace
+
 Eigen::Matrix4d Motion::pose_at_coordinate(double q) const {
   Eigen::Matrix4d H = H_B_;
   switch (path_.kind) {
@@ -40,12 +48,10 @@ Eigen::Matrix4d Motion::pose_at_coordinate(double q) const {
       break;
     case MotionKind::Rotation:
     case MotionKind::Screw: {
-      const double s = std::sin(q), c = std::cos(q);
-      // 1 - cos q without cancellation for small q.
-      const double omc = c > 0.0 ? s * s / (1.0 + c) : 1.0 - c;
-      H.topLeftCorner<3, 3>() += s * KR_ + omc * K2R_;  // Rot(n, q) R_B (Rodrigues)
+      const Trig tr(q);
+      H.topLeftCorner<3, 3>() += tr.s * KR_ + tr.omc * K2R_;  // Rot(n, q) R_B (Rodrigues)
       const ScrewParameters& sp = path_.screw;
-      H.topRightCorner<3, 1>() += omc * sp.r - s * sp.r90 + (q * sp.pitch) * sp.axis;
+      H.topRightCorner<3, 1>() += tr.omc * sp.r - tr.s * sp.r90 + (q * sp.pitch) * sp.axis;
       break;
     }
   }
@@ -53,15 +59,18 @@ Eigen::Matrix4d Motion::pose_at_coordinate(double q) const {
 }
 
 void Motion::fill(const ProfileState& st, SetPoint* out, bool derivatives) const {
-  out->pose = pose_at_coordinate(st.position);
-  if (!derivatives) return;
   const double q1 = st.velocity, q2 = st.acceleration, q3 = st.jerk;
   switch (path_.kind) {
     case MotionKind::None:
+      out->pose = H_B_;
+      if (!derivatives) return;
       out->twist.setZero(); out->acceleration.setZero(); out->jerk.setZero();
       return;
     case MotionKind::Linear: {
+      out->pose = H_B_;
       const Eigen::Vector3d& u = path_.direction;
+      out->pose.topRightCorner<3, 1>() += st.position * u;
+      if (!derivatives) return;
       out->twist << Eigen::Vector3d::Zero(), q1 * u;
       out->acceleration << Eigen::Vector3d::Zero(), q2 * u;
       out->jerk << Eigen::Vector3d::Zero(), q3 * u;
@@ -71,10 +80,14 @@ void Motion::fill(const ProfileState& st, SetPoint* out, bool derivatives) const
     case MotionKind::Screw: {
       const ScrewParameters& sp = path_.screw;
       const Eigen::Vector3d& n = sp.axis;
-      const double s = std::sin(st.position), c = std::cos(st.position);
+      const Trig tr(st.position);
+      out->pose = H_B_;
+      out->pose.topLeftCorner<3, 3>() += tr.s * KR_ + tr.omc * K2R_;  // Rot(n, phi) R_B
+      out->pose.topRightCorner<3, 1>() += tr.omc * sp.r - tr.s * sp.r90 + (st.position * sp.pitch) * n;
+      if (!derivatives) return;
       // e = -r(phi) (axis -> set-point), n x e = -r90(phi), r90(phi) = c r90 - s r.
-      const Eigen::Vector3d e = -(c * sp.r + s * sp.r90);
-      const Eigen::Vector3d nxe = -(c * sp.r90 - s * sp.r);
+      const Eigen::Vector3d e = -(tr.c * sp.r + tr.s * sp.r90);
+      const Eigen::Vector3d nxe = tr.s * sp.r - tr.c * sp.r90;
       const Eigen::Vector3d tangent = nxe + sp.pitch * n;  // dp/dphi
       out->twist << q1 * n, q1 * tangent;
       out->acceleration << q2 * n, q2 * tangent - (q1 * q1) * e;

@@ -11,9 +11,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Golden-section iterations of the screw search (interval shrinks by 0.618 each): the
 // result is always feasible; these only set how close to the best duration it gets
-// (0.618^16 ~ 5e-4 of the search interval).
-constexpr int kOuterIterations = 16;
-constexpr int kInnerIterations = 16;
+// (0.618^12 ~ 3e-3 of the search interval, near the optimum ~1e-5 of the duration).
+constexpr int kOuterIterations = 12;
+constexpr int kInnerIterations = 12;
 
 // Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
 // violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.
@@ -130,7 +130,15 @@ double jerk_cap(const Helix& h, const Limit& lim, double V, double A) {
     // fails, bisect on [0, J] (g is increasing) for the largest feasible J.
     auto g = [&](double x) { return P * std::sqrt((x + V3) * (x + V3) + K2) + Q * x - j; };
     double J = u - V3;
-    if (g(J) > 0.0) {
+    double gJ = g(J);
+    if (gJ > 0.0) {
+      // One Newton step from the infeasible side with a rounding margin usually suffices.
+      const double s = std::sqrt((J + V3) * (J + V3) + K2);
+      const double dg = P * (J + V3) / s + Q;
+      if (dg > 0.0) {
+        const double J1 = J - (gJ + 4e-16 * j) / dg;
+        if (J1 >= 0.0 && g(J1) <= 0.0) { cap = std::min(cap, J1); continue; }
+      }
       double lo = 0.0, hi = J;
       if (g(lo) > 0.0) { cap = -1.0; break; }
       for (int it = 0; it < 64 && hi - lo > 1e-15 * hi; ++it) {

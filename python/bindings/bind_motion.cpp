@@ -5,6 +5,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -288,5 +289,57 @@ void bind_motion(py::module_& m) {
       .def_property_readonly("end_time", &mo::MotionSequence::end_time)
       .def_property_readonly("duration", &mo::MotionSequence::duration);
   bind_sampling<mo::MotionSequence>(seq);
+
+  // Timing loops in C++ for tests/benchmarks/bench_motion.py (no Python overhead inside).
+  m.def(
+      "benchmark_motion",
+      [](const py::object& H_start, const py::object& H_end, const mo::MotionLimits& limits, int plans,
+         int samples) {
+        const Eigen::Matrix4d A = pose_arg(H_start, "H_start"), B = pose_arg(H_end, "H_end");
+        using clock = std::chrono::steady_clock;
+        double sink = 0.0, plan_ns = 0.0, sample_ns = 0.0, pose_ns = 0.0;
+        {
+          py::gil_scoped_release release;
+          const auto t0 = clock::now();
+          for (int i = 0; i < plans; ++i) sink += mo::Motion(A, B, limits).duration();
+          const auto t1 = clock::now();
+          const mo::Motion motion(A, B, limits);
+          const double T = motion.duration();
+          const double dt = samples > 1 ? T / (samples - 1) : 0.0;
+          const auto t2 = clock::now();
+          for (int i = 0; i < samples; ++i) sink += motion.sample(i * dt).jerk[5];
+          const auto t3 = clock::now();
+          for (int i = 0; i < samples; ++i) sink += motion.pose(i * dt)(0, 3);
+          const auto t4 = clock::now();
+          plan_ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / std::max(plans, 1);
+          sample_ns = std::chrono::duration<double, std::nano>(t3 - t2).count() / std::max(samples, 1);
+          pose_ns = std::chrono::duration<double, std::nano>(t4 - t3).count() / std::max(samples, 1);
+        }
+        py::dict out;
+        out["plan_ns"] = plan_ns;
+        out["setpoint_ns"] = sample_ns;
+        out["pose_ns"] = pose_ns;
+        out["checksum"] = sink;
+        return out;
+      },
+      py::arg("H_start"), py::arg("H_end"), py::arg("limits"), py::arg("plans") = 100000,
+      py::arg("samples") = 1000000,
+      "Time planning (ns per Motion) and sampling (ns per full set-point: pose, twist, "
+      "acceleration, jerk; and per pose only) in C++.");
+  m.def(
+      "benchmark_profile",
+      [](double D, double V, double A, double J, int iterations) {
+        using clock = std::chrono::steady_clock;
+        double sink = 0.0, ns = 0.0;
+        {
+          py::gil_scoped_release release;
+          const auto t0 = clock::now();
+          for (int i = 0; i < iterations; ++i) sink += mo::SoftMotionProfile(D * (1.0 + 1e-9 * (i & 7)), V, A, J).duration();
+          ns = std::chrono::duration<double, std::nano>(clock::now() - t0).count() / std::max(iterations, 1);
+        }
+        return py::make_tuple(ns, sink);
+      },
+      py::arg("distance"), py::arg("v_max"), py::arg("a_max"), py::arg("j_max"), py::arg("iterations") = 1000000,
+      "Time constructing a SoftMotionProfile in C++ (ns per profile).");
 }
 }  // namespace posemotion::bindings
