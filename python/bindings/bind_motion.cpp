@@ -133,7 +133,34 @@ void bind_sampling(Cls& cls) {
           "jerk", [](const T& self, const py::object& t) {
             return sample(t, {6}, [&](double ti, double* d) { store(self.sample(ti).jerk, d); });
           },
-          py::arg("t"), "Time derivative of acceleration(t): (6,) or (N, 6).");
+          py::arg("t"), "Time derivative of acceleration(t): (6,) or (N, 6).")
+      .def(
+          "sample", [](const T& self, const py::object& t_obj) {
+            // All four in one pass over the times: (pose, twist, acceleration, jerk).
+            const Array t = as_array(t_obj, "t");
+            if (t.ndim() > 1) throw std::invalid_argument("t: expected a float or a 1-D array of times, got shape " + shape_of(t));
+            const bool scalar = t.ndim() == 0;
+            const py::ssize_t n = scalar ? 1 : t.shape(0);
+            auto shape = [&](std::vector<py::ssize_t> item) {
+              if (!scalar) item.insert(item.begin(), n);
+              return item;
+            };
+            Array H(shape({4, 4})), tw(shape({6})), acc(shape({6})), jerk(shape({6}));
+            double *dH = H.mutable_data(), *dt = tw.mutable_data(), *da = acc.mutable_data(), *dj = jerk.mutable_data();
+            const double* src = t.data();
+            {
+              py::gil_scoped_release release;
+              for (py::ssize_t i = 0; i < n; ++i) {
+                const mo::SetPoint s = self.sample(src[i]);
+                store(s.pose, dH + 16 * i);
+                store(s.twist, dt + 6 * i);
+                store(s.acceleration, da + 6 * i);
+                store(s.jerk, dj + 6 * i);
+              }
+            }
+            return py::make_tuple(H, tw, acc, jerk);
+          },
+          py::arg("t"), "(pose, twist, acceleration, jerk) at t in one pass: shapes as the single methods.");
 }
 
 mo::MotionLimits make_limits(const py::object& lv, const py::object& la, const py::object& lj,

@@ -68,8 +68,9 @@ def main() -> None:
     t = np.linspace(0, m.duration, 1_000_000 // k)
     dt = per_call(lambda: m.pose(t), 3) / t.size
     rows.append(("set-points/s, Python vectorised m.pose(t), N=1e6", f"{1 / dt:.3g} /s", f"{dt * 1e9:.1f} ns each"))
-    dt = per_call(lambda: (m.pose(t), m.twist(t), m.acceleration(t), m.jerk(t)), 2) / t.size
-    rows.append(("set-points/s, Python vectorised pose+twist+acc+jerk", f"{1 / dt:.3g} /s", f"{dt * 1e9:.1f} ns each"))
+    dt = per_call(lambda: m.sample(t), 3) / t.size
+    rows.append(("set-points/s, Python vectorised m.sample(t) (all four), N=1e6", f"{1 / dt:.3g} /s",
+                 f"{dt * 1e9:.1f} ns each"))
     dt = per_call(lambda: m.pose(0.7), 100_000 // k)
     rows.append(("Python scalar call m.pose(0.7)", f"{dt * 1e6:.2f} us", "per call (Python overhead)"))
 

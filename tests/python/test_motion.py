@@ -115,6 +115,12 @@ def test_shapes_scalar_and_vector():
         out = f(t)
         assert out.shape == shape
         np.testing.assert_array_equal(out[3], f(float(t[3])))
+    H, tw, acc, jerk = m.sample(t)
+    np.testing.assert_array_equal(H, m.pose(t))
+    np.testing.assert_array_equal(tw, m.twist(t))
+    np.testing.assert_array_equal(acc, m.acceleration(t))
+    np.testing.assert_array_equal(jerk, m.jerk(t))
+    assert m.sample(0.3)[0].shape == (4, 4)
     p = pm.SoftMotionProfile(1.0, 1.0, 0.5, 2.0)
     assert isinstance(p.position(0.2), float)
     assert p.velocity(np.array([0.1, 0.2])).shape == (2,)
