@@ -13,6 +13,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // result is always feasible; these only set how close to the best duration it gets
 // (0.618^12 ~ 3e-3 of the search interval, near the optimum ~1e-5 of the duration).
 constexpr int kOuterIterations = 12;
+// A greedy screw choice within this relative margin of the duration lower bound is kept.
+constexpr double kGreedyTolerance = 1e-4;
 constexpr int kInnerIterations = 12;
 
 // Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
@@ -229,19 +231,30 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
   if (path.kind == MotionKind::Rotation) return out;
 
   const Helix h = make_helix(path.screw);
+  const double theta = path.screw.angle;
   const double V_top = std::min(caps.V, velocity_cap(h, limits.linear_velocity));
-  // Fast path: the largest V, then the largest A at V, then the largest J at (V, A);
-  // optimal whenever A and J are not reduced by the centripetal terms.
+  // Lower bound on the duration: drop the centripetal terms (V = 0 in the acceleration
+  // and jerk bounds). The feasible set lies inside {V <= V_top, A <= A_lb, J <= J_lb} and
+  // the duration does not increase with any limit, so no feasible choice is faster.
+  const double A_lb = std::min(caps.A, acceleration_cap(h, limits.linear_acceleration, 0.0));
+  const double J_lb = std::min(caps.J, jerk_cap(h, limits.linear_jerk, 0.0, 0.0));
+  out.duration_lower_bound = SoftMotionProfile::duration_of(theta, V_top, A_lb, J_lb);
+  // Greedy candidate: the largest V, then the largest A at V, then the largest J at (V, A).
+  // Accepted when within kGreedyTolerance of the lower bound (always when the centripetal
+  // terms are negligible); otherwise the search below runs and the better one is kept.
+  double best_T = kInf;
   {
     const double A = std::min(caps.A, acceleration_cap(h, limits.linear_acceleration, V_top));
     const double J = A > 0.0 ? std::min(caps.J, jerk_cap(h, limits.linear_jerk, V_top, A)) : -1.0;
-    if (A == caps.A && J == caps.J) {
+    if (A > 0.0 && J > 0.0) {
       out.velocity = V_top;
-      return out;
+      out.acceleration = A;
+      out.jerk = J;
+      best_T = SoftMotionProfile::duration_of(theta, V_top, A, J);
+      if (best_T <= out.duration_lower_bound * (1.0 + kGreedyTolerance)) return out;
     }
   }
   out.searched = true;
-  const double theta = path.screw.angle;
   const double V_hi = std::min(V_top, centripetal_velocity_cap(h, limits.linear_acceleration,
                                                                limits.linear_jerk));
   auto best_A = [&](double V, double* duration) {
@@ -266,9 +279,11 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
   const double V = golden_minimise(T_of_V, 0.0, V_hi, kOuterIterations);
   double T;
   const double A = best_A(V, &T);
-  out.velocity = V;
-  out.acceleration = A;
-  out.jerk = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+  if (T < best_T) {
+    out.velocity = V;
+    out.acceleration = A;
+    out.jerk = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+  }
   return out;
 }
 

@@ -22,10 +22,12 @@
 //             |a_i| <= rho s_i sqrt(A^2 + V^4) + |lambda n_i| A,
 //             |j_i| <= rho s_i sqrt((J + V^3)^2 + 9 V^2 A^2) + |lambda n_i| J.
 // These hold over the whole path, whatever its angle. (V, A, J) are chosen inside this
-// feasible set to minimise the profile's duration: if every bound is slack at the
-// angular limits, those are used (time-optimal); otherwise a nested golden-section search
-// over V and A (J then at its largest feasible value). Screws are therefore safe but not
-// exactly time-optimal: the bounds are worst cases over the path.
+// feasible set to minimise the profile's duration: the greedy choice (largest V, then
+// largest A at V, then largest J) is kept when its duration is within 1e-4 of a lower
+// bound (the same problem without centripetal terms), otherwise a nested golden-section
+// search over V and A (J then at its largest feasible value) runs and the better choice is
+// kept. Screws are therefore safe but not exactly time-optimal: the bounds are worst cases
+// over the path; duration_lower_bound bounds the loss.
 #include "motion/motion_limits.hpp"
 #include "motion/screw_path.hpp"
 
@@ -33,7 +35,10 @@ namespace posemotion::motion {
 
 struct ProfileLimits {
   double velocity = 0.0, acceleration = 0.0, jerk = 0.0;
-  bool searched = false;  // true when the helix bounds were binding (screws only)
+  bool searched = false;  // true when the greedy screw choice was not provably near-optimal
+  // Screws: no profile within the limits is faster than this (centripetal terms dropped);
+  // linear motions and rotations: 0 (their profile is exactly time-optimal).
+  double duration_lower_bound = 0.0;
 };
 
 ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits);

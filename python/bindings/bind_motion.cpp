@@ -268,7 +268,11 @@ void bind_motion(py::module_& m) {
         const auto& p = x.profile_limits();
         return py::make_tuple(p.velocity, p.acceleration, p.jerk);
       }, "(V, A, J) given to the 1-DoF profile (before its sqrt(J V) clamp).")
-      .def_property_readonly("limits_searched", [](const mo::Motion& x) { return x.profile_limits().searched; })
+      .def_property_readonly("limits_searched", [](const mo::Motion& x) { return x.profile_limits().searched; },
+                             "True when a screw's greedy limits were not provably within 1e-4 of optimal and a search ran.")
+      .def_property_readonly("duration_lower_bound", [](const mo::Motion& x) {
+        return x.kind() == mo::MotionKind::Screw ? x.profile_limits().duration_lower_bound : x.duration();
+      }, "No profile within the limits is faster (screws: centripetal terms dropped; otherwise the duration itself).")
       .def_property_readonly("start_pose", &mo::Motion::start_pose)
       .def_property_readonly("end_pose", &mo::Motion::end_pose);
   bind_sampling<mo::Motion>(motion);

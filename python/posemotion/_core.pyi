@@ -92,6 +92,7 @@ class Motion:
     length: float
     profile_limits: tuple[float, float, float]
     limits_searched: bool
+    duration_lower_bound: float
     start_pose: np.ndarray
     end_pose: np.ndarray
     def pose(self, t: _Times) -> np.ndarray: ...

@@ -131,7 +131,7 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
   const long cases = env_long("POSEMOTION_PROPERTY_CASES", kDefaultCases);
   Generator gen(static_cast<unsigned long>(env_long("POSEMOTION_PROPERTY_SEED", 20261213)));
   long failures = 0, screws = 0, searched = 0;
-  double worst_end_p = 0, worst_end_r = 0, worst_limit = 0, worst_fd = 0;
+  double worst_end_p = 0, worst_end_r = 0, worst_limit = 0, worst_fd = 0, worst_gap = 0;
   for (long k = 0; k < cases && failures < 5; ++k) {
     const Case c = gen.make();
     const m::Motion mo(c.H_B, c.H_E, c.limits);
@@ -144,6 +144,13 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
     };
     if (mo.kind() == m::MotionKind::Screw) ++screws;
     if (mo.profile_limits().searched) ++searched;
+    if (mo.kind() == m::MotionKind::Screw) {
+      // The certified lower bound must hold (no feasible profile is faster) and the
+      // planned duration is compared with it to bound the screw's loss of optimality.
+      const double lb = mo.profile_limits().duration_lower_bound;
+      if (!(lb > 0.0 && T >= lb * (1 - 1e-12))) fail("duration below its lower bound");
+      worst_gap = std::max(worst_gap, T / lb - 1.0);
+    }
 
     // Start and end poses.
     const Eigen::Matrix4d H0 = mo.pose(0.0), HT = mo.pose(T);
@@ -254,8 +261,9 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
     }
     if (!ok) ++failures;
   }
-  std::printf("[property] %ld cases (%ld screws, %ld with binding helix bounds): worst end error %.3g m, "
-              "%.3g rad; worst sampled/limit %.12f; worst FD error/tolerance %.3g\n",
-              cases, screws, searched, worst_end_p, worst_end_r, worst_limit, worst_fd);
+  std::printf("[property] %ld cases (%ld screws, %ld searched): worst end error %.3g m, "
+              "%.3g rad; worst sampled/limit %.12f; worst FD error/tolerance %.3g; "
+              "worst screw duration / lower bound - 1: %.3g\n",
+              cases, screws, searched, worst_end_p, worst_end_r, worst_limit, worst_fd, worst_gap);
   EXPECT_EQ(failures, 0);
 }
