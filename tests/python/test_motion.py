@@ -246,3 +246,12 @@ def test_sequence_errors():
     bad[0, 0] = 2
     with pytest.raises(ValueError, match=r"motion 1 .*H_end"):
         pm.MotionSequence([P["H0"], P["H1"], bad], limits())
+
+
+def test_screw_duration_is_certified_near_optimal():
+    # Motion 1 with the report's velocity limits: the centripetal acceleration (0.06 m/s^2
+    # at 0.3077 rad/s) costs little; no profile within the limits is faster than the bound.
+    m = pm.plan_motion(P["H0"], P["H1"], limits())
+    assert m.duration_lower_bound <= m.duration <= 1.01 * m.duration_lower_bound
+    lin = pm.plan_motion(P["H3"], P["H4"], limits())
+    assert lin.duration_lower_bound == lin.duration  # linear motions are exactly time-optimal
