@@ -94,6 +94,8 @@ def main() -> None:
     except ImportError:
         rows.append(("Ruckig", "not installed", "pip install ruckig"))
 
+    rows.append(("machine load average (1 min) during the run", f"{os.getloadavg()[0]:.2f}",
+                 f"{os.cpu_count()} cores; timings scale with contention"))
     width = max(len(r[0]) for r in rows)
     print(f"{'measurement':<{width}} | {'value':>22} | note")
     print("-" * (width + 50))
