@@ -68,6 +68,12 @@ def main() -> None:
     t = np.linspace(0, m.duration, 1_000_000 // k)
     dt = per_call(lambda: m.pose(t), 3) / t.size
     rows.append(("set-points/s, Python vectorised m.pose(t), N=1e6", f"{1 / dt:.3g} /s", f"{dt * 1e9:.1f} ns each"))
+    t_small = np.linspace(0, m.duration, 10_000)
+    dt = per_call(lambda: m.pose(t_small), 300 // k) / t_small.size
+    rows.append(("set-points/s, Python vectorised m.pose(t), N=1e4", f"{1 / dt:.3g} /s", f"{dt * 1e9:.1f} ns each"))
+    dt = per_call(lambda: m.sample(t_small), 300 // k) / t_small.size
+    rows.append(("set-points/s, Python vectorised m.sample(t) (all four), N=1e4", f"{1 / dt:.3g} /s",
+                 f"{dt * 1e9:.1f} ns each"))
     dt = per_call(lambda: m.sample(t), 3) / t.size
     rows.append(("set-points/s, Python vectorised m.sample(t) (all four), N=1e6", f"{1 / dt:.3g} /s",
                  f"{dt * 1e9:.1f} ns each"))
