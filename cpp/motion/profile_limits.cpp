@@ -1,0 +1,290 @@
+#include "motion/profile_limits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "motion/soft_motion_profile.hpp"
+
+namespace posemotion::motion {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Golden-section iterations of the screw search (interval shrinks by 0.618 each): the
+// result is always feasible; these only set how close to the best duration it gets
+// (0.618^12 ~ 3e-3 of the search interval, near the optimum ~1e-5 of the duration).
+constexpr int kOuterIterations = 12;
+// A greedy screw choice within this relative margin of the duration lower bound is kept.
+constexpr double kGreedyTolerance = 1e-4;
+constexpr int kInnerIterations = 12;
+
+// Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
+// violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.
+double solve_hyperbolic(double P, double Q, double a, double c2) {
+  if (P == 0.0) return Q == 0.0 ? kInf : a / Q;
+  const double num = a * a - P * P * c2;
+  if (num < 0.0) return -1.0;
+  if (num == 0.0) return 0.0;  // on the boundary (and 0/0 below otherwise)
+  const double disc = std::max(0.0, a * a + (Q * Q - P * P) * c2);
+  const double den = a * Q + P * std::sqrt(disc);
+  return den > 0.0 ? num / den : 0.0;
+}
+
+// The helix geometry entering the bounds, per world axis.
+struct Helix {
+  double rho, lambda, L;
+  Eigen::Vector3d P, Q;  // P_i = rho s_i, Q_i = |lambda n_i|
+};
+
+Helix make_helix(const ScrewParameters& s) {
+  Helix h;
+  h.rho = s.r.norm();
+  h.lambda = s.pitch;
+  h.L = std::hypot(h.rho, h.lambda);
+  for (int i = 0; i < 3; ++i) {
+    const double ni = s.axis[i];
+    // s_i = sqrt(1 - n_i^2) computed from the other two components: 1 - n_i^2 cancels
+    // when n is nearly axis i, and s_i then decides the in-plane bound.
+    const double nj = s.axis[(i + 1) % 3], nk = s.axis[(i + 2) % 3];
+    h.P[i] = h.rho * std::hypot(nj, nk);
+    h.Q[i] = std::abs(h.lambda * ni);
+  }
+  return h;
+}
+
+// Largest V allowed by the linear velocity limit.
+double velocity_cap(const Helix& h, const Limit& lim) {
+  if (!lim.per_axis) return h.L > 0.0 ? lim.value.x() / h.L : kInf;
+  double cap = kInf;
+  for (int i = 0; i < 3; ++i) {
+    const double k = h.P[i] + h.Q[i];
+    if (k > 0.0) cap = std::min(cap, lim.value[i] / k);
+  }
+  return cap;
+}
+
+// Supremum of V for which some A > 0 and J > 0 are feasible (centripetal terms alone).
+double centripetal_velocity_cap(const Helix& h, const Limit& acc, const Limit& jerk) {
+  double cap = kInf;
+  for (int i = 0; i < (acc.per_axis ? 3 : 1); ++i) {
+    const double P = acc.per_axis ? h.P[i] : h.rho;
+    if (P > 0.0) cap = std::min(cap, std::sqrt(acc.value[i] / P));
+  }
+  for (int i = 0; i < (jerk.per_axis ? 3 : 1); ++i) {
+    const double P = jerk.per_axis ? h.P[i] : h.rho;
+    if (P > 0.0) cap = std::min(cap, std::cbrt(jerk.value[i] / P));
+  }
+  return cap;
+}
+
+// Largest A allowed by the linear acceleration limit at velocity bound V (-1: none).
+double acceleration_cap(const Helix& h, const Limit& lim, double V) {
+  const double V4 = V * V * V * V;
+  if (!lim.per_axis) {
+    const double a = lim.value.x();
+    const double num = a * a - V4 * h.rho * h.rho;
+    if (num < 0.0) return -1.0;
+    return h.L > 0.0 ? std::sqrt(num) / h.L : kInf;
+  }
+  double cap = kInf;
+  for (int i = 0; i < 3; ++i) cap = std::min(cap, solve_hyperbolic(h.P[i], h.Q[i], lim.value[i], V4));
+  return cap;
+}
+
+// Supremum of A for which some J > 0 is feasible at velocity bound V.
+double acceleration_cap_from_jerk(const Helix& h, const Limit& lim, double V) {
+  const double V6 = V * V * V * V * V * V;
+  double cap = kInf;
+  for (int i = 0; i < (lim.per_axis ? 3 : 1); ++i) {
+    const double P = lim.per_axis ? h.P[i] : h.rho;
+    if (P == 0.0) continue;
+    const double x = lim.value[i] * lim.value[i] / (P * P) - V6;
+    cap = std::min(cap, x > 0.0 ? std::sqrt(x) / (3.0 * V) : -1.0);
+  }
+  return cap;
+}
+
+// Largest J allowed by the linear jerk limit at bounds V, A (-1: none).
+double jerk_cap(const Helix& h, const Limit& lim, double V, double A) {
+  const double V3 = V * V * V;
+  const double K2 = 9.0 * V * V * A * A;
+  if (!lim.per_axis) {
+    // rho^2 (J + V^3)^2 + lambda^2 J^2 + rho^2 K2 <= j^2, a quadratic in J.
+    const double j = lim.value.x();
+    const double r2 = h.rho * h.rho, L2 = h.L * h.L;
+    if (L2 == 0.0) return kInf;
+    const double num = j * j - r2 * (V3 * V3 + K2);
+    if (num < 0.0) return -1.0;
+    const double disc = r2 * r2 * V3 * V3 + L2 * num;
+    return num / (r2 * V3 + std::sqrt(disc));
+  }
+  double cap = kInf;
+  for (int i = 0; i < 3; ++i) {
+    // P sqrt(u^2 + K2) + Q u <= j + Q V^3 with u = J + V^3.
+    const double P = h.P[i], Q = h.Q[i], j = lim.value[i];
+    if (P == 0.0) {  // axial component only: Q J <= j
+      if (Q > 0.0) cap = std::min(cap, j / Q);
+      continue;
+    }
+    const double u = solve_hyperbolic(P, Q, j + Q * V3, K2);
+    if (!(u >= V3)) { cap = -1.0; break; }
+    // u - V^3 cancels when V^3 >> J (tiny rho) and may land on the infeasible side by
+    // rounding: check g(J) = P sqrt((J + V^3)^2 + K2) + Q J - j <= 0 directly and, if it
+    // fails, bisect on [0, J] (g is increasing) for the largest feasible J.
+    auto g = [&](double x) { return P * std::sqrt((x + V3) * (x + V3) + K2) + Q * x - j; };
+    double J = u - V3;
+    double gJ = g(J);
+    if (gJ > 0.0) {
+      // One Newton step from the infeasible side with a rounding margin usually suffices.
+      const double s = std::sqrt((J + V3) * (J + V3) + K2);
+      const double dg = P * (J + V3) / s + Q;
+      if (dg > 0.0) {
+        const double J1 = J - (gJ + 4e-16 * j) / dg;
+        if (J1 >= 0.0 && g(J1) <= 0.0) { cap = std::min(cap, J1); continue; }
+      }
+      double lo = 0.0, hi = J;
+      if (g(lo) > 0.0) { cap = -1.0; break; }
+      for (int it = 0; it < 64 && hi - lo > 1e-15 * hi; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (g(mid) <= 0.0 ? lo : hi) = mid;
+      }
+      J = lo;
+    }
+    cap = std::min(cap, J);
+  }
+  return cap;
+}
+
+struct Caps {
+  double V, A, J;  // angular limits along the axis
+};
+
+// Golden-section minimisation of f on [lo, hi]; also tries hi itself (the limits are
+// often binding there) and returns the best argument found.
+template <class F>
+double golden_minimise(F f, double lo, double hi, int iterations) {
+  constexpr double g = 0.6180339887498949;
+  double best_x = hi, best_f = f(hi);
+  double a = lo, b = hi;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  double f1 = f(x1), f2 = f(x2);
+  for (int k = 0; k < iterations; ++k) {
+    if (f1 <= f2) {
+      b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = f(x1);
+    } else {
+      a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = f(x2);
+    }
+  }
+  if (f1 < best_f) { best_f = f1; best_x = x1; }
+  if (f2 < best_f) { best_x = x2; }
+  return best_x;
+}
+
+}  // namespace
+
+double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V,
+                         double A, double J, int* which) {
+  const Helix h = make_helix(screw);
+  const Limit& lv = limits.linear_velocity;
+  const Limit& la = limits.linear_acceleration;
+  const Limit& lj = limits.linear_jerk;
+  const double V2 = V * V, V3 = V2 * V;
+  const double in_plane_a = std::sqrt(A * A + V2 * V2);
+  const double in_plane_j = std::sqrt((J + V3) * (J + V3) + 9.0 * V2 * A * A);
+  double worst = 0.0;
+  auto take = [&](double ratio, int id) {
+    if (ratio > worst) {
+      worst = ratio;
+      if (which) *which = id;
+    }
+  };
+  if (!lv.per_axis) take(V * h.L / lv.value.x(), 0);
+  if (!la.per_axis) take(std::hypot(A * h.L, V2 * h.rho) / la.value.x(), 1);
+  if (!lj.per_axis) take(std::hypot(h.rho * in_plane_j, h.lambda * J) / lj.value.x(), 2);
+  for (int i = 0; i < 3; ++i) {
+    if (lv.per_axis) take(V * (h.P[i] + h.Q[i]) / lv.value[i], 3 + i);
+    if (la.per_axis) take((h.P[i] * in_plane_a + h.Q[i] * A) / la.value[i], 6 + i);
+    if (lj.per_axis) take((h.P[i] * in_plane_j + h.Q[i] * J) / lj.value[i], 9 + i);
+  }
+  return worst;
+}
+
+bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V,
+                         double A, double J, double rel) {
+  return helix_limit_ratio(screw, limits, V, A, J, nullptr) <= 1.0 + rel;
+}
+
+ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits) {
+  ProfileLimits out;
+  if (path.kind == MotionKind::None) return out;
+  if (path.kind == MotionKind::Linear) {
+    out.velocity = limits.linear_velocity.along(path.direction);
+    out.acceleration = limits.linear_acceleration.along(path.direction);
+    out.jerk = limits.linear_jerk.along(path.direction);
+    return out;
+  }
+  const Eigen::Vector3d& n = path.screw.axis;
+  const Caps caps{limits.angular_velocity.along(n), limits.angular_acceleration.along(n),
+                  limits.angular_jerk.along(n)};
+  out.velocity = caps.V;
+  out.acceleration = caps.A;
+  out.jerk = caps.J;
+  if (path.kind == MotionKind::Rotation) return out;
+
+  const Helix h = make_helix(path.screw);
+  const double theta = path.screw.angle;
+  const double V_top = std::min(caps.V, velocity_cap(h, limits.linear_velocity));
+  // Lower bound on the duration: drop the centripetal terms (V = 0 in the acceleration
+  // and jerk bounds). The feasible set lies inside {V <= V_top, A <= A_lb, J <= J_lb} and
+  // the duration does not increase with any limit, so no feasible choice is faster.
+  const double A_lb = std::min(caps.A, acceleration_cap(h, limits.linear_acceleration, 0.0));
+  const double J_lb = std::min(caps.J, jerk_cap(h, limits.linear_jerk, 0.0, 0.0));
+  out.duration_lower_bound = SoftMotionProfile::duration_of(theta, V_top, A_lb, J_lb);
+  // Greedy candidate: the largest V, then the largest A at V, then the largest J at (V, A).
+  // Accepted when within kGreedyTolerance of the lower bound (always when the centripetal
+  // terms are negligible); otherwise the search below runs and the better one is kept.
+  double best_T = kInf;
+  {
+    const double A = std::min(caps.A, acceleration_cap(h, limits.linear_acceleration, V_top));
+    const double J = A > 0.0 ? std::min(caps.J, jerk_cap(h, limits.linear_jerk, V_top, A)) : -1.0;
+    if (A > 0.0 && J > 0.0) {
+      out.velocity = V_top;
+      out.acceleration = A;
+      out.jerk = J;
+      best_T = SoftMotionProfile::duration_of(theta, V_top, A, J);
+      if (best_T <= out.duration_lower_bound * (1.0 + kGreedyTolerance)) return out;
+    }
+  }
+  out.searched = true;
+  const double V_hi = std::min(V_top, centripetal_velocity_cap(h, limits.linear_acceleration,
+                                                               limits.linear_jerk));
+  auto best_A = [&](double V, double* duration) {
+    const double A_hi = std::min({caps.A, acceleration_cap(h, limits.linear_acceleration, V),
+                                  acceleration_cap_from_jerk(h, limits.linear_jerk, V)});
+    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
+    auto T_of_A = [&](double A) {
+      if (!(A > 0.0)) return kInf;
+      const double J = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+      return J > 0.0 ? SoftMotionProfile::duration_of(theta, V, A, J) : kInf;
+    };
+    const double A = golden_minimise(T_of_A, 0.0, A_hi, kInnerIterations);
+    *duration = T_of_A(A);
+    return A;
+  };
+  auto T_of_V = [&](double V) {
+    if (!(V > 0.0)) return kInf;
+    double T;
+    best_A(V, &T);
+    return T;
+  };
+  const double V = golden_minimise(T_of_V, 0.0, V_hi, kOuterIterations);
+  double T;
+  const double A = best_A(V, &T);
+  if (T < best_T) {
+    out.velocity = V;
+    out.acceleration = A;
+    out.jerk = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+  }
+  return out;
+}
+
+}  // namespace posemotion::motion
