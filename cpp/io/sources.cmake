@@ -1,4 +1,7 @@
 # Sources of the io component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
+  point_cloud_ply.cpp
+  point_cloud_pcd.cpp
 )
 set(COMPONENT_DEPS geometry)
+set(COMPONENT_USES_PCL ON)

@@ -1,0 +1,77 @@
+#pragma once
+// Iterative closest point refinement of a rigid transform T_target_source (maps source
+// points into the target frame: x_target = R x_source + t).
+//
+// Objectives (selected by IcpMethod), each minimised over correspondences (p_i, q_i)
+// with p_i = T p_source_i:
+//   point-to-point  sum w ||p - q||^2, solved in closed form (Horn / Umeyama: SVD of
+//                   the weighted cross-covariance) per iteration;
+//   point-to-plane  sum w (n_q . (p - q))^2 (Chen & Medioni 1991), linearised for a
+//                   small twist and solved as 6x6 Gauss-Newton normal equations;
+//   symmetric       sum w ((p - q) . (n_p + n_q))^2 with half the rotation applied to
+//                   each side (Rusinkiewicz, SIGGRAPH 2019), wider basin.
+// Gauss-Newton updates are applied through the exact SE(3) exponential, so the rotation
+// block stays orthonormal. Robust kernels (Huber, Tukey, Cauchy) enter by iteratively
+// reweighted least squares with weights w(r) at the stated scale.
+// Correspondences: nearest target point within max_distance (KD-tree), or projective
+// association into an organized depth image (icp_projective), optionally rejected when
+// source and target normals differ by more than max_normal_angle.
+//
+// Honest convergence: `converged` is true only when an update's rotation fell below
+// rotation_tolerance (rad) AND its translation below translation_tolerance (m).
+// Every other stop sets converged = false and names the reason.
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "icp/point_types.hpp"
+
+namespace posemotion::icp {
+
+enum class IcpMethod { kPointToPoint, kPointToPlane, kSymmetric };
+enum class RobustKernel { kNone, kHuber, kTukey, kCauchy };
+
+struct IcpOptions {
+  IcpMethod method = IcpMethod::kPointToPlane;
+  int max_iterations = 50;
+  double max_distance = 0.02;            // correspondence cut (m)
+  double max_normal_angle = 3.14159265358979323846;  // rad; < pi needs normals on both sides
+  double rotation_tolerance = 1e-6;      // rad, of one update
+  double translation_tolerance = 1e-6;   // m, of one update
+  RobustKernel kernel = RobustKernel::kNone;
+  double kernel_scale = 0.01;            // m, residual scale of the robust kernel
+  int min_correspondences = 10;
+  int num_threads = 0;                   // <= 0: all OpenMP threads; results do not depend on it
+  int normal_neighbours = 20;            // k for normals estimated when none are given
+};
+
+struct IcpResult {
+  Eigen::Matrix4d T_target_source = Eigen::Matrix4d::Identity();
+  bool converged = false;
+  int iterations = 0;             // updates applied
+  double rmse = 0.0;              // m, sqrt(mean ||T p - q||^2) over inliers at the returned T
+  double fitness = 0.0;           // inliers / source points at the returned T
+  int num_correspondences = 0;    // inliers at the returned T
+  std::string reason;             // why it stopped
+};
+
+// Checks the options; throws std::invalid_argument naming the bad field.
+void validate_options(const IcpOptions& options);
+
+// Nearest-neighbour ICP. Normals are optional: point-to-plane estimates target normals
+// (and symmetric both sides') by PCA over options.normal_neighbours when they are null.
+IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d& T_init,
+              const IcpOptions& options, const Points* source_normals = nullptr,
+              const Points* target_normals = nullptr);
+
+// Projective ICP against an organized target: a depth image (CV_16U * depth_scale or
+// CV_32F metres) seen through K. The target frame is the camera frame, so the result is
+// T_cam_source. Each transformed source point is projected into the image and matched
+// to the closest valid pixel point in the (2 window + 1)^2 neighbourhood of its pixel.
+// Target normals come from the depth image (cross products, estimate_normals_organized).
+IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K,
+                         double depth_scale, const Eigen::Matrix4d& T_init,
+                         const IcpOptions& options, int window = 1,
+                         const Points* source_normals = nullptr);
+
+}  // namespace posemotion::icp

@@ -1,0 +1,41 @@
+#pragma once
+// Point-set helpers for ICP: back-projection of a depth image, surface normals
+// (PCA over nearest neighbours, or cross products on an organized cloud) and voxel
+// downsampling. All distances in metres; K is the 3x3 pinhole matrix
+// [fx 0 cx; 0 fy cy; 0 0 1] of the depth camera.
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "icp/point_types.hpp"
+
+namespace posemotion::icp {
+
+// Checks K (finite, fx, fy > 0, zero skew entries below the diagonal, last row 0 0 1).
+void require_intrinsics(const Eigen::Matrix3d& K, const std::string& name = "K");
+
+// Back-projects depth (CV_16U scaled by depth_scale to metres, or CV_32F already in
+// metres, depth_scale ignored) through K: x = (u - cx) z / fx, y = (v - cy) z / fy.
+// Invalid depth (0 or NaN/inf) is dropped; with organized = true every pixel gives a
+// row (row index v * W + u) and invalid ones are NaN.
+Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
+                       bool organized);
+
+// Unit normals by PCA of the k nearest neighbours of every point (the eigenvector of
+// the smallest covariance eigenvalue), flipped to face `viewpoint`.
+Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& viewpoint,
+                            int num_threads = 0);
+
+// Normals of an organized cloud (rows v * width + u, NaN rows invalid) from the cross
+// product of central differences (u+1 - u-1) x (v+1 - v-1), facing `viewpoint`;
+// NaN where a neighbour is invalid or the neighbours jump by more than
+// max_depth_jump (metres, a depth discontinuity, not a surface).
+Points estimate_normals_organized(const Points& organized, int height, int width,
+                                  const Eigen::Vector3d& viewpoint, double max_depth_jump);
+
+// Mean of the points in each occupied voxel of edge voxel_size (> 0), in order of the
+// voxels' first point. When normals has as many rows as points, *out_normals gets the
+// renormalized mean normal per voxel.
+Points voxel_downsample(const Points& points, double voxel_size, const Points* normals = nullptr,
+                        Points* out_normals = nullptr);
+
+}  // namespace posemotion::icp

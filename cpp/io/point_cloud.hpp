@@ -1,0 +1,32 @@
+#pragma once
+// Reading point sets from files: PCD (through PCL's io) and PLY vertex elements.
+//
+// A point set is what ICP consumes: xyz (metres, as stored in the file), and normals
+// and colours when the file has them. Faces, range grids and other elements are
+// skipped. Corrupt or unsupported files throw std::invalid_argument naming the file.
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+
+namespace posemotion::io {
+
+struct PointCloudData {
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> points;
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals;  // 0 rows when absent
+  Eigen::Matrix<uint8_t, Eigen::Dynamic, 3, Eigen::RowMajor> colors;  // RGB, 0 rows when absent
+  bool organized = false;  // PCD with height > 1 (rows are v * width + u)
+  int width = 0, height = 0;
+};
+
+// Dispatches on the extension (.pcd, .ply; case-insensitive).
+PointCloudData read_point_cloud(const std::string& path);
+
+// PLY: ascii, binary_little_endian or binary_big_endian; vertex properties x y z and
+// optionally nx ny nz and red green blue (any numeric type). Tolerates CRLF line ends.
+PointCloudData read_ply_points(const std::string& path);
+
+// PCD (any PCL encoding: ascii, binary, binary_compressed): fields x y z, optionally
+// normal_x normal_y normal_z and rgb / rgba. Needs PCL (POSEMOTION_WITH_PCL).
+PointCloudData read_pcd_points(const std::string& path);
+
+}  // namespace posemotion::io
