@@ -28,6 +28,8 @@ PointCloudData read_pcd_points(const std::string& path) {
     throw std::invalid_argument(path + ": corrupt PCD file (" + e.what() + ")");
   }
   if (status < 0) throw std::invalid_argument(path + ": corrupt or unreadable PCD file");
+  if (static_cast<size_t>(blob.width) * blob.height == 0 || blob.data.empty())
+    throw std::invalid_argument(path + ": PCD file holds no points (corrupt or incomplete header?)");
   auto has = [&](const char* name) {
     for (const auto& f : blob.fields) if (f.name == name) return true;
     return false;

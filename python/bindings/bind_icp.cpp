@@ -1,6 +1,295 @@
-// Bindings of the icp component (cpp/icp). Nothing is bound yet.
+// Bindings of the icp component (cpp/icp) and of the point-set readers of cpp/io
+// (io/point_cloud.hpp; bound here so bind_io.cpp stays with the mesh readers).
+// Thin: convert and validate arrays, release the GIL, call the core.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <sstream>
+
 #include "bindings.hpp"
+#include "icp/icp.hpp"
+#include "icp/point_ops.hpp"
+#include "io/point_cloud.hpp"
+
+namespace py = pybind11;
 
 namespace posemotion::bindings {
-void bind_icp(pybind11::module_& m) { (void)m; }
+namespace {
+
+using icp::Points;
+using RowMatrix4d = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
+
+std::string shape_of(const py::array& a) {
+  std::ostringstream s;
+  s << "(";
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) s << (d ? ", " : "") << a.shape(d);
+  s << (a.ndim() == 1 ? ",)" : ")") << " " << py::str(a.dtype()).cast<std::string>();
+  return s.str();
+}
+
+py::array as_numeric_array(const py::object& obj, const std::string& name) {
+  py::array a = py::array::ensure(obj);
+  if (!a) throw std::invalid_argument(name + ": expected an array-like of numbers");
+  const char kind = a.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw std::invalid_argument(name + ": expected a numeric array, got dtype " +
+                                py::str(a.dtype()).cast<std::string>());
+  return a;
+}
+
+Points to_points(const py::object& obj, const std::string& name) {
+  py::array a = as_numeric_array(obj, name);
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw std::invalid_argument(name + ": expected an (N, 3) array, got " + shape_of(a));
+  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  Points P(static_cast<Eigen::Index>(d.shape(0)), 3);
+  if (P.rows() > 0) std::memcpy(P.data(), d.data(), sizeof(double) * static_cast<size_t>(P.size()));
+  return P;
+}
+
+template <int R, int C>
+Eigen::Matrix<double, R, C> to_matrix(const py::object& obj, const std::string& name) {
+  py::array a = as_numeric_array(obj, name);
+  if (a.ndim() != 2 || a.shape(0) != R || a.shape(1) != C)
+    throw std::invalid_argument(name + ": expected a " + std::to_string(R) + "x" +
+                                std::to_string(C) + " matrix, got " + shape_of(a));
+  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  Eigen::Matrix<double, R, C> M;
+  for (int r = 0; r < R; ++r)
+    for (int c = 0; c < C; ++c) M(r, c) = d.at(r, c);
+  return M;
+}
+
+// HxW uint16 (scaled by depth_scale) or float32 (metres) depth image, copied into a cv::Mat.
+cv::Mat to_depth(const py::object& obj) {
+  py::array a = as_numeric_array(obj, "depth");
+  if (a.ndim() != 2 || a.shape(0) == 0 || a.shape(1) == 0)
+    throw std::invalid_argument("depth: expected a non-empty HxW image, got " + shape_of(a));
+  const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
+  if (a.dtype().is(py::dtype::of<uint16_t>())) {
+    auto d = py::array_t<uint16_t, py::array::c_style>::ensure(a);
+    return cv::Mat(H, W, CV_16U, const_cast<uint16_t*>(d.data())).clone();
+  }
+  if (a.dtype().is(py::dtype::of<float>())) {
+    auto d = py::array_t<float, py::array::c_style>::ensure(a);
+    return cv::Mat(H, W, CV_32F, const_cast<float*>(d.data())).clone();
+  }
+  throw std::invalid_argument("depth: expected dtype uint16 (millimetres, scaled by depth_scale) "
+                              "or float32 (metres), got " + shape_of(a));
+}
+
+std::optional<Points> optional_normals(const py::object& obj, const std::string& name) {
+  if (obj.is_none()) return std::nullopt;
+  return to_points(obj, name);
+}
+
+icp::IcpMethod parse_method(const std::string& m) {
+  if (m == "point_to_point") return icp::IcpMethod::kPointToPoint;
+  if (m == "point_to_plane") return icp::IcpMethod::kPointToPlane;
+  if (m == "symmetric") return icp::IcpMethod::kSymmetric;
+  throw std::invalid_argument("method: expected 'point_to_point', 'point_to_plane' or "
+                              "'symmetric', got '" + m + "'");
+}
+
+icp::RobustKernel parse_kernel(const std::string& k) {
+  if (k == "none") return icp::RobustKernel::kNone;
+  if (k == "huber") return icp::RobustKernel::kHuber;
+  if (k == "tukey") return icp::RobustKernel::kTukey;
+  if (k == "cauchy") return icp::RobustKernel::kCauchy;
+  throw std::invalid_argument("kernel: expected 'none', 'huber', 'tukey' or 'cauchy', got '" + k + "'");
+}
+
+icp::IcpOptions make_options(const std::string& method, int max_iterations, double max_distance,
+                             double max_normal_angle, double rotation_tolerance,
+                             double translation_tolerance, const std::string& kernel,
+                             double kernel_scale, int min_correspondences, int num_threads,
+                             int normal_neighbours) {
+  icp::IcpOptions o;
+  o.method = parse_method(method);
+  o.max_iterations = max_iterations;
+  o.max_distance = max_distance;
+  o.max_normal_angle = max_normal_angle;
+  o.rotation_tolerance = rotation_tolerance;
+  o.translation_tolerance = translation_tolerance;
+  o.kernel = parse_kernel(kernel);
+  o.kernel_scale = kernel_scale;
+  o.min_correspondences = min_correspondences;
+  o.num_threads = num_threads;
+  o.normal_neighbours = normal_neighbours;
+  icp::validate_options(o);
+  return o;
+}
+
+py::object matrix_or_none(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& M) {
+  if (M.rows() == 0) return py::none();
+  return py::cast(M);
+}
+
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+void bind_icp(py::module_& m) {
+  py::class_<icp::IcpResult>(m, "IcpResult", "Result of an ICP registration.")
+      .def_property_readonly("T_target_source",
+                             [](const icp::IcpResult& r) { return RowMatrix4d(r.T_target_source); },
+                             "4x4 transform mapping source points into the target frame.")
+      .def_readonly("converged", &icp::IcpResult::converged,
+                    "True only if the last update fell below both tolerances.")
+      .def_readonly("iterations", &icp::IcpResult::iterations, "Updates applied.")
+      .def_readonly("rmse", &icp::IcpResult::rmse, "Inlier RMS point distance (m) at the returned T.")
+      .def_readonly("fitness", &icp::IcpResult::fitness, "Inliers / source points at the returned T.")
+      .def_readonly("num_correspondences", &icp::IcpResult::num_correspondences)
+      .def_readonly("reason", &icp::IcpResult::reason, "Why the iteration stopped.")
+      .def("__repr__", [](const icp::IcpResult& r) {
+        std::ostringstream s;
+        s << "IcpResult(converged=" << (r.converged ? "True" : "False") << ", iterations=" << r.iterations
+          << ", rmse=" << r.rmse << ", fitness=" << r.fitness << ", reason='" << r.reason << "')";
+        return s.str();
+      });
+
+  m.def(
+      "icp",
+      [](const py::object& source, const py::object& target, const py::object& T_init,
+         const std::string& method, const py::object& target_normals, int max_iterations,
+         double max_distance, const py::object& source_normals, double max_normal_angle,
+         double rotation_tolerance, double translation_tolerance, const std::string& kernel,
+         double kernel_scale, int min_correspondences, int num_threads, int normal_neighbours) {
+        const icp::IcpOptions o = make_options(method, max_iterations, max_distance, max_normal_angle,
+                                               rotation_tolerance, translation_tolerance, kernel,
+                                               kernel_scale, min_correspondences, num_threads,
+                                               normal_neighbours);
+        const Points src = to_points(source, "source"), tgt = to_points(target, "target");
+        const Eigen::Matrix4d T0 = T_init.is_none() ? Eigen::Matrix4d::Identity().eval()
+                                                    : to_matrix<4, 4>(T_init, "T_init");
+        const auto sn = optional_normals(source_normals, "source_normals");
+        const auto tn = optional_normals(target_normals, "target_normals");
+        py::gil_scoped_release release;
+        return icp::icp(src, tgt, T0, o, sn ? &*sn : nullptr, tn ? &*tn : nullptr);
+      },
+      py::arg("source"), py::arg("target"), py::arg("T_init") = py::none(),
+      py::arg("method") = "point_to_plane", py::arg("target_normals") = py::none(),
+      py::arg("max_iterations") = 50, py::arg("max_distance") = 0.02, py::kw_only(),
+      py::arg("source_normals") = py::none(), py::arg("max_normal_angle") = kPi,
+      py::arg("rotation_tolerance") = 1e-6, py::arg("translation_tolerance") = 1e-6,
+      py::arg("kernel") = "none", py::arg("kernel_scale") = 0.01, py::arg("min_correspondences") = 10,
+      py::arg("num_threads") = 0, py::arg("normal_neighbours") = 20,
+      "Nearest-neighbour ICP; returns IcpResult with T_target_source.");
+
+  m.def(
+      "icp_projective",
+      [](const py::object& source, const py::object& depth, const py::object& K,
+         const py::object& T_init, double depth_scale, const std::string& method, int window,
+         int max_iterations, double max_distance, const py::object& source_normals,
+         double max_normal_angle, double rotation_tolerance, double translation_tolerance,
+         const std::string& kernel, double kernel_scale, int min_correspondences, int num_threads) {
+        const icp::IcpOptions o = make_options(method, max_iterations, max_distance, max_normal_angle,
+                                               rotation_tolerance, translation_tolerance, kernel,
+                                               kernel_scale, min_correspondences, num_threads, 20);
+        const Points src = to_points(source, "source");
+        const cv::Mat d = to_depth(depth);
+        const Eigen::Matrix3d Km = to_matrix<3, 3>(K, "K");
+        const Eigen::Matrix4d T0 = to_matrix<4, 4>(T_init, "T_init");
+        const auto sn = optional_normals(source_normals, "source_normals");
+        py::gil_scoped_release release;
+        return icp::icp_projective(src, d, Km, depth_scale, T0, o, window, sn ? &*sn : nullptr);
+      },
+      py::arg("source"), py::arg("depth"), py::arg("K"), py::arg("T_init"),
+      py::arg("depth_scale") = 0.001, py::arg("method") = "point_to_plane", py::arg("window") = 1,
+      py::arg("max_iterations") = 30, py::arg("max_distance") = 0.02, py::kw_only(),
+      py::arg("source_normals") = py::none(), py::arg("max_normal_angle") = kPi,
+      py::arg("rotation_tolerance") = 1e-6, py::arg("translation_tolerance") = 1e-6,
+      py::arg("kernel") = "none", py::arg("kernel_scale") = 0.01, py::arg("min_correspondences") = 10,
+      py::arg("num_threads") = 0,
+      "Projective ICP of source points against a depth image; result is T_cam_source.");
+
+  m.def(
+      "depth_to_points",
+      [](const py::object& depth, const py::object& K, double depth_scale, bool organized) {
+        const cv::Mat d = to_depth(depth);
+        const Eigen::Matrix3d Km = to_matrix<3, 3>(K, "K");
+        Points P;
+        {
+          py::gil_scoped_release release;
+          P = icp::depth_to_points(d, Km, depth_scale, organized);
+        }
+        py::array_t<double> out(std::vector<py::ssize_t>{P.rows(), 3});
+        if (P.rows() > 0) std::memcpy(out.mutable_data(), P.data(), sizeof(double) * static_cast<size_t>(P.size()));
+        if (organized) out = out.reshape(std::vector<py::ssize_t>{d.rows, d.cols, 3});
+        return out;
+      },
+      py::arg("depth"), py::arg("K"), py::arg("depth_scale") = 0.001, py::arg("organized") = false);
+
+  m.def(
+      "estimate_normals_knn",
+      [](const py::object& points, int k, const py::object& viewpoint, int num_threads) {
+        const Points P = to_points(points, "points");
+        const Eigen::Vector3d vp = to_matrix<3, 1>(
+            py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
+        py::gil_scoped_release release;
+        return icp::estimate_normals_knn(P, k, vp, num_threads);
+      },
+      py::arg("points"), py::arg("k") = 20, py::arg("viewpoint"), py::arg("num_threads") = 0);
+
+  m.def(
+      "estimate_normals_organized",
+      [](const py::object& points, const py::object& viewpoint, double max_depth_jump) {
+        py::array a = as_numeric_array(points, "points");
+        if (a.ndim() != 3 || a.shape(2) != 3)
+          throw std::invalid_argument("points: expected an organized (H, W, 3) array, got " + shape_of(a));
+        const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
+        const Points P = to_points(a.attr("reshape")(-1, 3), "points");
+        const Eigen::Vector3d vp = to_matrix<3, 1>(
+            py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
+        Points N;
+        {
+          py::gil_scoped_release release;
+          N = icp::estimate_normals_organized(P, H, W, vp, max_depth_jump);
+        }
+        return py::cast(N).attr("reshape")(H, W, 3);
+      },
+      py::arg("points"), py::arg("viewpoint"), py::arg("max_depth_jump") = 0.05);
+
+  m.def(
+      "voxel_downsample",
+      [](const py::object& points, double voxel_size, const py::object& normals) -> py::object {
+        const Points P = to_points(points, "points");
+        const auto n = optional_normals(normals, "normals");
+        Points out, out_n;
+        {
+          py::gil_scoped_release release;
+          out = icp::voxel_downsample(P, voxel_size, n ? &*n : nullptr, n ? &out_n : nullptr);
+        }
+        if (n) return py::make_tuple(out, out_n);
+        return py::cast(out);
+      },
+      py::arg("points"), py::arg("voxel_size"), py::arg("normals") = py::none());
+
+  py::class_<io::PointCloudData>(m, "PointCloudData", "Point set read from a PCD or PLY file.")
+      .def_property_readonly("points", [](const io::PointCloudData& d) { return d.points; },
+                             "(N, 3) float64 coordinates as stored in the file.")
+      .def_property_readonly("normals", [](const io::PointCloudData& d) { return matrix_or_none(d.normals); },
+                             "(N, 3) float64 normals, or None.")
+      .def_property_readonly("colors",
+                             [](const io::PointCloudData& d) -> py::object {
+                               if (d.colors.rows() == 0) return py::none();
+                               return py::cast(d.colors);
+                             },
+                             "(N, 3) uint8 RGB, or None.")
+      .def_readonly("organized", &io::PointCloudData::organized)
+      .def_readonly("width", &io::PointCloudData::width)
+      .def_readonly("height", &io::PointCloudData::height)
+      .def("__len__", [](const io::PointCloudData& d) { return d.points.rows(); });
+
+  m.def(
+      "read_point_cloud",
+      [](const std::string& path) {
+        py::gil_scoped_release release;
+        return io::read_point_cloud(path);
+      },
+      py::arg("path"), "Read a PCD (PCL io) or PLY point set.");
+}
+
 }  // namespace posemotion::bindings

@@ -19,7 +19,11 @@ if int(_np.__version__.split(".")[0]) >= 2 and _core.PYBIND11_VERSION < 212:
         "install numpy<2 (pip install 'numpy<2')"
     )
 from ._core import rigid_inverse, skew, validate_pose, vee
+from .icp import (IcpResult, PointCloudData, depth_to_points, estimate_normals, icp, icp_multiscale,
+                  icp_projective, read_point_cloud, voxel_downsample)
 
 __version__: str = _core.__version__
 
 __all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]
+__all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals", "icp",
+            "icp_multiscale", "icp_projective", "read_point_cloud", "voxel_downsample"]
