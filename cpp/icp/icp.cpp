@@ -21,7 +21,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Points are processed in chunks of this fixed size; each chunk's partial sums are
 // added in chunk order, so the result is bit-identical for any thread count.
-constexpr Eigen::Index kChunk = 512;
+constexpr Eigen::Index kChunk = 256;
 
 // Partial sums of one chunk: normal equations (point-to-plane, symmetric) or weighted
 // moments (point-to-point), and inlier statistics.
@@ -92,11 +92,12 @@ double rotation_angle(const Eigen::Matrix3d& R) {
 }
 
 // The target side of ICP: points, optional normals and an association rule
-// associate(p, &j, &d2) -> bool (j indexes target rows).
+// associate(p, max_d2, &j, &d2) -> bool (j indexes target rows). With `reuse` (the
+// KD-tree of target for exact nearest neighbours) searches are cached, see Cache.
 template <class Associate>
 IcpResult run_icp(const Points& source, const Points* source_normals, const Points& target,
                   const Points* target_normals, Associate&& associate, const Eigen::Matrix4d& T_init,
-                  const IcpOptions& o) {
+                  const IcpOptions& o, const KdTree* reuse) {
   IcpResult result;
   Eigen::Matrix4d T = geometry::validate_rigid(T_init, "T_init");
   const Eigen::Index n = source.rows();
@@ -107,12 +108,23 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
   const double max_d2 = o.max_distance * o.max_distance;
   const Eigen::Vector3d c_source = source.colwise().mean().transpose();
   std::vector<Partial> partials(static_cast<size_t>(num_chunks));
-
+  // Exact reuse of nearest neighbours (the KD-tree path): a fresh search at the anchor
+  // position a of a source point gives its nearest target point q at distance d1 and a
+  // lower bound d2 on every other target point's distance. Once the point has moved by
+  // delta = |p - a|, every other point is at least d2 - delta away and q at most
+  // d1 + delta, so q is still the nearest while d1 + 2 delta < d2 (triangle
+  // inequality): no search needed. Near convergence this skips almost all searches.
+  struct Cache {
+    Eigen::Vector3d anchor;
+    double d1 = 0.0, d2 = -1.0;  // d2 < 0: nothing cached
+    Eigen::Index j = -1;
+  };
+  std::vector<Cache> cache(reuse ? static_cast<size_t>(n) : 0);
   // One pass over the source: associate and accumulate at pose T around pivot c.
   auto pass = [&](const Eigen::Matrix4d& Tc, const Eigen::Vector3d& c, bool accumulate) {
     const Eigen::Matrix3d R = Tc.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = Tc.topRightCorner<3, 1>();
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (Eigen::Index ch = 0; ch < num_chunks; ++ch) {
       Partial part;
       const Eigen::Index end = std::min(n, (ch + 1) * kChunk);
@@ -120,7 +132,29 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
         const Eigen::Vector3d p = R * source.row(i).transpose() + t;
         Eigen::Index j = -1;
         double d2 = 0.0;
-        if (!associate(p, max_d2, &j, &d2)) continue;
+        if (reuse) {
+          Cache& k = cache[static_cast<size_t>(i)];
+          const double delta = k.d2 >= 0.0 ? (p - k.anchor).norm() : 0.0;
+          if (k.d2 >= 0.0 && k.d1 + 2.0 * delta < k.d2) {
+            j = k.j;
+            d2 = (target.row(j).transpose() - p).squaredNorm();
+            if (d2 > max_d2) continue;  // still the nearest, now beyond the cut
+          } else {
+            double first_sq, second_sq;
+            j = reuse->nearest_two(p, max_d2, &first_sq, &second_sq);
+            if (j < 0) {
+              k.d2 = -1.0;
+              continue;
+            }
+            k.anchor = p;
+            k.d1 = std::sqrt(first_sq);
+            k.d2 = std::sqrt(second_sq);
+            k.j = j;
+            d2 = first_sq;
+          }
+        } else if (!associate(p, max_d2, &j, &d2)) {
+          continue;
+        }
         const Eigen::Vector3d q = target.row(j).transpose();
         Eigen::Vector3d nq = Eigen::Vector3d::Zero(), np = Eigen::Vector3d::Zero();
         if (target_normals) {
@@ -287,7 +321,8 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
     *j = tree.nearest(p, max_d2, d2);
     return *j >= 0;
   };
-  return run_icp(source, source_normals, target, target_normals, associate, T_init, options);
+  return run_icp(source, source_normals, target, target_normals, associate, T_init, options,
+                 &tree);  // exact nearest neighbours: cached searches are valid
 }
 
 IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K,
@@ -341,7 +376,7 @@ IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen
     return true;
   };
   return run_icp(source, source_normals, organized, needs_target_normals ? &normals : nullptr,
-                 associate, T_init, options);
+                 associate, T_init, options, nullptr);  // window search: no caching
 }
 
 }  // namespace posemotion::icp

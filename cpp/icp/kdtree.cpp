@@ -33,6 +33,25 @@ struct BoundedNearest {
   double worstDist() const { return worst; }
 };
 
+// Result set keeping the two nearest points within the cut.
+struct BoundedTwoNearest {
+  double first, second;
+  size_t index = static_cast<size_t>(-1);
+  explicit BoundedTwoNearest(double max_distance_sq) : first(max_distance_sq), second(max_distance_sq) {}
+  bool full() const { return index != static_cast<size_t>(-1); }
+  bool addPoint(double dist, size_t i) {
+    if (dist < first) {
+      second = first;
+      first = dist;
+      index = i;
+    } else if (dist < second) {
+      second = dist;
+    }
+    return true;
+  }
+  double worstDist() const { return second; }
+};
+
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>,
                                                  PointsAdaptor, 3, size_t>;
 }  // namespace
@@ -59,6 +78,15 @@ Eigen::Index KdTree::nearest(const Eigen::Vector3d& q, double max_distance_sq,
   if (!result.full()) return -1;
   if (distance_sq) *distance_sq = result.worst;
   return static_cast<Eigen::Index>(result.index);
+}
+
+Eigen::Index KdTree::nearest_two(const Eigen::Vector3d& q, double max_distance_sq, double* first_sq,
+                                 double* second_sq) const {
+  BoundedTwoNearest result(max_distance_sq);
+  if (size() > 0) impl_->tree.findNeighbors(result, q.data(), nanoflann::SearchParams());
+  *first_sq = result.first;
+  *second_sq = result.second;
+  return result.full() ? static_cast<Eigen::Index>(result.index) : -1;
 }
 
 void KdTree::knn(const Eigen::Vector3d& q, int k, std::vector<Eigen::Index>& indices,

@@ -7,6 +7,8 @@
 
 #include "bunny_fixture.hpp"
 #include "icp/icp.hpp"
+#include "icp/kdtree.hpp"
+#include <algorithm>
 #include "icp/point_ops.hpp"
 
 namespace posemotion::test {
@@ -223,5 +225,37 @@ TEST(PointCloudIo, ReadsPlyAndPcdAndRejectsCorruptFiles) {
   EXPECT_THROW(io::read_point_cloud(corrupt_pcd), std::invalid_argument);
 }
 
+}  // namespace
+}  // namespace posemotion::test
+
+namespace posemotion::test {
+namespace {
+TEST(KdTree, NearestAndSecondNearestMatchBruteForce) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  icp::Points P(2000, 3);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) P.row(i) << u(rng), u(rng), u(rng);
+  const icp::KdTree tree(P);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d q(u(rng), u(rng), u(rng));
+    std::vector<double> d;
+    for (Eigen::Index i = 0; i < P.rows(); ++i) d.push_back((P.row(i).transpose() - q).squaredNorm());
+    std::vector<double> sorted = d;
+    std::sort(sorted.begin(), sorted.end());
+    const double cut = 0.01 * 0.01;
+    double first, second;
+    const Eigen::Index j = tree.nearest_two(q, cut, &first, &second);
+    if (sorted[0] < cut) {
+      ASSERT_GE(j, 0);
+      EXPECT_EQ(d[static_cast<size_t>(j)], sorted[0]);
+      EXPECT_EQ(first, sorted[0]);
+      EXPECT_EQ(second, std::min(sorted[1], cut));
+    } else {
+      EXPECT_EQ(j, -1);
+    }
+    double single;
+    EXPECT_EQ(tree.nearest(q, cut, &single), j);
+  }
+}
 }  // namespace
 }  // namespace posemotion::test

@@ -1,0 +1,109 @@
+"""ICP benchmark: posemotion vs PCL, Open3D and small_gicp on the same inputs.
+
+Prints (1) milliseconds per registration at ~5k and ~40k points (the full bunny scans),
+1 and 2 threads, every library running exactly ITER iterations (convergence tests
+disabled), with ratios to posemotion; (2) the accuracy from 5 starts 10 deg / 1 cm away
+from the bun.conf pose (convergence tests on, 50 iterations at most).
+
+    .venv/bin/python tests/benchmarks/bench_icp.py          # needs: pip install ".[bench]"
+
+PCL runs in tests/benchmarks/bench_icp_pcl (built on first use, single-threaded);
+Open3D's thread count is set by OMP_NUM_THREADS, so each thread count runs in its own
+process (this script re-invokes itself with --threads).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+ITER = 30
+DIST = 0.01
+STARTS = 5
+SIZES = {"5k": 0.0025, "40k": 0.0}
+
+
+def measure(threads: int) -> dict:
+    os.environ["OMP_NUM_THREADS"] = str(threads)
+    import numpy as np
+    import icp_bench_common as c
+
+    rows = {}
+    for name, voxel in SIZES.items():
+        src, tgt, tn, sn, T_gt = c.bunny_pair(voxel)
+        inits = c.perturbations(T_gt, src, np.radians(10), 0.01, STARTS, seed=1)
+        row = {"points": f"{len(src)}/{len(tgt)}"}
+        c.run_posemotion(src, tgt, tn, inits[:1], ITER, DIST, threads, tol=0.0)  # warm-up
+        row["posemotion"] = np.median([ms for _, ms in c.run_posemotion(src, tgt, tn, inits, ITER, DIST, threads, tol=0.0)])
+        if threads == 1:
+            row["PCL"] = np.median([ms for _, ms in c.run_pcl(src, sn, tgt, tn, inits, ITER, DIST, eps=0.0)])
+        if c.open3d_available():
+            row["Open3D"] = np.median([ms for _, ms in c.run_open3d(src, tgt, tn, inits, ITER, DIST, converge=False)])
+        if c.small_gicp_available():
+            row["small_gicp"] = np.median([ms for _, ms in c.run_small_gicp(src, tgt, inits, ITER, DIST, threads, converge=False)])
+        rows[name] = row
+    return rows
+
+
+def accuracy() -> list:
+    import numpy as np
+    import icp_bench_common as c
+
+    src, tgt, tn, sn, T_gt = c.bunny_pair(0.0)
+    inits = c.perturbations(T_gt, src, np.radians(10), 0.01, STARTS, seed=2)
+    runs = {"posemotion point_to_plane": c.run_posemotion(src, tgt, tn, inits, 50, DIST, 0),
+            "posemotion symmetric": c.run_posemotion(src, tgt, tn, inits, 50, DIST, 0, method="symmetric", sn=sn),
+            "PCL IterativeClosestPointWithNormals": c.run_pcl(src, sn, tgt, tn, inits, 50, DIST),
+            "PCL IterativeClosestPoint": c.run_pcl(src, sn, tgt, tn, inits, 50, DIST, method="point_to_point")}
+    if c.open3d_available():
+        runs["Open3D point-to-plane"] = c.run_open3d(src, tgt, tn, inits, 50, DIST)
+    if c.small_gicp_available():
+        runs["small_gicp PLANE_ICP"] = c.run_small_gicp(src, tgt, inits, 50, DIST, 2)
+    out = []
+    for name, res in runs.items():
+        errs = [c.pose_error(T, T_gt) for T, _ in res]
+        out.append((name, max(e[0] for e in errs), 1000 * max(e[1] for e in errs),
+                    float(np.median([ms for _, ms in res]))))
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--threads", type=int, help="(internal) measure with this many threads, print JSON")
+    args = ap.parse_args()
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    if args.threads:
+        print(json.dumps(measure(args.threads)))
+        return
+    results = {}
+    for t in (1, 2):
+        out = subprocess.run([sys.executable, __file__, "--threads", str(t)], check=True,
+                             capture_output=True, text=True).stdout
+        results[t] = json.loads(out.strip().splitlines()[-1])
+    print(f"ICP timing: bun045 -> bun000, point-to-plane, {ITER} iterations each, {DIST * 100:.0f} cm cut, "
+          f"median of {STARTS} starts (10 deg, 1 cm), ms per registration incl. target KD-tree build")
+    print(f"{'size':>5} {'points src/tgt':>14} {'thr':>3} {'posemotion':>10} {'PCL':>8} {'Open3D':>8} "
+          f"{'small_gicp':>10} {'PCL/pm':>7} {'O3D/pm':>7} {'sg/pm':>6}")
+    for name in SIZES:
+        pcl = results[1][name].get("PCL")
+        for t in (1, 2):
+            r = results[t][name]
+            pm_ms = r["posemotion"]
+            o3d, sg = r.get("Open3D"), r.get("small_gicp")
+            f = lambda v: f"{v:8.1f}" if v is not None else f"{'n/a':>8}"
+            q = lambda v: f"{v / pm_ms:7.2f}" if v is not None else f"{'n/a':>7}"
+            print(f"{name:>5} {r['points']:>14} {t:>3} {pm_ms:10.1f} {f(pcl)} {f(o3d)} {f(sg):>10} "
+                  f"{q(pcl)} {q(o3d)} {q(sg)[1:]:>6}")
+    print("(PCL is single-threaded: its 1-thread time is repeated for the 2-thread ratio.)")
+    print()
+    print(f"ICP accuracy: bun045 -> bun000 (40k points), {STARTS} starts 10 deg + 1 cm from the bun.conf pose, "
+          "50 iterations at most, worst over starts")
+    print(f"{'method':<38} {'rot err deg':>11} {'trans err mm':>12} {'median ms':>10}")
+    for name, rot, trans, ms in accuracy():
+        print(f"{name:<38} {rot:11.3f} {trans:12.3f} {ms:10.1f}")
+
+
+if __name__ == "__main__":
+    main()
