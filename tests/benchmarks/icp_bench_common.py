@@ -184,3 +184,42 @@ def run_pcl(src, sn, tgt, tn, inits, iters, dist, method="point_to_plane", eps=1
         v = line.split()
         out.append((np.array(list(map(float, v[:16]))).reshape(4, 4), float(v[16])))
     return out
+
+
+# --- basin of convergence ---
+
+BASIN_ANGLES_DEG = tuple(range(0, 91, 10))
+BASIN_MAX_DISTANCE = 0.02  # m; the same cut for every library
+BASIN_ITERATIONS = 100
+
+
+def success(T, T_gt, max_rot_deg=1.0, max_trans=0.002):
+    rot, trans = pose_error(T, T_gt)
+    return rot < max_rot_deg and trans < max_trans
+
+
+def basin_study(runner, src, T_gt, axes, angles_deg=BASIN_ANGLES_DEG, seed=0):
+    """Success rate per initial rotation error: for each angle, `axes` random axes through
+    the source centroid (pure rotation, the same axes for every library given the seed).
+    `runner(inits)` returns [(T, ms), ...]. Returns (rates, median ms per registration)."""
+    rates, times = [], []
+    for a in angles_deg:
+        inits = perturbations(T_gt, src, np.radians(a), 0.0, axes, seed=seed + a)
+        res = runner(inits)
+        rates.append(float(np.mean([success(T, T_gt) for T, _ in res])))
+        times += [ms for _, ms in res]
+    return rates, float(np.median(times))
+
+
+def basin_runners(src, tgt, tn, sn, libraries, threads=1):
+    """Runner per library name, all with BASIN_MAX_DISTANCE and BASIN_ITERATIONS."""
+    d, it = BASIN_MAX_DISTANCE, BASIN_ITERATIONS
+    table = {
+        "posemotion point_to_plane": lambda I: run_posemotion(src, tgt, tn, I, it, d, threads),
+        "posemotion symmetric": lambda I: run_posemotion(src, tgt, tn, I, it, d, threads, method="symmetric", sn=sn),
+        "Open3D point-to-plane": lambda I: run_open3d(src, tgt, tn, I, it, d),
+        "PCL ICPWithNormals": lambda I: run_pcl(src, sn, tgt, tn, I, it, d),
+        "PCL ICPWithNormals symmetric": lambda I: run_pcl(src, sn, tgt, tn, I, it, d, method="symmetric"),
+        "small_gicp PLANE_ICP": lambda I: run_small_gicp(src, tgt, I, it, d, threads),
+    }
+    return {name: table[name] for name in libraries}
