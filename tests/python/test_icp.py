@@ -204,3 +204,17 @@ def test_bad_input_raises_value_error_naming_the_argument(call, match):
     t = s + 0.001
     with pytest.raises(ValueError, match=match):
         call(s, t)
+
+
+def test_normal_angle_rejection(bunny):
+    src, tgt, tn, T_gt = bunny
+    sub = src[::8]
+    sn = pm.estimate_normals(sub, 20)
+    # bun045's own normals face its scanner; mapped into bun000's frame they agree with the target's.
+    ok = pm.icp(sub, tgt, T_gt, target_normals=tn, source_normals=sn, max_normal_angle=np.radians(45),
+                max_distance=0.01)
+    assert ok.converged and ok.fitness > 0.7
+    # Flipped source normals disagree (almost) everywhere: nearly every correspondence is rejected.
+    flipped = pm.icp(sub, tgt, T_gt, target_normals=tn, source_normals=-sn,
+                     max_normal_angle=np.radians(45), max_distance=0.01)
+    assert flipped.fitness < 0.1 * ok.fitness
