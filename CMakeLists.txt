@@ -48,3 +48,8 @@ if(POSEMOTION_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
 endif()
+
+if(POSEMOTION_BUILD_BENCHMARKS)
+  # ICP reference: PCL's registration on the inputs of tests/benchmarks/bench_icp*.py.
+  add_subdirectory(tests/benchmarks/bench_icp_pcl)
+endif()
