@@ -69,6 +69,36 @@ def accuracy() -> list:
     return out
 
 
+def pcl_pair() -> list:
+    """bun0 -> bun4 (PCL's ~400-point pair): worst error over 5 starts against the file's
+    matrix (T_bun4_bun0) and against the bun.conf pose T_bun045_bun000 (bun0 and bun4 are
+    subsamples of bun000 and bun045 in their scan frames)."""
+    import numpy as np
+    import posemotion as pm
+    import icp_bench_common as c
+
+    b0 = pm.read_point_cloud(str(c.DATA / "bun0.pcd")).points
+    b4 = pm.read_point_cloud(str(c.DATA / "bun4.pcd")).points
+    T_file = np.loadtxt(c.DATA / "bun0_to_bun4_groundtruth.txt")
+    T_conf = np.linalg.inv(c.T_common_scan("bun045.ply")) @ c.T_common_scan("bun000.ply")
+    sn, tn = pm.estimate_normals(b0, 10), pm.estimate_normals(b4, 10)
+    inits = c.perturbations(T_file, b0, np.radians(10), 0.01, STARTS, seed=11)
+    runs = {"posemotion point_to_plane": c.run_posemotion(b0, b4, tn, inits, 50, DIST, 1),
+            "posemotion symmetric": c.run_posemotion(b0, b4, tn, inits, 50, DIST, 1, method="symmetric", sn=sn),
+            "PCL IterativeClosestPointWithNormals": c.run_pcl(b0, sn, b4, tn, inits, 50, DIST),
+            "PCL ICPWithNormals symmetric": c.run_pcl(b0, sn, b4, tn, inits, 50, DIST, method="symmetric"),
+            "PCL IterativeClosestPoint": c.run_pcl(b0, sn, b4, tn, inits, 50, DIST, method="point_to_point")}
+    if c.open3d_available():
+        runs["Open3D point-to-plane"] = c.run_open3d(b0, b4, tn, inits, 50, DIST)
+    out = []
+    for name, res in runs.items():
+        ec = [c.pose_error(T, T_conf) for T, _ in res]
+        ef = [c.pose_error(T, T_file) for T, _ in res]
+        out.append((name, max(e[0] for e in ec), 1000 * max(e[1] for e in ec),
+                    max(e[0] for e in ef), 1000 * max(e[1] for e in ef)))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--threads", type=int, help="(internal) measure with this many threads, print JSON")
@@ -103,6 +133,11 @@ def main() -> None:
     print(f"{'method':<38} {'rot err deg':>11} {'trans err mm':>12} {'median ms':>10}")
     for name, rot, trans, ms in accuracy():
         print(f"{name:<38} {rot:11.3f} {trans:12.3f} {ms:10.1f}")
+    print()
+    print(f"PCL pair bun0 -> bun4 ({STARTS} starts 10 deg + 1 cm, normals from 10 neighbours), worst over starts")
+    print(f"{'method':<38} {'vs bun.conf deg':>15} {'mm':>6} {'vs file deg':>12} {'mm':>6}")
+    for name, rc, tc, rf, tf in pcl_pair():
+        print(f"{name:<38} {rc:15.2f} {tc:6.2f} {rf:12.2f} {tf:6.2f}")
 
 
 if __name__ == "__main__":
