@@ -53,14 +53,14 @@ def accuracy() -> list:
 
     src, tgt, tn, sn, T_gt = c.bunny_pair(0.0)
     inits = c.perturbations(T_gt, src, np.radians(10), 0.01, STARTS, seed=2)
-    runs = {"posemotion point_to_plane": c.run_posemotion(src, tgt, tn, inits, 50, DIST, 0),
-            "posemotion symmetric": c.run_posemotion(src, tgt, tn, inits, 50, DIST, 0, method="symmetric", sn=sn),
+    runs = {"posemotion point_to_plane": c.run_posemotion(src, tgt, tn, inits, 50, DIST, 1),
+            "posemotion symmetric": c.run_posemotion(src, tgt, tn, inits, 50, DIST, 1, method="symmetric", sn=sn),
             "PCL IterativeClosestPointWithNormals": c.run_pcl(src, sn, tgt, tn, inits, 50, DIST),
             "PCL IterativeClosestPoint": c.run_pcl(src, sn, tgt, tn, inits, 50, DIST, method="point_to_point")}
     if c.open3d_available():
         runs["Open3D point-to-plane"] = c.run_open3d(src, tgt, tn, inits, 50, DIST)
     if c.small_gicp_available():
-        runs["small_gicp PLANE_ICP"] = c.run_small_gicp(src, tgt, inits, 50, DIST, 2)
+        runs["small_gicp PLANE_ICP"] = c.run_small_gicp(src, tgt, inits, 50, DIST, 1)
     out = []
     for name, res in runs.items():
         errs = [c.pose_error(T, T_gt) for T, _ in res]
@@ -107,6 +107,7 @@ def main() -> None:
     if args.threads:
         print(json.dumps(measure(args.threads)))
         return
+    os.environ["OMP_NUM_THREADS"] = "1"  # the accuracy tables below run single-threaded
     results = {}
     for t in (1, 2):
         out = subprocess.run([sys.executable, __file__, "--threads", str(t)], check=True,
@@ -129,7 +130,7 @@ def main() -> None:
     print("(PCL is single-threaded: its 1-thread time is repeated for the 2-thread ratio.)")
     print()
     print(f"ICP accuracy: bun045 -> bun000 (40k points), {STARTS} starts 10 deg + 1 cm from the bun.conf pose, "
-          "50 iterations at most, worst over starts")
+          "50 iterations at most, worst over starts, 1 thread")
     print(f"{'method':<38} {'rot err deg':>11} {'trans err mm':>12} {'median ms':>10}")
     for name, rot, trans, ms in accuracy():
         print(f"{name:<38} {rot:11.3f} {trans:12.3f} {ms:10.1f}")
