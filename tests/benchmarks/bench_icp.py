@@ -36,7 +36,8 @@ def measure(threads: int) -> dict:
         inits = c.perturbations(T_gt, src, np.radians(10), 0.01, STARTS, seed=1)
         row = {"points": f"{len(src)}/{len(tgt)}"}
         c.run_posemotion(src, tgt, tn, inits[:1], ITER, DIST, threads, tol=0.0)  # warm-up
-        row["posemotion"] = np.median([ms for _, ms in c.run_posemotion(src, tgt, tn, inits, ITER, DIST, threads, tol=0.0)])
+        pm_ms = [ms for _, ms in c.run_posemotion(src, tgt, tn, inits * 2, ITER, DIST, threads, tol=0.0)]
+        row["posemotion"], row["posemotion_min"] = float(np.median(pm_ms)), float(np.min(pm_ms))
         if threads == 1:
             row["PCL"] = np.median([ms for _, ms in c.run_pcl(src, sn, tgt, tn, inits, ITER, DIST, eps=0.0)])
         if c.open3d_available():
@@ -128,6 +129,9 @@ def main() -> None:
             print(f"{name:>5} {r['points']:>14} {t:>3} {pm_ms:10.1f} {f(pcl)} {f(o3d)} {f(sg):>10} "
                   f"{q(pcl)} {q(o3d)} {q(sg)[1:]:>6}")
     print("(PCL is single-threaded: its 1-thread time is repeated for the 2-thread ratio.)")
+    print("posemotion fastest of 10 runs (median and fastest differ widely when other processes share the "
+          "cores: every OpenMP barrier then waits for a descheduled thread): " +
+          ", ".join(f"{n} {t} thr {results[t][n]['posemotion_min']:.1f} ms" for n in SIZES for t in (1, 2)))
     print()
     print(f"ICP accuracy: bun045 -> bun000 (40k points), {STARTS} starts 10 deg + 1 cm from the bun.conf pose, "
           "50 iterations at most, worst over starts, 1 thread")
