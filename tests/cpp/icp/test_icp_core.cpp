@@ -2,6 +2,7 @@
 // projective association and bad input.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 
@@ -256,6 +257,36 @@ TEST(KdTree, NearestAndSecondNearestMatchBruteForce) {
     double single;
     EXPECT_EQ(tree.nearest(q, cut, &single), j);
   }
+}
+}  // namespace
+}  // namespace posemotion::test
+
+namespace posemotion::test {
+namespace {
+TEST(Icp, RobustKernelsResistOutliers) {
+  // A fifth of the source points are pushed 8 mm along their normals (inside the 2 cm
+  // cut): plain least squares is dragged towards them, Tukey and Cauchy are not.
+  const icp::Points target = bunny_small();
+  const icp::Points normals = icp::estimate_normals_knn(target, 20, Eigen::Vector3d::Zero());
+  icp::Points source = target;
+  for (Eigen::Index i = 0; i < source.rows(); i += 5) {
+    if (source(i, 0) > target.col(0).mean()) source.row(i) += 0.008 * normals.row(i);  // one side only
+  }
+  icp::IcpOptions o;
+  o.max_iterations = 60;
+  const icp::IcpResult plain = icp::icp(source, target, Eigen::Matrix4d::Identity(), o, nullptr, &normals);
+  o.kernel_scale = 0.003;
+  o.kernel = icp::RobustKernel::kTukey;
+  const icp::IcpResult tukey = icp::icp(source, target, Eigen::Matrix4d::Identity(), o, nullptr, &normals);
+  o.kernel = icp::RobustKernel::kCauchy;
+  const icp::IcpResult cauchy = icp::icp(source, target, Eigen::Matrix4d::Identity(), o, nullptr, &normals);
+  const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
+  const double plain_err = translation_error(plain.T_target_source, I);
+  std::printf("outlier test: plain %.3g m, tukey %.3g m, cauchy %.3g m\n", plain_err,
+              translation_error(tukey.T_target_source, I), translation_error(cauchy.T_target_source, I));
+  EXPECT_GT(plain_err, 0.0003);
+  EXPECT_LT(translation_error(tukey.T_target_source, I), 0.2 * plain_err);
+  EXPECT_LT(translation_error(cauchy.T_target_source, I), 0.5 * plain_err);
 }
 }  // namespace
 }  // namespace posemotion::test
