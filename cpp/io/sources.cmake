@@ -1,5 +1,8 @@
 # Sources of the io component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
   image_io.cpp
+  point_cloud_ply.cpp
+  point_cloud_pcd.cpp
 )
 set(COMPONENT_DEPS geometry)
+set(COMPONENT_USES_PCL ON)

@@ -33,6 +33,8 @@ from .motion import (
     so3_log,
 )
 from . import datasets, imageio, metrics  # noqa: E402  (after the NumPy check)
+from .icp import (IcpResult, PointCloudData, depth_to_points, estimate_normals, icp, icp_multiscale,
+                  icp_projective, read_point_cloud, voxel_downsample)
 
 __version__: str = _core.__version__
 
@@ -40,3 +42,5 @@ __all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]
 __all__ += ["Motion", "MotionLimits", "MotionSequence", "ScrewParameters", "SoftMotionProfile",
             "axis_angle", "plan_motion", "rodrigues", "se3_exp", "se3_log", "so3_log"]
 __all__ += ["datasets", "imageio", "metrics"]
+__all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals", "icp",
+            "icp_multiscale", "icp_projective", "read_point_cloud", "voxel_downsample"]
