@@ -32,7 +32,7 @@ from .motion import (
     se3_log,
     so3_log,
 )
-from . import datasets, imageio, metrics  # noqa: E402  (after the NumPy check)
+from . import datasets, imageio, metrics, tasks  # noqa: E402  (after the NumPy check)
 from .icp import (IcpResult, PointCloudData, depth_to_points, estimate_normals, icp, icp_multiscale,
                   icp_projective, read_point_cloud, voxel_downsample)
 
@@ -41,6 +41,6 @@ __version__: str = _core.__version__
 __all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]
 __all__ += ["Motion", "MotionLimits", "MotionSequence", "ScrewParameters", "SoftMotionProfile",
             "axis_angle", "plan_motion", "rodrigues", "se3_exp", "se3_log", "so3_log"]
-__all__ += ["datasets", "imageio", "metrics"]
+__all__ += ["datasets", "imageio", "metrics", "tasks"]
 __all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals", "icp",
             "icp_multiscale", "icp_projective", "read_point_cloud", "voxel_downsample"]
