@@ -1,4 +1,7 @@
 # Sources of the render component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
+  camera.cpp
+  renderer.cpp
+  views.cpp
 )
-set(COMPONENT_DEPS geometry)
+set(COMPONENT_DEPS geometry io)
