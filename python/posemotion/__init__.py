@@ -19,7 +19,13 @@ if int(_np.__version__.split(".")[0]) >= 2 and _core.PYBIND11_VERSION < 212:
         "install numpy<2 (pip install 'numpy<2')"
     )
 from ._core import rigid_inverse, skew, validate_pose, vee
+from . import accuracy, views  # noqa: E402  (render: accuracy model, view sampling)
+from .mesh import Mesh  # noqa: E402
+from .render import RenderResult, render, render_many  # noqa: E402
+from .views import sample_views, views_for_accuracy  # noqa: E402
 
 __version__: str = _core.__version__
 
 __all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]
+__all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample_views", "views",
+            "views_for_accuracy"]

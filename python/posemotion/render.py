@@ -1,0 +1,113 @@
+"""CPU rendering of a mesh: depth, normals, colour and mask for a pose T_cam_obj.
+
+Conventions (the C++ renderer, ``cpp/render/renderer.hpp``, has the details):
+
+* Camera: OpenCV (x right, y down, z forward). ``T_cam_obj`` maps object points into the
+  camera frame. ``K = [[fx, s, cx], [0, fy, cy], [0, 0, 1]]``; pixel centres are at
+  integer coordinates (``u = fx x/z + s y/z + cx``), pixel (col, row) is sampled at its
+  centre.
+* ``depth``: float32 camera-frame z in metres (not the range along the ray), 0 where no
+  surface; ``depth_mm``: uint16 ``round(1000 z)``, 0 = no surface (also beyond 65.535 m).
+* ``normals``: float32 H x W x 3 camera-frame unit normals (interpolated vertex normals
+  when the mesh has them, else face normals turned towards the camera), 0 outside.
+* ``color``: uint8 RGB, vertex colours (perspective-correct) or grey 180 without them,
+  times a Lambert headlight ``0.3 + 0.7 |n . r|`` (r the unit viewing ray; light at the
+  camera) unless ``shade=False``.
+* ``mask``: uint8, 255 where the mesh is visible, 0 elsewhere.
+* Near plane ``znear`` (metres): triangles crossing it are clipped, not dropped.
+
+Renders are deterministic (same bits every run, whatever the thread count).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from .mesh import Mesh
+
+__all__ = ["RenderResult", "render", "render_many"]
+
+
+@dataclass(frozen=True)
+class RenderResult:
+    """One rendered view. With ``crop=True`` the images cover only ``bbox`` (the tight
+    bounding box of the mask); ``offset`` is where they sit in the full image."""
+
+    depth: np.ndarray            # float32 (H, W), metres, 0 = no surface
+    depth_mm: np.ndarray         # uint16 (H, W), millimetres, 0 = no surface
+    normals: Optional[np.ndarray]  # float32 (H, W, 3) or None when not requested
+    color: Optional[np.ndarray]  # uint8 (H, W, 3) RGB or None when not requested
+    mask: np.ndarray             # uint8 (H, W), 0 or 255
+    bbox: Tuple[int, int, int, int]  # (x0, y0, width, height) of the mask in the full image
+    image_size: Tuple[int, int]  # (width, height) of the full image
+    cropped: bool
+
+    @property
+    def offset(self) -> Tuple[int, int]:
+        """(x0, y0) of these arrays in the full image ((0, 0) unless cropped)."""
+        return (self.bbox[0], self.bbox[1]) if self.cropped else (0, 0)
+
+
+def _matrix(value, shape, name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64) if not isinstance(value, np.ndarray) else value
+    if arr.shape != shape:
+        raise ValueError(f"{name}: expected a {shape[0]}x{shape[1]} matrix, got shape {arr.shape}")
+    if arr.dtype.kind not in "fiu":
+        raise ValueError(f"{name}: expected a numeric array, got dtype {arr.dtype}")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def _size(size) -> Tuple[int, int]:
+    try:
+        width, height = size
+    except (TypeError, ValueError):
+        raise ValueError(f"size: expected (width, height), got {size!r}") from None
+    if int(width) != width or int(height) != height or width <= 0 or height <= 0:
+        raise ValueError(f"size: expected positive integers (width, height), got {size!r}")
+    return int(width), int(height)
+
+
+def _mesh(mesh) -> Mesh:
+    if not isinstance(mesh, Mesh):
+        raise ValueError(f"mesh: expected a posemotion.Mesh, got {type(mesh).__name__}")
+    return mesh
+
+
+def _result(d: dict, crop: bool) -> RenderResult:
+    return RenderResult(depth=d["depth"], depth_mm=d["depth_mm"], normals=d["normals"], color=d["color"],
+                        mask=d["mask"], bbox=tuple(d["bbox"]), image_size=tuple(d["image_size"]),
+                        cropped=crop)
+
+
+def render(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear: float = 0.01,
+           crop: bool = False, cull_back: bool = False, shade: bool = True, normals: bool = True,
+           color: bool = True) -> RenderResult:
+    """Render ``mesh`` at pose ``T_cam_obj`` (4x4, metres) with intrinsics ``K`` (3x3) into an
+    image of ``size = (width, height)``. ``crop=True`` returns only the mask's bounding box
+    (cheaper; see ``RenderResult.offset``). ``normals=False`` / ``color=False`` skip those
+    outputs (they are then None)."""
+    T = _matrix(T_cam_obj, (4, 4), "T_cam_obj")
+    K = _matrix(K, (3, 3), "K")
+    d = _mesh(mesh).renderer.render(T, K, _size(size), float(znear), bool(cull_back), bool(shade),
+                                    bool(normals), bool(color), bool(crop))
+    return _result(d, bool(crop))
+
+
+def render_many(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear: float = 0.01,
+                crop: bool = True, threads: int = 0, cull_back: bool = False, shade: bool = True,
+                normals: bool = True, color: bool = True) -> List[RenderResult]:
+    """Render every pose of ``T_cam_obj`` ((N, 4, 4)) in C++ on ``threads`` threads (0: all
+    cores) with the GIL released. Crops by default (``crop=True``): N full frames of
+    every output take about 7 MB each. Results equal ``render`` bit for bit."""
+    T = np.asarray(T_cam_obj, dtype=np.float64)
+    if T.ndim != 3 or T.shape[1:] != (4, 4):
+        raise ValueError(f"T_cam_obj: expected an (N, 4, 4) array of poses, got shape {T.shape}")
+    if int(threads) != threads or threads < 0:
+        raise ValueError(f"threads: expected a non-negative integer, got {threads!r}")
+    K = _matrix(K, (3, 3), "K")
+    out = _mesh(mesh).renderer.render_many(np.ascontiguousarray(T), K, _size(size), float(znear),
+                                           bool(cull_back), bool(shade), bool(normals), bool(color),
+                                           bool(crop), int(threads))
+    return [_result(d, bool(crop)) for d in out]

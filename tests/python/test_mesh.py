@@ -1,0 +1,113 @@
+"""pm.Mesh: loading PLY/OBJ with units, validation, diameter and bounds against BOP's models_info."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import posemotion as pm
+
+ROOT = Path(__file__).resolve().parents[2]
+MODELS = ROOT / "tests/data/lmo_sample/models"
+BEARING = ROOT / "python/posemotion/data/bearing_rgbd/lagergehaeuse.ply"
+
+
+def square(**kw):
+    v = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]
+    return pm.Mesh(np.array(v, float), np.array([[0, 1, 2], [0, 2, 3]]), **kw)
+
+
+def test_bop_models_in_metres_match_models_info():
+    info = json.loads((MODELS / "models_info.json").read_text())
+    for path in sorted(MODELS.glob("obj_*.ply")):
+        obj = info[str(int(path.stem.split("_")[1]))]
+        mesh = pm.Mesh.load(path, scale=0.001)
+        assert mesh.vertices.dtype == np.float64 and mesh.faces.dtype == np.int32
+        assert mesh.normals is not None and mesh.colors is not None and mesh.colors.dtype == np.uint8
+        assert mesh.diameter == pytest.approx(obj["diameter"] * 1e-3, rel=0.01)
+        lo, hi = mesh.bounds
+        np.testing.assert_allclose(lo, [obj["min_x"] * 1e-3, obj["min_y"] * 1e-3, obj["min_z"] * 1e-3], atol=1e-6)
+        np.testing.assert_allclose(hi - lo, [obj["size_x"] * 1e-3, obj["size_y"] * 1e-3, obj["size_z"] * 1e-3],
+                                   atol=1e-6)
+
+
+def test_scale_is_explicit_and_normals_are_unit():
+    mm = pm.Mesh.load(BEARING)
+    m = pm.Mesh.load(BEARING, scale=0.001)
+    np.testing.assert_allclose(m.vertices * 1000, mm.vertices, rtol=1e-12)
+    assert m.colors is None
+    np.testing.assert_allclose(np.linalg.norm(m.normals, axis=1), 1.0, atol=1e-12)
+
+
+def test_arrays_are_read_only():
+    m = square()
+    with pytest.raises(ValueError):
+        m.vertices[0, 0] = 5.0
+
+
+@pytest.mark.parametrize("binary", [True, False])
+def test_ply_round_trip_in_millimetres(tmp_path, binary):
+    m = square(normals=np.tile([0.0, 0.0, 2.0], (4, 1)), colors=np.array([[1, 2, 3]] * 4))
+    path = tmp_path / "sq.ply"
+    m.save_ply(path, binary=binary, scale=0.001)
+    assert b"1000" in path.read_bytes() or binary
+    back = pm.Mesh.load(path, scale=0.001)
+    np.testing.assert_allclose(back.vertices, m.vertices, atol=1e-9)
+    np.testing.assert_array_equal(back.faces, m.faces)
+    np.testing.assert_allclose(back.normals, [[0, 0, 1]] * 4)
+    np.testing.assert_array_equal(back.colors, m.colors)
+
+
+def test_obj_with_quads_and_normals(tmp_path):
+    path = tmp_path / "q.obj"
+    path.write_text("v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nvn 0 0 1\nf 1//1 2//1 3//1 4//1\n")
+    m = pm.Mesh.load(path, scale=0.1)
+    assert m.faces.shape == (2, 3)
+    assert m.vertices.max() == pytest.approx(1.0)
+    np.testing.assert_allclose(m.normals, [[0, 0, 1]] * 4)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(vertices=np.zeros((3, 2)), faces=[[0, 1, 2]]), "vertices: expected an (N, 3)"),
+        (dict(vertices=np.zeros((3, 3)), faces=[[0, 1, 3]]), "faces: indices must lie"),
+        (dict(vertices=np.zeros((3, 3)), faces=[[0.0, 1, 2]]), "faces: expected a numeric array of kind"),
+        (dict(vertices=[[0, 0, np.nan]] * 3, faces=[[0, 1, 2]]), "vertices: contains NaN"),
+        (dict(vertices=np.zeros((3, 3)), faces=[[0, 1, 2]], normals=np.ones((2, 3))), "normals: expected 3 rows"),
+        (dict(vertices=np.zeros((3, 3)), faces=[[0, 1, 2]], normals=np.zeros((3, 3))), "normals: normal of vertex 0"),
+        (dict(vertices=np.zeros((3, 3)), faces=[[0, 1, 2]], colors=np.full((3, 3), 300)), "colors: values"),
+        (dict(vertices=np.zeros((0, 3)), faces=np.zeros((0, 3), int)), "vertices: mesh has no vertices"),
+    ],
+)
+def test_constructor_rejects_bad_arrays(kwargs, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        pm.Mesh(**kwargs)
+
+
+def test_bad_files_raise_value_error_naming_the_file(tmp_path):
+    with pytest.raises(ValueError, match="cannot open"):
+        pm.Mesh.load(tmp_path / "missing.ply")
+    good = (MODELS / "obj_000001.ply").read_bytes()
+    cut = tmp_path / "cut.ply"
+    cut.write_bytes(good[: len(good) // 2])
+    with pytest.raises(ValueError, match="cut.ply: file is truncated"):
+        pm.Mesh.load(cut)
+    bad = tmp_path / "bad.obj"
+    bad.write_text("v 0 0 0\nf 1 2 3\n")
+    with pytest.raises(ValueError, match="bad.obj: line 2"):
+        pm.Mesh.load(bad)
+    with pytest.raises(ValueError, match="unknown mesh format"):
+        pm.Mesh.load(tmp_path / "x.stl")
+    with pytest.raises(ValueError, match="scale"):
+        pm.Mesh.load(MODELS / "obj_000001.ply", scale=0.0)
+
+
+def test_sample_points_lie_on_the_surface_and_are_seeded():
+    m = square()
+    p = m.sample_points(2000, seed=4)
+    assert p.shape == (2000, 3)
+    assert np.all(p[:, 2] == 0) and p.min() >= 0 and p.max() <= 1
+    # uniform by area: each triangle (half the square) gets about half the points
+    assert abs(np.mean(p[:, 0] > p[:, 1]) - 0.5) < 0.05
+    np.testing.assert_array_equal(p, m.sample_points(2000, seed=4))
