@@ -22,35 +22,25 @@ namespace {
 using render::RenderOptions;
 using render::RenderResult;
 
-// Copies a crop (h x w x channels) into a new array, either crop-sized or placed
-// into a zero-filled full image at (x0, y0).
+// Copies a crop (h x w [x channels]) into a new array. Full frames are assembled lazily
+// in Python (posemotion.render.RenderResult): materialising the five 640x480 outputs
+// (6.7 MB) costs more than rendering them.
 template <typename T>
-py::array_t<T> image(const std::vector<T>& data, const RenderResult& r, int channels, bool crop) {
-  const py::ssize_t h = crop ? r.height : r.image_height, w = crop ? r.width : r.image_width;
-  std::vector<py::ssize_t> shape{h, w};
+py::array_t<T> image(const std::vector<T>& data, const RenderResult& r, int channels) {
+  std::vector<py::ssize_t> shape{r.height, r.width};
   if (channels > 1) shape.push_back(channels);
   py::array_t<T> out(shape);
-  T* dst = out.mutable_data();
-  const size_t row_bytes = sizeof(T) * static_cast<size_t>(channels) * static_cast<size_t>(r.width);
-  if (crop) {
-    if (!data.empty()) std::memcpy(dst, data.data(), row_bytes * static_cast<size_t>(r.height));
-    return out;
-  }
-  std::memset(dst, 0, sizeof(T) * static_cast<size_t>(channels) * static_cast<size_t>(h * w));
-  for (int y = 0; y < r.height; ++y) {
-    std::memcpy(dst + (static_cast<size_t>(r.y0 + y) * static_cast<size_t>(w) + static_cast<size_t>(r.x0)) * channels,
-                data.data() + static_cast<size_t>(y) * static_cast<size_t>(r.width) * channels, row_bytes);
-  }
+  if (!data.empty()) std::memcpy(out.mutable_data(), data.data(), sizeof(T) * data.size());
   return out;
 }
 
-py::dict to_dict(const RenderResult& r, const RenderOptions& o, bool crop) {
+py::dict to_dict(const RenderResult& r, const RenderOptions& o) {
   py::dict d;
-  d["depth"] = image(r.depth, r, 1, crop);
-  d["depth_mm"] = image(r.depth_mm, r, 1, crop);
-  d["mask"] = image(r.mask, r, 1, crop);
-  d["normals"] = !o.normals ? py::object(py::none()) : py::object(image(r.normals, r, 3, crop));
-  d["color"] = !o.color ? py::object(py::none()) : py::object(image(r.color, r, 3, crop));
+  d["depth"] = image(r.depth, r, 1);
+  d["depth_mm"] = image(r.depth_mm, r, 1);
+  d["mask"] = image(r.mask, r, 1);
+  d["normals"] = o.normals ? py::object(image(r.normals, r, 3)) : py::object(py::none());
+  d["color"] = o.color ? py::object(image(r.color, r, 3)) : py::object(py::none());
   d["bbox"] = py::make_tuple(r.x0, r.y0, r.width, r.height);
   d["image_size"] = py::make_tuple(r.image_width, r.image_height);
   return d;
@@ -93,7 +83,7 @@ void bind_render(py::module_& m) {
       .def(
           "render",
           [](const Renderer& self, const Eigen::Matrix4d& T, const Eigen::Matrix3d& K, std::pair<int, int> size,
-             double znear, bool cull_back, bool shade, bool normals, bool color, bool crop) {
+             double znear, bool cull_back, bool shade, bool normals, bool color) {
             const RenderOptions o = options(size, znear, cull_back, shade, normals, color);
             const Intrinsics k = intrinsics_from_matrix(K);
             RenderResult r;
@@ -101,16 +91,17 @@ void bind_render(py::module_& m) {
               py::gil_scoped_release release;
               r = self.render(T, k, o);
             }
-            return to_dict(r, o, crop);
+            return to_dict(r, o);
           },
           py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01,
           py::arg("cull_back") = false, py::arg("shade") = true, py::arg("normals") = true,
-          py::arg("color") = true, py::arg("crop") = false)
+          py::arg("color") = true,
+          "Render one pose; returns the crop (bbox) of depth, depth_mm, mask, normals, color.")
       .def(
           "render_many",
           [](const Renderer& self, const py::array_t<double, py::array::c_style | py::array::forcecast>& T,
              const Eigen::Matrix3d& K, std::pair<int, int> size, double znear, bool cull_back, bool shade,
-             bool normals, bool color, bool crop, int threads) {
+             bool normals, bool color, int threads) {
             const RenderOptions o = options(size, znear, cull_back, shade, normals, color);
             const Intrinsics k = intrinsics_from_matrix(K);
             const std::vector<Eigen::Matrix4d> poses = poses_from(T);
@@ -120,12 +111,13 @@ void bind_render(py::module_& m) {
               results = self.render_many(poses, k, o, threads);
             }
             py::list out;
-            for (const auto& r : results) out.append(to_dict(r, o, crop));
+            for (const auto& r : results) out.append(to_dict(r, o));
             return out;
           },
           py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01,
           py::arg("cull_back") = false, py::arg("shade") = true, py::arg("normals") = true,
-          py::arg("color") = true, py::arg("crop") = true, py::arg("threads") = 0);
+          py::arg("color") = true, py::arg("threads") = 0,
+          "Render (N, 4, 4) poses on `threads` threads (0: all) with the GIL released; crops.");
 
   m.def("icosphere_directions", [](int k) {
     const auto d = icosphere_directions(k);

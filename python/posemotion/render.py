@@ -20,7 +20,6 @@ Renders are deterministic (same bits every run, whatever the thread count).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
@@ -30,24 +29,55 @@ from .mesh import Mesh
 __all__ = ["RenderResult", "render", "render_many"]
 
 
-@dataclass(frozen=True)
 class RenderResult:
-    """One rendered view. With ``crop=True`` the images cover only ``bbox`` (the tight
-    bounding box of the mask); ``offset`` is where they sit in the full image."""
+    """One rendered view.
 
-    depth: np.ndarray            # float32 (H, W), metres, 0 = no surface
-    depth_mm: np.ndarray         # uint16 (H, W), millimetres, 0 = no surface
-    normals: Optional[np.ndarray]  # float32 (H, W, 3) or None when not requested
-    color: Optional[np.ndarray]  # uint8 (H, W, 3) RGB or None when not requested
-    mask: np.ndarray             # uint8 (H, W), 0 or 255
-    bbox: Tuple[int, int, int, int]  # (x0, y0, width, height) of the mask in the full image
-    image_size: Tuple[int, int]  # (width, height) of the full image
-    cropped: bool
+    With ``crop=True`` the images cover only ``bbox`` (the tight bounding box of the
+    mask) and ``offset`` is where they sit in the full image. Otherwise they are full
+    frames, assembled from the crop on first access of each (so a caller that reads only
+    ``depth`` and ``mask`` does not pay for the 3.7 MB normal image).
+
+    ``depth`` float32 (H, W) metres, 0 = no surface; ``depth_mm`` uint16 (H, W); ``normals``
+    float32 (H, W, 3) or None when not requested; ``color`` uint8 (H, W, 3) RGB or None;
+    ``mask`` uint8 (H, W), 0 or 255; ``bbox`` (x0, y0, width, height) of the mask in the
+    full image; ``image_size`` (width, height) of the full image.
+    """
+
+    __slots__ = ("_crop", "_full", "bbox", "image_size", "cropped")
+
+    def __init__(self, crop: dict, cropped: bool):
+        self._crop = crop
+        self._full: dict = {}
+        self.bbox: Tuple[int, int, int, int] = tuple(crop["bbox"])
+        self.image_size: Tuple[int, int] = tuple(crop["image_size"])
+        self.cropped = cropped
+
+    def _get(self, name: str) -> Optional[np.ndarray]:
+        crop = self._crop[name]
+        if self.cropped or crop is None:
+            return crop
+        full = self._full.get(name)
+        if full is None:
+            x0, y0, w, h = self.bbox
+            width, height = self.image_size
+            full = np.zeros((height, width) + crop.shape[2:], dtype=crop.dtype)
+            full[y0:y0 + h, x0:x0 + w] = crop
+            self._full[name] = full
+        return full
+
+    depth = property(lambda self: self._get("depth"))
+    depth_mm = property(lambda self: self._get("depth_mm"))
+    normals = property(lambda self: self._get("normals"))
+    color = property(lambda self: self._get("color"))
+    mask = property(lambda self: self._get("mask"))
 
     @property
     def offset(self) -> Tuple[int, int]:
         """(x0, y0) of these arrays in the full image ((0, 0) unless cropped)."""
         return (self.bbox[0], self.bbox[1]) if self.cropped else (0, 0)
+
+    def __repr__(self) -> str:
+        return f"RenderResult(bbox={self.bbox}, image_size={self.image_size}, cropped={self.cropped})"
 
 
 def _matrix(value, shape, name: str) -> np.ndarray:
@@ -75,12 +105,6 @@ def _mesh(mesh) -> Mesh:
     return mesh
 
 
-def _result(d: dict, crop: bool) -> RenderResult:
-    return RenderResult(depth=d["depth"], depth_mm=d["depth_mm"], normals=d["normals"], color=d["color"],
-                        mask=d["mask"], bbox=tuple(d["bbox"]), image_size=tuple(d["image_size"]),
-                        cropped=crop)
-
-
 def render(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear: float = 0.01,
            crop: bool = False, cull_back: bool = False, shade: bool = True, normals: bool = True,
            color: bool = True) -> RenderResult:
@@ -91,16 +115,16 @@ def render(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear:
     T = _matrix(T_cam_obj, (4, 4), "T_cam_obj")
     K = _matrix(K, (3, 3), "K")
     d = _mesh(mesh).renderer.render(T, K, _size(size), float(znear), bool(cull_back), bool(shade),
-                                    bool(normals), bool(color), bool(crop))
-    return _result(d, bool(crop))
+                                    bool(normals), bool(color))
+    return RenderResult(d, bool(crop))
 
 
 def render_many(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear: float = 0.01,
                 crop: bool = True, threads: int = 0, cull_back: bool = False, shade: bool = True,
                 normals: bool = True, color: bool = True) -> List[RenderResult]:
     """Render every pose of ``T_cam_obj`` ((N, 4, 4)) in C++ on ``threads`` threads (0: all
-    cores) with the GIL released. Crops by default (``crop=True``): N full frames of
-    every output take about 7 MB each. Results equal ``render`` bit for bit."""
+    cores) with the GIL released. Crops by default (``crop=True``): a full frame of every
+    output takes 6.7 MB. Results equal ``render`` bit for bit."""
     T = np.asarray(T_cam_obj, dtype=np.float64)
     if T.ndim != 3 or T.shape[1:] != (4, 4):
         raise ValueError(f"T_cam_obj: expected an (N, 4, 4) array of poses, got shape {T.shape}")
@@ -109,5 +133,5 @@ def render_many(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, z
     K = _matrix(K, (3, 3), "K")
     out = _mesh(mesh).renderer.render_many(np.ascontiguousarray(T), K, _size(size), float(znear),
                                            bool(cull_back), bool(shade), bool(normals), bool(color),
-                                           bool(crop), int(threads))
-    return [_result(d, bool(crop)) for d in out]
+                                           int(threads))
+    return [RenderResult(d, bool(crop)) for d in out]
