@@ -54,7 +54,7 @@ bool lex_less(const ScreenVertex& a, const ScreenVertex& b) {
 // that the two triangles sharing it evaluate bit-identical edge values.
 struct Edge {
   double ax, ay, dx, dy;
-  int side;     // sign of the edge value at the triangle's interior
+  int side;     // sign of the raw edge value at the triangle's interior (folded into dx, dy)
   bool on_edge_inside;  // whether a sample exactly on the edge belongs to this triangle
   double eval(double px, double py) const { return dx * (py - ay) - dy * (px - ax); }
 };
@@ -70,6 +70,9 @@ bool make_edge(const ScreenVertex& p, const ScreenVertex& q, const ScreenVertex&
   // -dy eps + dx eps^2, whose sign decides which of the two triangles owns the sample.
   const int shift_sign = e.dy != 0.0 ? (e.dy < 0.0 ? 1 : -1) : (e.dx > 0.0 ? 1 : -1);
   e.on_edge_inside = shift_sign == e.side;
+  // Fold the side into the coefficients (negation is exact), so that the edge value
+  // is positive inside; the shared edge's neighbour still gets the exact negative.
+  if (e.side < 0) { e.dx = -e.dx; e.dy = -e.dy; }
   return true;
 }
 
@@ -98,13 +101,15 @@ void raster_triangle(const ScreenVertex& A, const ScreenVertex& B, const ScreenV
     float* zrow = s.inv_depth.data() + static_cast<size_t>(y) * static_cast<size_t>(s.width);
     int32_t* frow = s.face.data() + static_cast<size_t>(y) * static_cast<size_t>(s.width);
     const double row_iz = A.iz + gv * (py - A.v);
+    const double r0 = e[0].dx * (py - e[0].ay), r1 = e[1].dx * (py - e[1].ay), r2 = e[2].dx * (py - e[2].ay);
     for (int x = x0; x <= x1; ++x) {
       const double px = x;
-      bool inside = true;
-      for (int k = 0; k < 3 && inside; ++k) {
-        const double v = e[k].eval(px, py) * e[k].side;
-        inside = v > 0.0 || (v == 0.0 && e[k].on_edge_inside);
-      }
+      const double v0 = r0 - e[0].dy * (px - e[0].ax);
+      const double v1 = r1 - e[1].dy * (px - e[1].ax);
+      const double v2 = r2 - e[2].dy * (px - e[2].ax);
+      const bool inside = (v0 > 0.0 || (v0 == 0.0 && e[0].on_edge_inside)) &&
+                          (v1 > 0.0 || (v1 == 0.0 && e[1].on_edge_inside)) &&
+                          (v2 > 0.0 || (v2 == 0.0 && e[2].on_edge_inside));
       if (!inside) continue;
       const float iz = static_cast<float>(row_iz + gu * (px - A.u));
       if (iz > zrow[x]) {
@@ -276,10 +281,6 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
         const double xn = (x - K.cx - K.skew * yn) / K.fx;
         const Eigen::Vector3f d(static_cast<float>(xn), static_cast<float>(yn), 1.0f);
         const Eigen::Vector3f e1 = p1 - p0, e2 = p2 - p0;
-        Eigen::Vector3f ng = e1.cross(e2);
-        const float ng_len = ng.norm();
-        ng = ng_len > 0.0f ? Eigen::Vector3f(ng / ng_len) : Eigen::Vector3f(0, 0, -1);
-        if (ng.dot(p0) > 0.0f) ng = -ng;  // face normal towards the camera
         float b1 = 1.0f / 3.0f, b2 = 1.0f / 3.0f;
         const Eigen::Vector3f P = d.cross(e2);
         const float det = e1.dot(P);
@@ -291,14 +292,22 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
           if (b1 + b2 > 1.0f) { const float sum = b1 + b2; b1 /= sum; b2 /= sum; }
         }
         const float b0 = 1.0f - b1 - b2;
-        Eigen::Vector3f n = ng;
+        Eigen::Vector3f n;
+        bool have_n = false;
         if (has_n) {
           const Eigen::Map<const Eigen::Vector3f> n0(&s.cam_normals[3 * static_cast<size_t>(ids[0])]);
           const Eigen::Map<const Eigen::Vector3f> n1(&s.cam_normals[3 * static_cast<size_t>(ids[1])]);
           const Eigen::Map<const Eigen::Vector3f> n2(&s.cam_normals[3 * static_cast<size_t>(ids[2])]);
-          const Eigen::Vector3f ni = b0 * n0 + b1 * n1 + b2 * n2;
-          const float len = ni.norm();
-          if (len > 1e-6f) n = ni / len;
+          n = b0 * n0 + b1 * n1 + b2 * n2;
+          const float len = n.norm();
+          have_n = len > 1e-6f;
+          if (have_n) n /= len;
+        }
+        if (!have_n) {  // face normal, turned towards the camera
+          n = e1.cross(e2);
+          const float len = n.norm();
+          n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(0, 0, -1);
+          if (n.dot(p0) > 0.0f) n = -n;
         }
         if (opt.normals) {
           r.normals[3 * o] = n.x(); r.normals[3 * o + 1] = n.y(); r.normals[3 * o + 2] = n.z();

@@ -22,25 +22,26 @@ namespace {
 using render::RenderOptions;
 using render::RenderResult;
 
-// Copies a crop (h x w [x channels]) into a new array. Full frames are assembled lazily
+// Hands a crop (h x w [x channels]) over to a new array. Full frames are assembled lazily
 // in Python (posemotion.render.RenderResult): materialising the five 640x480 outputs
 // (6.7 MB) costs more than rendering them.
 template <typename T>
-py::array_t<T> image(const std::vector<T>& data, const RenderResult& r, int channels) {
+py::array_t<T> image(std::vector<T>&& data, const RenderResult& r, int channels) {
   std::vector<py::ssize_t> shape{r.height, r.width};
   if (channels > 1) shape.push_back(channels);
-  py::array_t<T> out(shape);
-  if (!data.empty()) std::memcpy(out.mutable_data(), data.data(), sizeof(T) * data.size());
-  return out;
+  // The array takes over the vector's buffer (no copy; freed with the array).
+  auto* owner = new std::vector<T>(std::move(data));
+  py::capsule free_when_done(owner, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, owner->data(), free_when_done);
 }
 
-py::dict to_dict(const RenderResult& r, const RenderOptions& o) {
+py::dict to_dict(RenderResult&& r, const RenderOptions& o) {
   py::dict d;
-  d["depth"] = image(r.depth, r, 1);
-  d["depth_mm"] = image(r.depth_mm, r, 1);
-  d["mask"] = image(r.mask, r, 1);
-  d["normals"] = o.normals ? py::object(image(r.normals, r, 3)) : py::object(py::none());
-  d["color"] = o.color ? py::object(image(r.color, r, 3)) : py::object(py::none());
+  d["depth"] = image(std::move(r.depth), r, 1);
+  d["depth_mm"] = image(std::move(r.depth_mm), r, 1);
+  d["mask"] = image(std::move(r.mask), r, 1);
+  d["normals"] = o.normals ? py::object(image(std::move(r.normals), r, 3)) : py::object(py::none());
+  d["color"] = o.color ? py::object(image(std::move(r.color), r, 3)) : py::object(py::none());
   d["bbox"] = py::make_tuple(r.x0, r.y0, r.width, r.height);
   d["image_size"] = py::make_tuple(r.image_width, r.image_height);
   return d;
@@ -91,7 +92,7 @@ void bind_render(py::module_& m) {
               py::gil_scoped_release release;
               r = self.render(T, k, o);
             }
-            return to_dict(r, o);
+            return to_dict(std::move(r), o);
           },
           py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01,
           py::arg("cull_back") = false, py::arg("shade") = true, py::arg("normals") = true,
@@ -111,7 +112,7 @@ void bind_render(py::module_& m) {
               results = self.render_many(poses, k, o, threads);
             }
             py::list out;
-            for (const auto& r : results) out.append(to_dict(r, o));
+            for (auto& r : results) out.append(to_dict(std::move(r), o));
             return out;
           },
           py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01,

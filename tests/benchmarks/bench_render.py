@@ -33,12 +33,15 @@ TARGET = 500.0  # renders/s per core (issue 5)
 
 
 def best_rate(fn, n, repeats):
-    best = 0.0
+    """Best of `repeats`: (renders per wall-clock second, renders per CPU-second of this
+    process). On a shared machine the CPU-time rate is the per-core figure."""
+    wall = cpu = 0.0
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
-        best = max(best, n / (time.perf_counter() - t0))
-    return best
+        wall = max(wall, n / (time.perf_counter() - t0))
+        cpu = max(cpu, n / (time.process_time() - c0))
+    return wall, cpu
 
 
 def open3d_reference(mesh, views):
@@ -75,6 +78,9 @@ def main():
     args = parser.parse_args()
 
     mesh = pm.Mesh.load(ROOT / "tests/data/lmo_sample/models/obj_000001.ply", scale=0.001)
+    print("wall/s: renders per wall-clock second; per CPU-s: renders per CPU-second of this process\n"
+          "(the per-core rate, robust to other load); / target: per CPU-s over 500; / open3d: per CPU-s\n"
+          "over Open3D's per CPU-s (depth only for Open3D, so the ratio favours it)")
     print(f"mesh: {mesh}  diameter {mesh.diameter * 1000:.1f} mm; image {SIZE[0]}x{SIZE[1]}; "
           f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (shared machine)")
     reference = open3d_reference(mesh, None)
@@ -105,25 +111,27 @@ def main():
             ("render, crop=True", 1, lambda: [pm.render(mesh, T, K, crop=True) for T in views]),
             ("render, crop, depth only", 1,
              lambda: [pm.render(mesh, T, K, crop=True, normals=False, color=False) for T in views]),
+            ("render, crop, cull_back=True", 1, lambda: [pm.render(mesh, T, K, crop=True, cull_back=True)
+                                                         for T in views]),
             ("render_many, 1 thread (crop)", 1, lambda: pm.render_many(mesh, views, K, threads=1)),
             ("render_many, 2 threads (crop)", 2, lambda: pm.render_many(mesh, views, K, threads=2)),
         ]
-        ref_rate = None
+        ref_cpu = None
         if reference is not None:
-            ref_rate = best_rate(lambda: [reference(T) for T in views], n, args.repeats)
-        header = f"{'case':40s} {'renders/s':>10s} {'ms':>7s} {'per core':>9s} {'/ target':>9s}"
-        if ref_rate:
+            ref_wall, ref_cpu = best_rate(lambda: [reference(T) for T in views], n, args.repeats)
+        header = (f"{'case':40s} {'wall/s':>8s} {'ms':>6s} {'per CPU-s':>10s} {'/ target':>9s}")
+        if ref_cpu:
             header += f" {'/ open3d':>9s}"
         print(header)
         for name, threads, fn in cases:
-            rate = best_rate(fn, n, args.repeats)
-            line = f"{name:40s} {rate:10.0f} {1000 / rate:7.2f} {rate / threads:9.0f} {rate / threads / TARGET:9.2f}"
-            if ref_rate:
-                line += f" {rate / ref_rate:9.2f}"
+            wall, cpu = best_rate(fn, n, args.repeats)
+            line = f"{name:40s} {wall:8.0f} {1000 / wall:6.2f} {cpu:10.0f} {cpu / TARGET:9.2f}"
+            if ref_cpu:
+                line += f" {cpu / ref_cpu:9.2f}"
             print(line)
-        if ref_rate:
-            print(f"{'open3d RaycastingScene depth (reference)':40s} {ref_rate:10.0f} {1000 / ref_rate:7.2f} "
-                  f"{'':9s} {'':9s} {1.0:9.2f}")
+        if ref_cpu:
+            print(f"{'open3d RaycastingScene depth (reference)':40s} {ref_wall:8.0f} {1000 / ref_wall:6.2f} "
+                  f"{ref_cpu:10.0f} {'':9s} {1.0:9.2f}")
             diffs, only_one, total = [], 0, 0
             for T in views:
                 ours = pm.render(mesh, T, K, normals=False, color=False).depth
