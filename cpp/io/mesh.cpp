@@ -38,13 +38,10 @@ void validate_mesh(Mesh& mesh) {
     if (!mesh.normals.allFinite()) throw std::invalid_argument("normals: contains NaN or infinite entries");
     for (Eigen::Index i = 0; i < n; ++i) {
       const double length = mesh.normals.row(i).norm();
-      if (!(length > 1e-12)) {
-        // A zero normal cannot be shaded; drop them all rather than render garbage.
-        std::ostringstream msg;
-        msg << "normals: normal of vertex " << i << " has zero length";
-        throw std::invalid_argument(msg.str());
-      }
-      mesh.normals.row(i) /= length;
+      // A zero normal means "unknown" (exporters write them for degenerate or unused
+      // vertices): it stays zero and the renderer falls back to the face normal.
+      if (length > 1e-12) mesh.normals.row(i) /= length;
+      else mesh.normals.row(i).setZero();
     }
   }
   if (mesh.has_colors() && mesh.colors.rows() != n) {

@@ -3,7 +3,8 @@
 //
 // Units are explicit: readers take a `scale` that multiplies every coordinate (the
 // bundled BOP / CAD models are in millimetres, so Mesh::load(path, 0.001) gives metres,
-// posemotion's unit). Normals are unit vectors (normalised on construction), colours
+// posemotion's unit). Normals are unit vectors (normalised on construction) or zero
+// where unknown (the renderer then uses the face normal), colours
 // are 8-bit RGB per vertex. A mesh without normals or colours has 0-row matrices.
 #include <Eigen/Core>
 #include <cstdint>
@@ -28,7 +29,7 @@ struct Mesh {
 
 // Checks sizes, finiteness and face indices; throws std::invalid_argument whose
 // message starts with the offending argument ("faces: index 12 out of range ...").
-// Normals are normalised in place (a zero normal is rejected).
+// Normals are normalised in place; zero normals (unknown) stay zero.
 void validate_mesh(Mesh& mesh);
 
 // Largest distance between two vertices (exact), in the vertices' unit.

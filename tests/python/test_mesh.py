@@ -75,7 +75,6 @@ def test_obj_with_quads_and_normals(tmp_path):
         (dict(vertices=np.zeros((3, 3)), faces=[[0.0, 1, 2]]), "faces: expected a numeric array of kind"),
         (dict(vertices=[[0, 0, np.nan]] * 3, faces=[[0, 1, 2]]), "vertices: contains NaN"),
         (dict(vertices=np.zeros((3, 3)), faces=[[0, 1, 2]], normals=np.ones((2, 3))), "normals: expected 3 rows"),
-        (dict(vertices=np.zeros((3, 3)), faces=[[0, 1, 2]], normals=np.zeros((3, 3))), "normals: normal of vertex 0"),
         (dict(vertices=np.zeros((3, 3)), faces=[[0, 1, 2]], colors=np.full((3, 3), 300)), "colors: values"),
         (dict(vertices=np.zeros((0, 3)), faces=np.zeros((0, 3), int)), "vertices: mesh has no vertices"),
     ],
@@ -101,6 +100,22 @@ def test_bad_files_raise_value_error_naming_the_file(tmp_path):
         pm.Mesh.load(tmp_path / "x.stl")
     with pytest.raises(ValueError, match="scale"):
         pm.Mesh.load(MODELS / "obj_000001.ply", scale=0.0)
+
+
+def test_zero_normals_mean_unknown_and_render_with_the_face_normal():
+    m = pm.Mesh([[-1, -1, 0], [1, -1, 0], [1, 1, 0]], [[0, 1, 2]], normals=[[0, 0, 5], [0, 0, 0], [0, 0, 0]])
+    np.testing.assert_array_equal(m.normals, [[0, 0, 1], [0, 0, 0], [0, 0, 0]])
+    T = np.eye(4)
+    T[2, 3] = 2.0
+    K = np.array([[100.0, 0, 50], [0, 100, 50], [0, 0, 1]])
+    r = pm.render(m, T, K, size=(100, 100))
+    inside = r.mask == 255
+    # unknown normals add nothing to the interpolation: only vertex 0's (0, 0, 1) counts
+    np.testing.assert_allclose(r.normals[inside], np.broadcast_to([0, 0, 1], (inside.sum(), 3)), atol=1e-6)
+    none = pm.Mesh(m.vertices, m.faces, normals=np.zeros((3, 3)))
+    r = pm.render(none, T, K, size=(100, 100))
+    # all unknown: the face normal, turned towards the camera
+    np.testing.assert_allclose(r.normals[inside], np.broadcast_to([0, 0, -1], (inside.sum(), 3)), atol=1e-6)
 
 
 def test_sample_points_lie_on_the_surface_and_are_seeded():
