@@ -107,6 +107,7 @@ def test_render_many_equals_render_and_is_thread_independent(ape):
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
             np.testing.assert_array_equal(getattr(a, name), getattr(single, name))
         assert a.bbox == single.bbox and a.mask.sum() > 0
+    assert pm.render_many(ape, np.zeros((0, 4, 4)), K_LM) == []
     full = pm.render_many(ape, views[:2], K_LM, crop=False, normals=False)
     assert full[0].depth.shape == (480, 640) and full[0].normals is None
 

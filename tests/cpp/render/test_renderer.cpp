@@ -44,7 +44,8 @@ Eigen::Matrix4d pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 }
 
 Eigen::Vector3d ray(int u, int v, const Intrinsics& K = kK) {
-  return Eigen::Vector3d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+  const double y = (v - K.cy) / K.fy;
+  return Eigen::Vector3d((u - K.cx - K.skew * y) / K.fx, y, 1.0);
 }
 
 // Crop accessors in full-image coordinates.
@@ -104,6 +105,31 @@ TEST(Renderer, TiltedPlaneDepthAndNormalMatchRayPlaneIntersection) {
   EXPECT_GT(checked, 10000);
   EXPECT_LT(worst, 0.5e-3);
   EXPECT_LT(worst, 1e-5);  // in fact float precision
+}
+
+TEST(Renderer, SkewedIntrinsicsFollowTheFullK) {
+  const io::Mesh m = quad({-0.15, -0.15, 0}, {0.15, -0.15, 0}, {0.15, 0.15, 0}, {-0.15, 0.15, 0});
+  const Intrinsics K{520.0, 480.0, 330.0, 250.0, 40.0};
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t(0.0, 0.01, 0.7);
+  const RenderResult r = Renderer(m).render(pose(R, t), K, RenderOptions{});
+  const Eigen::Vector3d n = R.col(2);
+  int64_t analytic = 0, disagree = 0;
+  double worst = 0;
+  for (int v = 0; v < 480; ++v) {
+    for (int u = 0; u < 640; ++u) {
+      const Eigen::Vector3d d = ray(u, v, K);
+      const double z = n.dot(t) / n.dot(d);
+      const Eigen::Vector3d p = R.transpose() * (z * d - t);
+      const bool hit = z > 0 && std::abs(p.x()) <= 0.15 && std::abs(p.y()) <= 0.15;
+      analytic += hit;
+      disagree += hit != in_mask(r, u, v);
+      if (hit && interior(r, u, v, 1)) worst = std::max(worst, std::abs(depth_at(r, u, v) - z));
+    }
+  }
+  EXPECT_GT(analytic, 20000);
+  EXPECT_LE(disagree, 2);
+  EXPECT_LT(worst, 1e-5);
 }
 
 TEST(Renderer, BoxDepthAndMaskMatchRayCasting) {
