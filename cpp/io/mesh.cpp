@@ -1,5 +1,6 @@
 #include "io/mesh.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -90,6 +91,51 @@ double mesh_diameter(const Vertices& vertices) {
     }
   }
   return best;
+}
+
+bool is_closed_oriented(const Mesh& mesh) {
+  const Eigen::Index n = mesh.vertices.rows();
+  if (mesh.faces.rows() == 0) return false;
+  // Weld: canonical id = first vertex (in lexicographic order) with the same position.
+  std::vector<int32_t> order(static_cast<size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  auto less = [&](int32_t a, int32_t b) {
+    for (int k = 0; k < 3; ++k) {
+      if (mesh.vertices(a, k) != mesh.vertices(b, k)) return mesh.vertices(a, k) < mesh.vertices(b, k);
+    }
+    return false;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<int32_t> weld(static_cast<size_t>(n));
+  for (size_t i = 0; i < order.size(); ++i) {
+    weld[static_cast<size_t>(order[i])] = (i > 0 && !less(order[i - 1], order[i])) ? weld[static_cast<size_t>(order[i - 1])] : order[i];
+  }
+  std::vector<uint64_t> edges;
+  edges.reserve(static_cast<size_t>(3 * mesh.faces.rows()));
+  for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f) {
+    uint32_t v[3];
+    for (int k = 0; k < 3; ++k) v[k] = static_cast<uint32_t>(weld[static_cast<size_t>(mesh.faces(f, k))]);
+    if (v[0] == v[1] || v[1] == v[2] || v[2] == v[0]) return false;
+    for (int k = 0; k < 3; ++k) edges.push_back((uint64_t{v[k]} << 32) | v[(k + 1) % 3]);
+  }
+  std::sort(edges.begin(), edges.end());
+  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;  // non-manifold
+  for (uint64_t e : edges) {
+    const uint64_t reverse = (e << 32) | (e >> 32);
+    if (!std::binary_search(edges.begin(), edges.end(), reverse)) return false;  // open or flipped
+  }
+  return true;
+}
+
+double signed_volume(const Mesh& mesh) {
+  double six_v = 0.0;
+  for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f) {
+    const Eigen::Vector3d a = mesh.vertices.row(mesh.faces(f, 0));
+    const Eigen::Vector3d b = mesh.vertices.row(mesh.faces(f, 1));
+    const Eigen::Vector3d c = mesh.vertices.row(mesh.faces(f, 2));
+    six_v += a.dot(b.cross(c));
+  }
+  return six_v / 6.0;
 }
 
 Mesh load_mesh(const std::string& path, double scale) {

@@ -38,6 +38,16 @@ void validate_mesh(Mesh& mesh);
 // by |p - c| most pairs are never visited.
 double mesh_diameter(const Vertices& vertices);
 
+// True when the surface is closed and consistently oriented: after welding vertices
+// with identical coordinates, every directed edge (a, b) occurs exactly once and so
+// does its reverse (b, a), and no face is degenerate. (Such a surface bounds a volume;
+// rays from outside enter it through a front face first.)
+bool is_closed_oriented(const Mesh& mesh);
+
+// Signed enclosed volume (divergence theorem over the faces); positive when a closed
+// mesh's faces wind counter-clockwise seen from outside (normals pointing out).
+double signed_volume(const Mesh& mesh);
+
 // Reads a mesh, choosing the format by extension (.ply or .obj, case-insensitive),
 // multiplies coordinates by `scale` (> 0) and validates it. Errors (missing file,
 // corrupt or truncated content) throw std::invalid_argument naming the file.

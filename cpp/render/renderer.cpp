@@ -160,6 +160,7 @@ Renderer::Renderer(const io::Mesh& mesh) {
   }
   if (checked.has_colors()) colors_.assign(checked.colors.data(), checked.colors.data() + 3 * n);
   faces_.assign(checked.faces.data(), checked.faces.data() + checked.faces.size());
+  closed_outward_ = io::is_closed_oriented(checked) && io::signed_volume(checked) > 0.0;
 }
 
 RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrinsics& K,
@@ -197,6 +198,7 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
   }
 
   Rect touched;
+  const bool cull = opt.cull_back || (opt.auto_cull && closed_outward_);
   const size_t nf = faces_.size() / 3;
   for (size_t f = 0; f < nf; ++f) {
     const int32_t idx[3] = {faces_[3 * f], faces_[3 * f + 1], faces_[3 * f + 2]};
@@ -205,7 +207,7 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     const bool in_front[3] = {p[0][2] >= znear, p[1][2] >= znear, p[2][2] >= znear};
     const int n_front = in_front[0] + in_front[1] + in_front[2];
     if (n_front == 0) continue;
-    if (opt.cull_back) {
+    if (cull) {
       const Eigen::Vector3f a(p[0][0], p[0][1], p[0][2]), b(p[1][0], p[1][1], p[1][2]), c(p[2][0], p[2][1], p[2][2]);
       if ((b - a).cross(c - a).dot(a) >= 0.0f) continue;  // normal points away from the camera
     }

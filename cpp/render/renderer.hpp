@@ -33,6 +33,10 @@ struct RenderOptions {
   int width = 640, height = 480;  // image size in pixels
   double znear = 0.01;            // near clipping plane, metres (> 0)
   bool cull_back = false;         // drop triangles whose geometric normal faces away
+  // Cull back faces only when that cannot change the image for a camera outside the
+  // mesh: the mesh is closed and consistently oriented with outward normals
+  // (io::is_closed_oriented and a positive signed volume). About 1.5-2x faster.
+  bool auto_cull = false;
   bool shade = true;              // colour = vertex colour x Lambert headlight (else unlit)
   bool normals = true;            // compute the normal image
   bool color = true;              // compute the colour image
@@ -74,12 +78,15 @@ class Renderer {
                                         int threads) const;
 
   int64_t face_count() const { return static_cast<int64_t>(faces_.size() / 3); }
+  // Whether auto_cull culls for this mesh (closed, consistently and outward oriented).
+  bool closed_outward() const { return closed_outward_; }
 
  private:
   std::vector<float> positions_;  // 3 per vertex, object frame, metres
   std::vector<float> normals_;    // 3 per vertex or empty
   std::vector<uint8_t> colors_;   // 3 per vertex or empty
   std::vector<int32_t> faces_;    // 3 per triangle
+  bool closed_outward_ = false;
 };
 
 }  // namespace posemotion::render

@@ -46,6 +46,9 @@ void bind_io(py::module_& m) {
         if (!mesh.has_colors()) return std::nullopt;
         return mesh.colors;
       })
+      .def("is_closed_oriented", &is_closed_oriented,
+           "Closed and consistently oriented after welding identical positions.")
+      .def("signed_volume", &signed_volume, "Signed enclosed volume (positive: outward normals).")
       .def("diameter", [](const Mesh& mesh) { return mesh_diameter(mesh.vertices); },
            "Largest distance between two vertices (exact).")
       .def(

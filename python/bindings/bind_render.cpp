@@ -47,8 +47,10 @@ py::dict to_dict(RenderResult&& r, const RenderOptions& o) {
   return d;
 }
 
-RenderOptions options(std::pair<int, int> size, double znear, bool cull_back, bool shade, bool normals, bool color) {
+RenderOptions options(std::pair<int, int> size, double znear, bool cull_back, bool auto_cull, bool shade,
+                      bool normals, bool color) {
   RenderOptions o;
+  o.auto_cull = auto_cull;
   o.width = size.first;
   o.height = size.second;
   o.znear = znear;
@@ -81,11 +83,13 @@ void bind_render(py::module_& m) {
   py::class_<Renderer>(m, "Renderer", "CPU rasterizer bound to one mesh (thread-safe).")
       .def(py::init<const io::Mesh&>(), py::arg("mesh"))
       .def_property_readonly("face_count", &Renderer::face_count)
+      .def_property_readonly("closed_outward", &Renderer::closed_outward,
+                             "Whether auto_cull culls back faces for this mesh.")
       .def(
           "render",
           [](const Renderer& self, const Eigen::Matrix4d& T, const Eigen::Matrix3d& K, std::pair<int, int> size,
-             double znear, bool cull_back, bool shade, bool normals, bool color) {
-            const RenderOptions o = options(size, znear, cull_back, shade, normals, color);
+             double znear, bool cull_back, bool auto_cull, bool shade, bool normals, bool color) {
+            const RenderOptions o = options(size, znear, cull_back, auto_cull, shade, normals, color);
             const Intrinsics k = intrinsics_from_matrix(K);
             RenderResult r;
             {
@@ -95,15 +99,15 @@ void bind_render(py::module_& m) {
             return to_dict(std::move(r), o);
           },
           py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01,
-          py::arg("cull_back") = false, py::arg("shade") = true, py::arg("normals") = true,
+          py::arg("cull_back") = false, py::arg("auto_cull") = false, py::arg("shade") = true, py::arg("normals") = true,
           py::arg("color") = true,
           "Render one pose; returns the crop (bbox) of depth, depth_mm, mask, normals, color.")
       .def(
           "render_many",
           [](const Renderer& self, const py::array_t<double, py::array::c_style | py::array::forcecast>& T,
-             const Eigen::Matrix3d& K, std::pair<int, int> size, double znear, bool cull_back, bool shade,
-             bool normals, bool color, int threads) {
-            const RenderOptions o = options(size, znear, cull_back, shade, normals, color);
+             const Eigen::Matrix3d& K, std::pair<int, int> size, double znear, bool cull_back, bool auto_cull,
+             bool shade, bool normals, bool color, int threads) {
+            const RenderOptions o = options(size, znear, cull_back, auto_cull, shade, normals, color);
             const Intrinsics k = intrinsics_from_matrix(K);
             const std::vector<Eigen::Matrix4d> poses = poses_from(T);
             std::vector<RenderResult> results;
@@ -116,7 +120,7 @@ void bind_render(py::module_& m) {
             return out;
           },
           py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01,
-          py::arg("cull_back") = false, py::arg("shade") = true, py::arg("normals") = true,
+          py::arg("cull_back") = false, py::arg("auto_cull") = false, py::arg("shade") = true, py::arg("normals") = true,
           py::arg("color") = true, py::arg("threads") = 0,
           "Render (N, 4, 4) poses on `threads` threads (0: all) with the GIL released; crops.");
 

@@ -87,6 +87,18 @@ class Mesh:
         return self._diameter
 
     @property
+    def is_closed(self) -> bool:
+        """Closed and consistently oriented (after welding identical positions): every
+        edge borders exactly two faces that traverse it in opposite directions."""
+        return bool(self._core.is_closed_oriented())
+
+    @property
+    def volume(self) -> float:
+        """Signed enclosed volume, cubic metres (meaningful when ``is_closed``; positive
+        when the faces wind counter-clockwise seen from outside)."""
+        return float(self._core.signed_volume())
+
+    @property
     def bounds(self) -> Tuple[np.ndarray, np.ndarray]:
         """(min, max) corners of the axis-aligned bounding box, metres."""
         return self._vertices.min(axis=0), self._vertices.max(axis=0)

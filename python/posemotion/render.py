@@ -15,12 +15,18 @@ Conventions (the C++ renderer, ``cpp/render/renderer.hpp``, has the details):
   camera) unless ``shade=False``.
 * ``mask``: uint8, 255 where the mesh is visible, 0 elsewhere.
 * Near plane ``znear`` (metres): triangles crossing it are clipped, not dropped.
+* ``cull_back``: ``False`` (default, exact for any winding), ``True`` (drop triangles
+  whose geometric normal points away from the camera), or ``"auto"``: cull only when the
+  mesh is closed, consistently oriented and outward (``Mesh.is_closed`` and a positive
+  ``Mesh.volume``), where a camera outside it cannot see a back face first; 1.5-2x
+  faster for template rendering. (A self-intersecting closed mesh may still differ in
+  a few pixels; a camera inside the mesh sees nothing.)
 
 Renders are deterministic (same bits every run, whatever the thread count).
 """
 from __future__ import annotations
 
-from typing import List, Optional, Sequence, Tuple
+from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -99,6 +105,14 @@ def _size(size) -> Tuple[int, int]:
     return int(width), int(height)
 
 
+def _culling(cull_back) -> Tuple[bool, bool]:
+    if cull_back == "auto":
+        return False, True
+    if isinstance(cull_back, (bool, np.bool_)):
+        return bool(cull_back), False
+    raise ValueError(f"cull_back: expected True, False or 'auto', got {cull_back!r}")
+
+
 def _mesh(mesh) -> Mesh:
     if not isinstance(mesh, Mesh):
         raise ValueError(f"mesh: expected a posemotion.Mesh, got {type(mesh).__name__}")
@@ -106,7 +120,7 @@ def _mesh(mesh) -> Mesh:
 
 
 def render(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear: float = 0.01,
-           crop: bool = False, cull_back: bool = False, shade: bool = True, normals: bool = True,
+           crop: bool = False, cull_back: Union[bool, str] = False, shade: bool = True, normals: bool = True,
            color: bool = True) -> RenderResult:
     """Render ``mesh`` at pose ``T_cam_obj`` (4x4, metres) with intrinsics ``K`` (3x3) into an
     image of ``size = (width, height)``. ``crop=True`` returns only the mask's bounding box
@@ -114,13 +128,14 @@ def render(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear:
     outputs (they are then None)."""
     T = _matrix(T_cam_obj, (4, 4), "T_cam_obj")
     K = _matrix(K, (3, 3), "K")
-    d = _mesh(mesh).renderer.render(T, K, _size(size), float(znear), bool(cull_back), bool(shade),
+    cull, auto = _culling(cull_back)
+    d = _mesh(mesh).renderer.render(T, K, _size(size), float(znear), cull, auto, bool(shade),
                                     bool(normals), bool(color))
     return RenderResult(d, bool(crop))
 
 
 def render_many(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear: float = 0.01,
-                crop: bool = True, threads: int = 0, cull_back: bool = False, shade: bool = True,
+                crop: bool = True, threads: int = 0, cull_back: Union[bool, str] = False, shade: bool = True,
                 normals: bool = True, color: bool = True) -> List[RenderResult]:
     """Render every pose of ``T_cam_obj`` ((N, 4, 4)) in C++ on ``threads`` threads (0: all
     cores) with the GIL released. Crops by default (``crop=True``): a full frame of every
@@ -131,7 +146,8 @@ def render_many(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, z
     if int(threads) != threads or threads < 0:
         raise ValueError(f"threads: expected a non-negative integer, got {threads!r}")
     K = _matrix(K, (3, 3), "K")
+    cull, auto = _culling(cull_back)
     out = _mesh(mesh).renderer.render_many(np.ascontiguousarray(T), K, _size(size), float(znear),
-                                           bool(cull_back), bool(shade), bool(normals), bool(color),
+                                           cull, auto, bool(shade), bool(normals), bool(color),
                                            int(threads))
     return [RenderResult(d, bool(crop)) for d in out]

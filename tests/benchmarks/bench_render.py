@@ -81,7 +81,7 @@ def main():
     print("wall/s: renders per wall-clock second; per CPU-s: renders per CPU-second of this process\n"
           "(the per-core rate, robust to other load); / target: per CPU-s over 500; / open3d: per CPU-s\n"
           "over Open3D's per CPU-s (depth only for Open3D, so the ratio favours it)")
-    print(f"mesh: {mesh}  diameter {mesh.diameter * 1000:.1f} mm; image {SIZE[0]}x{SIZE[1]}; "
+    print(f"mesh: {mesh}, closed {mesh.is_closed}, diameter {mesh.diameter * 1000:.1f} mm; image {SIZE[0]}x{SIZE[1]}; "
           f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (shared machine)")
     reference = open3d_reference(mesh, None)
     if reference is None:
@@ -111,10 +111,12 @@ def main():
             ("render, crop=True", 1, lambda: [pm.render(mesh, T, K, crop=True) for T in views]),
             ("render, crop, depth only", 1,
              lambda: [pm.render(mesh, T, K, crop=True, normals=False, color=False) for T in views]),
-            ("render, crop, cull_back=True", 1, lambda: [pm.render(mesh, T, K, crop=True, cull_back=True)
-                                                         for T in views]),
+            ("render, crop, cull_back='auto'", 1, lambda: [pm.render(mesh, T, K, crop=True, cull_back="auto")
+                                                           for T in views]),
             ("render_many, 1 thread (crop)", 1, lambda: pm.render_many(mesh, views, K, threads=1)),
             ("render_many, 2 threads (crop)", 2, lambda: pm.render_many(mesh, views, K, threads=2)),
+            ("render_many, 2 threads, cull 'auto'", 2,
+             lambda: pm.render_many(mesh, views, K, threads=2, cull_back="auto")),
         ]
         ref_cpu = None
         if reference is not None:

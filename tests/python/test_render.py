@@ -121,6 +121,19 @@ def test_unlit_colours_are_the_vertex_colours(ape):
     assert np.all(lit.color[inside].astype(int) <= r.color[inside].astype(int) + 1)
 
 
+def test_auto_culling_is_exact_on_closed_models(ape):
+    bowl = pm.Mesh.load(LMO / "models/obj_000005.ply", scale=0.001)  # open seams
+    assert ape.is_closed and ape.volume > 0 and not bowl.is_closed
+    assert ape.renderer.closed_outward and not bowl.renderer.closed_outward
+    for T in pm.sample_views(n=6, radius=0.4):
+        a = pm.render(ape, T, K_LM, cull_back="auto")
+        b = pm.render(ape, T, K_LM)
+        np.testing.assert_array_equal(a.depth, b.depth)
+        np.testing.assert_array_equal(a.color, b.color)
+    with pytest.raises(ValueError, match="cull_back"):
+        pm.render(ape, np.eye(4), K_LM, cull_back="yes")
+
+
 def test_nothing_visible():
     plane = pm.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
     r = pm.render(plane, pose([0, 0, -1]), K_LM, crop=True)

@@ -158,3 +158,32 @@ TEST(Errors, HugeDeclaredCountIsRejectedWithoutAllocating) {
                            "property float y\nproperty float z\nend_header\n0123456789";
   EXPECT_NE(error_of([&] { parse_ply(text, "big.ply"); }).find("declares 4000000000 entries"), std::string::npos);
 }
+
+TEST(Mesh, ClosedOrientedDetectionAndVolume) {
+  Mesh cube;
+  cube.vertices.resize(8, 3);
+  for (int i = 0; i < 8; ++i) cube.vertices.row(i) << (i & 1 ? 0.5 : -0.5), (i & 2 ? 0.5 : -0.5), (i & 4 ? 0.5 : -0.5);
+  cube.faces.resize(12, 3);
+  cube.faces << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
+  EXPECT_TRUE(is_closed_oriented(cube));
+  EXPECT_NEAR(signed_volume(cube), 1.0, 1e-12);
+  Mesh flipped = cube;
+  std::swap(flipped.faces(3, 1), flipped.faces(3, 2));
+  EXPECT_FALSE(is_closed_oriented(flipped));
+  Mesh open = cube;
+  open.faces.conservativeResize(11, 3);
+  EXPECT_FALSE(is_closed_oriented(open));
+  // A triangle soup (every face with its own vertices) is welded by position.
+  Mesh soup;
+  soup.vertices.resize(36, 3);
+  soup.faces.resize(12, 3);
+  for (int f = 0; f < 12; ++f) for (int k = 0; k < 3; ++k) {
+    soup.vertices.row(3 * f + k) = cube.vertices.row(cube.faces(f, k));
+    soup.faces(f, k) = 3 * f + k;
+  }
+  EXPECT_TRUE(is_closed_oriented(soup));
+  // Real models: the ape is closed; the egg box (obj 5) has open seams.
+  EXPECT_TRUE(is_closed_oriented(load_mesh(data_path("tests/data/lmo_sample/models/obj_000001.ply"))));
+  EXPECT_FALSE(is_closed_oriented(load_mesh(data_path("tests/data/lmo_sample/models/obj_000005.ply"))));
+  EXPECT_TRUE(is_closed_oriented(load_mesh(data_path("python/posemotion/data/bearing_rgbd/lagergehaeuse.ply"))));
+}

@@ -278,6 +278,27 @@ TEST(Renderer, BackFaceCullingDropsFacesPointingAway) {
   EXPECT_GT((far_sum - near_sum) / static_cast<double>(all.pixel_count()), 0.03);
 }
 
+TEST(Renderer, AutoCullOnlyForClosedOutwardMeshes) {
+  RenderOptions autocull;
+  autocull.auto_cull = true;
+  const Eigen::Matrix4d T = pose(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -1, 2).normalized()).toRotationMatrix(), {0, 0, 0.4});
+  const Renderer closed(box(0.05));
+  EXPECT_TRUE(closed.closed_outward());
+  EXPECT_EQ(closed.render(T, kK, autocull).depth, closed.render(T, kK, RenderOptions{}).depth);
+  // An open quad seen from behind: culling removes it, auto culling must not.
+  const Renderer plane(quad({-0.1, -0.1, 0}, {0.1, -0.1, 0}, {0.1, 0.1, 0}, {-0.1, 0.1, 0}));
+  EXPECT_FALSE(plane.closed_outward());
+  RenderOptions cull;
+  cull.cull_back = true;
+  const Eigen::Matrix4d front = pose(Eigen::Matrix3d::Identity(), {0, 0, 0.5});
+  EXPECT_GT(plane.render(front, kK, autocull).pixel_count(), 1000);
+  EXPECT_EQ(plane.render(front, kK, cull).pixel_count(), 0);  // its normal points away (+z)
+  // An inside-out box is closed but not outward: no auto culling either.
+  io::Mesh inverted = box(0.05);
+  for (int f = 0; f < inverted.faces.rows(); ++f) std::swap(inverted.faces(f, 1), inverted.faces(f, 2));
+  EXPECT_FALSE(Renderer(inverted).closed_outward());
+}
+
 TEST(Renderer, RenderManyIsDeterministicAndIndependentOfThreads) {
   const io::Mesh m = box(0.05);
   std::vector<Eigen::Matrix4d> poses;
