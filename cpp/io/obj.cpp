@@ -35,7 +35,7 @@ double to_double(const std::pair<const char*, const char*>& tok, const std::stri
   double v = 0.0;
   const auto r = std::from_chars(tok.first, tok.second, v);
   if (r.ec != std::errc() || r.ptr != tok.second || !std::isfinite(v)) {
-    fail_line(name, line_no, "bad number '" + std::string(tok.first, tok.second) + "'");
+    fail_line(name, line_no, "bad number " + quoted(tok.first, tok.second));
   }
   return v;
 }
@@ -46,7 +46,7 @@ int64_t resolve(const char* first, const char* last, size_t count, const std::st
   int64_t v = 0;
   const auto r = std::from_chars(first, last, v);
   if (r.ec != std::errc() || r.ptr != last) {
-    fail_line(name, line_no, "bad " + what + " index '" + std::string(first, last) + "'");
+    fail_line(name, line_no, "bad " + what + " index " + quoted(first, last));
   }
   const int64_t n = static_cast<int64_t>(count);
   const int64_t index = v > 0 ? v - 1 : n + v;
@@ -110,7 +110,7 @@ Mesh parse_obj(const std::string& text, const std::string& name, double scale) {
           while (s2 < b && *s2 != '/') ++s2;
           // s1+1 .. s2 is the texture index (ignored, but must be valid when present).
           if (s2 < b) {
-            if (s2 + 1 >= b) fail_line(name, line_no, "empty normal index in '" + std::string(a, b) + "'");
+            if (s2 + 1 >= b) fail_line(name, line_no, "empty normal index in " + quoted(a, b));
             n = resolve(s2 + 1, b, normals.size() / 3, "normal", name, line_no);
           }
         }

@@ -83,7 +83,7 @@ class BodyReader {
     return binary_value(t);
   }
   int64_t integer(Type t) {
-    if (is_float(t)) fail(name_, std::string("list count/index of element '") + element_ + "' has a float type");
+    if (is_float(t)) fail(name_, "list count/index of element " + quoted(element_, element_ + std::strlen(element_)) + " has a float type");
     if (enc_ == Encoding::kAscii) {
       const double v = ascii_number(t);
       return static_cast<int64_t>(v);
@@ -94,8 +94,8 @@ class BodyReader {
  private:
   [[noreturn]] void truncated() const {
     std::ostringstream msg;
-    msg << "file is truncated or corrupt: unexpected end of data in element '" << element_
-        << "' number " << index_;
+    msg << "file is truncated or corrupt: unexpected end of data in element "
+        << quoted(element_, element_ + std::strlen(element_)) << " number " << index_;
     fail(name_, msg.str());
   }
 
@@ -116,8 +116,8 @@ class BodyReader {
     }
     if (r.ec != std::errc() || r.ptr != last) {
       std::ostringstream msg;
-      msg << "bad number '" << std::string(first, static_cast<size_t>(std::min<ptrdiff_t>(last - first, 32)))
-          << "' in element '" << element_ << "' number " << index_;
+      msg << "bad number " << quoted(first, last) << " in element " << quoted(element_, element_ + std::strlen(element_))
+          << " number " << index_;
       fail(name_, msg.str());
     }
     pos_ = static_cast<size_t>(last - data_);
@@ -138,8 +138,8 @@ class BodyReader {
     }
     if (v < lo || v > hi) {
       std::ostringstream msg;
-      msg << "value " << v << " out of range of its integer type in element '" << element_
-          << "' number " << index_;
+      msg << "value " << v << " out of range of its integer type in element "
+          << quoted(element_, element_ + std::strlen(element_)) << " number " << index_;
       fail(name_, msg.str());
     }
   }
@@ -239,7 +239,7 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
       if (w[1] == "ascii") enc = Encoding::kAscii;
       else if (w[1] == "binary_little_endian") enc = Encoding::kLittle;
       else if (w[1] == "binary_big_endian") enc = Encoding::kBig;
-      else fail(name, "unknown PLY format '" + w[1] + "'" + where);
+      else fail(name, "unknown PLY format " + quoted(w[1]) + where);
       have_format = true;
     } else if (w[0] == "element") {
       if (w.size() != 3) fail(name, "malformed element line" + where);
@@ -247,7 +247,7 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
       e.name = w[1];
       const auto r = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
       if (r.ec != std::errc() || r.ptr != w[2].data() + w[2].size()) {
-        fail(name, "bad element count '" + w[2] + "'" + where);
+        fail(name, "bad element count " + quoted(w[2]) + where);
       }
       elements.push_back(e);
     } else if (w[0] == "property") {
@@ -261,7 +261,7 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
         if (is_float(p.count_type)) fail(name, "list count type must be an integer type" + where);
         p.name = w[4];
       } else if (w.size() == 3) {
-        if (!parse_type(w[1], p.type)) fail(name, "unknown property type '" + w[1] + "'" + where);
+        if (!parse_type(w[1], p.type)) fail(name, "unknown property type " + quoted(w[1]) + where);
         p.name = w[2];
       } else {
         fail(name, "malformed property line" + where);
@@ -271,7 +271,7 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
       have_end = true;
       break;
     } else {
-      fail(name, "unknown header keyword '" + w[0] + "'" + where);
+      fail(name, "unknown header keyword " + quoted(w[0]) + where);
     }
   }
   if (line_no == 0) fail(name, "empty file or not a PLY file");
@@ -290,7 +290,7 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
     const size_t min_bytes = min_record_bytes(e, enc);
     if (e.count > in.remaining() / min_bytes + 1) {
       std::ostringstream msg;
-      msg << "file is truncated or corrupt: element '" << e.name << "' declares " << e.count
+      msg << "file is truncated or corrupt: element " << quoted(e.name) << " declares " << e.count
           << " entries but only " << in.remaining() << " bytes follow";
       fail(name, msg.str());
     }
@@ -384,7 +384,7 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
         for (const Property& p : e.properties) {
           if (!p.is_list) { in.number(p.type); continue; }
           const int64_t n = in.integer(p.count_type);
-          if (n < 0) fail(name, "negative list length in element '" + e.name + "'");
+          if (n < 0) fail(name, "negative list length in element " + quoted(e.name));
           for (int64_t j = 0; j < n; ++j) in.number(p.type);
         }
       }

@@ -126,3 +126,25 @@ def test_sample_points_lie_on_the_surface_and_are_seeded():
     # uniform by area: each triangle (half the square) gets about half the points
     assert abs(np.mean(p[:, 0] > p[:, 1]) - 0.5) < 0.05
     np.testing.assert_array_equal(p, m.sample_points(2000, seed=4))
+
+
+def test_corrupted_files_never_crash(tmp_path):
+    """Seeded truncations and bit flips through the binding: a valid Mesh or a ValueError."""
+    src = tmp_path / "src.ply"
+    pm.Mesh.load(MODELS / "obj_000001.ply", 0.001).save_ply(src, binary=True)
+    data = bytearray(src.read_bytes()[:6000])  # header + part of the body: fast to parse
+    rng = np.random.default_rng(11)
+    outcomes = set()
+    for case in range(60):
+        b = bytearray(data)
+        for _ in range(rng.integers(1, 5)):
+            b[rng.integers(len(b))] ^= 1 << int(rng.integers(8))
+        path = tmp_path / f"c{case}.ply"
+        path.write_bytes(bytes(b[: rng.integers(1, len(b) + 1)]))
+        try:
+            pm.Mesh.load(path)
+            outcomes.add("ok")
+        except ValueError as e:
+            assert str(path) in str(e)
+            outcomes.add("error")
+    assert "error" in outcomes

@@ -51,7 +51,9 @@ void fuzz(const std::string& original, const std::string& name, Parse parse, uin
       validate_mesh(m);  // whatever parses must be a valid mesh
       ++parsed;
     } catch (const std::invalid_argument& e) {
-      EXPECT_EQ(std::string(e.what()).rfind(name + ":", 0), 0u) << e.what();
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind(name + ":", 0), 0u) << msg;
+      for (unsigned char c : msg) ASSERT_TRUE(c >= 0x20 && c < 0x7f) << msg;  // valid UTF-8 for Python
       ++rejected;
     }
   }

@@ -187,3 +187,11 @@ TEST(Mesh, ClosedOrientedDetectionAndVolume) {
   EXPECT_FALSE(is_closed_oriented(load_mesh(data_path("tests/data/lmo_sample/models/obj_000005.ply"))));
   EXPECT_TRUE(is_closed_oriented(load_mesh(data_path("python/posemotion/data/bearing_rgbd/lagergehaeuse.ply"))));
 }
+
+TEST(Errors, FileBytesInMessagesAreEscapedToPrintableAscii) {
+  const std::string msg = error_of([] { parse_ply(std::string("ply\nformat ascii 1.0\nel\xe5ment vertex 1\nend_header\n"), "x.ply"); });
+  EXPECT_NE(msg.find("unknown header keyword 'el\\xe5ment'"), std::string::npos) << msg;
+  for (unsigned char c : msg) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << msg;
+  const std::string obj = error_of([] { parse_obj(std::string("v 0 0 \x01\x02\n"), "y.obj"); });
+  EXPECT_NE(obj.find("bad number '\\x01\\x02'"), std::string::npos) << obj;
+}
