@@ -22,6 +22,7 @@ is well below it.
 from __future__ import annotations
 
 import math
+import numbers
 
 __all__ = ["HEMISPHERE", "SPHERE", "accuracy_for_templates", "templates_for_accuracy"]
 
@@ -34,7 +35,7 @@ _CEIL_SLACK = 1e-9
 
 
 def _solid_angle(solid_angle: float) -> float:
-    if isinstance(solid_angle, bool) or not isinstance(solid_angle, (int, float)):
+    if isinstance(solid_angle, bool) or not isinstance(solid_angle, numbers.Real):
         raise ValueError(f"solid_angle: expected a number of steradians, got {solid_angle!r}")
     if not (0.0 < solid_angle <= SPHERE):
         raise ValueError(f"solid_angle: must lie in (0, 4 pi] steradians, got {solid_angle!r}")
@@ -45,8 +46,9 @@ def templates_for_accuracy(theta_error: float, solid_angle: float = HEMISPHERE) 
     """Number of template sets N whose caps have half apex angle ``theta_error`` (radians):
     N = ceil(Omega / (2 pi (1 - cos theta_error))), eq. 3.21 with theta = 2 theta_error.
     Over the hemisphere (the default) N = ceil(1 / (1 - cos theta_error))."""
-    if isinstance(theta_error, bool) or not isinstance(theta_error, (int, float)):
+    if isinstance(theta_error, bool) or not isinstance(theta_error, numbers.Real):
         raise ValueError(f"theta_error: expected an angle in radians, got {theta_error!r}")
+    theta_error = float(theta_error)
     if not (0.0 < theta_error <= math.pi):
         raise ValueError(f"theta_error: must lie in (0, pi] radians, got {theta_error!r}")
     omega = _solid_angle(solid_angle)
@@ -59,7 +61,7 @@ def accuracy_for_templates(n: int, solid_angle: float = HEMISPHERE) -> float:
     """Largest orientation error theta_error (radians) with ``n`` template sets over
     ``solid_angle``: arccos(1 - Omega / (2 pi n)), eq. 3.25 (arccos(1 - 1/n) for the
     hemisphere: 0.0447 rad = 2.56 degrees at n = 1000)."""
-    if isinstance(n, bool) or int(n) != n or n < 1:
+    if isinstance(n, bool) or not isinstance(n, numbers.Real) or not math.isfinite(n) or int(n) != n or n < 1:
         raise ValueError(f"n: expected a positive integer number of template sets, got {n!r}")
     omega = _solid_angle(solid_angle)
     x = omega / (2.0 * math.pi * int(n))  # = 1 - cos e = 2 sin^2(e / 2)

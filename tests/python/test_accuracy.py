@@ -14,6 +14,8 @@ def test_report_figure_at_1000_template_sets():
     assert round(e, 3) == 0.045  # eq. 3.25: "approximately 0.045 rad"
     assert round(math.degrees(e), 1) == 2.6
     assert templates_for_accuracy(e) == 1000
+    assert templates_for_accuracy(np.float32(0.0447)) == templates_for_accuracy(float(np.float32(0.0447)))
+    assert accuracy_for_templates(np.int64(1000)) == e
 
 
 def test_round_trip_and_minimality():
@@ -47,6 +49,8 @@ def test_solid_angle_generalisation():
     (lambda: templates_for_accuracy("0.1"), "theta_error"),
     (lambda: accuracy_for_templates(0), "n:"),
     (lambda: accuracy_for_templates(2.5), "n:"),
+    (lambda: accuracy_for_templates(float("inf")), "n:"),
+    (lambda: accuracy_for_templates("10"), "n:"),
     (lambda: accuracy_for_templates(10, solid_angle=-1.0), "solid_angle"),
 ])
 def test_bad_arguments(call, message):
