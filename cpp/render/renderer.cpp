@@ -261,6 +261,9 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     if (opt.normals) r.normals.assign(3 * npx, 0.0f);
     if (opt.color) r.color.assign(3 * npx, 0);
     const bool has_n = !normals_.empty(), has_c = !colors_.empty();
+    int32_t cached_face = -1;
+    const int32_t* ids = nullptr;
+    Eigen::Vector3f face_n = Eigen::Vector3f::Zero(), face_a = face_n, face_q = face_n, face_unit = face_n;
     for (int y = box.y0; y <= box.y1; ++y) {
       const size_t row = static_cast<size_t>(y) * static_cast<size_t>(opt.width);
       const double yn = (y - K.cy) / K.fy;
@@ -270,27 +273,36 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
         const size_t o = static_cast<size_t>(y - box.y0) * static_cast<size_t>(r.width) + static_cast<size_t>(x - box.x0);
         const float z = 1.0f / s.inv_depth[row + static_cast<size_t>(x)];
         r.depth[o] = z;
-        const double mm = std::round(static_cast<double>(z) * 1000.0);
-        r.depth_mm[o] = mm <= 65535.0 ? static_cast<uint16_t>(mm) : 0;
+        const double mm = static_cast<double>(z) * 1000.0 + 0.5;  // round half up (z > 0)
+        r.depth_mm[o] = mm < 65536.0 ? static_cast<uint16_t>(mm) : 0;
         r.mask[o] = 255;
         if (!want_normals) continue;
         // Exact barycentrics of the pixel ray's hit on the original triangle
-        // (Moeller-Trumbore with the ray from the camera centre).
-        const int32_t* ids = &faces_[3 * static_cast<size_t>(f)];
-        const Eigen::Map<const Eigen::Vector3f> p0(&s.cam[3 * static_cast<size_t>(ids[0])]);
-        const Eigen::Map<const Eigen::Vector3f> p1(&s.cam[3 * static_cast<size_t>(ids[1])]);
-        const Eigen::Map<const Eigen::Vector3f> p2(&s.cam[3 * static_cast<size_t>(ids[2])]);
+        // (Moeller-Trumbore with the ray d from the camera centre, rearranged so that
+        // only three dot products with d remain per pixel: with e1 = p1 - p0,
+        // e2 = p2 - p0, N = e1 x e2: det = -d.N, b1 = d.(e2 x -p0) / det,
+        // b2 = d.(-p0 x e1) / det). Face terms are cached while the face repeats.
+        if (f != cached_face) {
+          cached_face = f;
+          ids = &faces_[3 * static_cast<size_t>(f)];
+          const Eigen::Map<const Eigen::Vector3f> p0(&s.cam[3 * static_cast<size_t>(ids[0])]);
+          const Eigen::Map<const Eigen::Vector3f> p1(&s.cam[3 * static_cast<size_t>(ids[1])]);
+          const Eigen::Map<const Eigen::Vector3f> p2(&s.cam[3 * static_cast<size_t>(ids[2])]);
+          const Eigen::Vector3f e1 = p1 - p0, e2 = p2 - p0, minus_p0 = -p0;
+          face_n = e1.cross(e2);
+          face_a = e2.cross(minus_p0);
+          face_q = minus_p0.cross(e1);
+          const float len = face_n.norm();
+          face_unit = len > 0.0f ? Eigen::Vector3f(face_n / len) : Eigen::Vector3f(0, 0, -1);
+          if (face_unit.dot(p0) > 0.0f) face_unit = -face_unit;  // towards the camera
+        }
         const double xn = (x - K.cx - K.skew * yn) / K.fx;
         const Eigen::Vector3f d(static_cast<float>(xn), static_cast<float>(yn), 1.0f);
-        const Eigen::Vector3f e1 = p1 - p0, e2 = p2 - p0;
         float b1 = 1.0f / 3.0f, b2 = 1.0f / 3.0f;
-        const Eigen::Vector3f P = d.cross(e2);
-        const float det = e1.dot(P);
+        const float det = -d.dot(face_n);
         if (std::abs(det) > 1e-20f) {
-          const Eigen::Vector3f Tv = -p0;
-          const Eigen::Vector3f Q = Tv.cross(e1);
-          b1 = std::clamp(Tv.dot(P) / det, 0.0f, 1.0f);
-          b2 = std::clamp(d.dot(Q) / det, 0.0f, 1.0f);
+          b1 = std::clamp(d.dot(face_a) / det, 0.0f, 1.0f);
+          b2 = std::clamp(d.dot(face_q) / det, 0.0f, 1.0f);
           if (b1 + b2 > 1.0f) { const float sum = b1 + b2; b1 /= sum; b2 /= sum; }
         }
         const float b0 = 1.0f - b1 - b2;
@@ -305,12 +317,7 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
           have_n = len > 1e-6f;
           if (have_n) n /= len;
         }
-        if (!have_n) {  // face normal, turned towards the camera
-          n = e1.cross(e2);
-          const float len = n.norm();
-          n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(0, 0, -1);
-          if (n.dot(p0) > 0.0f) n = -n;
-        }
+        if (!have_n) n = face_unit;
         if (opt.normals) {
           r.normals[3 * o] = n.x(); r.normals[3 * o + 1] = n.y(); r.normals[3 * o + 2] = n.z();
         }
@@ -322,7 +329,7 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
               base = b0 * colors_[3 * static_cast<size_t>(ids[0]) + k] + b1 * colors_[3 * static_cast<size_t>(ids[1]) + k] +
                      b2 * colors_[3 * static_cast<size_t>(ids[2]) + k];
             }
-            r.color[3 * o + static_cast<size_t>(k)] = static_cast<uint8_t>(std::min(255.0f, std::round(base * shade)));
+            r.color[3 * o + static_cast<size_t>(k)] = static_cast<uint8_t>(std::min(255.0f, base * shade + 0.5f));
           }
         }
       }
