@@ -3,6 +3,10 @@ set(COMPONENT_SOURCES
   image_io.cpp
   point_cloud_ply.cpp
   point_cloud_pcd.cpp
+  mesh.cpp
+  ply.cpp
+  obj.cpp
+  file_bytes.cpp
 )
 set(COMPONENT_DEPS geometry)
 set(COMPONENT_USES_PCL ON)

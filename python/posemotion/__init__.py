@@ -35,6 +35,10 @@ from .motion import (
 from . import datasets, imageio, metrics, tasks  # noqa: E402  (after the NumPy check)
 from .icp import (IcpResult, PointCloudData, depth_to_points, estimate_normals, icp, icp_multiscale,
                   icp_projective, read_point_cloud, voxel_downsample)
+from . import accuracy, views  # noqa: E402  (render: accuracy model, view sampling)
+from .mesh import Mesh  # noqa: E402
+from .render import RenderResult, render, render_many  # noqa: E402
+from .views import sample_views, views_for_accuracy  # noqa: E402
 
 __version__: str = _core.__version__
 
@@ -44,3 +48,5 @@ __all__ += ["Motion", "MotionLimits", "MotionSequence", "ScrewParameters", "Soft
 __all__ += ["datasets", "imageio", "metrics", "tasks"]
 __all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals", "icp",
             "icp_multiscale", "icp_projective", "read_point_cloud", "voxel_downsample"]
+__all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample_views", "views",
+            "views_for_accuracy"]
