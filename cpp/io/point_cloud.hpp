@@ -21,8 +21,8 @@ struct PointCloudData {
 // Dispatches on the extension (.pcd, .ply; case-insensitive).
 PointCloudData read_point_cloud(const std::string& path);
 
-// PLY: ascii, binary_little_endian or binary_big_endian; vertex properties x y z and
-// optionally nx ny nz and red green blue (any numeric type). Tolerates CRLF line ends.
+// PLY: the vertex element as read by io::read_ply (ascii or binary, optional normals and
+// colours; faces and other elements are ignored here). Tolerates CRLF line ends.
 PointCloudData read_ply_points(const std::string& path);
 
 // PCD (any PCL encoding: ascii, binary, binary_compressed): fields x y z, optionally

@@ -1,7 +1,7 @@
 # Sources of the io component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
   image_io.cpp
-  point_cloud_ply.cpp
+  point_cloud.cpp
   point_cloud_pcd.cpp
   mesh.cpp
   ply.cpp

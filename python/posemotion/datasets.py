@@ -30,6 +30,7 @@ from typing import Dict, Iterator, List, Optional, Tuple, Union
 import numpy as np
 
 from . import imageio
+from . import _core
 from ._core import validate_pose
 
 __all__ = ["GtPose", "Frame", "ModelInfo", "BopScene", "BearingFrame", "open_dataset", "read_ply_vertices"]
@@ -166,78 +167,8 @@ def _box(value, where: str) -> Optional[Tuple[int, int, int, int]]:
 
 
 def read_ply_vertices(path: PathLike) -> np.ndarray:
-    """The vertex positions ``(N, 3)`` of a PLY file (ascii or binary), in the file's units.
-
-    Only what the metrics need (no faces, normals or colours); the full mesh reader is
-    ``posemotion``'s io component.
-    """
-    path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such file") from None
-    end = raw.find(b"end_header")
-    if not raw.startswith(b"ply") or end < 0:
-        raise ValueError(f"{path}: not a PLY file (no 'ply' magic or 'end_header')")
-    body_start = raw.index(b"\n", end) + 1
-    header = raw[:end].decode("ascii", "replace").splitlines()
-    fmt, elements = None, []  # elements: [name, count, [(type, name) or None for lists]]
-    for line in header:
-        words = line.split()
-        if not words:
-            continue
-        if words[0] == "format" and len(words) >= 2:
-            fmt = words[1]
-        elif words[0] == "element" and len(words) == 3:
-            elements.append([words[1], int(words[2]), []])
-        elif words[0] == "property" and elements:
-            elements[-1][2].append(None if words[1] == "list" else (words[1], words[-1]))
-    if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
-        raise ValueError(f"{path}: unknown PLY format {fmt!r}")
-    names = [e[0] for e in elements]
-    if "vertex" not in names:
-        raise ValueError(f"{path}: no vertex element")
-    vi = names.index("vertex")
-    _, count, props = elements[vi]
-    if any(p is None for p in props):
-        raise ValueError(f"{path}: list properties on vertices are not supported")
-    prop_names = [p[1] for p in props]
-    if not {"x", "y", "z"} <= set(prop_names):
-        raise ValueError(f"{path}: vertices lack x, y or z")
-    cols = [prop_names.index(c) for c in ("x", "y", "z")]
-    if fmt == "ascii":
-        skip = sum(e[1] for e in elements[:vi])
-        lines = raw[body_start:].split(b"\n", skip + count)
-        if len(lines) < skip + count:
-            raise ValueError(f"{path}: truncated (expected {count} vertices)")
-        try:
-            table = np.array(b" ".join(lines[skip : skip + count]).split(), dtype=float)
-        except ValueError:
-            raise ValueError(f"{path}: non-numeric vertex data") from None
-        if table.size != count * len(props):
-            raise ValueError(f"{path}: vertex rows do not have {len(props)} values each")
-        xyz = table.reshape(count, len(props))[:, cols]
-    else:
-        if vi != 0:
-            raise ValueError(f"{path}: binary PLY with elements before the vertices is not supported")
-        types = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2", "int16": "i2",
-                 "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
-                 "float": "f4", "float32": "f4", "double": "f8", "float64": "f8"}
-        order = "<" if fmt == "binary_little_endian" else ">"
-        try:
-            dtype = np.dtype([(n, order + types[t]) for t, n in props])
-        except KeyError as exc:
-            raise ValueError(f"{path}: unknown property type {exc}") from None
-        if len(raw) - body_start < count * dtype.itemsize:
-            raise ValueError(f"{path}: truncated (expected {count} vertices)")
-        rec = np.frombuffer(raw, dtype=dtype, count=count, offset=body_start)
-        xyz = np.stack([rec["x"], rec["y"], rec["z"]], axis=1).astype(float)
-    if count == 0 or not np.all(np.isfinite(xyz)):
-        raise ValueError(f"{path}: no vertices or non-finite coordinates")
-    return xyz
-
-
-# ----------------------------------------------------------------------------- BOP
+    """The vertex positions ``(N, 3)`` of a PLY or OBJ file, in the file's units (the io component's reader)."""
+    return _core.Mesh.load(str(path), 1.0).vertices
 
 
 def _find_upwards(start: Path, relative: str, levels: int = 2) -> Optional[Path]:
