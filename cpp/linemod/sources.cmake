@@ -1,4 +1,12 @@
 # Sources of the linemod component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
+  types.cpp
+  quantize_gradient.cpp
+  quantize_normals.cpp
+  quantize_color_names.cpp
+  response.cpp
+  train.cpp
+  detector.cpp
+  serialize.cpp
 )
 set(COMPONENT_DEPS geometry)

@@ -22,3 +22,15 @@ foreach(dir IN LISTS component_dirs)
     endif()
   endif()
 endforeach()
+
+# The linemod parity tests compare against OpenCV contrib's cv::linemod (module rgbd), which
+# only the tests use; the library itself never depends on contrib.
+if(TARGET test_linemod)
+  find_package(OpenCV QUIET COMPONENTS rgbd)
+  if(OpenCV_rgbd_FOUND OR TARGET opencv_rgbd)
+    target_link_libraries(test_linemod PRIVATE opencv_rgbd)
+    target_compile_definitions(test_linemod PRIVATE POSEMOTION_HAVE_CV_LINEMOD=1)
+  else()
+    message(WARNING "opencv_rgbd (libopencv-contrib-dev) not found: linemod parity tests are skipped")
+  endif()
+endif()

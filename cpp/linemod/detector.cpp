@@ -1,0 +1,438 @@
+// Matching: preprocessing into linear memories per pyramid level, then per template set a full
+// search at the coarsest level and local refinement at the finer levels (TPAMI 2012, sec. 2.5;
+// report 3.3.5).
+#include "linemod/detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "linemod/quantize.hpp"
+#include "linemod/response.hpp"
+
+namespace posemotion::linemod {
+namespace {
+
+std::string shape_of(const cv::Mat& m) {
+  return std::to_string(m.rows) + "x" + std::to_string(m.cols) + "x" + std::to_string(m.channels()) +
+         " (OpenCV type " + std::to_string(m.type()) + ")";
+}
+
+bool uses(const Settings& s, Modality m) {
+  return std::find(s.modalities.begin(), s.modalities.end(), m) != s.modalities.end();
+}
+
+int cell_offset(int T) { return (T - 1) / 2; }
+
+// Linear memories of every modality on every pyramid level of one frame.
+struct Prepared {
+  std::vector<int> W, H;                      // image size per level
+  std::vector<std::vector<LinearMemory>> lm;  // [level][modality]
+};
+
+Prepared prepare(const Frame& frame, const Settings& s, int levels) {
+  Prepared p;
+  cv::Mat rgb = frame.rgb, depth = frame.depth;
+  Eigen::Matrix3d K = frame.K ? *frame.K : Eigen::Matrix3d::Identity();
+  for (int l = 0; l < levels; ++l) {
+    if (l > 0) {
+      const cv::Size half(rgb.cols / 2, rgb.rows / 2);
+      cv::Mat next;
+      cv::pyrDown(rgb, next, half);
+      rgb = next;
+      if (!depth.empty()) {
+        cv::resize(depth, next, half, 0, 0, cv::INTER_NEAREST);
+        depth = next;
+      }
+      K.topRows<2>() *= 0.5;
+    }
+    p.W.push_back(rgb.cols);
+    p.H.push_back(rgb.rows);
+    std::vector<LinearMemory> per_modality(s.modalities.size());
+    const int T = s.T[l];
+#pragma omp parallel for num_threads(s.num_threads) if (s.num_threads > 1 && s.modalities.size() > 1)
+    for (int mi = 0; mi < static_cast<int>(s.modalities.size()); ++mi) {
+      const Modality mod = s.modalities[mi];
+      Quantized q;
+      if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, s, false);
+      else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), s, false);
+      else q = quantize_color_names(rgb, s, false);
+      per_modality[mi] = linearize(spread_labels(q.bits, T), similarity_table(mod, s.opencv_parity), T);
+    }
+    p.lm.push_back(std::move(per_modality));
+  }
+  return p;
+}
+
+struct LevelTemplates {
+  const TemplateSet* set;
+  int level;
+  size_t M;
+  const Template& t(size_t mi) const { return set->templates[level * M + mi]; }
+  int width() const { return t(0).width; }
+  int height() const { return t(0).height; }
+};
+
+int max_raw(const Settings& s, const LevelTemplates& lt) {
+  int total = 0;
+  for (size_t mi = 0; mi < lt.M; ++mi)
+    total += static_cast<int>(lt.t(mi).features.size()) * similarity_table(s.modalities[mi], s.opencv_parity).max_score;
+  return total;
+}
+
+int num_features(const LevelTemplates& lt) {
+  int n = 0;
+  for (size_t mi = 0; mi < lt.M; ++mi) n += static_cast<int>(lt.t(mi).features.size());
+  return n;
+}
+
+// Number of cell origins c with c*T + extent <= size - 1 (all features inside the image).
+int valid_cells(int size, int extent, int T, int grid) {
+  if (size - 1 - extent < 0) return 0;
+  return std::min(grid, (size - 1 - extent) / T + 1);
+}
+
+struct Candidate {
+  int x, y;  // reported position at its level (cell origin + offset)
+  int raw;
+};
+
+// Raw scores of the template at cells [cx0, cx0+nx) x [cy0, cy0+ny) of one level into acc
+// (row-major, nx per row). Parity mode reads like OpenCV's similarityLocal (linear index, may
+// wrap to the next row) but never outside the memory.
+void local_scores(const Prepared& p, const LevelTemplates& lt, int cx0, int cy0, int nx, int ny,
+                  bool parity_reads, std::vector<uint16_t>& acc) {
+  acc.assign(static_cast<size_t>(nx) * ny, 0);
+  for (size_t mi = 0; mi < lt.M; ++mi) {
+    const LinearMemory& lm = p.lm[lt.level][mi];
+    const int T = lm.T;
+    const long cells = static_cast<long>(lm.cells());
+    for (const Feature& f : lt.t(mi).features) {
+      const uint8_t* mem = lm.memory(f.label, (f.y % T) * T + f.x % T);
+      for (int r = 0; r < ny; ++r) {
+        const long base = static_cast<long>(cy0 + r + f.y / T) * lm.Gw + cx0 + f.x / T;
+        if (!parity_reads) {
+          accumulate(acc.data() + static_cast<size_t>(r) * nx, mem + base, static_cast<size_t>(nx));
+        } else {
+          for (int c = 0; c < nx; ++c) {
+            const long idx = base + c;
+            if (idx >= 0 && idx < cells) acc[static_cast<size_t>(r) * nx + c] += mem[idx];
+          }
+        }
+      }
+    }
+  }
+}
+
+void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
+               std::vector<Match>& out, std::vector<uint16_t>& acc) {
+  const int L = static_cast<int>(s.T.size());
+  const size_t M = s.modalities.size();
+  const bool parity = s.opencv_parity;
+  // Coarsest level: every valid cell.
+  LevelTemplates top{&set, L - 1, M};
+  const LinearMemory& lm0 = p.lm[L - 1][0];
+  const int T = lm0.T;
+  const int ncx = valid_cells(p.W[L - 1], top.width(), T, lm0.Gw);
+  const int ncy = valid_cells(p.H[L - 1], top.height(), T, lm0.Gh);
+  if (ncx <= 0 || ncy <= 0) return;
+  const size_t run = static_cast<size_t>(ncy - 1) * lm0.Gw + ncx;
+  acc.assign(run, 0);
+  for (size_t mi = 0; mi < M; ++mi) {
+    const LinearMemory& lm = p.lm[L - 1][mi];
+    for (const Feature& f : top.t(mi).features)
+      accumulate(acc.data(), lm.memory(f.label, (f.y % T) * T + f.x % T) + (f.y / T) * lm.Gw + f.x / T, run);
+  }
+  const int n_top = num_features(top), max_top = max_raw(s, top);
+  // Parity: OpenCV remaps the percentage to [2n, 4n] at the coarsest level (strict >).
+  const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
+  std::vector<Candidate> cands;
+  for (int cy = 0; cy < ncy; ++cy)
+    for (int cx = 0; cx < ncx; ++cx) {
+      const int raw = acc[static_cast<size_t>(cy) * lm0.Gw + cx];
+      const bool keep = parity ? raw > parity_raw_threshold
+                               : static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
+      if (keep) cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
+    }
+  if (cands.empty()) return;
+  std::vector<uint16_t> local;
+  for (int l = L - 2; l >= 0; --l) {
+    LevelTemplates lt{&set, l, M};
+    const LinearMemory& lm = p.lm[l][0];
+    const int Tl = lm.T, Tc = s.T[l + 1];
+    const int n = num_features(lt), mx = max_raw(s, lt);
+    const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
+    std::vector<Candidate> refined;
+    for (const Candidate& c : cands) {
+      int cx0, cy0, nx, ny;
+      if (parity) {  // OpenCV: 16x16 cells around the upsampled position, clamped 8 cells in
+        const int border = 8 * Tl;
+        int x = std::max(c.x * 2 + 1, border), y = std::max(c.y * 2 + 1, border);
+        x = std::min(x, p.W[l] - lt.width() - border);
+        y = std::min(y, p.H[l] - lt.height() - border);
+        cx0 = x / Tl - 8;
+        cy0 = y / Tl - 8;
+        nx = ny = 16;
+      } else {  // the coarse cell's uncertainty (+-Tc coarse pixels) in cells of this level
+        const int R = (2 * Tc + Tl - 1) / Tl;
+        const int ccx = (2 * c.x) / Tl, ccy = (2 * c.y) / Tl;
+        cx0 = std::max(0, ccx - R);
+        cy0 = std::max(0, ccy - R);
+        nx = std::min(vx, ccx + R + 1) - cx0;
+        ny = std::min(vy, ccy + R + 1) - cy0;
+        if (nx <= 0 || ny <= 0) continue;
+      }
+      local_scores(p, lt, cx0, cy0, nx, ny, parity, local);
+      int best = parity ? 0 : -1, br = -1, bc = -1;
+      for (int r = 0; r < ny; ++r)
+        for (int q = 0; q < nx; ++q)
+          if (local[static_cast<size_t>(r) * nx + q] > best) {
+            best = local[static_cast<size_t>(r) * nx + q];
+            br = r;
+            bc = q;
+          }
+      if (br < 0) {
+        if (!parity) continue;
+        br = bc = -1;  // OpenCV keeps the candidate with score 0 at cell (-1, -1)
+        best = 0;
+      }
+      const bool keep = parity ? (best * 100.f) / (4 * n) >= threshold
+                               : static_cast<float>(best) * 100.0f >= threshold * static_cast<float>(mx);
+      if (keep) refined.push_back({(cx0 + bc) * Tl + cell_offset(Tl), (cy0 + br) * Tl + cell_offset(Tl), best});
+    }
+    cands.swap(refined);
+  }
+  LevelTemplates finest{&set, 0, M};
+  const int n0 = num_features(finest), max0 = max_raw(s, finest);
+  for (const Candidate& c : cands) {
+    Match m;
+    m.x = c.x;
+    m.y = c.y;
+    m.width = set.width;
+    m.height = set.height;
+    m.raw = c.raw;
+    m.similarity = parity ? (c.raw * 100.f) / (4 * n0) : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
+    m.class_id = set.class_id;
+    m.template_id = template_id;
+    out.push_back(std::move(m));
+  }
+}
+
+bool better(const Match& a, const Match& b) {
+  if (a.similarity != b.similarity) return a.similarity > b.similarity;
+  if (a.template_id != b.template_id) return a.template_id < b.template_id;
+  if (a.y != b.y) return a.y < b.y;
+  return a.x < b.x;
+}
+
+float iou(const Match& a, const Match& b) {
+  const int ix = std::max(0, std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x));
+  const int iy = std::max(0, std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y));
+  const double inter = static_cast<double>(ix) * iy;
+  const double uni = static_cast<double>(a.width) * a.height + static_cast<double>(b.width) * b.height - inter;
+  return uni > 0 ? static_cast<float>(inter / uni) : 0.0f;
+}
+
+}  // namespace
+
+void validate_frame(const Frame& f, const Settings& s, const cv::Mat* mask) {
+  if (f.rgb.empty() || f.rgb.type() != CV_8UC3)
+    throw std::invalid_argument("color: expected an HxWx3 uint8 RGB image, got " + shape_of(f.rgb));
+  const int min_size = 8 << (s.T.size() - 1);
+  if (f.rgb.cols < min_size || f.rgb.rows < min_size)
+    throw std::invalid_argument("color: image of " + std::to_string(f.rgb.cols) + "x" + std::to_string(f.rgb.rows) +
+                                " is too small (at least " + std::to_string(min_size) + " pixels per side)");
+  if (!f.depth.empty()) {
+    if (f.depth.type() != CV_16UC1)
+      throw std::invalid_argument("depth: expected an HxW uint16 image in millimetres, got " + shape_of(f.depth));
+    if (f.depth.size() != f.rgb.size())
+      throw std::invalid_argument("depth: size " + std::to_string(f.depth.cols) + "x" + std::to_string(f.depth.rows) +
+                                  " differs from color's " + std::to_string(f.rgb.cols) + "x" + std::to_string(f.rgb.rows));
+  }
+  if (uses(s, Modality::DepthNormal)) {
+    if (f.depth.empty()) throw std::invalid_argument("depth: required by the depth_normal modality");
+    if (!f.K) throw std::invalid_argument("K: required by the depth_normal modality");
+  }
+  if (f.K) {
+    const Eigen::Matrix3d& K = *f.K;
+    if (!K.allFinite()) throw std::invalid_argument("K: non-finite entries");
+    if (!(K(0, 0) > 0.0) || !(K(1, 1) > 0.0)) throw std::invalid_argument("K: focal lengths must be positive");
+    if (K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) throw std::invalid_argument("K: last row must be [0 0 1]");
+  }
+  if (mask) {
+    if (mask->empty() || mask->type() != CV_8UC1)
+      throw std::invalid_argument("mask: expected an HxW uint8 or bool image, got " + shape_of(*mask));
+    if (mask->size() != f.rgb.size())
+      throw std::invalid_argument("mask: size " + std::to_string(mask->cols) + "x" + std::to_string(mask->rows) +
+                                  " differs from color's " + std::to_string(f.rgb.cols) + "x" + std::to_string(f.rgb.rows));
+  }
+}
+
+Detector::Detector(Settings settings) : settings_(std::move(settings)) { settings_.validate(); }
+
+void Detector::set_num_threads(int n) {
+  Settings s = settings_;
+  s.num_threads = n;
+  s.validate();
+  settings_ = s;
+}
+
+int Detector::add_template(const std::string& class_id, const Frame& frame, const cv::Mat& mask,
+                           const std::optional<Eigen::Matrix4d>& T_cam_obj) {
+  if (class_id.empty()) throw std::invalid_argument("class_id: must not be empty");
+  validate_frame(frame, settings_, &mask);
+  if (T_cam_obj && !T_cam_obj->allFinite()) throw std::invalid_argument("T_cam_obj: non-finite entries");
+  TemplateSet set = train_template_set(settings_, class_id, frame, mask);
+  if (T_cam_obj) {
+    set.has_pose = true;
+    set.T_cam_obj = *T_cam_obj;
+  }
+  sets_.push_back(std::move(set));
+  return static_cast<int>(sets_.size()) - 1;
+}
+
+std::vector<Match> Detector::match(const Frame& frame, float threshold, const std::vector<std::string>& class_ids,
+                                   bool nms) const {
+  validate_frame(frame, settings_, nullptr);
+  if (!(threshold >= 0.0f && threshold <= 100.0f))
+    throw std::invalid_argument("threshold: expected a percentage in 0..100");
+  const Prepared p = prepare(frame, settings_, static_cast<int>(settings_.T.size()));
+  std::vector<int> ids;
+  for (int i = 0; i < num_templates(); ++i)
+    if (class_ids.empty() || std::find(class_ids.begin(), class_ids.end(), sets_[i].class_id) != class_ids.end())
+      ids.push_back(i);
+  std::vector<Match> all;
+  const int nt = settings_.num_threads;
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+    std::vector<Match> mine;
+    std::vector<uint16_t> acc;
+#pragma omp for schedule(dynamic, 8) nowait
+    for (int k = 0; k < static_cast<int>(ids.size()); ++k)
+      match_one(p, settings_, sets_[ids[k]], ids[k], threshold, mine, acc);
+#pragma omp critical
+    all.insert(all.end(), mine.begin(), mine.end());
+  }
+  std::sort(all.begin(), all.end(), better);
+  // Refinement of neighbouring coarse candidates can land on the same place twice.
+  all.erase(std::unique(all.begin(), all.end(),
+                        [](const Match& a, const Match& b) {
+                          return a.template_id == b.template_id && a.x == b.x && a.y == b.y;
+                        }),
+            all.end());
+  if (!nms) return all;
+  std::vector<Match> kept;
+  for (const Match& m : all) {
+    bool suppressed = false;
+    for (const Match& k : kept)
+      if (k.class_id == m.class_id && iou(k, m) > settings_.nms_iou) { suppressed = true; break; }
+    if (!suppressed) kept.push_back(m);
+  }
+  return kept;
+}
+
+Match Detector::similarity(int template_id, const Frame& frame, int x, int y) const {
+  const TemplateSet& set = template_set(template_id);
+  validate_frame(frame, settings_, nullptr);
+  const Prepared p = prepare(frame, settings_, 1);
+  const size_t M = settings_.modalities.size();
+  LevelTemplates lt{&set, 0, M};
+  const int off = cell_offset(settings_.T[0]);
+  int raw = 0;
+  for (size_t mi = 0; mi < M; ++mi)
+    for (const Feature& f : lt.t(mi).features) {
+      const int px = x - off + f.x, py = y - off + f.y;
+      if (px < p.W[0] && py < p.H[0]) raw += p.lm[0][mi].at(f.label, px, py);
+    }
+  Match m;
+  m.x = x;
+  m.y = y;
+  m.width = set.width;
+  m.height = set.height;
+  m.raw = raw;
+  m.similarity = settings_.opencv_parity ? (raw * 100.f) / (4 * num_features(lt))
+                                         : 100.0f * static_cast<float>(raw) / static_cast<float>(max_raw(settings_, lt));
+  m.class_id = set.class_id;
+  m.template_id = template_id;
+  return m;
+}
+
+LearnResult Detector::learn(const std::string& class_id, const Frame& frame, const cv::Mat& mask, float t_low,
+                            float t_high, const std::optional<Eigen::Matrix4d>& T_cam_obj) {
+  if (!(t_low >= 0.0f && t_low <= t_high && t_high <= 100.0f))
+    throw std::invalid_argument("t_low: expected 0 <= t_low <= t_high <= 100");
+  if (class_id.empty()) throw std::invalid_argument("class_id: must not be empty");
+  validate_frame(frame, settings_, &mask);
+  LearnResult res;
+  char buf[160];
+  if (num_templates(class_id) == 0) {
+    res.template_id = add_template(class_id, frame, mask, T_cam_obj);
+    res.added = true;
+    res.reason = "class empty: added";
+    return res;
+  }
+  // Best similarity of the class around the mask: match in the mask's box plus half its size.
+  const cv::Rect box = cv::boundingRect(mask != 0);
+  if (box.area() == 0) throw std::invalid_argument("mask: empty (no non-zero pixel)");
+  const int margin = std::max(box.width, box.height) / 2 + 4 * settings_.T.back();
+  const cv::Rect region = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+                          cv::Rect(0, 0, frame.rgb.cols, frame.rgb.rows);
+  Frame crop;
+  crop.rgb = frame.rgb(region).clone();
+  if (!frame.depth.empty()) crop.depth = frame.depth(region).clone();
+  if (frame.K) {
+    Eigen::Matrix3d K = *frame.K;
+    K(0, 2) -= region.x;
+    K(1, 2) -= region.y;
+    crop.K = K;
+  }
+  const std::vector<Match> found = match(crop, 0.0f, {class_id}, false);
+  res.best_similarity = found.empty() ? 0.0f : found.front().similarity;
+  if (res.best_similarity < t_low) {
+    std::snprintf(buf, sizeof buf, "best similarity %.1f below t_low %.1f: not added", res.best_similarity, t_low);
+  } else if (res.best_similarity >= t_high) {
+    std::snprintf(buf, sizeof buf, "best similarity %.1f above t_high %.1f: not added", res.best_similarity, t_high);
+  } else {
+    res.template_id = add_template(class_id, frame, mask, T_cam_obj);
+    res.added = true;
+    std::snprintf(buf, sizeof buf, "best similarity %.1f between t_low %.1f and t_high %.1f: added",
+                  res.best_similarity, t_low, t_high);
+  }
+  res.reason = buf;
+  return res;
+}
+
+std::vector<cv::Mat> Detector::quantize(const Frame& frame) const {
+  validate_frame(frame, settings_, nullptr);
+  std::vector<cv::Mat> out;
+  for (Modality mod : settings_.modalities) {
+    if (mod == Modality::ColorGradient) out.push_back(quantize_gradients(frame.rgb, settings_, false).bits);
+    else if (mod == Modality::DepthNormal) {
+      const Eigen::Matrix3d& K = *frame.K;
+      out.push_back(quantize_normals(frame.depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), settings_, false).bits);
+    } else out.push_back(quantize_color_names(frame.rgb, settings_, false).bits);
+  }
+  return out;
+}
+
+int Detector::num_templates(const std::string& class_id) const {
+  return static_cast<int>(std::count_if(sets_.begin(), sets_.end(), [&](const TemplateSet& t) { return t.class_id == class_id; }));
+}
+
+std::vector<std::string> Detector::class_ids() const {
+  std::vector<std::string> out;
+  for (const TemplateSet& t : sets_)
+    if (std::find(out.begin(), out.end(), t.class_id) == out.end()) out.push_back(t.class_id);
+  return out;
+}
+
+const TemplateSet& Detector::template_set(int id) const {
+  if (id < 0 || id >= num_templates())
+    throw std::invalid_argument("template_id: " + std::to_string(id) + " out of range (0.." +
+                                std::to_string(num_templates() - 1) + ")");
+  return sets_[id];
+}
+
+}  // namespace posemotion::linemod

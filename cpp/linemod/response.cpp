@@ -1,0 +1,175 @@
+#include "linemod/response.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <emmintrin.h>
+#include <immintrin.h>
+
+namespace posemotion::linemod {
+namespace {
+
+SimilarityTable make_table(Modality m, bool parity) {
+  SimilarityTable t;
+  t.num_labels = modality_num_labels(m);
+  const int n = t.num_labels;
+  if (m == Modality::ColorGradient) {
+    static const int opencv[5] = {4, 3, 2, 1, 0}, cosine[5] = {8, 7, 6, 3, 0};
+    for (int a = 0; a < 8; ++a)
+      for (int b = 0; b < 8; ++b) {
+        int d = std::abs(a - b);
+        d = std::min(d, 8 - d);
+        t.score[a][b] = static_cast<uint8_t>(parity ? opencv[d] : cosine[d]);
+      }
+    t.max_score = parity ? 4 : 8;
+  } else if (m == Modality::DepthNormal) {
+    for (int a = 0; a < 9; ++a)
+      for (int b = 0; b < 9; ++b) {
+        int v;
+        if (a == 8 || b == 8) v = (a == b) ? 8 : 3;
+        else {
+          int d = std::abs(a - b);
+          d = std::min(d, 8 - d);
+          v = d == 0 ? 8 : (d == 1 ? 6 : 0);
+        }
+        t.score[a][b] = static_cast<uint8_t>(parity ? v / 2 : v);
+      }
+    t.max_score = parity ? 4 : 8;
+  } else {
+    // 0 black 1 gray 2 white 3 red 4 orange 5 yellow 6 green 7 blue 8 purple 9 pink 10 brown
+    static const int related[][2] = {{3, 4}, {3, 9}, {3, 10}, {4, 5}, {4, 10}, {9, 8},
+                                     {8, 7}, {7, 6}, {6, 5}, {0, 1}, {1, 2}};
+    for (int a = 0; a < n; ++a) t.score[a][a] = 8;
+    for (const auto& p : related) t.score[p[0]][p[1]] = t.score[p[1]][p[0]] = 4;
+    t.max_score = 8;
+    if (parity) {
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) t.score[a][b] /= 2;
+      t.max_score = 4;
+    }
+  }
+  for (int l = 0; l < n; ++l)
+    for (int v = 0; v < 256; ++v) {
+      int lo = 0, hi = 0;
+      for (int b = 0; b < 8; ++b) {
+        if ((v >> b) & 1) {
+          if (b < n) lo = std::max<int>(lo, t.score[l][b]);
+          if (b + 8 < n) hi = std::max<int>(hi, t.score[l][b + 8]);
+        }
+      }
+      t.lo[l][v] = static_cast<uint8_t>(lo);
+      t.hi[l][v] = static_cast<uint8_t>(hi);
+    }
+  return t;
+}
+
+void accumulate_sse2(uint16_t* acc, const uint8_t* src, size_t n) {
+  size_t i = 0;
+  const __m128i zero = _mm_setzero_si128();
+  for (; i + 16 <= n; i += 16) {
+    const __m128i s = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i));
+    __m128i a0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc + i));
+    __m128i a1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc + i + 8));
+    a0 = _mm_add_epi16(a0, _mm_unpacklo_epi8(s, zero));
+    a1 = _mm_add_epi16(a1, _mm_unpackhi_epi8(s, zero));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i), a0);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i + 8), a1);
+  }
+  for (; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] + src[i]);
+}
+
+__attribute__((target("avx2"))) void accumulate_avx2(uint16_t* acc, const uint8_t* src, size_t n) {
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    const __m128i s0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i));
+    const __m128i s1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i + 16));
+    __m256i a0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc + i));
+    __m256i a1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc + i + 16));
+    a0 = _mm256_add_epi16(a0, _mm256_cvtepu8_epi16(s0));
+    a1 = _mm256_add_epi16(a1, _mm256_cvtepu8_epi16(s1));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i), a0);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 16), a1);
+  }
+  for (; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] + src[i]);
+}
+
+using AccumulateFn = void (*)(uint16_t*, const uint8_t*, size_t);
+AccumulateFn pick_accumulate() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") ? accumulate_avx2 : accumulate_sse2;
+}
+const AccumulateFn g_accumulate = pick_accumulate();
+
+}  // namespace
+
+const SimilarityTable& similarity_table(Modality m, bool parity) {
+  static const SimilarityTable tables[2][3] = {
+      {make_table(Modality::ColorGradient, false), make_table(Modality::DepthNormal, false),
+       make_table(Modality::ColorNames, false)},
+      {make_table(Modality::ColorGradient, true), make_table(Modality::DepthNormal, true),
+       make_table(Modality::ColorNames, true)}};
+  return tables[parity ? 1 : 0][static_cast<int>(m)];
+}
+
+cv::Mat spread_labels(const cv::Mat& bits, int T) {
+  CV_Assert(bits.type() == CV_16U && T > 0);
+  const int H = bits.rows, W = bits.cols;
+  const int Gw = (W + T - 1) / T, Gh = (H + T - 1) / T;
+  const int Wp = Gw * T, Hp = Gh * T;
+  // Separable: OR over T columns to the right, then over T rows below.
+  cv::Mat horiz(H, Wp, CV_16U, cv::Scalar(0));
+  for (int r = 0; r < H; ++r) {
+    const uint16_t* s = bits.ptr<uint16_t>(r);
+    uint16_t* d = horiz.ptr<uint16_t>(r);
+    for (int dx = 0; dx < T; ++dx)
+      for (int c = 0; c + dx < W; ++c) d[c] |= s[c + dx];
+  }
+  cv::Mat out(Hp, Wp, CV_16U, cv::Scalar(0));
+  for (int r = 0; r < H; ++r) {
+    uint16_t* d = out.ptr<uint16_t>(r);
+    for (int dy = 0; dy < T && r + dy < H; ++dy) {
+      const uint16_t* s = horiz.ptr<uint16_t>(r + dy);
+      for (int c = 0; c < Wp; ++c) d[c] |= s[c];
+    }
+  }
+  return out;
+}
+
+LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T) {
+  CV_Assert(spread.type() == CV_16U && spread.cols % T == 0 && spread.rows % T == 0);
+  LinearMemory lm;
+  lm.T = T;
+  lm.Gw = spread.cols / T;
+  lm.Gh = spread.rows / T;
+  lm.num_labels = table.num_labels;
+  const size_t cells = lm.cells();
+  lm.data.assign(cells * T * T * table.num_labels, 0);
+  const bool has_hi = table.num_labels > 8;
+  std::vector<uint8_t> lo8(spread.cols), hi8(spread.cols);
+  for (int y = 0; y < spread.rows; ++y) {
+    const uint16_t* s = spread.ptr<uint16_t>(y);
+    for (int x = 0; x < spread.cols; ++x) {
+      lo8[x] = static_cast<uint8_t>(s[x] & 0xFF);
+      hi8[x] = static_cast<uint8_t>(s[x] >> 8);
+    }
+    const int dy = y % T;
+    const size_t row_cell = static_cast<size_t>(y / T) * lm.Gw;
+    for (int l = 0; l < table.num_labels; ++l) {
+      const uint8_t* lo = table.lo[l];
+      const uint8_t* hi = table.hi[l];
+      for (int dx = 0; dx < T; ++dx) {
+        uint8_t* dst = lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell;
+        if (has_hi) {
+          for (int cx = 0, x = dx; cx < lm.Gw; ++cx, x += T) dst[cx] = std::max(lo[lo8[x]], hi[hi8[x]]);
+        } else {
+          for (int cx = 0, x = dx; cx < lm.Gw; ++cx, x += T) dst[cx] = lo[lo8[x]];
+        }
+      }
+    }
+  }
+  return lm;
+}
+
+void accumulate(uint16_t* acc, const uint8_t* src, size_t n) { g_accumulate(acc, src, n); }
+const char* accumulate_path() { return g_accumulate == accumulate_sse2 ? "sse2" : "avx2"; }
+
+}  // namespace posemotion::linemod

@@ -1,0 +1,60 @@
+#pragma once
+// Spreading, response maps by lookup table and linearised memories (TPAMI 2012, sec. 2.3-2.5).
+#include <cstddef>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "linemod/types.hpp"
+
+namespace posemotion::linemod {
+
+// Per-feature score of a template label against a pixel of a spread image:
+// max over the image labels b present in the pixel of score[label][b] (eq. 2 of the paper with
+// the cosine replaced by a table). Tables (t = template label, b = image label):
+//  - gradients, parity: 4 - d (d = circular bin distance 0..4, OpenCV's 4,3,2,1,0);
+//    default: round(8 |cos(22.5 d deg)|) = 8, 7, 6, 3, 0 (cosine-like, as in the paper).
+//  - normals: same azimuth 8, neighbouring azimuth 6 (cos 45 deg), frontal vs frontal 8, frontal vs
+//    tilted 3, otherwise 0 (parity mode: halved).
+//  - colour names: same name 8, related names (red-orange, red-pink, red-brown, orange-yellow,
+//    orange-brown, pink-purple, purple-blue, blue-green, green-yellow, black-gray, gray-white) 4.
+struct SimilarityTable {
+  int num_labels = 0;
+  int max_score = 0;
+  uint8_t score[16][16] = {};
+  // score over the low and high byte of a 16-bit spread pixel, per template label
+  uint8_t lo[16][256] = {};
+  uint8_t hi[16][256] = {};
+};
+const SimilarityTable& similarity_table(Modality m, bool parity);
+
+// OR of the labels in the T x T window to the bottom right of each pixel (the paper's
+// spreading, with OpenCV's window placement). Output is zero-padded to Gw*T x Gh*T where
+// Gw = ceil(W/T), Gh = ceil(H/T), so that any image size works.
+cv::Mat spread_labels(const cv::Mat& bits, int T);
+
+// Response maps reordered so that every T-th pixel of a row with the same offset (dx, dy) in
+// its T x T cell is contiguous: memory(label, k = dy*T + dx)[cy*Gw + cx] is the score of `label`
+// at pixel (cx*T + dx, cy*T + dy).
+struct LinearMemory {
+  int T = 0, Gw = 0, Gh = 0, num_labels = 0;
+  std::vector<uint8_t> data;
+  size_t cells() const { return static_cast<size_t>(Gw) * Gh; }
+  const uint8_t* memory(int label, int k) const {
+    return data.data() + (static_cast<size_t>(label) * T * T + k) * cells();
+  }
+  // Score of `label` at pixel (x, y), 0 outside.
+  int at(int label, int x, int y) const {
+    if (x < 0 || y < 0 || x >= Gw * T || y >= Gh * T) return 0;
+    return memory(label, (y % T) * T + x % T)[(y / T) * Gw + x / T];
+  }
+};
+LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T);
+
+// acc[i] += src[i] for i < n (16-bit accumulation: no 63-feature cap). AVX2 when the processor
+// has it (checked at run time), SSE2 otherwise.
+void accumulate(uint16_t* acc, const uint8_t* src, size_t n);
+// Name of the accumulation path in use ("avx2" or "sse2"), for benchmarks.
+const char* accumulate_path();
+
+}  // namespace posemotion::linemod
