@@ -48,3 +48,7 @@ if(POSEMOTION_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
 endif()
+
+if(POSEMOTION_BUILD_BENCHMARKS)
+  add_subdirectory(tests/benchmarks)
+endif()

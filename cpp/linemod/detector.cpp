@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "geometry/rigid.hpp"
 #include "linemod/quantize.hpp"
 #include "linemod/response.hpp"
 
@@ -283,11 +284,12 @@ int Detector::add_template(const std::string& class_id, const Frame& frame, cons
                            const std::optional<Eigen::Matrix4d>& T_cam_obj) {
   if (class_id.empty()) throw std::invalid_argument("class_id: must not be empty");
   validate_frame(frame, settings_, &mask);
-  if (T_cam_obj && !T_cam_obj->allFinite()) throw std::invalid_argument("T_cam_obj: non-finite entries");
+  std::optional<Eigen::Matrix4d> pose;
+  if (T_cam_obj) pose = geometry::validate_rigid(*T_cam_obj, "T_cam_obj");
   TemplateSet set = train_template_set(settings_, class_id, frame, mask);
-  if (T_cam_obj) {
+  if (pose) {
     set.has_pose = true;
-    set.T_cam_obj = *T_cam_obj;
+    set.T_cam_obj = *pose;
   }
   sets_.push_back(std::move(set));
   return static_cast<int>(sets_.size()) - 1;

@@ -1,6 +1,262 @@
-// Bindings of the linemod component (cpp/linemod). Nothing is bound yet.
+// Bindings of the linemod component (cpp/linemod): posemotion._core.LinemodDetector and its
+// result types, re-exported as posemotion.linemod.{Detector, Match, LearnResult}.
+// Thin: converts numpy arrays (checking dtype and shape, naming the argument), calls the core
+// with the GIL released.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <opencv2/core.hpp>
+
 #include "bindings.hpp"
+#include "linemod/detector.hpp"
+#include "linemod/quantize.hpp"
+
+namespace py = pybind11;
+using namespace posemotion::linemod;
+
+namespace {
+
+std::string describe(const py::array& a) {
+  std::string shape = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
+  return "dtype " + py::str(a.dtype()).cast<std::string>() + ", shape " + shape + ")";
+}
+
+py::array as_array(const py::object& o, const std::string& name) {
+  if (!py::isinstance<py::array>(o)) throw std::invalid_argument(name + ": expected a numpy array");
+  return o.cast<py::array>();
+}
+
+cv::Mat color_mat(const py::object& o) {
+  py::array a = as_array(o, "color");
+  if (!a.dtype().is(py::dtype::of<uint8_t>()) || a.ndim() != 3 || a.shape(2) != 3)
+    throw std::invalid_argument("color: expected an HxWx3 uint8 RGB array, got " + describe(a));
+  auto c = py::array_t<uint8_t, py::array::c_style>::ensure(a);
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8UC3,
+                 const_cast<uint8_t*>(c.data())).clone();
+}
+
+cv::Mat depth_mat(const py::object& o) {
+  if (o.is_none()) return {};
+  py::array a = as_array(o, "depth");
+  if (!a.dtype().is(py::dtype::of<uint16_t>()) || a.ndim() != 2)
+    throw std::invalid_argument("depth: expected an HxW uint16 array in millimetres, got " + describe(a));
+  auto c = py::array_t<uint16_t, py::array::c_style>::ensure(a);
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_16U,
+                 const_cast<uint16_t*>(c.data())).clone();
+}
+
+cv::Mat mask_mat(const py::object& o) {
+  py::array a = as_array(o, "mask");
+  const bool is_bool = a.dtype().is(py::dtype::of<bool>());
+  if ((!is_bool && !a.dtype().is(py::dtype::of<uint8_t>())) || a.ndim() != 2)
+    throw std::invalid_argument("mask: expected an HxW uint8 or bool array, got " + describe(a));
+  py::array c = py::array::ensure(a, py::array::c_style);
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8U,
+                 const_cast<void*>(c.data())).clone();
+}
+
+template <int N>
+std::optional<Eigen::Matrix<double, N, N>> matrix(const py::object& o, const std::string& name) {
+  if (o.is_none()) return std::nullopt;
+  py::array a = py::array::ensure(o);
+  if (!a) throw std::invalid_argument(name + ": expected a " + std::to_string(N) + "x" + std::to_string(N) + " array");
+  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!d || d.ndim() != 2 || d.shape(0) != N || d.shape(1) != N)
+    throw std::invalid_argument(name + ": expected a " + std::to_string(N) + "x" + std::to_string(N) +
+                                " float array, got " + describe(a));
+  Eigen::Matrix<double, N, N> m;
+  for (int r = 0; r < N; ++r)
+    for (int c = 0; c < N; ++c) m(r, c) = d.at(r, c);
+  return m;
+}
+
+Frame frame_of(const py::object& color, const py::object& depth, const py::object& K) {
+  return Frame{color_mat(color), depth_mat(depth), matrix<3>(K, "K")};
+}
+
+py::array_t<uint16_t> to_numpy(const cv::Mat& m) {
+  py::array_t<uint16_t> out({m.rows, m.cols});
+  for (int r = 0; r < m.rows; ++r) std::memcpy(out.mutable_data(r, 0), m.ptr<uint16_t>(r), m.cols * sizeof(uint16_t));
+  return out;
+}
+
+std::vector<std::string> class_list(const py::object& o) {
+  if (o.is_none()) return {};
+  if (py::isinstance<py::str>(o)) return {o.cast<std::string>()};
+  return o.cast<std::vector<std::string>>();
+}
+
+py::dict template_info(const Detector& det, int id) {
+  const TemplateSet& ts = det.template_set(id);
+  py::dict d;
+  d["class_id"] = ts.class_id;
+  d["offset"] = py::make_tuple(ts.offset_x, ts.offset_y);
+  d["width"] = ts.width;
+  d["height"] = ts.height;
+  d["T_cam_obj"] = ts.has_pose ? py::cast(ts.T_cam_obj) : py::none();
+  d["K"] = ts.has_K ? py::cast(ts.K) : py::none();
+  py::list levels;
+  const size_t M = det.settings().modalities.size();
+  for (size_t i = 0; i < ts.templates.size(); ++i) {
+    const Template& t = ts.templates[i];
+    const py::ssize_t n = static_cast<py::ssize_t>(t.features.size());
+    py::array_t<int32_t> x(n), y(n), label(n), depth(n);
+    py::array_t<float> angle(n);
+    for (py::ssize_t k = 0; k < n; ++k) {
+      const Feature& f = t.features[k];
+      x.mutable_at(k) = f.x;
+      y.mutable_at(k) = f.y;
+      label.mutable_at(k) = f.label;
+      angle.mutable_at(k) = f.angle;
+      depth.mutable_at(k) = f.depth_mm;
+    }
+    py::dict td;
+    td["modality"] = modality_name(t.modality);
+    td["level"] = t.level;
+    td["width"] = t.width;
+    td["height"] = t.height;
+    td["x"] = x;
+    td["y"] = y;
+    td["label"] = label;
+    td["angle"] = angle;
+    td["depth_mm"] = depth;
+    levels.append(td);
+    (void)M;
+  }
+  d["templates"] = levels;
+  return d;
+}
+
+}  // namespace
 
 namespace posemotion::bindings {
-void bind_linemod(pybind11::module_& m) { (void)m; }
+void bind_linemod(py::module_& m) {
+  py::class_<Match>(m, "LinemodMatch", "One detection: top-left (x, y) of the template box, level-0 pixels.")
+      .def_readonly("x", &Match::x)
+      .def_readonly("y", &Match::y)
+      .def_readonly("width", &Match::width)
+      .def_readonly("height", &Match::height)
+      .def_readonly("similarity", &Match::similarity, "percent of the template set's maximum raw score")
+      .def_readonly("raw", &Match::raw, "raw sum of the per-feature lookup-table scores")
+      .def_readonly("class_id", &Match::class_id)
+      .def_readonly("template_id", &Match::template_id)
+      .def("__repr__", [](const Match& mt) {
+        return "Match(class_id='" + mt.class_id + "', template_id=" + std::to_string(mt.template_id) +
+               ", x=" + std::to_string(mt.x) + ", y=" + std::to_string(mt.y) +
+               ", similarity=" + std::to_string(mt.similarity) + ", raw=" + std::to_string(mt.raw) + ")";
+      });
+  py::class_<LearnResult>(m, "LinemodLearnResult")
+      .def_readonly("added", &LearnResult::added)
+      .def_readonly("template_id", &LearnResult::template_id)
+      .def_readonly("best_similarity", &LearnResult::best_similarity)
+      .def_readonly("reason", &LearnResult::reason)
+      .def("__repr__", [](const LearnResult& r) {
+        return std::string("LearnResult(added=") + (r.added ? "True" : "False") +
+               ", template_id=" + std::to_string(r.template_id) + ", reason='" + r.reason + "')";
+      });
+  m.def("linemod_color_name", &color_name, py::arg("label"), "Name of a colour-name label (0..10).");
+
+  py::class_<Detector>(m, "LinemodDetector", "LINEMOD detector (see posemotion.linemod).")
+      .def(py::init([](const std::vector<std::string>& modalities, const std::vector<int>& T, int num_features,
+                       int min_features, float weak_threshold, float strong_threshold, int max_depth_mm,
+                       int depth_jump_mm, bool opencv_parity, int num_threads, float nms_iou) {
+             Settings s;
+             s.modalities.clear();
+             for (const std::string& name : modalities) s.modalities.push_back(modality_from_name(name));
+             s.T = T;
+             s.num_features = num_features;
+             s.min_features = min_features;
+             s.weak_threshold = weak_threshold;
+             s.strong_threshold = strong_threshold;
+             s.max_depth_mm = max_depth_mm;
+             s.depth_jump_mm = depth_jump_mm;
+             s.opencv_parity = opencv_parity;
+             s.num_threads = num_threads;
+             s.nms_iou = nms_iou;
+             return Detector(s);
+           }),
+           py::arg("modalities") = std::vector<std::string>{"color_gradient"}, py::arg("T") = std::vector<int>{5, 8},
+           py::arg("num_features") = 63, py::kw_only(), py::arg("min_features") = 0, py::arg("weak_threshold") = 10.0f,
+           py::arg("strong_threshold") = 55.0f, py::arg("max_depth_mm") = 2000, py::arg("depth_jump_mm") = 50,
+           py::arg("opencv_parity") = false, py::arg("num_threads") = 1, py::arg("nms_iou") = 0.5f)
+      .def_property_readonly("modalities",
+                             [](const Detector& d) {
+                               std::vector<std::string> out;
+                               for (Modality mo : d.settings().modalities) out.push_back(modality_name(mo));
+                               return out;
+                             })
+      .def_property_readonly("T", [](const Detector& d) { return d.settings().T; })
+      .def_property_readonly("num_features", [](const Detector& d) { return d.settings().num_features; })
+      .def_property_readonly("opencv_parity", [](const Detector& d) { return d.settings().opencv_parity; })
+      .def_property("num_threads", [](const Detector& d) { return d.settings().num_threads; }, &Detector::set_num_threads)
+      .def_property_readonly("class_ids", &Detector::class_ids)
+      .def(
+          "num_templates",
+          [](const Detector& d, const py::object& cls) {
+            return cls.is_none() ? d.num_templates() : d.num_templates(cls.cast<std::string>());
+          },
+          py::arg("class_id") = py::none())
+      .def(
+          "add_template",
+          [](Detector& d, const std::string& cls, const py::object& color, const py::object& mask,
+             const py::object& depth, const py::object& K, const py::object& T_cam_obj) {
+            const Frame f = frame_of(color, depth, K);
+            const cv::Mat mk = mask_mat(mask);
+            const auto pose = matrix<4>(T_cam_obj, "T_cam_obj");
+            py::gil_scoped_release release;
+            return d.add_template(cls, f, mk, pose);
+          },
+          py::arg("class_id"), py::arg("color"), py::arg("mask"), py::arg("depth") = py::none(),
+          py::arg("K") = py::none(), py::arg("T_cam_obj") = py::none())
+      .def(
+          "match",
+          [](const Detector& d, const py::object& color, const py::object& depth, const py::object& K,
+             float threshold, const py::object& class_ids, bool nms) {
+            const Frame f = frame_of(color, depth, K);
+            const std::vector<std::string> cls = class_list(class_ids);
+            py::gil_scoped_release release;
+            return d.match(f, threshold, cls, nms);
+          },
+          py::arg("color"), py::arg("depth") = py::none(), py::arg("K") = py::none(), py::arg("threshold") = 80.0f,
+          py::arg("class_ids") = py::none(), py::arg("nms") = true)
+      .def(
+          "similarity",
+          [](const Detector& d, int id, const py::object& color, const py::object& depth, const py::object& K, int x,
+             int y) {
+            const Frame f = frame_of(color, depth, K);
+            py::gil_scoped_release release;
+            return d.similarity(id, f, x, y);
+          },
+          py::arg("template_id"), py::arg("color"), py::arg("depth") = py::none(), py::arg("K") = py::none(),
+          py::kw_only(), py::arg("x"), py::arg("y"))
+      .def(
+          "learn",
+          [](Detector& d, const std::string& cls, const py::object& color, const py::object& mask,
+             const py::object& depth, const py::object& K, float t_low, float t_high, const py::object& T_cam_obj) {
+            const Frame f = frame_of(color, depth, K);
+            const cv::Mat mk = mask_mat(mask);
+            const auto pose = matrix<4>(T_cam_obj, "T_cam_obj");
+            py::gil_scoped_release release;
+            return d.learn(cls, f, mk, t_low, t_high, pose);
+          },
+          py::arg("class_id"), py::arg("color"), py::arg("mask"), py::arg("depth") = py::none(),
+          py::arg("K") = py::none(), py::arg("t_low") = 70.0f, py::arg("t_high") = 90.0f,
+          py::arg("T_cam_obj") = py::none())
+      .def(
+          "quantize",
+          [](const Detector& d, const py::object& color, const py::object& depth, const py::object& K) {
+            const Frame f = frame_of(color, depth, K);
+            const std::vector<cv::Mat> q = d.quantize(f);
+            py::dict out;
+            for (size_t i = 0; i < q.size(); ++i) out[modality_name(d.settings().modalities[i])] = to_numpy(q[i]);
+            return out;
+          },
+          py::arg("color"), py::arg("depth") = py::none(), py::arg("K") = py::none())
+      .def("template_info", &template_info, py::arg("template_id"))
+      .def("save", &Detector::save, py::arg("path"))
+      .def_static("load", &Detector::load, py::arg("path"))
+      .def("__len__", [](const Detector& d) { return d.num_templates(); });
+}
 }  // namespace posemotion::bindings

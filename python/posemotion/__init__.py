@@ -19,7 +19,8 @@ if int(_np.__version__.split(".")[0]) >= 2 and _core.PYBIND11_VERSION < 212:
         "install numpy<2 (pip install 'numpy<2')"
     )
 from ._core import rigid_inverse, skew, validate_pose, vee
+from . import linemod  # noqa: E402  (LINEMOD detector: posemotion.linemod.Detector)
 
 __version__: str = _core.__version__
 
-__all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]
+__all__ = ["__version__", "linemod", "rigid_inverse", "skew", "validate_pose", "vee"]

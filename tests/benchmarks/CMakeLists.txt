@@ -1,0 +1,10 @@
+# C++ benchmarks (POSEMOTION_BUILD_BENCHMARKS=ON): compare against the reference libraries in
+# the same run. They need OpenCV contrib (cv::linemod); the library itself never does.
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs rgbd)
+if(OpenCV_rgbd_FOUND OR TARGET opencv_rgbd)
+  add_executable(bench_linemod bench_linemod.cpp)
+  target_link_libraries(bench_linemod PRIVATE posemotion_linemod opencv_rgbd)
+  target_compile_definitions(bench_linemod PRIVATE POSEMOTION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+else()
+  message(WARNING "opencv_rgbd not found: bench_linemod is not built")
+endif()
