@@ -115,7 +115,9 @@ void local_scores(const Prepared& p, const LevelTemplates& lt, int cx0, int cy0,
       for (int r = 0; r < ny; ++r) {
         const long base = static_cast<long>(cy0 + r + f.y / T) * lm.Gw + cx0 + f.x / T;
         if (!parity_reads) {
-          accumulate(acc.data() + static_cast<size_t>(r) * nx, mem + base, static_cast<size_t>(nx));
+          uint16_t* a = acc.data() + static_cast<size_t>(r) * nx;
+          const uint8_t* src = mem + base;
+          for (int c = 0; c < nx; ++c) a[c] = static_cast<uint16_t>(a[c] + src[c]);
         } else {
           for (int c = 0; c < nx; ++c) {
             const long idx = base + c;
@@ -150,12 +152,30 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
   // Parity: OpenCV remaps the percentage to [2n, 4n] at the coarsest level (strict >).
   const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
   std::vector<Candidate> cands;
+  const long Gw = lm0.Gw;
   for (int cy = 0; cy < ncy; ++cy)
     for (int cx = 0; cx < ncx; ++cx) {
-      const int raw = acc[static_cast<size_t>(cy) * lm0.Gw + cx];
+      const size_t i = static_cast<size_t>(cy) * Gw + cx;
+      const int raw = acc[i];
       const bool keep = parity ? raw > parity_raw_threshold
                                : static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
-      if (keep) cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
+      if (!keep) continue;
+      if (!parity) {
+        // Only local maxima of the coarse score map go on to refinement: the refinement window
+        // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway.
+        // Ties: the first cell in raster order wins.
+        bool is_max = true;
+        for (int dy = -1; dy <= 1 && is_max; ++dy)
+          for (int dx = -1; dx <= 1 && is_max; ++dx) {
+            const int nx_ = cx + dx, ny_ = cy + dy;
+            if ((dx == 0 && dy == 0) || nx_ < 0 || ny_ < 0 || nx_ >= ncx || ny_ >= ncy) continue;
+            const int other = acc[static_cast<size_t>(ny_) * Gw + nx_];
+            const bool earlier = dy < 0 || (dy == 0 && dx < 0);
+            is_max = earlier ? raw > other : raw >= other;
+          }
+        if (!is_max) continue;
+      }
+      cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
     }
   if (cands.empty()) return;
   std::vector<uint16_t> local;
@@ -166,6 +186,22 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
     const int n = num_features(lt), mx = max_raw(s, lt);
     const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
     std::vector<Candidate> refined;
+    // Many candidates: one SIMD pass over the whole level is cheaper than their local windows
+    // (same scores either way).
+    const int Rw = (Tc + Tl - 1) / Tl + 1;
+    std::vector<uint16_t> full;
+    const size_t full_run = vx > 0 && vy > 0 ? static_cast<size_t>(vy - 1) * lm.Gw + vx : 0;
+    const bool use_full = !parity && full_run > 0 &&
+                          cands.size() * static_cast<size_t>((2 * Rw + 1) * (2 * Rw + 1)) * 8 > full_run;
+    if (use_full) {
+      full.assign(full_run, 0);
+      for (size_t mi = 0; mi < M; ++mi) {
+        const LinearMemory& lmm = p.lm[l][mi];
+        for (const Feature& f : lt.t(mi).features)
+          accumulate(full.data(), lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + (f.y / Tl) * lmm.Gw + f.x / Tl,
+                     full_run);
+      }
+    }
     for (const Candidate& c : cands) {
       int cx0, cy0, nx, ny;
       if (parity) {  // OpenCV: 16x16 cells around the upsampled position, clamped 8 cells in
@@ -176,8 +212,8 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
         cx0 = x / Tl - 8;
         cy0 = y / Tl - 8;
         nx = ny = 16;
-      } else {  // the coarse cell's uncertainty (+-Tc coarse pixels) in cells of this level
-        const int R = (2 * Tc + Tl - 1) / Tl;
+      } else {  // the coarse position's uncertainty (+-Tc/2 coarse = +-Tc pixels here) in cells
+        const int R = Rw;
         const int ccx = (2 * c.x) / Tl, ccy = (2 * c.y) / Tl;
         cx0 = std::max(0, ccx - R);
         cy0 = std::max(0, ccy - R);
@@ -185,7 +221,14 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
         ny = std::min(vy, ccy + R + 1) - cy0;
         if (nx <= 0 || ny <= 0) continue;
       }
-      local_scores(p, lt, cx0, cy0, nx, ny, parity, local);
+      if (use_full) {
+        local.resize(static_cast<size_t>(nx) * ny);
+        for (int r = 0; r < ny; ++r)
+          for (int q = 0; q < nx; ++q)
+            local[static_cast<size_t>(r) * nx + q] = full[static_cast<size_t>(cy0 + r) * lm.Gw + cx0 + q];
+      } else {
+        local_scores(p, lt, cx0, cy0, nx, ny, parity, local);
+      }
       int best = parity ? 0 : -1, br = -1, bc = -1;
       for (int r = 0; r < ny; ++r)
         for (int q = 0; q < nx; ++q)

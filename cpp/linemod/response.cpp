@@ -13,7 +13,7 @@ SimilarityTable make_table(Modality m, bool parity) {
   t.num_labels = modality_num_labels(m);
   const int n = t.num_labels;
   if (m == Modality::ColorGradient) {
-    static const int opencv[5] = {4, 3, 2, 1, 0}, cosine[5] = {8, 7, 6, 3, 0};
+    static const int opencv[5] = {4, 3, 2, 1, 0}, cosine[5] = {8, 6, 1, 0, 0};
     for (int a = 0; a < 8; ++a)
       for (int b = 0; b < 8; ++b) {
         int d = std::abs(a - b);

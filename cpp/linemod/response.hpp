@@ -13,7 +13,9 @@ namespace posemotion::linemod {
 // max over the image labels b present in the pixel of score[label][b] (eq. 2 of the paper with
 // the cosine replaced by a table). Tables (t = template label, b = image label):
 //  - gradients, parity: 4 - d (d = circular bin distance 0..4, OpenCV's 4,3,2,1,0);
-//    default: round(8 |cos(22.5 d deg)|) = 8, 7, 6, 3, 0 (cosine-like, as in the paper).
+//    default: 8, 6, 1, 0, 0, a sharpened cosine (round(8 cos^2) for d <= 1, like
+//    shape_based_matching's 4/3/0): the plain |cos| table (8, 7, 6, 3, 0) scores spread
+//    textured background at 80-90 %, which floods the coarse level with candidates.
 //  - normals: same azimuth 8, neighbouring azimuth 6 (cos 45 deg), frontal vs frontal 8, frontal vs
 //    tilted 3, otherwise 0 (parity mode: halved).
 //  - colour names: same name 8, related names (red-orange, red-pink, red-brown, orange-yellow,

@@ -6,7 +6,7 @@
 // pyramids and linear memories first); matching = full match() minus that.
 //
 //   cmake -S . -B build/bench -DPOSEMOTION_BUILD_BENCHMARKS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
-//   cmake --build build/bench --target bench_linemod && build/bench/tests/benchmarks/bench_linemod [reps]
+//   cmake --build build/bench --target bench_linemod && build/bench/tests/benchmarks/bench_linemod [reps [max_sets]]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -73,6 +73,7 @@ double best_of(int reps, F&& f) {
 
 int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
+  const int max_sets = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3000;  // quick runs: fewer sets
   cv::setNumThreads(1);  // OpenCV single-threaded (also inside posemotion's blur/Sobel calls)
   const std::vector<View> views = {
       load("tests/data/linemod_rgbd_frames/0000_rgb.png", "tests/data/linemod_rgbd_frames/0000_dep.png"),
@@ -97,6 +98,7 @@ int main(int argc, char** argv) {
     double train_ours = 0, train_theirs = 0;
     int trained = 0, attempts = 0;
     for (int n_sets : {100, 1000, 3000}) {
+      if (n_sets > max_sets) break;
       // Same masks for both: ellipses over the real frames; a mask either library refuses is skipped.
       while (trained < n_sets && attempts < 20 * n_sets) {
         ++attempts;
