@@ -60,7 +60,8 @@ Prepared prepare(const Frame& frame, const Settings& s, int levels) {
       if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, s, false);
       else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), s, false);
       else q = quantize_color_names(rgb, s, false);
-      per_modality[mi] = linearize(spread_labels(q.bits, T), similarity_table(mod, s.opencv_parity), T);
+      per_modality[mi] = linearize(spread_labels(q.bits, T), similarity_table(mod, s.opencv_parity), T,
+                                   s.modalities.size() > 1 ? 1 : s.num_threads);
     }
     p.lm.push_back(std::move(per_modality));
   }

@@ -43,6 +43,8 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
 
   // Strongest channel per pixel. Storage is RGB, so B (index 2) wins ties first, then G.
   cv::Mat gx(H, W, CV_16S), gy(H, W, CV_16S), mag(H, W, CV_32S);
+  const int nt = s.num_threads;
+#pragma omp parallel for num_threads(nt) if (nt > 1) schedule(static)
   for (int r = 0; r < H; ++r) {
     const int16_t* px = sx.ptr<int16_t>(r);
     const int16_t* py = sy.ptr<int16_t>(r);
@@ -81,6 +83,7 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
     }
   } else {
     static const BinBoundaries bounds;
+#pragma omp parallel for num_threads(nt) if (nt > 1) schedule(static)
     for (int r = 1; r < H - 1; ++r) {
       const int16_t* x = gx.ptr<int16_t>(r);
       const int16_t* y = gy.ptr<int16_t>(r);
@@ -100,8 +103,10 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
   if (H < 3 || W < 3) return out;
   const float weak_sq = s.weak_threshold * s.weak_threshold;
   const float strong_sq = s.strong_threshold * s.strong_threshold;
-  std::vector<uint32_t> col(static_cast<size_t>(W));
+#pragma omp parallel for num_threads(nt) if (nt > 1) schedule(static)
   for (int r = 1; r < H - 1; ++r) {
+    thread_local std::vector<uint32_t> col;
+    col.resize(static_cast<size_t>(W));
     const uint8_t* a = raw.ptr<uint8_t>(r - 1);
     const uint8_t* b = raw.ptr<uint8_t>(r);
     const uint8_t* d = raw.ptr<uint8_t>(r + 1);

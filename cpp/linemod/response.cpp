@@ -134,7 +134,7 @@ cv::Mat spread_labels(const cv::Mat& bits, int T) {
   return out;
 }
 
-LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T) {
+LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads) {
   CV_Assert(spread.type() == CV_16U && spread.cols % T == 0 && spread.rows % T == 0);
   LinearMemory lm;
   lm.T = T;
@@ -144,8 +144,12 @@ LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int 
   const size_t cells = lm.cells();
   lm.data.assign(cells * T * T * table.num_labels, 0);
   const bool has_hi = table.num_labels > 8;
-  std::vector<uint8_t> lo8(spread.cols), hi8(spread.cols);
+  // Rows write disjoint cells, so they can be split over threads.
+#pragma omp parallel for num_threads(num_threads) if (num_threads > 1) schedule(static)
   for (int y = 0; y < spread.rows; ++y) {
+    thread_local std::vector<uint8_t> lo8, hi8;
+    lo8.resize(spread.cols);
+    hi8.resize(spread.cols);
     const uint16_t* s = spread.ptr<uint16_t>(y);
     for (int x = 0; x < spread.cols; ++x) {
       lo8[x] = static_cast<uint8_t>(s[x] & 0xFF);

@@ -51,7 +51,7 @@ struct LinearMemory {
     return memory(label, (y % T) * T + x % T)[(y / T) * Gw + x / T];
   }
 };
-LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T);
+LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads = 1);
 
 // acc[i] += src[i] for i < n (16-bit accumulation: no 63-feature cap). AVX2 when the processor
 // has it (checked at run time), SSE2 otherwise.
