@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "geometry/rigid.hpp"
+#include "linemod/parallel.hpp"
 #include "linemod/quantize.hpp"
 #include "linemod/response.hpp"
 
@@ -53,16 +54,19 @@ Prepared prepare(const Frame& frame, const Settings& s, int levels) {
     p.H.push_back(rgb.rows);
     std::vector<LinearMemory> per_modality(s.modalities.size());
     const int T = s.T[l];
-#pragma omp parallel for num_threads(s.num_threads) if (s.num_threads > 1 && s.modalities.size() > 1)
-    for (int mi = 0; mi < static_cast<int>(s.modalities.size()); ++mi) {
+    const int M = static_cast<int>(s.modalities.size());
+    // Several modalities: one thread each; one modality: its rows are split instead.
+    Settings inner = s;
+    if (M > 1) inner.num_threads = 1;
+    parallel_for(M, s.num_threads, 1, [&](int mi) {
       const Modality mod = s.modalities[mi];
       Quantized q;
-      if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, s, false);
-      else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), s, false);
-      else q = quantize_color_names(rgb, s, false);
+      if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, inner, false);
+      else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), inner, false);
+      else q = quantize_color_names(rgb, inner, false);
       per_modality[mi] = linearize(spread_labels(q.bits, T), similarity_table(mod, s.opencv_parity), T,
-                                   s.modalities.size() > 1 ? 1 : s.num_threads);
-    }
+                                   inner.num_threads);
+    });
     p.lm.push_back(std::move(per_modality));
   }
   return p;
@@ -349,17 +353,15 @@ std::vector<Match> Detector::match(const Frame& frame, float threshold, const st
   for (int i = 0; i < num_templates(); ++i)
     if (class_ids.empty() || std::find(class_ids.begin(), class_ids.end(), sets_[i].class_id) != class_ids.end())
       ids.push_back(i);
+  const int nt = std::max(1, settings_.num_threads);
+  std::vector<std::vector<Match>> per_thread(nt);
+  std::vector<std::vector<uint16_t>> acc(nt);
+  parallel_for_slots(static_cast<int>(ids.size()), nt, 8, [&](int slot, int k) {
+    match_one(p, settings_, sets_[ids[k]], ids[k], threshold, per_thread[slot], acc[slot]);
+  });
   std::vector<Match> all;
-  const int nt = settings_.num_threads;
-#pragma omp parallel num_threads(nt) if (nt > 1)
-  {
-    std::vector<Match> mine;
-    std::vector<uint16_t> acc;
-#pragma omp for schedule(dynamic, 8) nowait
-    for (int k = 0; k < static_cast<int>(ids.size()); ++k)
-      match_one(p, settings_, sets_[ids[k]], ids[k], threshold, mine, acc);
-#pragma omp critical
-    all.insert(all.end(), mine.begin(), mine.end());
+  for (std::vector<Match>& v : per_thread) {
+    all.insert(all.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
   }
   std::sort(all.begin(), all.end(), better);
   // Refinement of neighbouring coarse candidates can land on the same place twice.

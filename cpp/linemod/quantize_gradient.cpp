@@ -1,33 +1,69 @@
 // Colour-gradient modality (report section 3.3.1; Hinterstoisser et al. TPAMI 2012, sec. 2.1).
 #include <cmath>
 #include <cstdint>
+#include <algorithm>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
+#include "linemod/parallel.hpp"
 #include "linemod/quantize.hpp"
 
 namespace posemotion::linemod {
+
 namespace {
 
-// 16-bin quantization of the gradient angle folded to 8 bins (OpenCV's "& 7"): bin k covers
-// [22.5 k - 11.25, 22.5 k + 11.25) modulo 180 degrees. Done exactly with cross products against
-// the 8 bin boundaries instead of an atan.
-struct BinBoundaries {
-  float c[8], s[8];
-  BinBoundaries() {
-    for (int k = 0; k < 8; ++k) {
-      const double beta = (11.25 + 22.5 * k) * M_PI / 180.0;
-      c[k] = static_cast<float>(std::cos(beta));
-      s[k] = static_cast<float>(std::sin(beta));
-    }
-  }
-};
+// Row kernels written branch-free on planar data so that the compiler vectorises them; built
+// for AVX2 and for the baseline (SSE2) with run-time selection (GCC function multi-versioning).
+#define PM_CLONES __attribute__((target_clones("avx2", "default")))
 
-inline int exact_bin(int gx, int gy, const BinBoundaries& b) {
-  if (gy < 0 || (gy == 0 && gx < 0)) { gx = -gx; gy = -gy; }  // fold to [0, 180)
-  const float fx = static_cast<float>(gx), fy = static_cast<float>(gy);
-  int count = 0;
-  for (int k = 0; k < 8; ++k) count += (b.c[k] * fy > b.s[k] * fx) ? 1 : 0;
-  return count & 7;
+// Strongest channel (ties prefer B, then G, as OpenCV does on BGR input).
+PM_CLONES void select_row(const int16_t* __restrict xR, const int16_t* __restrict xG,
+                          const int16_t* __restrict xB, const int16_t* __restrict yR,
+                          const int16_t* __restrict yG, const int16_t* __restrict yB, int W,
+                          int16_t* __restrict bx, int16_t* __restrict by, int32_t* __restrict mag) {
+  for (int c = 0; c < W; ++c) {
+    const int32_t r0 = xR[c], r1 = yR[c], g0 = xG[c], g1 = yG[c], b0 = xB[c], b1 = yB[c];
+    const int32_t mR = r0 * r0 + r1 * r1, mG = g0 * g0 + g1 * g1, mB = b0 * b0 + b1 * b1;
+    const int32_t m = std::max(mB, std::max(mG, mR));
+    // B when it is the maximum, else G when it is, else R
+    const int32_t sx = mB == m ? b0 : (mG == m ? g0 : r0);
+    const int32_t sy = mB == m ? b1 : (mG == m ? g1 : r1);
+    bx[c] = static_cast<int16_t>(sx);
+    by[c] = static_cast<int16_t>(sy);
+    mag[c] = m;
+  }
+}
+
+// Bin k covers [22.5 k - 11.25, 22.5 k + 11.25) modulo 180 degrees: count the boundaries below
+// the angle folded into [0, 90] (tan of 11.25, 33.75, 56.25, 78.75 degrees) and mirror it when
+// gx and gy have opposite signs. Exact: no atan.
+PM_CLONES void bin_row(const int16_t* bx, const int16_t* by, int W, uint8_t* out) {
+  const float t1 = 0.19891237f, t2 = 0.66817864f, t3 = 1.49660576f, t4 = 5.02733949f;
+  for (int c = 0; c < W; ++c) {
+    const int x = bx[c], y = by[c];
+    const float ax = static_cast<float>(x < 0 ? -x : x), ay = static_cast<float>(y < 0 ? -y : y);
+    const int q = (ay > t1 * ax) + (ay > t2 * ax) + (ay > t3 * ax) + (ay > t4 * ax);
+    const bool mirrored = ((x < 0) & (y > 0)) | ((x > 0) & (y < 0));
+    out[c] = static_cast<uint8_t>((mirrored ? 8 - q : q) & 7);
+  }
+}
+
+// 3x3 majority vote with packed counters: 4 bits per bin in one uint32 (at most 9 votes per
+// bin, so no carries). A bin with >= 5 votes is unique; adding 3 sets bit 3 of its nibble.
+PM_CLONES void vote_row(const uint8_t* a, const uint8_t* b, const uint8_t* d, const int32_t* mag, int W,
+                        int32_t weak_sq_floor, uint32_t* col, uint16_t* out) {
+  for (int c = 0; c < W; ++c) col[c] = (1u << (4 * a[c])) + (1u << (4 * b[c])) + (1u << (4 * d[c]));
+  for (int c = 1; c < W - 1; ++c) {
+    const uint32_t votes = col[c - 1] + col[c] + col[c + 1];
+    const uint32_t major = (votes + 0x33333333u) & 0x88888888u;  // one bit 4k+3 set, or none
+    // k from the bit position: major >> 3 is 2^(4k), whose float exponent is 4k.
+    const float f = static_cast<float>(static_cast<int32_t>(major >> 3));
+    int32_t e;
+    std::memcpy(&e, &f, sizeof e);
+    const int k = ((e >> 23) - 127) >> 2;
+    const bool keep = (major != 0) & (mag[c] > weak_sq_floor);
+    out[c] = static_cast<uint16_t>(keep ? (1u << (k & 7)) : 0u);
+  }
 }
 
 }  // namespace
@@ -41,36 +77,38 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
   cv::Sobel(smoothed, sx, CV_16S, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
   cv::Sobel(smoothed, sy, CV_16S, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
 
-  // Strongest channel per pixel. Storage is RGB, so B (index 2) wins ties first, then G.
-  cv::Mat gx(H, W, CV_16S), gy(H, W, CV_16S), mag(H, W, CV_32S);
-  const int nt = s.num_threads;
-#pragma omp parallel for num_threads(nt) if (nt > 1) schedule(static)
-  for (int r = 0; r < H; ++r) {
-    const int16_t* px = sx.ptr<int16_t>(r);
-    const int16_t* py = sy.ptr<int16_t>(r);
-    int16_t* ox = gx.ptr<int16_t>(r);
-    int16_t* oy = gy.ptr<int16_t>(r);
-    int32_t* om = mag.ptr<int32_t>(r);
-    for (int c = 0; c < W; ++c) {
-      const int16_t* x3 = px + 3 * c;
-      const int16_t* y3 = py + 3 * c;
-      const int mR = x3[0] * x3[0] + y3[0] * y3[0];
-      const int mG = x3[1] * x3[1] + y3[1] * y3[1];
-      const int mB = x3[2] * x3[2] + y3[2] * y3[2];
-      int ch;
-      if (mB >= mG && mB >= mR) ch = 2;
-      else if (mG >= mB && mG >= mR) ch = 1;
-      else ch = 0;
-      ox[c] = x3[ch];
-      oy[c] = y3[ch];
-      om[c] = ch == 2 ? mB : (ch == 1 ? mG : mR);
-    }
+  // Strongest channel per pixel (storage is RGB, so B (index 2) wins ties first, then G) and
+  // its unfiltered 8-bin orientation, zero on the outermost rows and columns as in OpenCV (the
+  // zeros vote for bin 0 in the neighbours' majority vote). Branch-free so that it vectorises.
+  const bool keep_xy = training || s.opencv_parity;
+  cv::Mat gx, gy, mag(H, W, CV_32S), raw(H, W, CV_8U, cv::Scalar(0));
+  if (keep_xy) {
+    gx.create(H, W, CV_16S);
+    gy.create(H, W, CV_16S);
   }
-
-  // Unfiltered 8-bin orientation, zero on the outermost rows and columns (as OpenCV does; the
-  // zeros vote for bin 0 in the neighbours' majority vote).
-  cv::Mat raw(H, W, CV_8U, cv::Scalar(0));
+  const int nt = s.num_threads;
+  const bool exact = !s.opencv_parity;
+  cv::Mat planes_x[3], planes_y[3];
+  cv::split(sx, planes_x);
+  cv::split(sy, planes_y);
+  parallel_for(H, nt, 32, [&](int r) {
+    thread_local std::vector<int16_t> bx, by;
+    bx.resize(W);
+    by.resize(W);
+    select_row(planes_x[0].ptr<int16_t>(r), planes_x[1].ptr<int16_t>(r), planes_x[2].ptr<int16_t>(r),
+               planes_y[0].ptr<int16_t>(r), planes_y[1].ptr<int16_t>(r), planes_y[2].ptr<int16_t>(r), W, bx.data(),
+               by.data(), mag.ptr<int32_t>(r));
+    if (keep_xy) {
+      std::copy(bx.begin(), bx.end(), gx.ptr<int16_t>(r));
+      std::copy(by.begin(), by.end(), gy.ptr<int16_t>(r));
+    }
+    if (exact && r > 0 && r < H - 1) {
+      uint8_t* o = raw.ptr<uint8_t>(r);
+      bin_row(bx.data() + 1, by.data() + 1, W - 2, o + 1);
+    }
+  });
   if (s.opencv_parity) {
+    // cv::phase's approximate atan and OpenCV's rounding, so that bins agree bit for bit.
     cv::Mat fx, fy, ang, q16;
     gx.convertTo(fx, CV_32F);
     gy.convertTo(fy, CV_32F);
@@ -81,19 +119,8 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
       uint8_t* o = raw.ptr<uint8_t>(r);
       for (int c = 1; c < W - 1; ++c) o[c] = q[c] & 7;
     }
-  } else {
-    static const BinBoundaries bounds;
-#pragma omp parallel for num_threads(nt) if (nt > 1) schedule(static)
-    for (int r = 1; r < H - 1; ++r) {
-      const int16_t* x = gx.ptr<int16_t>(r);
-      const int16_t* y = gy.ptr<int16_t>(r);
-      uint8_t* o = raw.ptr<uint8_t>(r);
-      for (int c = 1; c < W - 1; ++c) o[c] = static_cast<uint8_t>(exact_bin(x[c], y[c], bounds));
-    }
   }
 
-  // 3x3 majority vote with packed counters: 4 bits per bin in one uint32 (at most 9 votes per
-  // bin, so no carries). A bin with >= 5 votes is unique; adding 3 sets bit 3 of its nibble.
   Quantized out;
   out.bits = cv::Mat(H, W, CV_16U, cv::Scalar(0));
   if (training) {
@@ -103,34 +130,28 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
   if (H < 3 || W < 3) return out;
   const float weak_sq = s.weak_threshold * s.weak_threshold;
   const float strong_sq = s.strong_threshold * s.strong_threshold;
-#pragma omp parallel for num_threads(nt) if (nt > 1) schedule(static)
-  for (int r = 1; r < H - 1; ++r) {
+  // mag > weak_sq for integer mag <=> mag > floor(weak_sq)
+  const int32_t weak_sq_floor = static_cast<int32_t>(std::floor(weak_sq));
+  parallel_for(H - 2, nt, 32, [&](int i) {
+    const int r = i + 1;
     thread_local std::vector<uint32_t> col;
     col.resize(static_cast<size_t>(W));
-    const uint8_t* a = raw.ptr<uint8_t>(r - 1);
-    const uint8_t* b = raw.ptr<uint8_t>(r);
-    const uint8_t* d = raw.ptr<uint8_t>(r + 1);
-    for (int c = 0; c < W; ++c)
-      col[c] = (1u << (4 * a[c])) + (1u << (4 * b[c])) + (1u << (4 * d[c]));
     const int32_t* m = mag.ptr<int32_t>(r);
     uint16_t* o = out.bits.ptr<uint16_t>(r);
-    for (int c = 1; c < W - 1; ++c) {
-      if (!(static_cast<float>(m[c]) > weak_sq)) continue;
-      const uint32_t votes = col[c - 1] + col[c] + col[c + 1];
-      const uint32_t major = (votes + 0x33333333u) & 0x88888888u;
-      if (major) o[c] = static_cast<uint16_t>(1u << (__builtin_ctz(major) >> 2));
-    }
+    vote_row(raw.ptr<uint8_t>(r - 1), raw.ptr<uint8_t>(r), raw.ptr<uint8_t>(r + 1), m, W, weak_sq_floor, col.data(), o);
     if (training) {
       const int16_t* x = gx.ptr<int16_t>(r);
       const int16_t* y = gy.ptr<int16_t>(r);
       float* st = out.strength.ptr<float>(r);
       float* an = out.angle.ptr<float>(r);
       for (int c = 1; c < W - 1; ++c) {
-        if (o[c] && static_cast<float>(m[c]) > strong_sq) st[c] = static_cast<float>(m[c]);
-        an[c] = std::atan2(static_cast<float>(y[c]), static_cast<float>(x[c]));
+        if (o[c] && static_cast<float>(m[c]) > strong_sq) {  // angles only where features can be
+          st[c] = static_cast<float>(m[c]);
+          an[c] = std::atan2(static_cast<float>(y[c]), static_cast<float>(x[c]));
+        }
       }
     }
-  }
+  });
   return out;
 }
 

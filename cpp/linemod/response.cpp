@@ -1,5 +1,7 @@
 #include "linemod/response.hpp"
 
+#include "linemod/parallel.hpp"
+
 #include <cmath>
 #include <cstring>
 #include <emmintrin.h>
@@ -134,6 +136,65 @@ cv::Mat spread_labels(const cv::Mat& bits, int T) {
   return out;
 }
 
+namespace {
+
+// Nibble tables of one template label: the score of bits 0-3, 4-7 and 8-11 of a spread pixel.
+struct NibbleTables {
+  alignas(16) uint8_t t[3][16];
+};
+
+NibbleTables nibble_tables(const SimilarityTable& table, int label) {
+  NibbleTables n{};
+  for (int part = 0; part < 3; ++part)
+    for (int v = 0; v < 16; ++v) {
+      int best = 0;
+      for (int b = 0; b < 4; ++b) {
+        const int bit = 4 * part + b;
+        if (((v >> b) & 1) && bit < table.num_labels) best = std::max<int>(best, table.score[label][bit]);
+      }
+      n.t[part][v] = static_cast<uint8_t>(best);
+    }
+  return n;
+}
+
+// out[i] = score of spread pixel s[i] (n pixels).
+void respond_scalar(const uint16_t* s, size_t n, const NibbleTables& nt, uint8_t* out) {
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned v = s[i];
+    out[i] = std::max(std::max(nt.t[0][v & 15], nt.t[1][(v >> 4) & 15]), nt.t[2][(v >> 8) & 15]);
+  }
+}
+
+// The same with SSSE3 byte shuffles as table lookups (16 pixels per step), as in the paper.
+__attribute__((target("ssse3"))) void respond_ssse3(const uint16_t* s, size_t n, const NibbleTables& nt,
+                                                    uint8_t* out) {
+  const __m128i t0 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[0]));
+  const __m128i t1 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[1]));
+  const __m128i t2 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[2]));
+  const __m128i low = _mm_set1_epi16(0x00FF), nib = _mm_set1_epi8(0x0F);
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i + 8));
+    const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+    const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+    const __m128i r0 = _mm_shuffle_epi8(t0, _mm_and_si128(lo, nib));
+    const __m128i r1 = _mm_shuffle_epi8(t1, _mm_and_si128(_mm_srli_epi16(lo, 4), nib));
+    const __m128i r2 = _mm_shuffle_epi8(t2, _mm_and_si128(hi, nib));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+  }
+  respond_scalar(s + i, n - i, nt, out + i);
+}
+
+using RespondFn = void (*)(const uint16_t*, size_t, const NibbleTables&, uint8_t*);
+RespondFn pick_respond() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("ssse3") ? respond_ssse3 : respond_scalar;
+}
+const RespondFn g_respond = pick_respond();
+
+}  // namespace
+
 LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads) {
   CV_Assert(spread.type() == CV_16U && spread.cols % T == 0 && spread.rows % T == 0);
   LinearMemory lm;
@@ -143,33 +204,26 @@ LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int 
   lm.num_labels = table.num_labels;
   const size_t cells = lm.cells();
   lm.data.assign(cells * T * T * table.num_labels, 0);
-  const bool has_hi = table.num_labels > 8;
-  // Rows write disjoint cells, so they can be split over threads.
-#pragma omp parallel for num_threads(num_threads) if (num_threads > 1) schedule(static)
-  for (int y = 0; y < spread.rows; ++y) {
-    thread_local std::vector<uint8_t> lo8, hi8;
-    lo8.resize(spread.cols);
-    hi8.resize(spread.cols);
+  std::vector<NibbleTables> tables;
+  for (int l = 0; l < table.num_labels; ++l) tables.push_back(nibble_tables(table, l));
+  // Per row: split the spread pixels by their column offset dx (one strided pass), then every
+  // (label, dx) row of the linear memory is a contiguous SIMD table lookup. Rows write
+  // disjoint cells, so they can be split over threads.
+  parallel_for(spread.rows, num_threads, 16, [&](int y) {
+    thread_local std::vector<uint16_t> split;
+    split.resize(static_cast<size_t>(spread.cols));
     const uint16_t* s = spread.ptr<uint16_t>(y);
-    for (int x = 0; x < spread.cols; ++x) {
-      lo8[x] = static_cast<uint8_t>(s[x] & 0xFF);
-      hi8[x] = static_cast<uint8_t>(s[x] >> 8);
+    for (int dx = 0; dx < T; ++dx) {
+      uint16_t* d = split.data() + static_cast<size_t>(dx) * lm.Gw;
+      for (int cx = 0, x = dx; cx < lm.Gw; ++cx, x += T) d[cx] = s[x];
     }
     const int dy = y % T;
     const size_t row_cell = static_cast<size_t>(y / T) * lm.Gw;
-    for (int l = 0; l < table.num_labels; ++l) {
-      const uint8_t* lo = table.lo[l];
-      const uint8_t* hi = table.hi[l];
-      for (int dx = 0; dx < T; ++dx) {
-        uint8_t* dst = lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell;
-        if (has_hi) {
-          for (int cx = 0, x = dx; cx < lm.Gw; ++cx, x += T) dst[cx] = std::max(lo[lo8[x]], hi[hi8[x]]);
-        } else {
-          for (int cx = 0, x = dx; cx < lm.Gw; ++cx, x += T) dst[cx] = lo[lo8[x]];
-        }
-      }
-    }
-  }
+    for (int l = 0; l < table.num_labels; ++l)
+      for (int dx = 0; dx < T; ++dx)
+        g_respond(split.data() + static_cast<size_t>(dx) * lm.Gw, static_cast<size_t>(lm.Gw), tables[l],
+                  lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell);
+  });
   return lm;
 }
 

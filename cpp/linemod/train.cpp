@@ -134,10 +134,11 @@ TemplateSet train_template_set(const Settings& s, const std::string& class_id, c
                                     "strong_threshold or set min_features)");
       std::stable_sort(cands.begin(), cands.end(),
                        [](const Candidate& a, const Candidate& b) { return a.strength > b.strength; });
+      // Parity: OpenCV's start distance for candidates on a contour ring (N / n + 1). Default:
+      // candidates fill a region, whose spacing for n features is about sqrt(N / n).
       const float distance =
-          s.opencv_parity || mod == Modality::ColorGradient
-              ? static_cast<float>(cands.size() / want + 1)
-              : std::max(1.0f, std::sqrt(static_cast<float>(cands.size()) / static_cast<float>(want)));
+          s.opencv_parity ? static_cast<float>(cands.size() / want + 1)
+                          : std::max(1.0f, std::sqrt(static_cast<float>(cands.size()) / static_cast<float>(want)));
       const std::vector<Candidate> chosen = select_scattered(cands, want, distance, s.opencv_parity);
       Template& t = set.templates[l * M + mi];
       t.modality = mod;
