@@ -108,14 +108,28 @@ struct Candidate {
 // Raw scores of the template at cells [cx0, cx0+nx) x [cy0, cy0+ny) of one level into acc
 // (row-major, nx per row). Parity mode reads like OpenCV's similarityLocal (linear index, may
 // wrap to the next row) but never outside the memory.
-void local_scores(const Prepared& p, const LevelTemplates& lt, int cx0, int cy0, int nx, int ny,
-                  bool parity_reads, std::vector<uint16_t>& acc) {
-  acc.assign(static_cast<size_t>(nx) * ny, 0);
+// With needed >= 0 the scan stops early (returns false) once no cell of the window can reach
+// `needed` even if every remaining feature scored its maximum: the same result, less work.
+bool local_scores(const Prepared& p, const Settings& s, const LevelTemplates& lt, int cx0, int cy0, int nx, int ny,
+                  bool parity_reads, int needed, std::vector<uint16_t>& acc) {
+  const size_t n = static_cast<size_t>(nx) * ny;
+  acc.assign(n, 0);
+  int remaining = needed >= 0 ? max_raw(s, lt) : 0;
+  int since_check = 0;
   for (size_t mi = 0; mi < lt.M; ++mi) {
     const LinearMemory& lm = p.lm[lt.level][mi];
     const int T = lm.T;
     const long cells = static_cast<long>(lm.cells());
+    const int feature_max = similarity_table(s.modalities[mi], s.opencv_parity).max_score;
     for (const Feature& f : lt.t(mi).features) {
+      if (needed >= 0) {  // `remaining` = maximum of the features not added yet
+        if (++since_check == 8) {
+          since_check = 0;
+          const int best = *std::max_element(acc.begin(), acc.end());
+          if (best + remaining < needed) return false;
+        }
+        remaining -= feature_max;
+      }
       const uint8_t* mem = lm.memory(f.label, (f.y % T) * T + f.x % T);
       for (int r = 0; r < ny; ++r) {
         const long base = static_cast<long>(cy0 + r + f.y / T) * lm.Gw + cx0 + f.x / T;
@@ -132,6 +146,7 @@ void local_scores(const Prepared& p, const LevelTemplates& lt, int cx0, int cy0,
       }
     }
   }
+  return true;
 }
 
 void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
@@ -191,48 +206,59 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
     const int n = num_features(lt), mx = max_raw(s, lt);
     const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
     std::vector<Candidate> refined;
-    // Many candidates: one SIMD pass over the whole level is cheaper than their local windows
-    // (same scores either way).
-    const int Rw = (Tc + Tl - 1) / Tl + 1;
-    std::vector<uint16_t> full;
-    const size_t full_run = vx > 0 && vy > 0 ? static_cast<size_t>(vy - 1) * lm.Gw + vx : 0;
-    const bool use_full = !parity && full_run > 0 &&
-                          cands.size() * static_cast<size_t>((2 * Rw + 1) * (2 * Rw + 1)) * 8 > full_run;
-    if (use_full) {
-      full.assign(full_run, 0);
-      for (size_t mi = 0; mi < M; ++mi) {
-        const LinearMemory& lmm = p.lm[l][mi];
-        for (const Feature& f : lt.t(mi).features)
-          accumulate(full.data(), lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + (f.y / Tl) * lmm.Gw + f.x / Tl,
-                     full_run);
-      }
-    }
-    for (const Candidate& c : cands) {
+    // Search window of every candidate, in cells of this level.
+    struct Window {
       int cx0, cy0, nx, ny;
+      int raw;
+    };
+    std::vector<Window> windows;
+    const int Rw = (Tc + Tl - 1) / Tl + 1;  // +-Tc/2 coarse = +-Tc pixels here, in cells, rounded up
+    for (const Candidate& c : cands) {
       if (parity) {  // OpenCV: 16x16 cells around the upsampled position, clamped 8 cells in
         const int border = 8 * Tl;
         int x = std::max(c.x * 2 + 1, border), y = std::max(c.y * 2 + 1, border);
         x = std::min(x, p.W[l] - lt.width() - border);
         y = std::min(y, p.H[l] - lt.height() - border);
-        cx0 = x / Tl - 8;
-        cy0 = y / Tl - 8;
-        nx = ny = 16;
-      } else {  // the coarse position's uncertainty (+-Tc/2 coarse = +-Tc pixels here) in cells
-        const int R = Rw;
+        windows.push_back({x / Tl - 8, y / Tl - 8, 16, 16, c.raw});
+      } else {
         const int ccx = (2 * c.x) / Tl, ccy = (2 * c.y) / Tl;
-        cx0 = std::max(0, ccx - R);
-        cy0 = std::max(0, ccy - R);
-        nx = std::min(vx, ccx + R + 1) - cx0;
-        ny = std::min(vy, ccy + R + 1) - cy0;
-        if (nx <= 0 || ny <= 0) continue;
+        const int cx0 = std::max(0, ccx - Rw), cy0 = std::max(0, ccy - Rw);
+        const int nx = std::min(vx, ccx + Rw + 1) - cx0, ny = std::min(vy, ccy + Rw + 1) - cy0;
+        if (nx > 0 && ny > 0) windows.push_back({cx0, cy0, nx, ny, c.raw});
       }
+    }
+    // Smallest raw score that passes the threshold at this level (default mode; one below the
+    // exact value so that float rounding can never reject a passing window).
+    const int needed = parity ? -1 : std::max(0, static_cast<int>(threshold * static_cast<float>(mx) / 100.0f) - 1);
+    // Many candidates: one SIMD pass over the rows their windows cover is cheaper than the
+    // windows one by one (same scores either way).
+    int ry0 = vy, ry1 = 0;
+    for (const Window& w : windows) {
+      ry0 = std::min(ry0, w.cy0);
+      ry1 = std::max(ry1, w.cy0 + w.ny);
+    }
+    const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
+    const bool use_full = band_run > 0 && windows.size() * static_cast<size_t>((2 * Rw + 1) * (2 * Rw + 1)) * 8 > band_run;
+    std::vector<uint16_t> full;
+    if (use_full) {
+      full.assign(band_run, 0);
+      for (size_t mi = 0; mi < M; ++mi) {
+        const LinearMemory& lmm = p.lm[l][mi];
+        for (const Feature& f : lt.t(mi).features)
+          accumulate(full.data(),
+                     lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + static_cast<size_t>(f.y / Tl + ry0) * lmm.Gw + f.x / Tl,
+                     band_run);
+      }
+    }
+    for (const Window& w : windows) {
+      const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
       if (use_full) {
         local.resize(static_cast<size_t>(nx) * ny);
         for (int r = 0; r < ny; ++r)
           for (int q = 0; q < nx; ++q)
-            local[static_cast<size_t>(r) * nx + q] = full[static_cast<size_t>(cy0 + r) * lm.Gw + cx0 + q];
-      } else {
-        local_scores(p, lt, cx0, cy0, nx, ny, parity, local);
+            local[static_cast<size_t>(r) * nx + q] = full[static_cast<size_t>(cy0 - ry0 + r) * lm.Gw + cx0 + q];
+      } else if (!local_scores(p, s, lt, cx0, cy0, nx, ny, parity, needed, local)) {
+        continue;  // cannot reach the threshold anywhere in the window
       }
       int best = parity ? 0 : -1, br = -1, bc = -1;
       for (int r = 0; r < ny; ++r)
