@@ -34,8 +34,11 @@ struct Prepared {
   std::vector<std::vector<LinearMemory>> lm;  // [level][modality]
 };
 
-Prepared prepare(const Frame& frame, const Settings& s, int levels) {
-  Prepared p;
+// Fills p, reusing its buffers (callers keep one Prepared per thread between frames).
+void prepare(Prepared& p, const Frame& frame, const Settings& s, int levels) {
+  p.W.clear();
+  p.H.clear();
+  p.lm.resize(levels);
   cv::Mat rgb = frame.rgb, depth = frame.depth;
   Eigen::Matrix3d K = frame.K ? *frame.K : Eigen::Matrix3d::Identity();
   for (int l = 0; l < levels; ++l) {
@@ -52,7 +55,8 @@ Prepared prepare(const Frame& frame, const Settings& s, int levels) {
     }
     p.W.push_back(rgb.cols);
     p.H.push_back(rgb.rows);
-    std::vector<LinearMemory> per_modality(s.modalities.size());
+    std::vector<LinearMemory>& per_modality = p.lm[l];
+    per_modality.resize(s.modalities.size());
     const int T = s.T[l];
     const int M = static_cast<int>(s.modalities.size());
     // Several modalities: one thread each; one modality: its rows are split instead.
@@ -64,12 +68,18 @@ Prepared prepare(const Frame& frame, const Settings& s, int levels) {
       if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, inner, false);
       else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), inner, false);
       else q = quantize_color_names(rgb, inner, false);
-      per_modality[mi] = linearize(spread_labels(q.bits, T), similarity_table(mod, s.opencv_parity), T,
-                                   inner.num_threads);
+      static thread_local cv::Mat spread_cache;
+      cv::Mat& spread = spread_cache;
+      spread_labels(q.bits, T, spread);
+      linearize(spread, similarity_table(mod, s.opencv_parity), T, inner.num_threads, per_modality[mi]);
     });
-    p.lm.push_back(std::move(per_modality));
   }
-  return p;
+}
+
+// One Prepared per calling thread, reused from frame to frame.
+Prepared& thread_prepared() {
+  static thread_local Prepared cache;
+  return cache;
 }
 
 struct LevelTemplates {
@@ -374,7 +384,8 @@ std::vector<Match> Detector::match(const Frame& frame, float threshold, const st
   validate_frame(frame, settings_, nullptr);
   if (!(threshold >= 0.0f && threshold <= 100.0f))
     throw std::invalid_argument("threshold: expected a percentage in 0..100");
-  const Prepared p = prepare(frame, settings_, static_cast<int>(settings_.T.size()));
+  Prepared& p = thread_prepared();
+  prepare(p, frame, settings_, static_cast<int>(settings_.T.size()));
   std::vector<int> ids;
   for (int i = 0; i < num_templates(); ++i)
     if (class_ids.empty() || std::find(class_ids.begin(), class_ids.end(), sets_[i].class_id) != class_ids.end())
@@ -410,7 +421,8 @@ std::vector<Match> Detector::match(const Frame& frame, float threshold, const st
 Match Detector::similarity(int template_id, const Frame& frame, int x, int y) const {
   const TemplateSet& set = template_set(template_id);
   validate_frame(frame, settings_, nullptr);
-  const Prepared p = prepare(frame, settings_, 1);
+  Prepared& p = thread_prepared();
+  prepare(p, frame, settings_, 1);
   const size_t M = settings_.modalities.size();
   LevelTemplates lt{&set, 0, M};
   const int off = cell_offset(settings_.T[0]);

@@ -71,7 +71,14 @@ PM_CLONES void vote_row(const uint8_t* a, const uint8_t* b, const uint8_t* d, co
 Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool training) {
   CV_Assert(rgb.type() == CV_8UC3);
   const int H = rgb.rows, W = rgb.cols;
-  cv::Mat smoothed, sx, sy;
+  // Scratch images are kept per thread between calls: fresh multi-megabyte buffers for every
+  // frame cost more in page faults than the arithmetic (measured).
+  struct Scratch {
+    cv::Mat smoothed, sx, sy, planes_x[3], planes_y[3], mag, raw;
+  };
+  static thread_local Scratch scratch;
+  Scratch& S = scratch;  // the lambdas below must use the caller's buffers, not their thread's
+  cv::Mat &smoothed = S.smoothed, &sx = S.sx, &sy = S.sy;
   // OpenCV's cv::linemod: 7x7 Gaussian and 3x3 Sobel, both with replicated borders.
   cv::GaussianBlur(rgb, smoothed, cv::Size(7, 7), 0, 0, cv::BORDER_REPLICATE);
   cv::Sobel(smoothed, sx, CV_16S, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
@@ -81,14 +88,20 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
   // its unfiltered 8-bin orientation, zero on the outermost rows and columns as in OpenCV (the
   // zeros vote for bin 0 in the neighbours' majority vote). Branch-free so that it vectorises.
   const bool keep_xy = training || s.opencv_parity;
-  cv::Mat gx, gy, mag(H, W, CV_32S), raw(H, W, CV_8U, cv::Scalar(0));
+  cv::Mat gx, gy;
+  cv::Mat& mag = S.mag;
+  cv::Mat& raw = S.raw;
+  mag.create(H, W, CV_32S);
+  raw.create(H, W, CV_8U);
+  raw.setTo(0);
   if (keep_xy) {
     gx.create(H, W, CV_16S);
     gy.create(H, W, CV_16S);
   }
   const int nt = s.num_threads;
   const bool exact = !s.opencv_parity;
-  cv::Mat planes_x[3], planes_y[3];
+  cv::Mat* planes_x = S.planes_x;
+  cv::Mat* planes_y = S.planes_y;
   cv::split(sx, planes_x);
   cv::split(sy, planes_y);
   parallel_for(H, nt, 32, [&](int r) {

@@ -112,27 +112,42 @@ const SimilarityTable& similarity_table(Modality m, bool parity) {
   return tables[parity ? 1 : 0][static_cast<int>(m)];
 }
 
-cv::Mat spread_labels(const cv::Mat& bits, int T) {
+void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
   CV_Assert(bits.type() == CV_16U && T > 0);
   const int H = bits.rows, W = bits.cols;
   const int Gw = (W + T - 1) / T, Gh = (H + T - 1) / T;
   const int Wp = Gw * T, Hp = Gh * T;
-  // Separable: OR over T columns to the right, then over T rows below.
-  cv::Mat horiz(H, Wp, CV_16U, cv::Scalar(0));
+  // Separable: OR over T columns to the right, then over T rows below; zero padding beyond.
+  static thread_local cv::Mat horiz_cache;
+  cv::Mat& horiz = horiz_cache;
+  horiz.create(H, Wp, CV_16U);
   for (int r = 0; r < H; ++r) {
     const uint16_t* s = bits.ptr<uint16_t>(r);
     uint16_t* d = horiz.ptr<uint16_t>(r);
-    for (int dx = 0; dx < T; ++dx)
+    std::copy(s, s + W, d);
+    std::fill(d + W, d + Wp, uint16_t{0});
+    for (int dx = 1; dx < T; ++dx)
       for (int c = 0; c + dx < W; ++c) d[c] |= s[c + dx];
   }
-  cv::Mat out(Hp, Wp, CV_16U, cv::Scalar(0));
-  for (int r = 0; r < H; ++r) {
+  out.create(Hp, Wp, CV_16U);
+  for (int r = 0; r < Hp; ++r) {
     uint16_t* d = out.ptr<uint16_t>(r);
-    for (int dy = 0; dy < T && r + dy < H; ++dy) {
+    if (r >= H) {
+      std::fill(d, d + Wp, uint16_t{0});
+      continue;
+    }
+    const uint16_t* s0 = horiz.ptr<uint16_t>(r);
+    std::copy(s0, s0 + Wp, d);
+    for (int dy = 1; dy < T && r + dy < H; ++dy) {
       const uint16_t* s = horiz.ptr<uint16_t>(r + dy);
       for (int c = 0; c < Wp; ++c) d[c] |= s[c];
     }
   }
+}
+
+cv::Mat spread_labels(const cv::Mat& bits, int T) {
+  cv::Mat out;
+  spread_labels(bits, T, out);
   return out;
 }
 
@@ -196,14 +211,19 @@ const RespondFn g_respond = pick_respond();
 }  // namespace
 
 LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads) {
-  CV_Assert(spread.type() == CV_16U && spread.cols % T == 0 && spread.rows % T == 0);
   LinearMemory lm;
+  linearize(spread, table, T, num_threads, lm);
+  return lm;
+}
+
+void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads, LinearMemory& lm) {
+  CV_Assert(spread.type() == CV_16U && spread.cols % T == 0 && spread.rows % T == 0);
   lm.T = T;
   lm.Gw = spread.cols / T;
   lm.Gh = spread.rows / T;
   lm.num_labels = table.num_labels;
   const size_t cells = lm.cells();
-  lm.data.assign(cells * T * T * table.num_labels, 0);
+  lm.data.resize(cells * T * T * table.num_labels);  // every byte is written below
   std::vector<NibbleTables> tables;
   for (int l = 0; l < table.num_labels; ++l) tables.push_back(nibble_tables(table, l));
   // Per row: split the spread pixels by their column offset dx (one strided pass), then every
@@ -224,7 +244,6 @@ LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int 
         g_respond(split.data() + static_cast<size_t>(dx) * lm.Gw, static_cast<size_t>(lm.Gw), tables[l],
                   lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell);
   });
-  return lm;
 }
 
 void accumulate(uint16_t* acc, const uint8_t* src, size_t n) { g_accumulate(acc, src, n); }

@@ -34,6 +34,8 @@ const SimilarityTable& similarity_table(Modality m, bool parity);
 // spreading, with OpenCV's window placement). Output is zero-padded to Gw*T x Gh*T where
 // Gw = ceil(W/T), Gh = ceil(H/T), so that any image size works.
 cv::Mat spread_labels(const cv::Mat& bits, int T);
+// The same into `out`, reusing its buffer when the size matches.
+void spread_labels(const cv::Mat& bits, int T, cv::Mat& out);
 
 // Response maps reordered so that every T-th pixel of a row with the same offset (dx, dy) in
 // its T x T cell is contiguous: memory(label, k = dy*T + dx)[cy*Gw + cx] is the score of `label`
@@ -52,6 +54,8 @@ struct LinearMemory {
   }
 };
 LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads = 1);
+// The same into `lm`, reusing its storage (every byte is overwritten).
+void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads, LinearMemory& lm);
 
 // acc[i] += src[i] for i < n (16-bit accumulation: no 63-feature cap). AVX2 when the processor
 // has it (checked at run time), SSE2 otherwise.
