@@ -203,7 +203,7 @@ Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std:
     if (!ts.T_cam_obj.allFinite() || !ts.K.allFinite()) r.fail("non-finite pose or K");
     const std::uint32_t nt = r.get<std::uint32_t>("number of templates");
     if (nt != L * M) r.fail("number of templates");
-    int total0 = 0;
+    std::vector<int> per_level(L, 0);
     for (std::uint32_t i = 0; i < nt; ++i) {
       Template t;
       const int m = r.get<std::uint8_t>("template modality");
@@ -216,7 +216,7 @@ Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std:
       if (t.width != (ts.width >> t.level) || t.height != (ts.height >> t.level)) r.fail("template size");
       const std::uint32_t nf = r.get<std::uint32_t>("number of features");
       if (nf == 0 || nf > 8191) r.fail("number of features");
-      if (t.level == 0) total0 += static_cast<int>(nf);
+      per_level[t.level] += static_cast<int>(nf);
       const int nl = modality_num_labels(t.modality);
       for (std::uint32_t j = 0; j < nf; ++j) {
         Feature f;
@@ -230,7 +230,8 @@ Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std:
       }
       ts.templates.push_back(std::move(t));
     }
-    if (total0 * 8 > 65535) r.fail("too many features for 16-bit accumulation");
+    for (int total : per_level)
+      if (total * 8 > 65535) r.fail("too many features for 16-bit accumulation");
     det.add_loaded_set(std::move(ts));
   }
   if (r.pos != r.n) r.fail("trailing bytes");

@@ -1,5 +1,6 @@
 // Save/load round trip and a seeded fuzz of the loader (truncations and bit flips).
 #include <cstdlib>
+#include <cstring>
 #include <random>
 
 #include "lm_test_util.hpp"
@@ -78,7 +79,45 @@ TEST(LinemodPersistence, CorruptFilesRaiseNeverCrash) {
     }
   }
   EXPECT_EQ(rejected, n);
-  // A file whose checksum is recomputed after the damage must still be range-checked: flip
-  // payload bytes and fix the CRC, the loader must reject or accept, never crash.
   EXPECT_THROW(Detector::load(::testing::TempDir() + "/does_not_exist.pmlm"), std::invalid_argument);
+}
+
+namespace {
+std::uint32_t crc32_ieee(const std::uint8_t* p, size_t n) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (size_t i = 0; i < n; ++i) {
+    c ^= p[i];
+    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+}  // namespace
+
+TEST(LinemodPersistence, DamageBehindAValidChecksumIsRangeCheckedOrHarmless) {
+  // Flip payload bits and recompute the CRC, so that only the field checks stand between the
+  // damage and the matcher: the loader must reject the file, or the detector it returns must
+  // match without reading out of bounds (run under ASan by `make sanitize`).
+  const std::vector<std::uint8_t> good = trained().serialize();
+  const size_t header = 24;
+  const cv::Mat rgb = lmtest::read_rgb(std::string(lmtest::kLinemodDir) + "0000_rgb.png");
+  const cv::Mat dep = lmtest::read_gray(std::string(lmtest::kLinemodDir) + "0000_dep.png");
+  std::mt19937 rng(99);
+  const int n = std::max(1, cases() / 10);
+  int rejected = 0, accepted = 0;
+  for (int k = 0; k < n; ++k) {
+    std::vector<std::uint8_t> bad = good;
+    const size_t i = header + rng() % (bad.size() - header);
+    bad[i] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+    const std::uint32_t crc = crc32_ieee(bad.data() + header, bad.size() - header);
+    std::memcpy(bad.data() + 20, &crc, 4);
+    try {
+      const Detector det = Detector::deserialize(bad.data(), bad.size(), "fuzz");
+      ++accepted;
+      if (accepted <= 20) det.match(Frame{rgb, dep, lmtest::linemod_K()}, 50.0f);  // must not crash
+    } catch (const std::invalid_argument&) {
+      ++rejected;
+    }
+  }
+  EXPECT_EQ(rejected + accepted, n);
+  EXPECT_GT(rejected, 0) << "no range check fired";
 }
