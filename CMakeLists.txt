@@ -50,6 +50,5 @@ if(POSEMOTION_BUILD_TESTS)
 endif()
 
 if(POSEMOTION_BUILD_BENCHMARKS)
-  # ICP reference: PCL's registration on the inputs of tests/benchmarks/bench_icp*.py.
-  add_subdirectory(tests/benchmarks/bench_icp_pcl)
+  add_subdirectory(tests/benchmarks)
 endif()

@@ -39,6 +39,7 @@ from . import accuracy, views  # noqa: E402  (render: accuracy model, view sampl
 from .mesh import Mesh  # noqa: E402
 from .render import RenderResult, render, render_many  # noqa: E402
 from .views import sample_views, views_for_accuracy  # noqa: E402
+from . import linemod  # noqa: E402  (LINEMOD detector: posemotion.linemod.Detector)
 
 __version__: str = _core.__version__
 
@@ -50,3 +51,4 @@ __all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals"
             "icp_multiscale", "icp_projective", "read_point_cloud", "voxel_downsample"]
 __all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample_views", "views",
             "views_for_accuracy"]
+__all__ += ["linemod"]

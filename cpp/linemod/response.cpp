@@ -1,0 +1,252 @@
+#include "linemod/response.hpp"
+
+#include "linemod/parallel.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <emmintrin.h>
+#include <immintrin.h>
+
+namespace posemotion::linemod {
+namespace {
+
+SimilarityTable make_table(Modality m, bool parity) {
+  SimilarityTable t;
+  t.num_labels = modality_num_labels(m);
+  const int n = t.num_labels;
+  if (m == Modality::ColorGradient) {
+    static const int opencv[5] = {4, 3, 2, 1, 0}, cosine[5] = {8, 6, 1, 0, 0};
+    for (int a = 0; a < 8; ++a)
+      for (int b = 0; b < 8; ++b) {
+        int d = std::abs(a - b);
+        d = std::min(d, 8 - d);
+        t.score[a][b] = static_cast<uint8_t>(parity ? opencv[d] : cosine[d]);
+      }
+    t.max_score = parity ? 4 : 8;
+  } else if (m == Modality::DepthNormal) {
+    for (int a = 0; a < 9; ++a)
+      for (int b = 0; b < 9; ++b) {
+        int v;
+        if (a == 8 || b == 8) v = (a == b) ? 8 : 3;
+        else {
+          int d = std::abs(a - b);
+          d = std::min(d, 8 - d);
+          v = d == 0 ? 8 : (d == 1 ? 6 : 0);
+        }
+        t.score[a][b] = static_cast<uint8_t>(parity ? v / 2 : v);
+      }
+    t.max_score = parity ? 4 : 8;
+  } else {
+    // 0 black 1 gray 2 white 3 red 4 orange 5 yellow 6 green 7 blue 8 purple 9 pink 10 brown
+    static const int related[][2] = {{3, 4}, {3, 9}, {3, 10}, {4, 5}, {4, 10}, {9, 8},
+                                     {8, 7}, {7, 6}, {6, 5}, {0, 1}, {1, 2}};
+    for (int a = 0; a < n; ++a) t.score[a][a] = 8;
+    for (const auto& p : related) t.score[p[0]][p[1]] = t.score[p[1]][p[0]] = 4;
+    t.max_score = 8;
+    if (parity) {
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) t.score[a][b] /= 2;
+      t.max_score = 4;
+    }
+  }
+  for (int l = 0; l < n; ++l)
+    for (int v = 0; v < 256; ++v) {
+      int lo = 0, hi = 0;
+      for (int b = 0; b < 8; ++b) {
+        if ((v >> b) & 1) {
+          if (b < n) lo = std::max<int>(lo, t.score[l][b]);
+          if (b + 8 < n) hi = std::max<int>(hi, t.score[l][b + 8]);
+        }
+      }
+      t.lo[l][v] = static_cast<uint8_t>(lo);
+      t.hi[l][v] = static_cast<uint8_t>(hi);
+    }
+  return t;
+}
+
+void accumulate_sse2(uint16_t* acc, const uint8_t* src, size_t n) {
+  size_t i = 0;
+  const __m128i zero = _mm_setzero_si128();
+  for (; i + 16 <= n; i += 16) {
+    const __m128i s = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i));
+    __m128i a0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc + i));
+    __m128i a1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(acc + i + 8));
+    a0 = _mm_add_epi16(a0, _mm_unpacklo_epi8(s, zero));
+    a1 = _mm_add_epi16(a1, _mm_unpackhi_epi8(s, zero));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i), a0);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i + 8), a1);
+  }
+  for (; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] + src[i]);
+}
+
+__attribute__((target("avx2"))) void accumulate_avx2(uint16_t* acc, const uint8_t* src, size_t n) {
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    const __m128i s0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i));
+    const __m128i s1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i + 16));
+    __m256i a0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc + i));
+    __m256i a1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(acc + i + 16));
+    a0 = _mm256_add_epi16(a0, _mm256_cvtepu8_epi16(s0));
+    a1 = _mm256_add_epi16(a1, _mm256_cvtepu8_epi16(s1));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i), a0);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 16), a1);
+  }
+  for (; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] + src[i]);
+}
+
+using AccumulateFn = void (*)(uint16_t*, const uint8_t*, size_t);
+AccumulateFn pick_accumulate() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") ? accumulate_avx2 : accumulate_sse2;
+}
+const AccumulateFn g_accumulate = pick_accumulate();
+
+}  // namespace
+
+const SimilarityTable& similarity_table(Modality m, bool parity) {
+  static const SimilarityTable tables[2][3] = {
+      {make_table(Modality::ColorGradient, false), make_table(Modality::DepthNormal, false),
+       make_table(Modality::ColorNames, false)},
+      {make_table(Modality::ColorGradient, true), make_table(Modality::DepthNormal, true),
+       make_table(Modality::ColorNames, true)}};
+  return tables[parity ? 1 : 0][static_cast<int>(m)];
+}
+
+void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
+  CV_Assert(bits.type() == CV_16U && T > 0);
+  const int H = bits.rows, W = bits.cols;
+  const int Gw = (W + T - 1) / T, Gh = (H + T - 1) / T;
+  const int Wp = Gw * T, Hp = Gh * T;
+  // Separable: OR over T columns to the right, then over T rows below; zero padding beyond.
+  static thread_local cv::Mat horiz_cache;
+  cv::Mat& horiz = horiz_cache;
+  horiz.create(H, Wp, CV_16U);
+  for (int r = 0; r < H; ++r) {
+    const uint16_t* s = bits.ptr<uint16_t>(r);
+    uint16_t* d = horiz.ptr<uint16_t>(r);
+    std::copy(s, s + W, d);
+    std::fill(d + W, d + Wp, uint16_t{0});
+    for (int dx = 1; dx < T; ++dx)
+      for (int c = 0; c + dx < W; ++c) d[c] |= s[c + dx];
+  }
+  out.create(Hp, Wp, CV_16U);
+  for (int r = 0; r < Hp; ++r) {
+    uint16_t* d = out.ptr<uint16_t>(r);
+    if (r >= H) {
+      std::fill(d, d + Wp, uint16_t{0});
+      continue;
+    }
+    const uint16_t* s0 = horiz.ptr<uint16_t>(r);
+    std::copy(s0, s0 + Wp, d);
+    for (int dy = 1; dy < T && r + dy < H; ++dy) {
+      const uint16_t* s = horiz.ptr<uint16_t>(r + dy);
+      for (int c = 0; c < Wp; ++c) d[c] |= s[c];
+    }
+  }
+}
+
+cv::Mat spread_labels(const cv::Mat& bits, int T) {
+  cv::Mat out;
+  spread_labels(bits, T, out);
+  return out;
+}
+
+namespace {
+
+// Nibble tables of one template label: the score of bits 0-3, 4-7 and 8-11 of a spread pixel.
+struct NibbleTables {
+  alignas(16) uint8_t t[3][16];
+};
+
+NibbleTables nibble_tables(const SimilarityTable& table, int label) {
+  NibbleTables n{};
+  for (int part = 0; part < 3; ++part)
+    for (int v = 0; v < 16; ++v) {
+      int best = 0;
+      for (int b = 0; b < 4; ++b) {
+        const int bit = 4 * part + b;
+        if (((v >> b) & 1) && bit < table.num_labels) best = std::max<int>(best, table.score[label][bit]);
+      }
+      n.t[part][v] = static_cast<uint8_t>(best);
+    }
+  return n;
+}
+
+// out[i] = score of spread pixel s[i] (n pixels).
+void respond_scalar(const uint16_t* s, size_t n, const NibbleTables& nt, uint8_t* out) {
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned v = s[i];
+    out[i] = std::max(std::max(nt.t[0][v & 15], nt.t[1][(v >> 4) & 15]), nt.t[2][(v >> 8) & 15]);
+  }
+}
+
+// The same with SSSE3 byte shuffles as table lookups (16 pixels per step), as in the paper.
+__attribute__((target("ssse3"))) void respond_ssse3(const uint16_t* s, size_t n, const NibbleTables& nt,
+                                                    uint8_t* out) {
+  const __m128i t0 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[0]));
+  const __m128i t1 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[1]));
+  const __m128i t2 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[2]));
+  const __m128i low = _mm_set1_epi16(0x00FF), nib = _mm_set1_epi8(0x0F);
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i + 8));
+    const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+    const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+    const __m128i r0 = _mm_shuffle_epi8(t0, _mm_and_si128(lo, nib));
+    const __m128i r1 = _mm_shuffle_epi8(t1, _mm_and_si128(_mm_srli_epi16(lo, 4), nib));
+    const __m128i r2 = _mm_shuffle_epi8(t2, _mm_and_si128(hi, nib));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+  }
+  respond_scalar(s + i, n - i, nt, out + i);
+}
+
+using RespondFn = void (*)(const uint16_t*, size_t, const NibbleTables&, uint8_t*);
+RespondFn pick_respond() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("ssse3") ? respond_ssse3 : respond_scalar;
+}
+const RespondFn g_respond = pick_respond();
+
+}  // namespace
+
+LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads) {
+  LinearMemory lm;
+  linearize(spread, table, T, num_threads, lm);
+  return lm;
+}
+
+void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads, LinearMemory& lm) {
+  CV_Assert(spread.type() == CV_16U && spread.cols % T == 0 && spread.rows % T == 0);
+  lm.T = T;
+  lm.Gw = spread.cols / T;
+  lm.Gh = spread.rows / T;
+  lm.num_labels = table.num_labels;
+  const size_t cells = lm.cells();
+  lm.data.resize(cells * T * T * table.num_labels);  // every byte is written below
+  std::vector<NibbleTables> tables;
+  for (int l = 0; l < table.num_labels; ++l) tables.push_back(nibble_tables(table, l));
+  // Per row: split the spread pixels by their column offset dx (one strided pass), then every
+  // (label, dx) row of the linear memory is a contiguous SIMD table lookup. Rows write
+  // disjoint cells, so they can be split over threads.
+  parallel_for(spread.rows, num_threads, 16, [&](int y) {
+    thread_local std::vector<uint16_t> split;
+    split.resize(static_cast<size_t>(spread.cols));
+    const uint16_t* s = spread.ptr<uint16_t>(y);
+    for (int dx = 0; dx < T; ++dx) {
+      uint16_t* d = split.data() + static_cast<size_t>(dx) * lm.Gw;
+      for (int cx = 0, x = dx; cx < lm.Gw; ++cx, x += T) d[cx] = s[x];
+    }
+    const int dy = y % T;
+    const size_t row_cell = static_cast<size_t>(y / T) * lm.Gw;
+    for (int l = 0; l < table.num_labels; ++l)
+      for (int dx = 0; dx < T; ++dx)
+        g_respond(split.data() + static_cast<size_t>(dx) * lm.Gw, static_cast<size_t>(lm.Gw), tables[l],
+                  lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell);
+  });
+}
+
+void accumulate(uint16_t* acc, const uint8_t* src, size_t n) { g_accumulate(acc, src, n); }
+const char* accumulate_path() { return g_accumulate == accumulate_sse2 ? "sse2" : "avx2"; }
+
+}  // namespace posemotion::linemod
