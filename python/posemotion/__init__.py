@@ -52,3 +52,5 @@ __all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals"
 __all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample_views", "views",
             "views_for_accuracy"]
 __all__ += ["linemod"]
+from . import experiments  # noqa: E402  (similarity curves and the accuracy measurement, report 3.5)
+__all__ += ["experiments"]
