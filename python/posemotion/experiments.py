@@ -40,6 +40,8 @@ Noise model: :class:`NoiseModel` documents its sources.
 from __future__ import annotations
 
 import itertools
+import os
+from concurrent.futures import ThreadPoolExecutor
 import math
 import numbers
 from dataclasses import dataclass, field
@@ -391,7 +393,7 @@ def _window(scenes: Sequence[_Scene], size) -> Tuple[int, int, int, int]:
 
 def _run(settings: dict, mesh: Mesh, registered: List[Tuple[np.ndarray, np.ndarray]],
          observed: List[Tuple[np.ndarray, np.ndarray]], K, size, background, noise: NoiseModel,
-         observations: int, seed: int) -> np.ndarray:
+         observations: int, seed: int, threads: int = 0) -> np.ndarray:
     """samples[k, i, j]: best similarity of registered set k with noisy copy j of view i."""
     if not isinstance(noise, NoiseModel):
         raise ValueError(f"noise: expected a NoiseModel, got {type(noise).__name__}")
@@ -407,6 +409,17 @@ def _run(settings: dict, mesh: Mesh, registered: List[Tuple[np.ndarray, np.ndarr
     K_win = K.copy()
     K_win[0, 2] -= x0
     K_win[1, 2] -= y0
+    K_arg = K_win if uses_depth else None
+
+    def score(color, depth) -> List[float]:
+        # Detector.match is const and keeps its buffers per thread; it releases the GIL.
+        best = dict.fromkeys(tids, 0.0)
+        for m in det.match(color, depth=depth, K=K_arg, threshold=0.0, nms=False):
+            if m.similarity > best[m.template_id]:
+                best[m.template_id] = m.similarity
+        return [best[t] for t in tids]
+
+    pool = ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1)
     rng = np.random.default_rng(seed)
     samples = np.zeros((len(tids), len(obs), observations))
     chunk = 25
@@ -417,13 +430,9 @@ def _run(settings: dict, mesh: Mesh, registered: List[Tuple[np.ndarray, np.ndarr
             n = min(chunk, observations - start)
             colors = noise.color(c_win, n, rng)
             depths = noise.depth(d_win, n, rng) if uses_depth else [None] * n
-            for j in range(n):
-                best = dict.fromkeys(tids, 0.0)
-                for m in det.match(colors[j], depth=depths[j], K=K_win if uses_depth else None,
-                                   threshold=0.0, nms=False):
-                    if m.similarity > best[m.template_id]:
-                        best[m.template_id] = m.similarity
-                samples[:, i, start + j] = [best[t] for t in tids]
+            for j, best in enumerate(pool.map(lambda j: score(colors[j], depths[j]), range(n))):
+                samples[:, i, start + j] = best
+    pool.shutdown()
     return samples
 
 
@@ -448,13 +457,14 @@ def similarity_curve(det_or_settings=None, mesh: Mesh = None, registered_deg: Se
                      camera_distance: float = 1.0, camera_height: float = 0.4, K=LINEMOD_KINECT_K,
                      size: Tuple[int, int] = (640, 480), noise: NoiseModel = NoiseModel(),
                      modalities: Optional[Sequence[str]] = None, background: Optional[np.ndarray] = None,
-                     seed: int = 0, name: str = "") -> SimilarityCurve:
+                     seed: int = 0, name: str = "", threads: int = 0) -> SimilarityCurve:
     """The turntable experiment of section 3.5 (module doc): similarity of the views at
     ``observed_deg`` with template sets registered at ``registered_deg`` (degrees), mean and
     standard deviation over ``observations`` noisy frames per angle. ``det_or_settings``
     (a Detector, whose settings are copied into a fresh detector, or a dict of Detector
     arguments, or None) and ``modalities`` choose the detector; ``background`` an HxWx3
-    uint8 frame behind the object (default: the plain ``TABLE_COLOR``)."""
+    uint8 frame behind the object (default: the plain ``TABLE_COLOR``). ``threads``: frames
+    matched in parallel (0: one per core); results do not depend on it."""
     mesh = _check_mesh(mesh)
     settings = _detector_factory(det_or_settings, modalities)
     reg = _floats(registered_deg, "registered_deg")
@@ -463,7 +473,7 @@ def similarity_curve(det_or_settings=None, mesh: Mesh = None, registered_deg: Se
     K = _intrinsics(K)
     pose = lambda a: turntable_pose(mesh, a, camera_distance, camera_height)  # noqa: E731
     samples = _run(settings, mesh, [pose(a) for a in reg], [pose(a) for a in obs], K, size,
-                   _background(background, size), noise, n, seed)
+                   _background(background, size), noise, n, seed, _count(threads, "threads", 0))
     return _curve(samples, obs, reg, "turntable angle [deg]", settings, name)
 
 
@@ -472,7 +482,7 @@ def similarity_vs_distance(det_or_settings=None, mesh: Mesh = None, registered_m
                            observations: int = 100, angle_deg: float = 0.0, elevation_deg: float = 23.578,
                            K=LINEMOD_KINECT_K, size: Tuple[int, int] = (640, 480), noise: NoiseModel = NoiseModel(),
                            modalities: Optional[Sequence[str]] = None, background: Optional[np.ndarray] = None,
-                           seed: int = 0, name: str = "") -> SimilarityCurve:
+                           seed: int = 0, name: str = "", threads: int = 0) -> SimilarityCurve:
     """Section 3.6.2: similarity against the camera-object distance (metres) along a fixed line
     of sight (``elevation_deg`` above the table; the default is the turntable set-up's
     asin(0.4 / 1.0)), the object's orientation relative to the camera unchanged; template
@@ -489,7 +499,7 @@ def similarity_vs_distance(det_or_settings=None, mesh: Mesh = None, registered_m
     s = math.sin(math.radians(elevation_deg))
     pose = lambda d: turntable_pose(mesh, angle_deg, d, d * s)  # noqa: E731
     samples = _run(settings, mesh, [pose(d) for d in reg], [pose(d) for d in obs], K, size,
-                   _background(background, size), noise, n, seed)
+                   _background(background, size), noise, n, seed, _count(threads, "threads", 0))
     return _curve(samples, obs, reg, "camera distance [m]", settings, name)
 
 
@@ -498,7 +508,7 @@ def similarity_vs_roll(det_or_settings=None, mesh: Mesh = None, registered_deg: 
                        angle_deg: float = 0.0, camera_distance: float = 1.0, camera_height: float = 0.4,
                        K=LINEMOD_KINECT_K, size: Tuple[int, int] = (640, 480), noise: NoiseModel = NoiseModel(),
                        modalities: Optional[Sequence[str]] = None, background: Optional[np.ndarray] = None,
-                       seed: int = 0, name: str = "") -> SimilarityCurve:
+                       seed: int = 0, name: str = "", threads: int = 0) -> SimilarityCurve:
     """Section 3.6.2: similarity against roll of the camera about its principal (optical)
     axis, degrees; template sets registered at the rolls ``registered_deg``."""
     mesh = _check_mesh(mesh)
@@ -509,7 +519,7 @@ def similarity_vs_roll(det_or_settings=None, mesh: Mesh = None, registered_deg: 
     K = _intrinsics(K)
     pose = lambda r: turntable_pose(mesh, angle_deg, camera_distance, camera_height, roll_deg=r)  # noqa: E731
     samples = _run(settings, mesh, [pose(r) for r in reg], [pose(r) for r in obs], K, size,
-                   _background(background, size), noise, n, seed)
+                   _background(background, size), noise, n, seed, _count(threads, "threads", 0))
     return _curve(samples, obs, reg, "camera roll about the optical axis [deg]", settings, name)
 
 
