@@ -90,6 +90,23 @@ cells = [
         "        vals = ' '.join('{:6.1f}±{:4.1f}'.format(*c.at(a, k)) for a in (-20, -10, 0, 10, 20))\n"
         "        print(f'{name:22s} {r:+5.0f} {vals}   {c.switch_angles_deg.tolist() if k == 0 else \"\"}')"),
     new_markdown_cell(
+        "## Clutter: the same driller on a real LM-O frame\n"
+        "The plain table is replaced by the colour of a real LINEMOD-Occluded frame "
+        "(`tests/data/lmo_sample/rgb/000003.png`, full of other objects); depth stays the table plane. "
+        "The template sets are registered on the same frame and their features lie on the object, so the "
+        "clutter only changes the gradients at the silhouette: the curves barely move (numbers below)."),
+    new_code_cell(
+        "frame = pm.imageio.read_color(ROOT / 'tests/data/lmo_sample/rgb/000003.png')\n"
+        "clutter = ex.similarity_curve(None, meshes['driller (obj_000008)'], observed_deg=range(-20, 21),\n"
+        "                              observations=OBS_SMALL, background=frame, seed=7, name='driller on LM-O frame')\n"
+        "fig, axs = plt.subplots(1, 2, figsize=(12, 3.8), sharey=True)\n"
+        "ex.plot_similarity_curve(curves['driller (obj_000008)'], axs[0]); axs[0].set_title('driller, plain table')\n"
+        "ex.plot_similarity_curve(clutter, axs[1]); axs[1].set_title('driller, real LM-O frame behind it')\n"
+        "fig.tight_layout(); fig.savefig(FIG / 'similarity_clutter.png', dpi=110)\n"
+        "for k, r in enumerate(clutter.registered):\n"
+        "    print(f'set {r:+.0f}: ' + ' '.join('{:+d}: {:.1f}'.format(a, clutter.at(a, k)[0]) for a in (-20, -10, 0, 10, 20)))\n"
+        "print('switches [deg]:', clutter.switch_angles_deg)"),
+    new_markdown_cell(
         "## Similarity against distance (section 3.6.2)\n"
         "One set registered at 1 m; the camera moves along the same line of sight from 0.6 to 1.8 m, so "
         "only the scale and the depth noise change. LINEMOD's features are not scale invariant in position, "
