@@ -21,7 +21,12 @@ standard deviations. Here the Kinect is replaced by a rendered scene:
   over positions in a window around the object: ``Detector.match`` with threshold 0 and no
   non-maximum suppression on a crop of the frame (the union of the object's boxes over all
   views plus a margin), the best match per template set kept. The box shifts as the object
-  turns, so a fixed position would under-read the similarity.
+  turns, so a fixed position would under-read the similarity. This is the similarity the
+  detector itself reports, thresholds and ranks by: LINEMOD scores positions on its grid of
+  T pixels (the spreading cell, ``Match.x = cx T + (T - 1) / 2``). Between grid positions
+  ``Detector.similarity`` can read a few points higher (``tests/benchmarks/
+  bench_experiments.py`` measures it: up to about 5 points on the driller), so the curves
+  carry a small grid-phase term as the box moves; a per-pixel search would cost ~100x.
 
 The same loop runs the experiments recommended in section 3.6.2: similarity against the
 camera distance (:func:`similarity_vs_distance`), against roll about the camera's principal
