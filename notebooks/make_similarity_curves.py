@@ -26,7 +26,8 @@ cells = [
         "sigma_z = 1.2 mm + 1.9 mm/m^2 (z - 0.4 m)^2, rounded to mm, dropout at depth edges; colour "
         "Gaussian noise of 2.5 DN and a global gain N(1, 0.05) per frame for the illumination). The "
         "similarity of a frame with a template set is the best `Match.similarity` (percent of the set's "
-        "maximum score) in a window around the object. Modalities: colour gradients and depth normals "
+        "maximum score) in a window around the object, as the detector reports it (positions on its grid of "
+        "T = 5 pixels; a per-pixel search reads up to ~5 points higher, `tests/benchmarks/bench_experiments.py`). Modalities: colour gradients and depth normals "
         "unless stated. Figures go to `notebooks/figures/`."),
     new_code_cell(
         "import os, time\n"
