@@ -335,7 +335,10 @@ def _detector_factory(det_or_settings, modalities):
     if modalities is not None:
         kwargs["modalities"] = modalities
     kwargs["modalities"] = _modalities(kwargs.get("modalities", DEFAULT_MODALITIES))
-    linemod.Detector(**kwargs)  # fail early on bad settings
+    try:
+        linemod.Detector(**kwargs)  # fail early on bad settings
+    except TypeError as e:
+        raise ValueError(f"det_or_settings: not valid Detector settings ({e})") from None
     return kwargs
 
 

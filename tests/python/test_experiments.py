@@ -123,6 +123,15 @@ def test_similarity_curve_is_seeded(ape):
     assert a.modalities == ("color_gradient",)
 
 
+def test_background_frame_is_used(ape):
+    frame = pm.imageio.read_color(ROOT / "tests/data/lmo_sample/rgb/000003.png")
+    kw = dict(registered_deg=(0.0,), observed_deg=(0, 10), observations=2, modalities=("color_gradient",), seed=1)
+    plain = ex.similarity_curve(None, ape, **kw)
+    clutter = ex.similarity_curve(None, ape, background=frame, **kw)
+    assert not np.array_equal(plain.samples, clutter.samples)
+    assert clutter.mean[0, 0] > 90.0  # still recognised on the real frame
+
+
 def test_detector_settings_are_copied_not_mutated(ape):
     det = pm.linemod.Detector(modalities=("color_gradient",), T=(4, 8))
     c = ex.similarity_curve(det, ape, registered_deg=(0.0,), observed_deg=(0,), observations=2)
@@ -172,6 +181,8 @@ def test_bad_mesh_and_detector_raise_value_error(ape):
         ex.similarity_curve(None, "ape.ply")
     with pytest.raises(ValueError, match="det_or_settings"):
         ex.similarity_curve(42, ape)
+    with pytest.raises(ValueError, match="det_or_settings"):
+        ex.similarity_curve({"modalities": ("color_gradient",), "colour": 3}, ape)
     with pytest.raises(ValueError, match="observed_m"):
         ex.similarity_vs_distance(None, ape, observed_m=(-1.0,))
 
