@@ -142,6 +142,27 @@ cells = [
         "for c in (roll, roll_drv):\n"
         "    print(c.object_name, ' '.join(f'{r:+.0f}: {m:.1f}' for r, m in zip(c.x[::5], c.mean[0][::5])))"),
     new_markdown_cell(
+        "## Illumination (section 3.5.2)\n"
+        "The report found that daylight changes, even a doubling of the illumination, did not change the "
+        "similarity. Here the registered view is observed under a global brightness gain (colour "
+        "saturating at 255), per modality: gradient orientations do not depend on the gain, colour names "
+        "do once colours saturate or darken."),
+    new_code_cell(
+        "light = {}\n"
+        "for mods in [('color_gradient',), ('depth_normal',), ('color_names',), ('color_gradient', 'depth_normal')]:\n"
+        "    light[mods] = ex.similarity_vs_illumination(None, meshes['driller (obj_000008)'], observations=OBS_SMALL,\n"
+        "                                                modalities=mods, name='driller')\n"
+        "fig, ax = plt.subplots(figsize=(6.5, 3.8))\n"
+        "for mods, c in light.items():\n"
+        "    ax.errorbar(c.x, c.mean[0], yerr=2 * c.std[0], fmt='o-', ms=3, lw=1, capsize=2,\n"
+        "                label=' + '.join(mods))\n"
+        "ax.axvline(1.0, color='k', ls=':', lw=1)\n"
+        "ax.set_xlabel('illumination gain [-] (registered at 1)'); ax.set_ylabel('similarity [%] (mean, ±2σ)')\n"
+        "ax.set_title('driller: similarity against brightness'); ax.grid(alpha=0.3); ax.legend(fontsize=7)\n"
+        "fig.tight_layout(); fig.savefig(FIG / 'similarity_illumination.png', dpi=110)\n"
+        "for mods, c in light.items():\n"
+        "    print(f'{\" + \".join(mods):32s} ' + ' '.join(f'{g:.1f}: {m:5.1f}' for g, m in zip(c.x, c.mean[0])))"),
+    new_markdown_cell(
         "## Every combination of modalities (section 3.6.2)\n"
         "The turntable curve of the set registered at 0 degrees for each non-empty subset of the three "
         "modalities (colour gradients, depth normals, colour names). A modality suits orientation "

@@ -30,7 +30,8 @@ standard deviations. Here the Kinect is replaced by a rendered scene:
 
 The same loop runs the experiments recommended in section 3.6.2: similarity against the
 camera distance (:func:`similarity_vs_distance`), against roll about the camera's principal
-axis (:func:`similarity_vs_roll`), and for every non-empty combination of the modalities
+axis (:func:`similarity_vs_roll`), under a brightness change (:func:`similarity_vs_illumination`,
+the report's section 3.5.2), and for every non-empty combination of the modalities
 (:func:`modality_combinations`).
 
 **Measured orientation error** (:func:`measured_orientation_error`, sections 3.4.2-3.4.3):
@@ -44,6 +45,7 @@ Noise model: :class:`NoiseModel` documents its sources.
 """
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import os
 from concurrent.futures import ThreadPoolExecutor
@@ -62,7 +64,8 @@ from .views import sample_views
 
 __all__ = ["LINEMOD_KINECT_K", "NoiseModel", "OrientationErrors", "SimilarityCurve", "TABLE_COLOR",
            "measured_orientation_error", "modality_combinations", "plot_similarity_curve",
-           "similarity_curve", "similarity_vs_distance", "similarity_vs_roll", "turntable_pose"]
+           "similarity_curve", "similarity_vs_distance", "similarity_vs_illumination", "similarity_vs_roll",
+           "turntable_pose"]
 
 # Intrinsics of the LINEMOD data set's Kinect (Hinterstoisser et al. ACCV 2012), 640x480.
 LINEMOD_KINECT_K = np.array([[572.4114, 0.0, 325.2611], [0.0, 573.5704, 242.0490], [0.0, 0.0, 1.0]])
@@ -84,7 +87,7 @@ class NoiseModel:
     nearer or farther, or without depth) read 0 with probability ``edge_dropout``: the
     structured-light sensor loses depth at occluding contours.
 
-    Colour (uint8 RGB): the whole frame is scaled by a gain drawn from N(1, ``gain_sigma``)
+    Colour (uint8 RGB): the whole frame is scaled by a gain drawn from N(``gain``, ``gain_sigma``)
     (the illumination changes of the report's section 3.5.2, one draw per frame), then every
     channel of every pixel gets Gaussian sensor noise of ``color_sigma`` digital numbers, and
     the result is rounded and clipped to [0, 255].
@@ -97,10 +100,11 @@ class NoiseModel:
     edge_dropout: float = 0.5
     color_sigma: float = 2.5
     gain_sigma: float = 0.05
+    gain: float = 1.0
 
     def __post_init__(self):
         for name in ("depth_sigma_base", "depth_sigma_quad", "depth_sigma_ref", "edge_jump", "edge_dropout",
-                     "color_sigma", "gain_sigma"):
+                     "color_sigma", "gain_sigma", "gain"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"{name}: expected a finite non-negative number, got {v!r}")
@@ -150,7 +154,7 @@ class NoiseModel:
         c = np.asarray(color)
         if c.ndim != 3 or c.shape[2] != 3 or c.dtype != np.uint8:
             raise ValueError(f"color: expected an HxWx3 uint8 array, got {c.dtype} {c.shape}")
-        gain = (1.0 + self.gain_sigma * rng.standard_normal(n)).astype(np.float32)
+        gain = np.maximum(0.0, self.gain + self.gain_sigma * rng.standard_normal(n)).astype(np.float32)
         out = c.astype(np.float32)[None] * gain[:, None, None, None]
         out += self.color_sigma * rng.standard_normal(out.shape, dtype=np.float32)
         return np.clip(np.rint(out), 0, 255).astype(np.uint8)
@@ -529,6 +533,33 @@ def similarity_vs_roll(det_or_settings=None, mesh: Mesh = None, registered_deg: 
     samples = _run(settings, mesh, [pose(r) for r in reg], [pose(r) for r in obs], K, size,
                    _background(background, size), noise, n, seed, _count(threads, "threads", 0))
     return _curve(samples, obs, reg, "camera roll about the optical axis [deg]", settings, name)
+
+
+def similarity_vs_illumination(det_or_settings=None, mesh: Mesh = None, gains: Iterable[float] = (0.4, 0.6, 0.8, 1.0,
+                                                                                          1.2, 1.4, 1.7, 2.0),
+                               observations: int = 100, angle_deg: float = 0.0, camera_distance: float = 1.0,
+                               camera_height: float = 0.4, K=LINEMOD_KINECT_K, size: Tuple[int, int] = (640, 480),
+                               noise: NoiseModel = NoiseModel(), modalities: Optional[Sequence[str]] = None,
+                               background: Optional[np.ndarray] = None, seed: int = 0, name: str = "",
+                               threads: int = 0) -> SimilarityCurve:
+    """Section 3.5.2: similarity of the registered view (registered at gain 1) observed under a
+    global brightness gain (``NoiseModel.gain``, the rest of ``noise`` unchanged; saturation
+    clips at 255), one set registered at ``angle_deg``."""
+    mesh = _check_mesh(mesh)
+    settings = _detector_factory(det_or_settings, modalities)
+    g = _floats(gains, "gains")
+    if np.any(g <= 0):
+        raise ValueError(f"gains: must be positive, got {g}")
+    n = _count(observations, "observations")
+    K = _intrinsics(K)
+    if not isinstance(noise, NoiseModel):
+        raise ValueError(f"noise: expected a NoiseModel, got {type(noise).__name__}")
+    pose = turntable_pose(mesh, angle_deg, camera_distance, camera_height)
+    bg = _background(background, size)
+    samples = np.concatenate([
+        _run(settings, mesh, [pose], [pose], K, size, bg, dataclasses.replace(noise, gain=float(gi)), n, seed + i,
+             _count(threads, "threads", 0)) for i, gi in enumerate(g)], axis=1)
+    return _curve(samples, g, [1.0], "illumination gain [-]", settings, name)
 
 
 def modality_combinations(det_or_settings=None, mesh: Mesh = None,

@@ -62,6 +62,12 @@ def test_colour_noise_has_the_documented_gain_and_pixel_noise():
     assert residual.std() == pytest.approx(np.sqrt(2.5 ** 2 + 1 / 12), rel=0.03)
 
 
+def test_colour_noise_mean_gain():
+    out = ex.NoiseModel(color_sigma=0.0, gain_sigma=0.0, gain=0.5).color(np.full((4, 4, 3), 200, np.uint8), 2,
+                                                                         np.random.default_rng(0))
+    assert np.all(out == 100)
+
+
 def test_noise_model_rejects_bad_parameters():
     with pytest.raises(ValueError, match="color_sigma"):
         ex.NoiseModel(color_sigma=-1.0)
@@ -144,6 +150,16 @@ def test_distance_and_roll_fall_off_from_the_registered_value(driller):
     assert d.mean[0, 1] > d.mean[0, 0] and d.mean[0, 1] > d.mean[0, 2]
     r = ex.similarity_vs_roll(None, driller, registered_deg=(0.0,), observed_deg=(-30, 0, 30), observations=3)
     assert r.mean[0, 1] > r.mean[0, 0] + 5 and r.mean[0, 1] > r.mean[0, 2] + 5
+
+
+def test_illumination_leaves_gradients_alone_but_moves_colour_names(driller):
+    kw = dict(gains=(0.5, 1.0, 2.0), observations=3)
+    grad = ex.similarity_vs_illumination(None, driller, modalities=("color_gradient",), **kw)
+    assert grad.x_label == "illumination gain [-]" and np.all(grad.mean[0] > 97.0)  # orientations: gain-free
+    names = ex.similarity_vs_illumination(None, driller, modalities=("color_names",), **kw)
+    assert names.mean[0, 2] < names.mean[0, 1] - 2.0  # saturated colours change their names
+    with pytest.raises(ValueError, match="gains"):
+        ex.similarity_vs_illumination(None, driller, gains=(0.0,))
 
 
 def test_modality_combinations_cover_every_subset(ape):
