@@ -40,6 +40,8 @@ from .mesh import Mesh  # noqa: E402
 from .render import RenderResult, render, render_many  # noqa: E402
 from .views import sample_views, views_for_accuracy  # noqa: E402
 from . import linemod  # noqa: E402  (LINEMOD detector: posemotion.linemod.Detector)
+from .training import TrainResult, train_object  # noqa: E402  (model-based training)
+from .estimator import PoseEstimator, PoseHypothesis  # noqa: E402  (pose from matches)
 
 __version__: str = _core.__version__
 
@@ -52,3 +54,4 @@ __all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals"
 __all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample_views", "views",
             "views_for_accuracy"]
 __all__ += ["linemod"]
+__all__ += ["PoseEstimator", "PoseHypothesis", "TrainResult", "train_object"]

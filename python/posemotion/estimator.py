@@ -1,0 +1,413 @@
+"""Pose estimation from LINEMOD matches (report section 3.4; Hinterstoisser et al., ACCV 2012).
+
+``PoseEstimator(detector, meshes).estimate(color, depth=None, K=K)`` returns
+:class:`PoseHypothesis` objects, best first. Per LINEMOD match:
+
+1. **Orientation** (eq. 3.6-3.9): the matched template set's training pose composed with
+   the residual in-plane roll theta_p, estimated from the template's *unquantised* feature
+   orientations against the scene's at the matched positions (section 3.4.3), which beats
+   the 22.5-degree bins (``_core.estimate_inplane_roll``; pivot = the features' centroid).
+2. **Translation**: with depth, eq. 3.26 (robust: median of per-feature offsets, mean of
+   the inliers, ``_core.depth_from_features``); without, the template's distance (LINEMOD
+   matches at a single scale, so the object is as far away as when it was learnt, scaled by
+   the focal-length ratio).
+3. **Depth check** (depth given; Hinterstoisser et al., ACCV 2012): the fraction of the
+   template's features with a training depth whose expected depth (training depth shifted
+   to the found origin depth, eq. 3.26) is met by the scene depth within
+   ``depth_tolerance`` (default 10 % of the object diameter, at least 8 mm: the nearest
+   template's orientation is a few degrees off, which shifts the relief's depths) somewhere in a
+   5x5 window around the feature (silhouette features sit on depth edges). Hypotheses
+   below ``min_depth_fraction`` (default 0.5) are rejected. After ICP the check is
+   recomputed over all visible model pixels of the refined pose, with half the tolerance.
+4. **Colour check** (meshes with vertex colours): the mesh is rendered at the hypothesis;
+   at up to 200 pixels of its silhouette the hue of the scene is compared with the hue of
+   the render. A pixel agrees when both are unsaturated (HSV saturation < 0.25, grey,
+   white or black) or both are saturated and their hues differ by less than 30 degrees.
+   Hypotheses below ``min_color_fraction`` (default 0.4) are rejected; meshes without
+   vertex colours skip the check (fraction 1).
+5. **Score** = similarity / 100 x depth fraction x colour fraction (each factor 1 when its
+   check does not apply), so a geometrically inconsistent strong match ranks below a weaker
+   consistent one.
+6. **3-D NMS**: hypotheses of one class whose origins are closer than ``nms_radius`` x the
+   mesh diameter (default 0.3) describe one object; the best-scored one is kept.
+7. **ICP refinement** (``refine=True`` and depth given, issue 7): the visible surface of the
+   mesh at the hypothesis (rendered depth, back-projected into the object frame) is aligned
+   projectively to the scene depth (``icp_projective``, point-to-plane); the depth check is
+   recomputed with the refined pose over the visible pixels and the score updated.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Dict, List, Mapping, Optional, Sequence
+
+import numpy as np
+
+from . import _core
+from .mesh import Mesh
+from .render import render
+
+__all__ = ["PoseEstimator", "PoseHypothesis", "TemplateGeometry", "template_geometry"]
+
+
+@dataclass(eq=False)
+class PoseHypothesis:
+    """One pose estimate: ``T_cam_obj`` 4x4 in metres, ``score`` in [0, 1] (see module doc).
+
+    ``similarity`` (LINEMOD percent), ``depth_fraction``/``color_fraction`` (the checks,
+    NaN when not applied), ``roll`` (residual in-plane roll theta_p, radians), ``refined``
+    (ICP ran and was accepted), ``icp_rmse`` (metres) and ``icp_fitness`` (fraction of model
+    points with a correspondence; NaN without refinement), ``match`` (the LINEMOD match).
+    """
+
+    class_id: str
+    T_cam_obj: np.ndarray
+    score: float
+    template_id: int
+    similarity: float = float("nan")
+    depth_fraction: float = float("nan")
+    color_fraction: float = float("nan")
+    roll: float = 0.0
+    refined: bool = False
+    icp_rmse: float = float("nan")
+    icp_fitness: float = float("nan")
+    match: object = None
+
+    def __repr__(self) -> str:
+        t = self.T_cam_obj[:3, 3]
+        return (f"PoseHypothesis(class_id={self.class_id!r}, score={self.score:.3f}, template_id={self.template_id}, "
+                f"t=[{t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}], refined={self.refined})")
+
+
+@dataclass
+class TemplateGeometry:
+    """What pose estimation needs from one template set (level 0, all in box coordinates)."""
+
+    view: _core.TemplateView
+    T_cam_obj: np.ndarray
+    grad_xy: np.ndarray        # (n, 2) colour-gradient features
+    grad_angle: np.ndarray     # (n,) unquantised orientations, radians
+    depth_xy: np.ndarray       # (m, 2) features (all modalities) with a training depth
+    depth_mm: np.ndarray       # (m,) their training depth
+    pivot: np.ndarray          # (2,) roll pivot: centroid of the features
+
+
+def template_geometry(detector, template_id: int) -> TemplateGeometry:
+    """Level-0 features, pose, K and box offset of a trained template set.
+
+    ``offset`` in ``template_info`` is the top-left of the features' box in the training
+    image, exactly what ``TemplateView.box_origin_px`` expects (a match at ``(x, y)`` means
+    that corner was found at ``(x, y)``, and features sit at ``(x + f.x, y + f.y)``)."""
+    info = detector.template_info(int(template_id))
+    if info["T_cam_obj"] is None or info["K"] is None:
+        raise ValueError(f"detector: template set {template_id} was trained without T_cam_obj or K "
+                         "(train it with posemotion.train_object or pass both to add_template)")
+    T = np.asarray(info["T_cam_obj"], dtype=np.float64)
+    K = np.asarray(info["K"], dtype=np.float64)
+    level0 = [t for t in info["templates"] if t["level"] == 0]
+    grad = [t for t in level0 if t["modality"] == "color_gradient"]
+    gx = np.concatenate([t["x"] for t in grad]) if grad else np.zeros(0, np.int32)
+    gy = np.concatenate([t["y"] for t in grad]) if grad else np.zeros(0, np.int32)
+    ga = np.concatenate([t["angle"] for t in grad]).astype(np.float64) if grad else np.zeros(0)
+    ax = np.concatenate([t["x"] for t in level0])
+    ay = np.concatenate([t["y"] for t in level0])
+    ad = np.concatenate([t["depth_mm"] for t in level0]).astype(np.float64)
+    keep = ad > 0
+    pivot = np.array([ax.mean(), ay.mean()], dtype=np.float64)
+    view = _core.TemplateView(T, K, np.asarray(info["offset"], dtype=np.float64))
+    return TemplateGeometry(view, T, np.stack([gx, gy], 1).astype(np.float64), ga,
+                            np.stack([ax[keep], ay[keep]], 1).astype(np.float64), ad[keep], pivot)
+
+
+def _rotate(xy: np.ndarray, pivot: np.ndarray, roll: float) -> np.ndarray:
+    c, s = math.cos(roll), math.sin(roll)
+    d = xy - pivot
+    return pivot + np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], 1)
+
+
+def _sample(image: np.ndarray, xy: np.ndarray) -> tuple:
+    """Values of image at rounded pixel positions, and which positions were inside."""
+    H, W = image.shape[:2]
+    ij = np.rint(xy).astype(np.int64)
+    inside = (ij[:, 0] >= 0) & (ij[:, 0] < W) & (ij[:, 1] >= 0) & (ij[:, 1] < H)
+    out = np.zeros((len(xy),) + image.shape[2:], dtype=image.dtype)
+    out[inside] = image[ij[inside, 1], ij[inside, 0]]
+    return out, inside
+
+
+DEPTH_WINDOW_PX = 2
+
+
+def _depth_check(depth: np.ndarray, xy: np.ndarray, expected_mm: np.ndarray, tol_mm: float) -> float:
+    """Fraction of features whose expected depth is met within ``tol_mm`` by the scene depth
+    somewhere in a (2 DEPTH_WINDOW_PX + 1)^2 window around them: silhouette features sit on
+    depth edges, where one pixel of misplacement reads the background."""
+    r = DEPTH_WINDOW_PX
+    ok = np.zeros(len(xy), bool)
+    for dy in range(-r, r + 1):
+        for dx in range(-r, r + 1):
+            zs, inside = _sample(depth, xy + np.array([dx, dy]))
+            zs = zs.astype(np.float64)
+            ok |= inside & (zs > 0) & (np.abs(zs - expected_mm) <= tol_mm)
+    return float(ok.mean()) if len(ok) else 0.0
+
+
+def _hsv(rgb: np.ndarray) -> tuple:
+    """Hue (degrees) and saturation of (N, 3) uint8 RGB."""
+    c = rgb.astype(np.float64) / 255.0
+    mx, mn = c.max(1), c.min(1)
+    delta = mx - mn
+    sat = np.where(mx > 0, delta / np.maximum(mx, 1e-12), 0.0)
+    r, g, b = c[:, 0], c[:, 1], c[:, 2]
+    safe = np.maximum(delta, 1e-12)
+    hue = np.where(mx == r, ((g - b) / safe) % 6, np.where(mx == g, (b - r) / safe + 2, (r - g) / safe + 4)) * 60
+    return hue, sat
+
+
+SATURATION_GREY = 0.25
+HUE_TOLERANCE_DEG = 30.0
+
+
+def color_agreement(scene_rgb: np.ndarray, model_rgb: np.ndarray) -> float:
+    """Fraction of pixel pairs whose colours agree (see module doc, colour check)."""
+    if len(scene_rgb) == 0:
+        return 0.0
+    hs, ss = _hsv(scene_rgb)
+    hm, sm = _hsv(model_rgb)
+    grey_s, grey_m = ss < SATURATION_GREY, sm < SATURATION_GREY
+    dh = np.abs((hs - hm + 180.0) % 360.0 - 180.0)
+    agree = (grey_s & grey_m) | (~grey_s & ~grey_m & (dh < HUE_TOLERANCE_DEG))
+    return float(agree.mean())
+
+
+def _check_image(color, depth, K):
+    if not isinstance(color, np.ndarray) or color.ndim != 3 or color.shape[2] != 3 or color.dtype != np.uint8:
+        raise ValueError(f"color: expected an HxWx3 uint8 RGB image, got "
+                         f"{getattr(color, 'shape', None)} {getattr(color, 'dtype', type(color).__name__)}")
+    if depth is not None:
+        if not isinstance(depth, np.ndarray) or depth.dtype != np.uint16 or depth.shape != color.shape[:2]:
+            raise ValueError(f"depth: expected an HxW uint16 image (mm) of the colour image's size "
+                             f"{color.shape[:2]}, got {getattr(depth, 'shape', None)} {getattr(depth, 'dtype', None)}")
+    if K is None:
+        raise ValueError("K: the scene camera matrix is required")
+    K = np.asarray(K, dtype=np.float64)
+    if K.shape != (3, 3) or not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0:
+        raise ValueError(f"K: expected a finite 3x3 camera matrix with positive focal lengths, got {K.tolist()}")
+    return np.ascontiguousarray(color), (None if depth is None else np.ascontiguousarray(depth)), K
+
+
+class PoseEstimator:
+    """6-DoF poses of the detector's classes in a frame (see the module doc for each step).
+
+    ``detector``: a trained :class:`posemotion.linemod.Detector` whose template sets carry
+    ``T_cam_obj`` and ``K`` (as :func:`posemotion.train_object` makes them); ``meshes``:
+    ``{class_id: Mesh}`` in metres (used for the diameter, the colour check and ICP).
+    """
+
+    def __init__(self, detector, meshes: Mapping[str, Mesh], *, threshold: float = 80.0,
+                 depth_tolerance: Optional[float] = None, min_depth_fraction: float = 0.5,
+                 min_color_fraction: float = 0.4, nms_radius: float = 0.3, max_matches: int = 200,
+                 max_refine: int = 5, icp_max_distance: Optional[float] = None,
+                 refine_points: int = 3000):
+        if not hasattr(detector, "match") or not hasattr(detector, "template_info"):
+            raise ValueError(f"detector: expected a posemotion.linemod.Detector, got {type(detector).__name__}")
+        if not isinstance(meshes, Mapping) or not meshes:
+            raise ValueError("meshes: expected a non-empty {class_id: Mesh} mapping")
+        for cid, m in meshes.items():
+            if not isinstance(m, Mesh):
+                raise ValueError(f"meshes: entry {cid!r} is {type(m).__name__}, not a posemotion.Mesh")
+        missing = [c for c in detector.class_ids if c not in meshes]
+        if missing:
+            raise ValueError(f"meshes: no mesh for the detector's classes {missing}")
+        if not (0 <= threshold <= 100):
+            raise ValueError(f"threshold: expected a percentage in [0, 100], got {threshold}")
+        for name, v in (("min_depth_fraction", min_depth_fraction), ("min_color_fraction", min_color_fraction)):
+            if not (0 <= v <= 1):
+                raise ValueError(f"{name}: expected a fraction in [0, 1], got {v}")
+        if not (nms_radius > 0):
+            raise ValueError(f"nms_radius: expected a positive fraction of the diameter, got {nms_radius}")
+        if depth_tolerance is not None and not (depth_tolerance > 0):
+            raise ValueError(f"depth_tolerance: expected a positive distance in metres, got {depth_tolerance}")
+        self.detector = detector
+        self.meshes: Dict[str, Mesh] = dict(meshes)
+        self.threshold = float(threshold)
+        self.depth_tolerance = depth_tolerance
+        self.min_depth_fraction = float(min_depth_fraction)
+        self.min_color_fraction = float(min_color_fraction)
+        self.nms_radius = float(nms_radius)
+        self.max_matches = int(max_matches)
+        self.max_refine = int(max_refine)
+        self.icp_max_distance = icp_max_distance
+        self.refine_points = int(refine_points)
+        self._geometry: Dict[int, TemplateGeometry] = {}
+        self._diameter = {c: float(m.diameter) for c, m in self.meshes.items()}
+        self._colored = {c: m.colors is not None for c, m in self.meshes.items()}
+
+    # -- per template ---------------------------------------------------------------
+    def geometry(self, template_id: int) -> TemplateGeometry:
+        g = self._geometry.get(template_id)
+        if g is None:
+            g = self._geometry[template_id] = template_geometry(self.detector, template_id)
+        return g
+
+    def tolerance(self, class_id: str) -> float:
+        """Depth-check tolerance in metres for a class."""
+        if self.depth_tolerance is not None:
+            return float(self.depth_tolerance)
+        return max(0.008, 0.1 * self._diameter[class_id])
+
+    # -- pose from one match ----------------------------------------------------------
+    def hypothesis_from_match(self, m, color: np.ndarray, depth: Optional[np.ndarray], K: np.ndarray,
+                              check: bool = True) -> Optional[PoseHypothesis]:
+        """Pose (steps 1-4) of one LINEMOD match; None when a check rejects it."""
+        g = self.geometry(m.template_id)
+        corner = np.array([m.x, m.y], dtype=np.float64)
+        roll = 0.0
+        if len(g.grad_xy) >= 3:
+            scene_angles = _core.gradient_angles_at(color, (g.grad_xy + corner).astype(np.int32))
+            if np.count_nonzero(np.isfinite(scene_angles)) >= 3:
+                roll = float(_core.estimate_inplane_roll(g.grad_angle, scene_angles).theta)
+        z = float("nan")
+        depth_fraction = float("nan")
+        tol = self.tolerance(m.class_id)
+        if depth is not None and len(g.depth_xy):
+            xy = _rotate(g.depth_xy, g.pivot, roll) + corner
+            zs, inside = _sample(depth, xy)
+            zs = zs.astype(np.float64)
+            zs[~inside] = 0
+            if np.any(zs > 0):
+                od = _core.depth_from_features(zs, g.depth_mm, 1000.0 * g.T_cam_obj[2, 3], 1000.0 * tol)
+                z = od.z
+                expected = g.depth_mm + (1000.0 * z - 1000.0 * g.T_cam_obj[2, 3])
+                depth_fraction = _depth_check(depth, xy, expected, 1000.0 * tol)
+            else:
+                depth_fraction = 0.0
+            if check and depth_fraction < self.min_depth_fraction:
+                return None
+        T = _core.pose_from_match(g.view, float(m.x), float(m.y), K, roll, g.pivot, z)
+        h = PoseHypothesis(m.class_id, T, 0.0, int(m.template_id), similarity=float(m.similarity),
+                           depth_fraction=depth_fraction, roll=roll, match=m)
+        if self._colored[m.class_id]:
+            h.color_fraction = self._color_check(h, color, K)
+            if check and h.color_fraction < self.min_color_fraction:
+                return None
+        h.score = self._score(h)
+        return h
+
+    @staticmethod
+    def _score(h: PoseHypothesis) -> float:
+        s = h.similarity / 100.0
+        for f in (h.depth_fraction, h.color_fraction):
+            if not math.isnan(f):
+                s *= f
+        return float(s)
+
+    def _color_check(self, h: PoseHypothesis, color: np.ndarray, K: np.ndarray) -> float:
+        H, W = color.shape[:2]
+        r = render(self.meshes[h.class_id], h.T_cam_obj, K, (W, H), crop=True, normals=False, cull_back="auto")
+        ys, xs = np.nonzero(r.mask)
+        if len(xs) == 0:
+            return 0.0
+        pick = np.linspace(0, len(xs) - 1, min(200, len(xs))).astype(int)
+        ys, xs = ys[pick], xs[pick]
+        x0, y0 = r.offset
+        return color_agreement(color[ys + y0, xs + x0], r.color[ys, xs])
+
+    # -- refinement ---------------------------------------------------------------------
+    def visible_model_points(self, class_id: str, T_cam_obj: np.ndarray, K: np.ndarray, size) -> np.ndarray:
+        """Model points (object frame) of the surface visible at T_cam_obj: rendered depth,
+        back-projected and moved into the object frame, sub-sampled to ``refine_points``."""
+        r = render(self.meshes[class_id], T_cam_obj, K, size, crop=True, normals=False, color=False,
+                   cull_back="auto")
+        ys, xs = np.nonzero(r.mask)
+        if len(xs) == 0:
+            return np.zeros((0, 3))
+        z = r.depth[ys, xs].astype(np.float64)
+        x0, y0 = r.offset
+        u, v = xs + x0, ys + y0
+        Ki = np.linalg.inv(K)
+        P = (Ki @ np.stack([u * z, v * z, z], 0)).T
+        if len(P) > self.refine_points:
+            P = P[np.linspace(0, len(P) - 1, self.refine_points).astype(int)]
+        Tinv = np.linalg.inv(T_cam_obj)
+        return P @ Tinv[:3, :3].T + Tinv[:3, 3]
+
+    def depth_agreement(self, class_id: str, T_cam_obj: np.ndarray, depth: np.ndarray, K: np.ndarray) -> tuple:
+        """(fraction of visible model pixels whose scene depth agrees within the tolerance,
+        median |residual| in metres over the agreeing ones) at pose T_cam_obj."""
+        H, W = depth.shape
+        r = render(self.meshes[class_id], T_cam_obj, K, (W, H), crop=True, normals=False, color=False,
+                   cull_back="auto")
+        ys, xs = np.nonzero(r.mask)
+        if len(xs) == 0:
+            return 0.0, float("nan")
+        x0, y0 = r.offset
+        zm = r.depth[ys, xs].astype(np.float64)
+        zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
+        res = np.abs(zs - zm)
+        ok = (zs > 0) & (res <= 0.5 * self.tolerance(class_id))
+        return float(ok.mean()), (float(np.median(res[ok])) if ok.any() else float("nan"))
+
+    def refine(self, h: PoseHypothesis, depth: np.ndarray, K: np.ndarray) -> PoseHypothesis:
+        """ICP refinement of one hypothesis against the scene depth (issue 7); re-scored."""
+        H, W = depth.shape
+        src = self.visible_model_points(h.class_id, h.T_cam_obj, K, (W, H))
+        if len(src) < 10:
+            return h
+        dmax = self.icp_max_distance if self.icp_max_distance is not None else max(0.01, 0.1 * self._diameter[h.class_id])
+        T = h.T_cam_obj
+        res = None
+        for scale in (1.0, 0.5, 0.25):  # shrinking correspondence gate: coarse capture, then precision
+            try:
+                res = _core.icp_projective(src, depth, K, T, max_distance=dmax * scale, window=2, max_iterations=30)
+            except ValueError:
+                break
+            T = res.T_target_source
+        if res is None:
+            return h
+        frac, _ = self.depth_agreement(h.class_id, T, depth, K)
+        old = h.depth_fraction
+        before, _ = self.depth_agreement(h.class_id, h.T_cam_obj, depth, K)
+        if frac < before:  # ICP slid off: keep the unrefined pose
+            h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
+            return h
+        h.T_cam_obj = T
+        h.refined = True
+        h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
+        h.depth_fraction = frac if not math.isnan(old) else frac
+        h.score = self._score(h)
+        return h
+
+    # -- the frame ----------------------------------------------------------------------
+    def estimate(self, color: np.ndarray, depth: Optional[np.ndarray] = None, K=None, *,
+                 refine: bool = True, class_ids: Optional[Sequence[str]] = None,
+                 threshold: Optional[float] = None) -> List[PoseHypothesis]:
+        """Pose hypotheses in one frame, best first (module doc). ``refine`` runs ICP on the
+        best ``max_refine`` hypotheses when ``depth`` is given."""
+        color, depth, K = _check_image(color, depth, K)
+        thr = self.threshold if threshold is None else float(threshold)
+        match_depth = depth if "depth_normal" in self.detector.modalities else None
+        matches = self.detector.match(color, depth=match_depth, K=K if match_depth is not None else None,
+                                      threshold=thr, class_ids=list(class_ids) if class_ids else None)
+        hyps: List[PoseHypothesis] = []
+        for m in matches[: self.max_matches]:
+            h = self.hypothesis_from_match(m, color, depth, K)
+            if h is not None:
+                hyps.append(h)
+        hyps = self.suppress(hyps)
+        if refine and depth is not None:
+            for h in hyps[: self.max_refine]:
+                self.refine(h, depth, K)
+            hyps = self.suppress(hyps)
+        return hyps
+
+    def suppress(self, hyps: List[PoseHypothesis]) -> List[PoseHypothesis]:
+        """3-D NMS (``_core.nms_3d``): per class, radius = nms_radius x diameter."""
+        if not hyps:
+            return []
+        classes = sorted({h.class_id for h in hyps})
+        index = {c: i for i, c in enumerate(classes)}
+        P = np.array([h.T_cam_obj[:3, 3] for h in hyps])
+        kept = _core.nms_3d(P, [h.score for h in hyps], [index[h.class_id] for h in hyps],
+                            [self.nms_radius * self._diameter[c] for c in classes])
+        return [hyps[i] for i in kept]
