@@ -27,13 +27,17 @@
    vertex colours skip the check (fraction 1).
 5. **Score** = similarity / 100 x depth fraction x colour fraction (each factor 1 when its
    check does not apply), so a geometrically inconsistent strong match ranks below a weaker
-   consistent one.
+   consistent one. With ``score_checks=False`` the checks are gates only and the score is
+   the similarity (for poor depth maps, where a flat textured plane agrees with a template
+   better than the object itself does: the bearing frame).
 6. **3-D NMS**: hypotheses of one class whose origins are closer than ``nms_radius`` x the
    mesh diameter (default 0.3) describe one object; the best-scored one is kept.
-7. **ICP refinement** (``refine=True`` and depth given, issue 7): the visible surface of the
-   mesh at the hypothesis (rendered depth, back-projected into the object frame) is aligned
-   projectively to the scene depth (``icp_projective``, point-to-plane); the depth check is
-   recomputed with the refined pose over the visible pixels and the score updated.
+7. **Refinement** (``refine=True`` and depth given, issue 7): a shift along the viewing ray
+   to the measured depth of the visible surface, then projective point-to-plane ICP of the
+   visible surface of the mesh at the hypothesis (rendered depth, back-projected into the
+   object frame; ``icp_projective``), kept when it does not lower the depth agreement nor
+   turn the object by more than ``max_icp_rotation_deg``; the depth check is recomputed
+   over the visible pixels and the score updated.
 """
 from __future__ import annotations
 
@@ -56,7 +60,7 @@ class PoseHypothesis:
 
     ``similarity`` (LINEMOD percent), ``depth_fraction``/``color_fraction`` (the checks,
     NaN when not applied), ``roll`` (residual in-plane roll theta_p, radians), ``refined``
-    (ICP ran and was accepted), ``icp_rmse`` (metres) and ``icp_fitness`` (fraction of model
+    (the depth refinement ran), ``icp_accepted`` (its ICP step was kept), ``icp_rmse`` (metres) and ``icp_fitness`` (fraction of model
     points with a correspondence; NaN without refinement), ``match`` (the LINEMOD match).
     """
 
@@ -71,6 +75,8 @@ class PoseHypothesis:
     refined: bool = False
     icp_rmse: float = float("nan")
     icp_fitness: float = float("nan")
+    icp_accepted: bool = False
+    edge_score: float = float("nan")
     match: object = None
 
     def __repr__(self) -> str:
@@ -208,7 +214,8 @@ class PoseEstimator:
                  depth_tolerance: Optional[float] = None, min_depth_fraction: float = 0.5,
                  min_color_fraction: float = 0.4, nms_radius: float = 0.3, max_matches: int = 200,
                  max_refine: int = 5, icp_max_distance: Optional[float] = None,
-                 refine_points: int = 3000):
+                 refine_points: int = 1000, max_icp_rotation_deg: float = 10.0, score_checks: bool = True,
+                 edge_refine: int = 0):
         if not hasattr(detector, "match") or not hasattr(detector, "template_info"):
             raise ValueError(f"detector: expected a posemotion.linemod.Detector, got {type(detector).__name__}")
         if not isinstance(meshes, Mapping) or not meshes:
@@ -239,6 +246,9 @@ class PoseEstimator:
         self.max_refine = int(max_refine)
         self.icp_max_distance = icp_max_distance
         self.refine_points = int(refine_points)
+        self.max_icp_rotation_deg = float(max_icp_rotation_deg)
+        self.score_checks = bool(score_checks)
+        self.edge_refine = int(edge_refine)
         self._geometry: Dict[int, TemplateGeometry] = {}
         self._diameter = {c: float(m.diameter) for c, m in self.meshes.items()}
         self._colored = {c: m.colors is not None for c, m in self.meshes.items()}
@@ -294,12 +304,12 @@ class PoseEstimator:
         h.score = self._score(h)
         return h
 
-    @staticmethod
-    def _score(h: PoseHypothesis) -> float:
+    def _score(self, h: PoseHypothesis) -> float:
         s = h.similarity / 100.0
-        for f in (h.depth_fraction, h.color_fraction):
-            if not math.isnan(f):
-                s *= f
+        if self.score_checks:
+            for f in (h.depth_fraction, h.color_fraction):
+                if not math.isnan(f):
+                    s *= f
         return float(s)
 
     def _color_check(self, h: PoseHypothesis, color: np.ndarray, K: np.ndarray) -> float:
@@ -348,33 +358,136 @@ class PoseEstimator:
         ok = (zs > 0) & (res <= 0.5 * self.tolerance(class_id))
         return float(ok.mean()), (float(np.median(res[ok])) if ok.any() else float("nan"))
 
-    def refine(self, h: PoseHypothesis, depth: np.ndarray, K: np.ndarray) -> PoseHypothesis:
-        """ICP refinement of one hypothesis against the scene depth (issue 7); re-scored."""
-        H, W = depth.shape
-        src = self.visible_model_points(h.class_id, h.T_cam_obj, K, (W, H))
-        if len(src) < 10:
-            return h
-        dmax = self.icp_max_distance if self.icp_max_distance is not None else max(0.01, 0.1 * self._diameter[h.class_id])
-        T = h.T_cam_obj
-        res = None
-        for scale in (1.0, 0.5, 0.25):  # shrinking correspondence gate: coarse capture, then precision
-            try:
-                res = _core.icp_projective(src, depth, K, T, max_distance=dmax * scale, window=2, max_iterations=30)
-            except ValueError:
-                break
-            T = res.T_target_source
-        if res is None:
-            return h
-        frac, _ = self.depth_agreement(h.class_id, T, depth, K)
-        old = h.depth_fraction
-        before, _ = self.depth_agreement(h.class_id, h.T_cam_obj, depth, K)
-        if frac < before:  # ICP slid off: keep the unrefined pose
-            h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
-            return h
+    def edge_score(self, class_id: str, T: np.ndarray, color: np.ndarray, K: np.ndarray) -> float:
+        """Agreement of gradient orientations between the render at T and the scene: mean of
+        |cos(theta_render - theta_scene)| over the render's edge pixels (0 where the scene
+        has no gradient). Orientations modulo pi, as LINEMOD's (eq. 3.1), but unquantised
+        and at every edge pixel rather than 63 features."""
+        H, W = color.shape[:2]
+        r = render(self.meshes[class_id], T, K, (W, H), crop=True, normals=False, cull_back="auto")
+        x0, y0, w, hh = r.bbox
+        if w == 0:
+            return 0.0
+        pad = 3  # background around the crop, so the silhouette's gradients are seen
+        img = np.zeros((hh + 2 * pad, w + 2 * pad, 3), np.uint8)
+        img[pad:pad + hh, pad:pad + w] = r.color
+        m = np.zeros(img.shape[:2], bool)
+        m[pad:pad + hh, pad:pad + w] = r.mask > 0
+        ys, xs = np.nonzero(m | np.roll(m, 1, 0) | np.roll(m, -1, 0) | np.roll(m, 1, 1) | np.roll(m, -1, 1))
+        px = np.stack([xs, ys], 1).astype(np.int32)
+        ar = _core.gradient_angles_at(img, px, 30.0)
+        use = np.isfinite(ar)
+        if use.sum() < 10:
+            return 0.0
+        ar = ar[use]
+        px = px[use] + np.array([x0 - pad, y0 - pad], np.int32)
+        asc = self._scene_angles(color, px)
+        c = np.abs(np.cos(ar - asc))
+        c[~np.isfinite(c)] = 0.0
+        return float(c.mean())
+
+    def _scene_angles(self, color: np.ndarray, px: np.ndarray) -> np.ndarray:
+        """Scene gradient orientations at px, computed once per frame and pixel (cache)."""
+        cache = getattr(self, "_angle_cache", None)
+        if cache is None or cache[0] is not color:
+            cache = self._angle_cache = (color, np.full(color.shape[:2], np.inf))
+        A = cache[1]
+        x, y = px[:, 0], px[:, 1]
+        H, W = A.shape
+        inside = (x >= 0) & (x < W) & (y >= 0) & (y < H)
+        out = np.full(len(px), np.nan)
+        xi, yi = x[inside], y[inside]
+        todo = np.isinf(A[yi, xi])
+        if todo.any():
+            q = np.stack([xi[todo], yi[todo]], 1).astype(np.int32)
+            A[q[:, 1], q[:, 0]] = _core.gradient_angles_at(color, q, 10.0)
+        out[inside] = A[yi, xi]
+        return out
+
+    def refine_edges(self, h: PoseHypothesis, color: np.ndarray, K: np.ndarray,
+                     steps_deg=(2.0, 1.0, 0.5), steps_px=(2.0, 1.0, 0.5)) -> float:
+        """Local search (coordinate descent) over a small rotation (3 axes, camera frame,
+        about the object origin) and an image-plane shift at fixed depth maximising
+        :meth:`edge_score`; updates h.T_cam_obj and returns the final edge score."""
+        T = h.T_cam_obj.copy()
+        best = self.edge_score(h.class_id, T, color, K)
+        z = T[2, 3]
+        f = math.sqrt(K[0, 0] * K[1, 1])
+        for sd, sp in zip(steps_deg, steps_px):
+            improved = True
+            while improved:
+                improved = False
+                for k in range(5):
+                    for sign in (1.0, -1.0):
+                        C = T.copy()
+                        if k < 3:
+                            axis = np.zeros(3)
+                            axis[k] = 1.0
+                            C[:3, :3] = _core.rodrigues(axis, sign * math.radians(sd)) @ T[:3, :3]
+                        else:
+                            C[k - 3, 3] += sign * sp * z / f
+                        sc = self.edge_score(h.class_id, C, color, K)
+                        if sc > best + 1e-6:
+                            best, T, improved = sc, C, True
         h.T_cam_obj = T
-        h.refined = True
-        h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
-        h.depth_fraction = frac if not math.isnan(old) else frac
+        return best
+
+    def _ray_shift(self, class_id: str, T: np.ndarray, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
+        """Move the object along its viewing ray so that the median depth residual of its
+        visible surface is zero (eq. 3.26 over the whole visible surface; keeps the image)."""
+        H, W = depth.shape
+        T = T.copy()
+        for _ in range(2):
+            r = render(self.meshes[class_id], T, K, (W, H), crop=True, normals=False, color=False, cull_back="auto")
+            ys, xs = np.nonzero(r.mask)
+            if len(xs) == 0:
+                break
+            x0, y0 = r.offset
+            zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
+            zm = r.depth[ys, xs].astype(np.float64)
+            ok = zs > 0
+            if ok.sum() < 10:
+                break
+            d = zs[ok] - zm[ok]
+            near = np.abs(d - np.median(d)) <= self.tolerance(class_id)
+            shift = float(np.median(d[near])) if near.any() else 0.0
+            T[:3, 3] *= (T[2, 3] + shift) / T[2, 3]
+        return T
+
+    def refine(self, h: PoseHypothesis, depth: np.ndarray, K: np.ndarray) -> PoseHypothesis:
+        """Refinement of one hypothesis against the scene depth (issue 7), re-scored:
+        (1) shift along the viewing ray to the measured depth of the visible surface;
+        (2) projective point-to-plane ICP of the visible model points with a shrinking
+        correspondence gate, accepted only when it does not lower the depth agreement and
+        turns the object by at most ``max_icp_rotation_deg`` (on a smooth or noisy depth
+        map, or a small object on a large plane, ICP slides; the template's orientation is
+        then the better one)."""
+        H, W = depth.shape
+        T1 = self._ray_shift(h.class_id, h.T_cam_obj, depth, K)
+        frac1, _ = self.depth_agreement(h.class_id, T1, depth, K)
+        h.T_cam_obj, h.refined = T1, True
+        src = self.visible_model_points(h.class_id, T1, K, (W, H))
+        if len(src) >= 10:
+            dmax = self.icp_max_distance if self.icp_max_distance is not None else max(0.01, 0.1 * self._diameter[h.class_id])
+            T, res = T1, None
+            for scale in (1.0, 0.5, 0.25):  # coarse capture, then precision
+                try:
+                    res = _core.icp_projective(src, depth, K, T, max_distance=dmax * scale, window=2,
+                                               max_iterations=15)
+                except ValueError:
+                    res = None
+                    break
+                T = res.T_target_source
+            if res is not None:
+                h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
+                frac2, _ = self.depth_agreement(h.class_id, T, depth, K)
+                dR = T[:3, :3] @ T1[:3, :3].T
+                turn = math.degrees(math.acos(max(-1.0, min(1.0, 0.5 * (np.trace(dR) - 1)))))
+                if frac2 >= frac1 and turn <= self.max_icp_rotation_deg:
+                    h.T_cam_obj, frac1 = T, frac2
+                    h.icp_accepted = True
+        if not math.isnan(h.depth_fraction):
+            h.depth_fraction = frac1
         h.score = self._score(h)
         return h
 
@@ -394,6 +507,15 @@ class PoseEstimator:
             h = self.hypothesis_from_match(m, color, depth, K)
             if h is not None:
                 hyps.append(h)
+        if self.edge_refine:
+            # several seeds per object (NMS afterwards): LINEMOD's similarity is flat across
+            # neighbouring views of a smooth object, the dense edge score is not
+            hyps.sort(key=lambda h: -h.score)
+            for h in hyps[: self.edge_refine]:
+                h.edge_score = self.refine_edges(h, color, K)
+                h.score = h.edge_score * (self._score(h) / max(h.similarity / 100.0, 1e-9))
+            hyps.sort(key=lambda h: -h.score)
+            hyps = hyps[: self.edge_refine]
         hyps = self.suppress(hyps)
         if refine and depth is not None:
             for h in hyps[: self.max_refine]:
