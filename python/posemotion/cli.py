@@ -26,9 +26,16 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from .evaluation import OracleEstimator, evaluate
 
     dataset = open_dataset(args.dataset, args.scene)
-    if args.estimator != "oracle":
-        raise CliError("no pose estimator is wired into this build yet (--estimator oracle scores the ground truth)")
-    result = evaluate(dataset, OracleEstimator(dataset), objects=args.objects, progress=False if args.quiet else None)
+    if args.estimator == "oracle":
+        estimator = OracleEstimator(dataset)
+    elif args.estimator == "linemod":
+        from .pipelines import dataset_estimator
+
+        estimator = dataset_estimator(dataset, templates=args.templates, radius=args.radius, objects=args.objects,
+                                      cache_dir=args.cache, progress=False if args.quiet else None)
+    else:
+        raise CliError(f"--estimator: expected 'linemod' or 'oracle', got {args.estimator!r}")
+    result = evaluate(dataset, estimator, objects=args.objects, progress=False if args.quiet else None)
     print(result.table())
     if args.csv:
         result.to_csv(args.csv)
@@ -54,6 +61,12 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--scene", type=int, default=None, help="scene id inside a BOP split folder")
     ev.add_argument("--csv", default=None, metavar="PATH", help="write the per-object table as CSV")
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
+    ev.add_argument("--templates", type=int, default=1000, metavar="N",
+                    help="template sets per object (views over the sphere; default: %(default)s)")
+    ev.add_argument("--radius", type=float, default=0.9, metavar="M",
+                    help="training distance in metres (default: %(default)s)")
+    ev.add_argument("--cache", default=None, metavar="DIR",
+                    help="folder for trained detectors (default: $POSEMOTION_CACHE or ~/.cache/posemotion)")
     ev.add_argument("--estimator", default="linemod", help=argparse.SUPPRESS)  # 'oracle': debug, scores the ground truth
     ev.set_defaults(func=_cmd_evaluate)
     return parser

@@ -32,9 +32,10 @@ from .datasets import BearingFrame
 from .estimator import PoseEstimator, PoseHypothesis
 from .mesh import Mesh
 from .training import train_object
+from .views import sample_views
 
 __all__ = ["BEARING_SETTINGS", "bearing_views", "train_bearing_detector", "estimate_bearing_pose",
-           "bearing_estimator", "default_cache_dir"]
+           "bearing_estimator", "dataset_estimator", "default_cache_dir"]
 
 BEARING_CLASS = "bearing"
 
@@ -137,3 +138,59 @@ def estimate_bearing_pose(frame: Optional[BearingFrame] = None, detector=None,
     if not hyps:
         raise ValueError("frame: no bearing hypothesis passed the depth check")
     return hyps[0]
+
+
+def dataset_estimator(dataset, templates: int = 1000, radius: float = 0.9, objects=None,
+                      cache_dir: Optional[os.PathLike] = None, progress: Optional[bool] = None):
+    """An estimator for ``posemotion evaluate``: ``estimate(color, depth, K)`` returning
+    ``{"obj_id", "T_cam_obj", "score"}`` dicts. The bundled bearing frame uses the bearing
+    pipeline; a BOP scene gets one detector per object, ``templates`` Fibonacci views over
+    the sphere at ``radius`` metres (in-plane 0; the roll estimate covers small rolls),
+    trained with the scene's camera and cached like :func:`train_bearing_detector`."""
+    from . import linemod
+
+    if isinstance(dataset, BearingFrame):
+        est = bearing_estimator(cache_dir=cache_dir)
+
+        def run_bearing(color, depth, K):
+            return [{"obj_id": dataset.obj_id, "T_cam_obj": h.T_cam_obj, "score": h.score}
+                    for h in est.estimate(color, depth, K, refine=depth is not None)]
+        return run_bearing
+    if isinstance(templates, bool) or int(templates) != templates or templates < 1:
+        raise ValueError(f"templates: expected a positive number of template sets per object, got {templates!r}")
+    frames = iter(dataset)
+    first = next(frames, None)
+    if first is None:
+        raise ValueError("dataset: no frame")
+    K = first.K
+    H, W = first.color.shape[:2]
+    ids = list(objects) if objects else list(dataset.objects)
+    cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    settings = {"version": 1, "templates": int(templates), "radius": float(radius), "size": [W, H],
+                "elevation": [-90.0, 90.0], "objects": [int(o) for o in ids]}
+    views = sample_views(n=int(templates), radius=radius, elevation=(-90.0, 90.0))
+    meshes = {f"obj_{int(o):06d}": Mesh.load(dataset.model_path(o), scale=0.001) for o in ids}
+    h = hashlib.sha256(_key(settings, K, dataset.model_path(ids[0])).encode())
+    for o in ids[1:]:
+        h.update(Path(dataset.model_path(o)).read_bytes())
+    file = cache / f"bop-{h.hexdigest()[:16]}.pmlm"
+    det = None
+    if file.is_file():
+        try:
+            det = linemod.Detector.load(str(file))
+        except ValueError:
+            det = None  # corrupt cache: retrain
+    if det is None:
+        det = linemod.Detector(modalities=("color_gradient",), num_threads=2)
+        for name, mesh in meshes.items():
+            train_object(det, mesh, name, K, (W, H), views, progress=progress)
+        cache.mkdir(parents=True, exist_ok=True)
+        det.save(str(file.with_suffix(".tmp")))
+        os.replace(file.with_suffix(".tmp"), file)
+    det.num_threads = 2
+    est = PoseEstimator(det, meshes, threshold=80.0, max_matches=100)
+
+    def run(color, depth, K):
+        return [{"obj_id": int(h.class_id[4:]), "T_cam_obj": h.T_cam_obj, "score": h.score}
+                for h in est.estimate(color, depth, K, refine=depth is not None)]
+    return run

@@ -20,8 +20,8 @@ def test_evaluate_oracle_prints_table_and_writes_csv(tmp_path, capsys):
 
 
 def test_evaluate_errors_are_one_line(tmp_path, capsys):
-    assert main(["evaluate", LMO]) == 2
-    assert "no pose estimator is wired" in capsys.readouterr().err
+    assert main(["evaluate", LMO, "--estimator", "nope"]) == 2
+    assert "--estimator: expected 'linemod' or 'oracle'" in capsys.readouterr().err
     assert main(["evaluate", str(tmp_path), "--estimator", "oracle"]) == 2
     assert "not a BOP scene" in capsys.readouterr().err
     assert main(["evaluate", LMO, "--estimator", "oracle", "--objects", "4"]) == 2

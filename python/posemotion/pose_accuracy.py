@@ -1,0 +1,131 @@
+"""Synthetic ground truth for the pose estimator: orientation error against the number of
+template sets, beside the report's solid-angle prediction (section 3.4.2, ``accuracy``).
+
+Protocol (``synthetic_accuracy``): the mesh is trained with ``n`` Fibonacci view
+directions over an elevation band (one distance, in-plane 0); test poses are *not* template
+poses: a uniformly random direction in the same band, a random in-plane roll within
++-``roll_deg`` (recovered by the roll estimate of section 3.4.3), the same distance, and a
+random lateral shift (the object is seen off the optical axis, which eq. 3.6-3.9 must
+handle). The render is composited over a real background frame with its mask. The
+estimator runs on RGB only (translation from the template's distance); the best-scored
+hypothesis is compared with the ground truth; no ICP. ``edge_refine=k`` adds the estimator's
+dense edge-orientation local search on the best k hypotheses (image only, not ICP).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from . import _core, metrics
+from .accuracy import accuracy_for_templates
+from .estimator import PoseEstimator
+from .mesh import Mesh
+from .render import render
+from .training import train_object
+from .views import sample_views
+
+__all__ = ["AccuracyRow", "random_test_poses", "composite", "synthetic_accuracy"]
+
+
+@dataclass
+class AccuracyRow:
+    n_sets: int
+    trained: int
+    predicted_deg: float                 # arccos(1 - Omega / (2 pi n)) over the band
+    rotation_deg: np.ndarray = field(repr=False)     # per test pose (inf: not detected)
+    translation_mm: np.ndarray = field(repr=False)
+    train_seconds: float = 0.0
+    estimate_seconds: float = 0.0
+
+    @property
+    def detected(self) -> float:
+        return float(np.mean(np.isfinite(self.rotation_deg)))
+
+    def quantile(self, q: float, which: str = "rotation") -> float:
+        v = self.rotation_deg if which == "rotation" else self.translation_mm
+        return float(np.quantile(v, q)) if len(v) else float("nan")  # inf counts as a large error
+
+
+def random_test_poses(n: int, radius: float, elevation=(10.0, 80.0), roll_deg: float = 5.0,
+                      shift_m: float = 0.06, seed: int = 0) -> np.ndarray:
+    """(n, 4, 4) T_cam_obj: random direction in the band, roll, lateral shift (see module doc)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = (math.radians(e) for e in elevation)
+    out = []
+    for _ in range(n):
+        s = rng.uniform(math.sin(lo), math.sin(hi))  # uniform in area over the band
+        az = rng.uniform(-math.pi, math.pi)
+        c = math.sqrt(1 - s * s)
+        d = np.array([c * math.cos(az), c * math.sin(az), s])
+        T = _core.look_at_origin(radius * d, math.radians(rng.uniform(-roll_deg, roll_deg)))
+        T = T.copy()
+        T[:2, 3] += rng.uniform(-shift_m, shift_m, 2) * np.array([1.0, 0.6])
+        out.append(T)
+    return np.array(out)
+
+
+def composite(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, background: np.ndarray) -> np.ndarray:
+    """The render of ``mesh`` at ``T_cam_obj`` pasted over ``background`` through its mask."""
+    H, W = background.shape[:2]
+    r = render(mesh, T_cam_obj, K, (W, H), crop=True, normals=False)
+    out = background.copy()
+    x0, y0 = r.offset
+    h, w = r.mask.shape
+    sub = out[y0:y0 + h, x0:x0 + w]
+    m = r.mask > 0
+    sub[m] = r.color[m]
+    return out
+
+
+def synthetic_accuracy(mesh: Mesh, class_id: str, K: np.ndarray, backgrounds: Sequence[np.ndarray],
+                       n_sets: Sequence[int] = (100, 1000), n_poses: int = 50, radius: float = 0.6,
+                       elevation=(10.0, 80.0), seed: int = 0, threshold: float = 70.0,
+                       modalities=("color_gradient",), progress: Optional[bool] = False,
+                       edge_refine: int = 0) -> List[AccuracyRow]:
+    """One row per template-set count (see the module doc)."""
+    import time
+
+    from . import linemod
+
+    H, W = backgrounds[0].shape[:2]
+    poses = random_test_poses(n_poses, radius, elevation, seed=seed)
+    scenes = [composite(mesh, T, K, backgrounds[i % len(backgrounds)]) for i, T in enumerate(poses)]
+    band = 2 * math.pi * (math.sin(math.radians(elevation[1])) - math.sin(math.radians(elevation[0])))
+    rows = []
+    for n in n_sets:
+        det = linemod.Detector(modalities=tuple(modalities), num_threads=2)
+        views = sample_views(n=int(n), radius=radius, elevation=elevation)
+        t0 = time.perf_counter()
+        res = train_object(det, mesh, class_id, K, (W, H), views, progress=progress)
+        t_train = time.perf_counter() - t0
+        est = PoseEstimator(det, {class_id: mesh}, threshold=threshold, max_matches=30,
+                            min_color_fraction=0.3, edge_refine=edge_refine)
+        rot, tra = [], []
+        t0 = time.perf_counter()
+        for T, img in zip(poses, scenes):
+            hyps = est.estimate(img, None, K, refine=False)
+            if hyps:
+                rot.append(metrics.rotation_error_deg(hyps[0].T_cam_obj, T))
+                tra.append(1000.0 * float(np.linalg.norm(hyps[0].T_cam_obj[:3, 3] - T[:3, 3])))
+            else:
+                rot.append(math.inf)
+                tra.append(math.inf)
+        rows.append(AccuracyRow(int(n), res.added, math.degrees(accuracy_for_templates(int(n), band)),
+                                np.array(rot), np.array(tra), t_train, time.perf_counter() - t0))
+    return rows
+
+
+def table(rows: Dict[str, List[AccuracyRow]]) -> str:
+    """Markdown table: model, sets, prediction, detected, rotation quantiles, translation."""
+    head = ("| model / stage | sets | predicted max deg | detected | rot median deg | rot p90 deg | trans median mm | "
+            "train s | est ms/frame |")
+    lines = [head, "|" + " --- |" * 9]
+    for name, rs in rows.items():
+        for r in rs:
+            lines.append(f"| {name} | {r.n_sets} | {r.predicted_deg:.2f} | {r.detected:.2f} | "
+                         f"{r.quantile(0.5):.2f} | {r.quantile(0.9):.2f} | {r.quantile(0.5, 'translation'):.1f} | "
+                         f"{r.train_seconds:.1f} | {1000 * r.estimate_seconds / max(1, len(r.rotation_deg)):.0f} |")
+    return "\n".join(lines)
