@@ -142,6 +142,7 @@ def _sample(image: np.ndarray, xy: np.ndarray) -> tuple:
 
 
 DEPTH_WINDOW_PX = 2
+EDGE_POWER = 1.0  # sharpness of the edge score (|cos|^p)
 
 
 def _depth_check(depth: np.ndarray, xy: np.ndarray, expected_mm: np.ndarray, tol_mm: float) -> float:
@@ -382,7 +383,7 @@ class PoseEstimator:
         ar = ar[use]
         px = px[use] + np.array([x0 - pad, y0 - pad], np.int32)
         asc = self._scene_angles(color, px)
-        c = np.abs(np.cos(ar - asc))
+        c = np.abs(np.cos(ar - asc)) ** EDGE_POWER
         c[~np.isfinite(c)] = 0.0
         return float(c.mean())
 
@@ -511,11 +512,11 @@ class PoseEstimator:
             # several seeds per object (NMS afterwards): LINEMOD's similarity is flat across
             # neighbouring views of a smooth object, the dense edge score is not
             hyps.sort(key=lambda h: -h.score)
-            for h in hyps[: self.edge_refine]:
+            hyps = hyps[: self.edge_refine]
+            for h in hyps:
                 h.edge_score = self.refine_edges(h, color, K)
                 h.score = h.edge_score * (self._score(h) / max(h.similarity / 100.0, 1e-9))
             hyps.sort(key=lambda h: -h.score)
-            hyps = hyps[: self.edge_refine]
         hyps = self.suppress(hyps)
         if refine and depth is not None:
             for h in hyps[: self.max_refine]:
