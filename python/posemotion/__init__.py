@@ -42,6 +42,7 @@ from .views import sample_views, views_for_accuracy  # noqa: E402
 from . import linemod  # noqa: E402  (LINEMOD detector: posemotion.linemod.Detector)
 from .training import TrainResult, train_object  # noqa: E402  (model-based training)
 from .estimator import PoseEstimator, PoseHypothesis  # noqa: E402  (pose from matches)
+from . import pipelines  # noqa: E402  (bearing recipe, evaluate's estimator)
 
 __version__: str = _core.__version__
 
@@ -54,4 +55,4 @@ __all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals"
 __all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample_views", "views",
             "views_for_accuracy"]
 __all__ += ["linemod"]
-__all__ += ["PoseEstimator", "PoseHypothesis", "TrainResult", "train_object"]
+__all__ += ["PoseEstimator", "PoseHypothesis", "TrainResult", "pipelines", "train_object"]

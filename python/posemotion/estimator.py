@@ -30,9 +30,16 @@
    consistent one. With ``score_checks=False`` the checks are gates only and the score is
    the similarity (for poor depth maps, where a flat textured plane agrees with a template
    better than the object itself does: the bearing frame).
-6. **3-D NMS**: hypotheses of one class whose origins are closer than ``nms_radius`` x the
+6. **Dense edge search** (``edge_refine=k``, off by default): LINEMOD's similarity over 63
+   features is flat across neighbouring views (measured: median 4-6 degrees at 1000 sets,
+   well above the template spacing), so the best k hypotheses are refined by coordinate
+   descent over a small rotation and an image-plane shift, maximising the mean
+   |cos(theta_render - theta_scene)| of unquantised gradient orientations over every edge
+   pixel of the render (``edge_score``); their score becomes that agreement times the
+   checks. Image only (no depth, not ICP); about 0.3-1 s per hypothesis.
+7. **3-D NMS**: hypotheses of one class whose origins are closer than ``nms_radius`` x the
    mesh diameter (default 0.3) describe one object; the best-scored one is kept.
-7. **Refinement** (``refine=True`` and depth given, issue 7): a shift along the viewing ray
+8. **Refinement** (``refine=True`` and depth given, issue 7): a shift along the viewing ray
    to the measured depth of the visible surface, then projective point-to-plane ICP of the
    visible surface of the mesh at the hypothesis (rendered depth, back-projected into the
    object frame; ``icp_projective``), kept when it does not lower the depth agreement nor
@@ -60,7 +67,8 @@ class PoseHypothesis:
 
     ``similarity`` (LINEMOD percent), ``depth_fraction``/``color_fraction`` (the checks,
     NaN when not applied), ``roll`` (residual in-plane roll theta_p, radians), ``refined``
-    (the depth refinement ran), ``icp_accepted`` (its ICP step was kept), ``icp_rmse`` (metres) and ``icp_fitness`` (fraction of model
+    (the depth refinement ran), ``icp_accepted`` (its ICP step was kept), ``edge_score``
+    (after the dense edge search, else NaN), ``icp_rmse`` (metres) and ``icp_fitness`` (fraction of model
     points with a correspondence; NaN without refinement), ``match`` (the LINEMOD match).
     """
 
