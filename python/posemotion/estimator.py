@@ -150,6 +150,8 @@ def _sample(image: np.ndarray, xy: np.ndarray) -> tuple:
 
 
 DEPTH_WINDOW_PX = 2
+ROLL_ITERATIONS = 6
+ALIGN_RADIUS_PX = 3
 EDGE_POWER = 1.0  # sharpness of the edge score (|cos|^p)
 
 
@@ -224,7 +226,7 @@ class PoseEstimator:
                  min_color_fraction: float = 0.4, nms_radius: float = 0.3, max_matches: int = 200,
                  max_refine: int = 5, icp_max_distance: Optional[float] = None,
                  refine_points: int = 1000, max_icp_rotation_deg: float = 10.0, score_checks: bool = True,
-                 edge_refine: int = 0):
+                 edge_refine: int = 0, max_align: int = 10):
         if not hasattr(detector, "match") or not hasattr(detector, "template_info"):
             raise ValueError(f"detector: expected a posemotion.linemod.Detector, got {type(detector).__name__}")
         if not isinstance(meshes, Mapping) or not meshes:
@@ -258,6 +260,7 @@ class PoseEstimator:
         self.max_icp_rotation_deg = float(max_icp_rotation_deg)
         self.score_checks = bool(score_checks)
         self.edge_refine = int(edge_refine)
+        self.max_align = int(max_align)
         self._geometry: Dict[int, TemplateGeometry] = {}
         self._diameter = {c: float(m.diameter) for c, m in self.meshes.items()}
         self._colored = {c: m.colors is not None for c, m in self.meshes.items()}
@@ -277,15 +280,14 @@ class PoseEstimator:
 
     # -- pose from one match ----------------------------------------------------------
     def hypothesis_from_match(self, m, color: np.ndarray, depth: Optional[np.ndarray], K: np.ndarray,
-                              check: bool = True) -> Optional[PoseHypothesis]:
-        """Pose (steps 1-4) of one LINEMOD match; None when a check rejects it."""
+                              check: bool = True, align: bool = True) -> Optional[PoseHypothesis]:
+        """Pose (steps 1-4) of one LINEMOD match; None when a check rejects it. ``align``:
+        search the box corner and the roll (``_align``); else roll from the match's corner."""
         g = self.geometry(m.template_id)
         corner = np.array([m.x, m.y], dtype=np.float64)
         roll = 0.0
         if len(g.grad_xy) >= 3:
-            scene_angles = _core.gradient_angles_at(color, (g.grad_xy + corner).astype(np.int32))
-            if np.count_nonzero(np.isfinite(scene_angles)) >= 3:
-                roll = float(_core.estimate_inplane_roll(g.grad_angle, scene_angles).theta)
+            corner, roll = self._align(g, color, corner, ALIGN_RADIUS_PX if align else 0)
         z = float("nan")
         depth_fraction = float("nan")
         tol = self.tolerance(m.class_id)
@@ -303,7 +305,7 @@ class PoseEstimator:
                 depth_fraction = 0.0
             if check and depth_fraction < self.min_depth_fraction:
                 return None
-        T = _core.pose_from_match(g.view, float(m.x), float(m.y), K, roll, g.pivot, z)
+        T = _core.pose_from_match(g.view, float(corner[0]), float(corner[1]), K, roll, g.pivot, z)
         h = PoseHypothesis(m.class_id, T, 0.0, int(m.template_id), similarity=float(m.similarity),
                            depth_fraction=depth_fraction, roll=roll, match=m)
         if self._colored[m.class_id]:
@@ -312,6 +314,44 @@ class PoseEstimator:
                 return None
         h.score = self._score(h)
         return h
+
+    def _align(self, g: TemplateGeometry, color: np.ndarray, corner: np.ndarray, radius: int):
+        """Box corner and in-plane roll theta_p (section 3.4.3) of a match.
+
+        LINEMOD's spread responses make the similarity flat over +-T/2 pixels, so the
+        match's corner is uncertain by a pixel or two (measured: (2, -1) px off at 100 %%
+        similarity), and a shifted sampling biases the roll by degrees. Search: every corner
+        within +-ALIGN_RADIUS_PX (then +-1 around the best) gets theta by a two-step fixed
+        point (features of a rolled object sit at rolled positions); the corner whose
+        unquantised orientations agree best (largest resultant) wins."""
+        def at(c, theta):
+            sa = _core.gradient_angles_at(color, np.rint(_rotate(g.grad_xy, g.pivot, theta) + c).astype(np.int32))
+            if np.count_nonzero(np.isfinite(sa)) < 3:
+                return None
+            return _core.estimate_inplane_roll(g.grad_angle, sa)
+
+        best = (-1.0, corner, 0.0)
+        for rad, centre in ((radius, corner), (1, None)) if radius > 0 else ((0, corner),):
+            centre = best[1] if centre is None else centre
+            for dy in range(-rad, rad + 1):
+                for dx in range(-rad, rad + 1):
+                    c = centre + np.array([dx, dy], dtype=np.float64)
+                    theta, r = 0.0, None
+                    for _ in range(ROLL_ITERATIONS):  # fixed point: features of a rolled object sit rolled
+                        r = at(c, theta)
+                        if r is None:
+                            break
+                        step = float(r.theta) - theta
+                        theta = float(r.theta)
+                        if abs(step) < 1e-3:
+                            break
+                    # agreement over all features: a corner where few features see a
+                    # gradient must not win on a handful of agreeing ones
+                    quality = -1.0 if r is None else float(r.resultant) * r.inliers / len(g.grad_xy)
+                    if quality > best[0]:
+                        best = (quality, c, theta)
+        best_c, roll = best[1], best[2]
+        return best_c, roll
 
     def _score(self, h: PoseHypothesis) -> float:
         s = h.similarity / 100.0
@@ -414,7 +454,7 @@ class PoseEstimator:
         return out
 
     def refine_edges(self, h: PoseHypothesis, color: np.ndarray, K: np.ndarray,
-                     steps_deg=(2.0, 1.0, 0.5), steps_px=(2.0, 1.0, 0.5)) -> float:
+                     steps_deg=(4.0, 2.0, 1.0, 0.5), steps_px=(2.0, 2.0, 1.0, 0.5)) -> float:
         """Local search (coordinate descent) over a small rotation (3 axes, camera frame,
         about the object origin) and an image-plane shift at fixed depth maximising
         :meth:`edge_score`; updates h.T_cam_obj and returns the final edge score."""
@@ -513,9 +553,15 @@ class PoseEstimator:
                                       threshold=thr, class_ids=list(class_ids) if class_ids else None)
         hyps: List[PoseHypothesis] = []
         for m in matches[: self.max_matches]:
-            h = self.hypothesis_from_match(m, color, depth, K)
+            h = self.hypothesis_from_match(m, color, depth, K, align=False)
             if h is not None:
                 hyps.append(h)
+        # corner + roll search (section 3.4.3) only for the survivors of a first NMS: ~50 ms each
+        if self.edge_refine:  # keep several seeds per object for the edge search (no NMS yet)
+            hyps = sorted(hyps, key=lambda h: -h.score)[: max(self.max_align, self.edge_refine)]
+        else:
+            hyps = self.suppress(hyps)[: self.max_align]
+        hyps = [a for a in (self.hypothesis_from_match(h.match, color, depth, K) for h in hyps) if a is not None]
         if self.edge_refine:
             # several seeds per object (NMS afterwards): LINEMOD's similarity is flat across
             # neighbouring views of a smooth object, the dense edge score is not

@@ -126,3 +126,21 @@ def test_bad_input(trained):
         est.estimate(np.zeros((480, 640, 3), np.uint8), None, None)
     with pytest.raises(ValueError, match="K"):
         est.estimate(np.zeros((480, 640, 3), np.uint8), None, np.full((3, 3), np.nan))
+
+
+def test_inplane_roll_is_recovered_below_the_bin_width():
+    """Section 3.4.3: one template at in-plane 0; scenes rolled by a few degrees (less than a
+    22.5-degree orientation bin) give the roll back from the unquantised angles."""
+    mesh = pm.Mesh.load(DATA / "models" / "obj_000001.ply", scale=0.001)
+    T0 = pm.sample_views(n=1, radius=0.6, elevation=(50.0, 50.0))[0]
+    det = linemod.Detector()
+    pm.train_object(det, mesh, "ape", K=K, size=(640, 480), views=T0[None], progress=False)
+    est = pm.PoseEstimator(det, {"ape": mesh}, threshold=60.0)
+    for deg in (-6.0, 4.0, 8.0):
+        T = pm.sample_views(n=1, radius=0.6, elevation=(50.0, 50.0), inplane=(deg,))[0]
+        color, _ = _scene(mesh, T)
+        h = est.estimate(color, None, K)[0]
+        # views.py: T = Rz(angle) T0, the object turns clockwise on the image for +angle; the
+        # roll is counter-clockwise with y down, i.e. the same sense in the camera frame
+        assert abs(np.degrees(h.roll) - deg) < 1.5, (deg, np.degrees(h.roll))
+        assert metrics.rotation_error_deg(h.T_cam_obj, T) < 1.5
