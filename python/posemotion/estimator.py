@@ -244,6 +244,10 @@ class PoseEstimator:
                 raise ValueError(f"{name}: expected a fraction in [0, 1], got {v}")
         if not (nms_radius > 0):
             raise ValueError(f"nms_radius: expected a positive fraction of the diameter, got {nms_radius}")
+        for name, v, lo in (("max_matches", max_matches, 1), ("max_align", max_align, 1), ("max_refine", max_refine, 0),
+                            ("edge_refine", edge_refine, 0), ("refine_points", refine_points, 10)):
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < lo:
+                raise ValueError(f"{name}: expected an integer >= {lo}, got {v!r}")
         if depth_tolerance is not None and not (depth_tolerance > 0):
             raise ValueError(f"depth_tolerance: expected a positive distance in metres, got {depth_tolerance}")
         self.detector = detector
@@ -556,7 +560,8 @@ class PoseEstimator:
             h = self.hypothesis_from_match(m, color, depth, K, align=False)
             if h is not None:
                 hyps.append(h)
-        # corner + roll search (section 3.4.3) only for the survivors of a first NMS: ~50 ms each
+        # corner + roll search (section 3.4.3) only for the survivors of a first NMS (~40 ms
+        # each); with the edge search, for the best seeds over all classes instead
         if self.edge_refine:  # keep several seeds per object for the edge search (no NMS yet)
             hyps = sorted(hyps, key=lambda h: -h.score)[: max(self.max_align, self.edge_refine)]
         else:

@@ -117,6 +117,10 @@ def test_bad_input(trained):
         pm.PoseEstimator(det, {"cat": mesh})
     with pytest.raises(ValueError, match="detector"):
         pm.PoseEstimator(object(), {"ape": mesh})
+    with pytest.raises(ValueError, match="max_align"):
+        pm.PoseEstimator(det, {"ape": mesh}, max_align=0)
+    with pytest.raises(ValueError, match="threshold"):
+        pm.PoseEstimator(det, {"ape": mesh}, threshold=120)
     est = pm.PoseEstimator(det, {"ape": mesh})
     with pytest.raises(ValueError, match="color"):
         est.estimate(np.zeros((480, 640), np.uint8), None, K)
