@@ -63,8 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
     ev.add_argument("--templates", type=int, default=1000, metavar="N",
                     help="template sets per object (views over the sphere; default: %(default)s)")
-    ev.add_argument("--radius", type=float, default=0.9, metavar="M",
-                    help="training distance in metres (default: %(default)s)")
+    ev.add_argument("--radius", type=float, nargs="+", default=[0.9], metavar="M",
+                    help="training distance(s) in metres; --templates are split over them (default: 0.9)")
     ev.add_argument("--cache", default=None, metavar="DIR",
                     help="folder for trained detectors (default: $POSEMOTION_CACHE or ~/.cache/posemotion)")
     ev.add_argument("--estimator", default="linemod", help=argparse.SUPPRESS)  # 'oracle': debug, scores the ground truth

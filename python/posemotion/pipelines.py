@@ -140,12 +140,13 @@ def estimate_bearing_pose(frame: Optional[BearingFrame] = None, detector=None,
     return hyps[0]
 
 
-def dataset_estimator(dataset, templates: int = 1000, radius: float = 0.9, objects=None,
+def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
                       cache_dir: Optional[os.PathLike] = None, progress: Optional[bool] = None):
     """An estimator for ``posemotion evaluate``: ``estimate(color, depth, K)`` returning
     ``{"obj_id", "T_cam_obj", "score"}`` dicts. The bundled bearing frame uses the bearing
-    pipeline; a BOP scene gets one detector per object, ``templates`` Fibonacci views over
-    the sphere at ``radius`` metres (in-plane 0; the roll estimate covers small rolls),
+    pipeline; a BOP scene gets ``templates`` template sets per object: Fibonacci views over
+    the sphere, split evenly over the distances ``radius`` (metres, one or several: LINEMOD
+    matches at one scale) with in-plane 0 (the roll estimate covers small rolls),
     trained with the scene's camera and cached like :func:`train_bearing_detector`."""
     from . import linemod
 
@@ -166,9 +167,12 @@ def dataset_estimator(dataset, templates: int = 1000, radius: float = 0.9, objec
     H, W = first.color.shape[:2]
     ids = list(objects) if objects else list(dataset.objects)
     cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
-    settings = {"version": 1, "templates": int(templates), "radius": float(radius), "size": [W, H],
+    radii = [float(r) for r in (radius if isinstance(radius, (list, tuple)) else [radius])]
+    if not radii or not all(r > 0 and math.isfinite(r) for r in radii):
+        raise ValueError(f"radius: expected positive distances in metres, got {radius!r}")
+    settings = {"version": 1, "templates": int(templates), "radius": radii, "size": [W, H],
                 "elevation": [-90.0, 90.0], "objects": [int(o) for o in ids]}
-    views = sample_views(n=int(templates), radius=radius, elevation=(-90.0, 90.0))
+    views = sample_views(n=max(1, int(templates) // len(radii)), radius=radii, elevation=(-90.0, 90.0))
     meshes = {f"obj_{int(o):06d}": Mesh.load(dataset.model_path(o), scale=0.001) for o in ids}
     h = hashlib.sha256(_key(settings, K, dataset.model_path(ids[0])).encode())
     for o in ids[1:]:

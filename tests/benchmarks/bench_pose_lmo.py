@@ -8,7 +8,7 @@ Bearing: the pipeline's pose against the ArUco ground truth (symmetry-aware rota
 over rotations about the axis; median |depth residual| of the visible surface against the
 measured depth, since the ground truth's depth is ~37 mm off the sensor's).
 
-    python tests/benchmarks/bench_pose_lmo.py [templates per object] [radius m]
+    python tests/benchmarks/bench_pose_lmo.py [templates per object] [radii m, comma-separated]
 """
 import sys
 import tempfile
@@ -72,4 +72,5 @@ def lmo(templates: int, radius: float) -> None:
 
 if __name__ == "__main__":
     bearing()
-    lmo(int(sys.argv[1]) if len(sys.argv) > 1 else 1000, float(sys.argv[2]) if len(sys.argv) > 2 else 0.9)
+    lmo(int(sys.argv[1]) if len(sys.argv) > 1 else 1000,
+        [float(r) for r in sys.argv[2].split(",")] if len(sys.argv) > 2 else [0.9])

@@ -22,3 +22,12 @@ def test_evaluate_linemod_trains_caches_and_scores(tmp_path, capsys):
 def test_evaluate_rejects_bad_templates(tmp_path, capsys):
     assert main(["evaluate", LMO, "--objects", "1", "--templates", "0", "--cache", str(tmp_path)]) == 2
     assert "templates" in capsys.readouterr().err
+
+
+def test_evaluate_splits_templates_over_distances(tmp_path, capsys):
+    args = ["evaluate", LMO, "--objects", "1", "--templates", "40", "--radius", "0.8", "1.1",
+            "--cache", str(tmp_path), "--quiet"]
+    assert main(args) == 0
+    capsys.readouterr()
+    assert main(["evaluate", LMO, "--objects", "1", "--radius", "-1", "--cache", str(tmp_path)]) == 2
+    assert "radius" in capsys.readouterr().err
