@@ -40,6 +40,9 @@ from .mesh import Mesh  # noqa: E402
 from .render import RenderResult, render, render_many  # noqa: E402
 from .views import sample_views, views_for_accuracy  # noqa: E402
 from . import linemod  # noqa: E402  (LINEMOD detector: posemotion.linemod.Detector)
+from .training import TrainResult, train_object  # noqa: E402  (model-based training)
+from .estimator import PoseEstimator, PoseHypothesis  # noqa: E402  (pose from matches)
+from . import pipelines  # noqa: E402  (bearing recipe, evaluate's estimator)
 
 __version__: str = _core.__version__
 
@@ -54,3 +57,4 @@ __all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample
 __all__ += ["linemod"]
 from . import experiments  # noqa: E402  (similarity curves and the accuracy measurement, report 3.5)
 __all__ += ["experiments"]
+__all__ += ["PoseEstimator", "PoseHypothesis", "TrainResult", "pipelines", "train_object"]
