@@ -86,9 +86,6 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 def _cmd_train(args: argparse.Namespace) -> int:
     import posemotion as pm
 
-    train_object = getattr(pm, "train_object", None)
-    if train_object is None:
-        raise CliError("template training (posemotion.train_object) is not in this build")
     if args.camera:
         K, size = _read_camera(args.camera)
     else:
@@ -100,6 +97,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
     size = size or (640, 480)
     mesh = pm.Mesh.load(args.mesh, scale=args.scale)
     views = pm.sample_views(args.views, radius=args.radius, elevation=tuple(args.elevation))
+    train_object = getattr(pm, "train_object", None)
+    if train_object is None:
+        raise CliError("template training (posemotion.train_object) is not in this build")
     det = pm.linemod.Detector(modalities=tuple(args.modalities))
     print(f"training {args.class_id!r}: {len(views)} views of {args.mesh} at {args.radius:g} m", flush=True)
     train_object(det, mesh, args.class_id, K, size, views)
@@ -130,9 +130,36 @@ def _cmd_detect(args: argparse.Namespace) -> int:
     for r in rows:
         print(f"  {r['class_id']:>12s} template {r['template_id']:5d}  {r['similarity']:6.2f} %  "
               f"box ({r['x']}, {r['y']}, {r['width']}, {r['height']})")
+    result = {"image": args.color, "threshold": args.threshold, "matches": rows}
+    if args.model:
+        result["poses"] = _estimate_poses(det, args, color, depth, K)
     if args.json:
-        _write_json(args.json, {"image": args.color, "threshold": args.threshold, "matches": rows})
+        _write_json(args.json, result)
     return 0
+
+
+def _estimate_poses(det, args, color, depth, K) -> list:
+    """Poses from the matches with the pose estimator (LINEMOD pose, checks, ICP)."""
+    import posemotion as pm
+
+    if getattr(pm, "PoseEstimator", None) is None:
+        raise CliError("the pose estimator (posemotion.PoseEstimator) is not in this build")
+    if K is None:
+        raise CliError("--model needs --camera (poses are in the camera frame)")
+    meshes = {}
+    for spec in args.model:
+        cid, sep, path = spec.partition("=")
+        if not sep or not cid or not path:
+            raise CliError(f"--model: expected CLASS_ID=MESH, got {spec!r}")
+        meshes[cid] = pm.Mesh.load(path, scale=args.scale)
+    estimator = pm.PoseEstimator(det, meshes, threshold=args.threshold)
+    poses = []
+    for h in estimator.estimate(color, depth, K):
+        poses.append({"class_id": h.class_id, "template_id": int(h.template_id), "score": float(h.score),
+                      "refined": bool(getattr(h, "refined", False)), "T_cam_obj": np.asarray(h.T_cam_obj).tolist()})
+        t = np.asarray(h.T_cam_obj)[:3, 3]
+        print(f"  pose {h.class_id:>12s} score {h.score:.3f}  t = [{t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}] m")
+    return poses
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
@@ -233,7 +260,11 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--camera", metavar="CAMERA.json", help="intrinsics (needed with --depth)")
     de.add_argument("--threshold", type=float, default=80.0, help="similarity threshold, percent (default: %(default)s)")
     de.add_argument("--max", type=int, default=10, help="report at most this many matches (default: %(default)s)")
-    de.add_argument("--json", metavar="OUT.json", help="write the matches as JSON")
+    de.add_argument("--model", action="append", metavar="ID=MESH",
+                    help="estimate poses of class ID with this mesh (repeatable; needs --camera)")
+    de.add_argument("--scale", type=_positive(float), default=0.001,
+                    help="mesh units to metres (default: %(default)s, millimetres)")
+    de.add_argument("--json", metavar="OUT.json", help="write the matches (and poses) as JSON")
     de.set_defaults(func=_cmd_detect)
 
     pl = sub.add_parser("plan", help="jerk-limited set-points through a list of poses",

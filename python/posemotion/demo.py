@@ -17,7 +17,10 @@ below), the mean reprojection distance of the model's points against the ground 
 and the median residual of the refined pose's rendered surface against the measured
 depth. The housing is a body of revolution about its model y axis: a rotation about that
 axis changes nothing that a camera (or a gripper) can see, so the acceptance uses the angle
-between the estimated and the true model y axes; the full rotation error is printed too.
+between the estimated and the true model y axes, and the reprojection distance after the
+spin about that axis that best matches the ground truth (a spin maps the model onto
+itself but moves each of its points); the full rotation error and the plain
+point-to-same-point reprojection distance are printed too.
 """
 from __future__ import annotations
 
@@ -55,7 +58,8 @@ class PoseErrors:
     rotation_deg: float  # full rotation error (not symmetry-aware)
     axis_rotation_deg: float  # angle between the estimated and true symmetry axes (acceptance)
     translation_mm: float  # against the ArUco ground truth (its depth is ~37 mm off)
-    reprojection_px: float  # mean pixel distance of the model's points, estimate vs ground truth
+    reprojection_px: float  # mean pixel distance of the model's points, best spin about the axis (acceptance)
+    reprojection_plain_px: float  # the same without the spin (point-to-same-point)
     depth_residual_mm: float  # median |rendered - measured| depth over the estimate's silhouette
     depth_residual_gt_mm: float  # the same for the ground-truth pose
     depth_pixels: int  # pixels where both the render and the sensor have depth
@@ -98,16 +102,34 @@ def pose_errors(T_est, T_gt, mesh: Mesh, K, depth_mm: np.ndarray, axis=BEARING_A
     if depth_mm.ndim != 2 or depth_mm.dtype != np.uint16:
         raise ValueError(f"depth_mm: expected an HxW uint16 image, got {depth_mm.dtype} {depth_mm.shape}")
     a = np.asarray(axis, float) / np.linalg.norm(axis)
-    cos = float(np.clip((T_est[:3, :3] @ a) @ (T_gt[:3, :3] @ a), -1.0, 1.0))
+    a_est, a_gt = T_est[:3, :3] @ a, T_gt[:3, :3] @ a
+    # atan2(|a x b|, a.b): arccos of the dot product loses half the digits near 0
+    axis_angle = float(np.degrees(np.arctan2(np.linalg.norm(np.cross(a_est, a_gt)), a_est @ a_gt)))
     X = mesh.vertices
-    reproj = float(np.linalg.norm(_project(X, T_est, K) - _project(X, T_gt, K), axis=1).mean())
+    uv_gt = _project(X, T_gt, K)
+
+    def reprojection(T, pts=slice(None)):
+        return float(np.linalg.norm(_project(X[pts], T, K) - uv_gt[pts], axis=1).mean())
+
+    reproj_plain = reprojection(T_est)
+    # A spin about the axis of revolution maps the model onto itself but moves each point:
+    # compare the model's points after the spin that best explains the ground truth
+    # (a 5-degree grid on a subset, then 0.05 degree steps around the best).
+    sub = slice(None, None, max(1, len(X) // 2000))
+    spin = lambda phi: T_est @ _core.se3_exp(np.r_[a * phi, 0.0, 0.0, 0.0])  # noqa: E731
+    grid = np.radians(np.arange(0.0, 360.0, 5.0))
+    best = grid[int(np.argmin([reprojection(spin(p), sub) for p in grid]))]
+    fine = best + np.radians(np.arange(-5.0, 5.0001, 0.05))
+    best = fine[int(np.argmin([reprojection(spin(p), sub) for p in fine]))]
+    reproj = min(reprojection(spin(best)), reproj_plain)
     res, n = depth_residual_mm(mesh, T_est, K, depth_mm)
     res_gt, _ = depth_residual_mm(mesh, T_gt, K, depth_mm)
     return PoseErrors(
         rotation_deg=metrics.rotation_error_deg(T_est, T_gt),
-        axis_rotation_deg=float(np.degrees(np.arccos(cos))),
+        axis_rotation_deg=axis_angle,
         translation_mm=1000.0 * metrics.translation_error(T_est, T_gt),
         reprojection_px=reproj,
+        reprojection_plain_px=reproj_plain,
         depth_residual_mm=res,
         depth_residual_gt_mm=res_gt,
         depth_pixels=n,
@@ -226,6 +248,17 @@ class _Progress:
             print(text, flush=True)
 
 
+def _json_value(v):
+    """Numbers and flags for JSON (NaN, which JSON lacks, becomes null)."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if np.isfinite(v) else None
+    return v if isinstance(v, str) else str(v)
+
+
 def _fmt(T: np.ndarray) -> str:
     return "\n".join("      " + " ".join(f"{v:+.4f}" for v in row) for row in T)
 
@@ -268,7 +301,9 @@ def run_demo(output_dir: Union[str, Path] = "posemotion-demo", *, T_cam_obj: Opt
     prog.say(f"      rotation error, full                          {err.rotation_deg:6.2f} deg  "
              "(a spin about the part's axis of revolution is invisible)")
     prog.say(f"      mean reprojection distance vs ground truth     {err.reprojection_px:6.2f} px   "
-             f"(<= {MAX_REPROJECTION_PX:g}: {verdict(err.reprojection_px <= MAX_REPROJECTION_PX)})")
+             f"(<= {MAX_REPROJECTION_PX:g}: {verdict(err.reprojection_px <= MAX_REPROJECTION_PX)}; "
+             f"best spin about the axis)")
+    prog.say(f"      mean reprojection distance, same points        {err.reprojection_plain_px:6.2f} px")
     prog.say(f"      median depth residual vs the sensor            {err.depth_residual_mm:6.2f} mm   "
              f"(<= {MAX_DEPTH_RESIDUAL_MM:g}: {verdict(err.depth_residual_mm <= MAX_DEPTH_RESIDUAL_MM)}; "
              f"ground truth: {err.depth_residual_gt_mm:.1f} mm, its ArUco depth is off)")
@@ -296,7 +331,7 @@ def run_demo(output_dir: Union[str, Path] = "posemotion-demo", *, T_cam_obj: Opt
             "pose_source": source,
             "T_cam_obj": T_est.tolist(),
             "T_cam_obj_ground_truth": frame.T_cam_obj.tolist(),
-            "errors": asdict(err),
+            "errors": {k: _json_value(v) for k, v in asdict(err).items()},
             "acceptance": {"max_axis_rotation_deg": MAX_ROTATION_DEG, "max_reprojection_px": MAX_REPROJECTION_PX,
                            "max_depth_residual_mm": MAX_DEPTH_RESIDUAL_MM, "passed": err.passes()},
             "T_base_cam": T_base_cam.tolist(),
@@ -308,9 +343,9 @@ def run_demo(output_dir: Union[str, Path] = "posemotion-demo", *, T_cam_obj: Opt
                           "duration_s": seq.duration},
         }
         if hypothesis is not None:
-            info["hypothesis"] = {k: (v.tolist() if isinstance(v, np.ndarray) else v)
-                                  for k in ("class_id", "score", "template_id", "refined", "icp_rmse", "icp_fitness")
-                                  if (v := getattr(hypothesis, k, None)) is not None}
+            info["hypothesis"] = {k: _json_value(getattr(hypothesis, k)) for k in
+                                  ("class_id", "score", "template_id", "similarity", "refined", "icp_rmse",
+                                   "icp_fitness") if hasattr(hypothesis, k)}
         files["pose"] = out / "pose.json"
         files["pose"].write_text(json.dumps(info, indent=2))
         if figures:
