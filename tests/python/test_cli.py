@@ -210,3 +210,19 @@ def test_demo_command_writes_its_files(tmp_path, capsys):
     assert main(["demo", "--output", str(tmp_path), "--quiet"]) == 0
     for name in ("setpoints.csv", "pose.json", "detection.png", "setpoint_profiles.png"):
         assert (tmp_path / name).is_file(), name
+
+
+@pytest.mark.skipif(not hasattr(pm, "PoseEstimator"), reason="posemotion.PoseEstimator is not on this branch")
+def test_detect_with_a_model_estimates_poses(tmp_path, bearing_detector, capsys):
+    det, cam, _, f = bearing_detector
+    out = tmp_path / "poses.json"
+    assert main(["detect", str(det), str(f.path / "img0.png"), "--depth", str(f.path / "depth0.png"),
+                 "--camera", str(cam), "--threshold", "60", "--model", f"bearing={f.model_path}",
+                 "--json", str(out)]) == 0
+    poses = json.loads(out.read_text())["poses"]
+    assert poses and poses[0]["class_id"] == "bearing"
+    T = np.array(poses[0]["T_cam_obj"])
+    # the template was rendered at the ground truth: the estimate lies near it (the GT depth is ~4 cm off)
+    assert np.linalg.norm(T[:3, 3] - f.T_cam_obj[:3, 3]) < 0.08
+    assert main(["detect", str(det), str(f.path / "img0.png"), "--camera", str(cam), "--model", "nomesh"]) == 2
+    _one_line_error(capsys, "detect", "CLASS_ID=MESH")
