@@ -38,13 +38,24 @@ def project(points: np.ndarray, T_cam_obj: np.ndarray, K: np.ndarray) -> np.ndar
 
 def plot_detection(path: PathLike, color: np.ndarray, K: np.ndarray, points: np.ndarray, T_est: np.ndarray,
                    T_gt: Optional[np.ndarray] = None, axis_length: float = 0.05,
-                   title: str = "", max_points: int = 1500) -> Path:
-    """The image with the model's points and axes at ``T_est`` (and the points at ``T_gt``)."""
+                   title: str = "", max_points: int = 1500, margin: Optional[int] = None) -> Path:
+    """The image with the model's points and axes at ``T_est`` (and the points at ``T_gt``).
+
+    ``margin``: show only the estimate's box plus this many pixels (the whole image if None).
+    """
     plt = _pyplot()
     H, W = color.shape[:2]
+    x_lim, y_lim = (0, W), (H, 0)
+    if margin is not None:
+        box = project(np.asarray(points, float), T_est, K)
+        x0, y0 = np.maximum(np.floor(box.min(axis=0)) - margin, 0).astype(int)
+        x1, y1 = np.minimum(np.ceil(box.max(axis=0)) + margin, [W, H]).astype(int)
+        if x1 > x0 and y1 > y0:
+            x_lim, y_lim = (x0, x1), (y1, y0)
+            W, H = x1 - x0, y1 - y0
     idx = np.linspace(0, len(points) - 1, min(max_points, len(points))).round().astype(int)
     X = np.asarray(points, float)[idx]
-    fig, ax = plt.subplots(figsize=(W / 100, H / 100), dpi=100)
+    fig, ax = plt.subplots(figsize=(max(W, 320) / 100, max(H, 240) / 100), dpi=100)
     ax.imshow(color)
     if T_gt is not None:
         g = project(X, T_gt, K)
@@ -57,8 +68,8 @@ def plot_detection(path: PathLike, color: np.ndarray, K: np.ndarray, points: np.
     for k, c in enumerate(_AXIS_COLOURS):
         ax.plot([axes[0, 0], axes[k + 1, 0]], [axes[0, 1], axes[k + 1, 1]], color=c, lw=2.5)
         ax.annotate("xyz"[k], axes[k + 1], color=c, fontsize=9, weight="bold")
-    ax.set_xlim(0, W)
-    ax.set_ylim(H, 0)
+    ax.set_xlim(*x_lim)
+    ax.set_ylim(*y_lim)
     ax.set_axis_off()
     ax.legend(loc="lower left", fontsize=7, markerscale=6, framealpha=0.7)
     if title:
@@ -119,8 +130,13 @@ def plot_setpoint_profiles(path: PathLike, points: SetPoints,
             ax = axs[r, col]
             for k in range(3):
                 ax.plot(t, np.abs(part[:, k]), color=_AXIS_COLOURS[k], lw=0.8, alpha=0.8, label=f"|{'xyz'[k]}|")
-            ax.plot(t, np.linalg.norm(part, axis=1), color="k", lw=1.2, label="norm")
+            norm = np.linalg.norm(part, axis=1)
+            ax.plot(t, norm, color="k", lw=1.2, label="norm")
             _limit_lines(ax, steps, f"{prefix}_{attr}", col == 0)
+            # limits far above the data (not binding anywhere) would flatten the curves
+            top = float(norm.max()) if len(norm) else 0.0
+            if top > 0:
+                ax.set_ylim(-0.03 * top, 1.3 * top)
             ax.set_ylabel(f"{label} [{unit}]")
     for ax in axs.ravel():
         for name, t0, t1, _ in steps:
