@@ -1,4 +1,5 @@
 """The `posemotion` command line: train, detect, plan, demo (evaluate: test_evaluation_cli.py)."""
+import importlib.util
 import json
 
 import numpy as np
@@ -205,7 +206,8 @@ def test_demo_bad_input_is_one_line_exit_2(tmp_path, capsys):
     _one_line_error(capsys, "demo")
 
 
-@pytest.mark.skipif(not hasattr(pm, "train_object"), reason="perception is not on this branch")
+@pytest.mark.skipif(importlib.util.find_spec("posemotion.pipelines") is None,
+                    reason="perception (posemotion.pipelines) is not on this branch")
 def test_demo_command_writes_its_files(tmp_path, capsys):
     assert main(["demo", "--output", str(tmp_path), "--quiet"]) == 0
     for name in ("setpoints.csv", "pose.json", "detection.png", "setpoint_profiles.png"):
