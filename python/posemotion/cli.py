@@ -315,7 +315,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     try:
         return func(args)
-    except (CliError, ValueError, OSError) as exc:
+    except (CliError, ValueError, OSError, ImportError) as exc:  # ImportError: an optional part (matplotlib) is missing
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"posemotion {args.command}: error: {msg}", file=sys.stderr)
         return 2
