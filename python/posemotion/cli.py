@@ -163,7 +163,7 @@ def _estimate_poses(det, args, color, depth, K) -> list:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from . import _core, setpoints
+    from . import setpoints
     from .tasks import TaskSequence, Workspace
 
     names, poses = setpoints.load_poses(args.poses)
@@ -171,7 +171,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if args.limits:
         limits = setpoints.load_limits(args.limits, n)
     else:
-        limits = [DEFAULT_LIMITS()] * n
+        limits = [default_limits()] * n
     workspace = Workspace(radius=args.reach) if args.reach else None
     task = TaskSequence(poses[0], limits[0], workspace=workspace, rest=args.rest)
     for name, H, lim in zip(names[1:], poses[1:], limits):
@@ -196,11 +196,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         print(f"wrote {args.csv}")
     if args.json:
         _write_json(args.json, {"duration": seq.duration, "rate_hz": args.rate, "motions": summary})
-    _ = _core  # the limits are _core objects
     return 0
 
 
-def DEFAULT_LIMITS():
+def default_limits():
     """Limits of ``posemotion plan`` without ``--limits`` (gentle, for a care robot)."""
     from .demo import DEMO_LIMITS
 

@@ -25,7 +25,6 @@ point-to-same-point reprojection distance are printed too.
 from __future__ import annotations
 
 import json
-import sys
 import time
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
