@@ -16,6 +16,9 @@ constexpr int kOuterIterations = 12;
 // A greedy screw choice within this relative margin of the duration lower bound is kept.
 constexpr double kGreedyTolerance = 1e-4;
 constexpr int kInnerIterations = 12;
+// The fast search (fast_search): golden steps per level before its parabolic step.
+constexpr int kFastOuterIterations = 6;
+constexpr int kFastInnerIterations = 6;
 
 // Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
 // violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.
@@ -179,6 +182,146 @@ double golden_minimise(F f, double lo, double hi, int iterations) {
   return best_x;
 }
 
+// What the screw searches share: the helix, the limits, the angular caps and the angle.
+struct SearchContext {
+  const Helix& h;
+  const MotionLimits& limits;
+  Caps caps;
+  double theta;
+
+  // Largest A worth trying at velocity bound V (-1 or 0: none).
+  double A_hi(double V) const {
+    return std::min({caps.A, acceleration_cap(h, limits.linear_acceleration, V),
+                     acceleration_cap_from_jerk(h, limits.linear_jerk, V)});
+  }
+  // J at its largest feasible value for (V, A); -1 when none.
+  double J_of(double V, double A) const {
+    return std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+  }
+  // Duration with J at its largest feasible value (inf when infeasible).
+  double T_of(double V, double A) const {
+    if (!(A > 0.0)) return kInf;
+    const double J = J_of(V, A);
+    return J > 0.0 ? SoftMotionProfile::duration_of(theta, V, A, J) : kInf;
+  }
+};
+
+struct Choice {
+  double V = 0.0, A = 0.0, J = 0.0, T = kInf;
+};
+
+// The first planner's search (kept as the reference of tests and benchmarks): nested
+// golden sections, 12 iterations each, over V in (0, V_hi] and A in (0, A_hi(V)].
+Choice nested_golden_search(const SearchContext& ctx, double V_hi) {
+  auto best_A = [&](double V, double* duration) {
+    const double A_hi = ctx.A_hi(V);
+    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
+    auto T_of_A = [&](double A) { return ctx.T_of(V, A); };
+    const double A = golden_minimise(T_of_A, 0.0, A_hi, kInnerIterations);
+    *duration = T_of_A(A);
+    return A;
+  };
+  auto T_of_V = [&](double V) {
+    if (!(V > 0.0)) return kInf;
+    double T;
+    best_A(V, &T);
+    return T;
+  };
+  Choice c;
+  c.V = golden_minimise(T_of_V, 0.0, V_hi, kOuterIterations);
+  c.A = best_A(c.V, &c.T);
+  c.J = ctx.J_of(c.V, c.A);
+  return c;
+}
+
+// Golden-section minimisation of f on [lo, hi] followed by one parabolic step through the
+// final bracket (f is smooth near its minimum, so the vertex is much closer than the
+// golden points). Returns the best argument evaluated (hi included) and its value.
+template <class F>
+double golden_parabolic_minimise(F f, double lo, double hi, int iterations, double* f_best) {
+  constexpr double g = 0.6180339887498949;
+  double best_x = hi, best_f = f(hi);
+  double a = lo, b = hi, fa = kInf, fb = best_f;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  double f1 = f(x1), f2 = f(x2);
+  auto keep = [&](double x, double fx) {
+    if (fx < best_f) { best_f = fx; best_x = x; }
+  };
+  keep(x1, f1);
+  keep(x2, f2);
+  for (int k = 0; k < iterations; ++k) {
+    if (f1 <= f2) {
+      b = x2; fb = f2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = f(x1); keep(x1, f1);
+    } else {
+      a = x1; fa = f1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = f(x2); keep(x2, f2);
+    }
+  }
+  // Parabola through the lowest interior point and its two neighbours in the bracket.
+  double p0 = a, q0 = fa, p1 = x1, q1 = f1, p2 = x2, q2 = f2;
+  if (f2 < f1) { p0 = x1; q0 = f1; p1 = x2; q1 = f2; p2 = b; q2 = fb; }
+  if (std::isfinite(q0) && std::isfinite(q1) && std::isfinite(q2)) {
+    const double d0 = p1 - p0, d2 = p1 - p2;
+    const double num = d0 * d0 * (q1 - q2) - d2 * d2 * (q1 - q0);
+    const double den = d0 * (q1 - q2) - d2 * (q1 - q0);
+    if (den != 0.0) {
+      const double x = p1 - 0.5 * num / den;
+      if (x > p0 && x < p2) keep(x, f(x));
+    }
+  }
+  *f_best = best_f;
+  return best_x;
+}
+
+// Peak velocity and acceleration a profile with bounds (V, A, J) reaches over D: a
+// profile is unchanged when its bounds are lowered to what it reaches, and the duration
+// only grows when the bounds are lowered, so the optimum reaches its bounds and lies
+// below the lower-bound profile's peaks (rest to rest, eq. 4.57-4.68).
+void reached_peaks(double D, double V, double A, double J, double* v_peak, double* a_peak) {
+  A = std::min(A, std::sqrt(J * V));
+  if (D >= V * V / A + A * V / J) { *v_peak = V; *a_peak = A; return; }
+  if (D >= 2.0 * A * A * A / (J * J)) {
+    // Trapezoidal acceleration without cruise: v_peak = A (t_a + t_j).
+    const double t_j = A / J;
+    const double t_a = std::sqrt(0.25 * t_j * t_j + D / A) - 1.5 * t_j;
+    *v_peak = A * (std::max(0.0, t_a) + t_j);
+    *a_peak = A;
+    return;
+  }
+  const double t_j = std::cbrt(D / (2.0 * J));
+  *v_peak = J * t_j * t_j;
+  *a_peak = J * t_j;
+}
+
+// The fast search: the same nested minimisation over V and A, but on brackets cut down to
+// the lower-bound profile's peaks (see reached_peaks) and with few golden steps each,
+// finished by a parabolic step. Every candidate is feasible by construction (J from
+// jerk_cap), so the iteration counts only trade duration for planning time.
+Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A_lb, double J_lb) {
+  double v_peak, a_peak;
+  reached_peaks(ctx.theta, V_top, A_lb, J_lb, &v_peak, &a_peak);
+  V_hi = std::min(V_hi, v_peak * (1.0 + 1e-12));
+  const double A_cap = a_peak * (1.0 + 1e-12);
+  auto best_A = [&](double V, double* duration) {
+    // A above sqrt(J V) is clamped by the profile (eq. 4.68): not worth trying.
+    const double A_hi = std::min({ctx.A_hi(V), A_cap, std::sqrt(J_lb * V) * (1.0 + 1e-12)});
+    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
+    auto T_of_A = [&](double A) { return ctx.T_of(V, A); };
+    return golden_parabolic_minimise(T_of_A, 0.0, A_hi, kFastInnerIterations, duration);
+  };
+  auto T_of_V = [&](double V) {
+    if (!(V > 0.0)) return kInf;
+    double T;
+    best_A(V, &T);
+    return T;
+  };
+  Choice c;
+  double T_V;
+  c.V = golden_parabolic_minimise(T_of_V, 0.0, V_hi, kFastOuterIterations, &T_V);
+  c.A = best_A(c.V, &c.T);
+  c.J = ctx.J_of(c.V, c.A);
+  return c;
+}
+
 }  // namespace
 
 double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V,
@@ -213,7 +356,8 @@ bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limit
   return helix_limit_ratio(screw, limits, V, A, J, nullptr) <= 1.0 + rel;
 }
 
-ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits) {
+ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits,
+                                    ScrewSearch method) {
   ProfileLimits out;
   if (path.kind == MotionKind::None) return out;
   if (path.kind == MotionKind::Linear) {
@@ -255,34 +399,15 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
     }
   }
   out.searched = true;
+  const SearchContext ctx{h, limits, caps, theta};
   const double V_hi = std::min(V_top, centripetal_velocity_cap(h, limits.linear_acceleration,
                                                                limits.linear_jerk));
-  auto best_A = [&](double V, double* duration) {
-    const double A_hi = std::min({caps.A, acceleration_cap(h, limits.linear_acceleration, V),
-                                  acceleration_cap_from_jerk(h, limits.linear_jerk, V)});
-    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
-    auto T_of_A = [&](double A) {
-      if (!(A > 0.0)) return kInf;
-      const double J = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
-      return J > 0.0 ? SoftMotionProfile::duration_of(theta, V, A, J) : kInf;
-    };
-    const double A = golden_minimise(T_of_A, 0.0, A_hi, kInnerIterations);
-    *duration = T_of_A(A);
-    return A;
-  };
-  auto T_of_V = [&](double V) {
-    if (!(V > 0.0)) return kInf;
-    double T;
-    best_A(V, &T);
-    return T;
-  };
-  const double V = golden_minimise(T_of_V, 0.0, V_hi, kOuterIterations);
-  double T;
-  const double A = best_A(V, &T);
-  if (T < best_T) {
-    out.velocity = V;
-    out.acceleration = A;
-    out.jerk = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+  const Choice c = method == ScrewSearch::NestedGolden ? nested_golden_search(ctx, V_hi)
+                                                       : fast_search(ctx, V_hi, V_top, A_lb, J_lb);
+  if (c.T < best_T) {
+    out.velocity = c.V;
+    out.acceleration = c.A;
+    out.jerk = c.J;
   }
   return out;
 }

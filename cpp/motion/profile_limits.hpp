@@ -41,7 +41,13 @@ struct ProfileLimits {
   double duration_lower_bound = 0.0;
 };
 
-ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits);
+// How a screw whose greedy choice is not provably near-optimal is searched: Fast (default)
+// or the first planner's NestedGolden (12 x 12 golden sections), kept as the reference that
+// tests and benchmarks compare against.
+enum class ScrewSearch { Fast, NestedGolden };
+
+ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits,
+                                    ScrewSearch method = ScrewSearch::Fast);
 
 // Worst-case linear velocity/acceleration/jerk of the set-point origin on the helix for
 // profile bounds (V, A, J): true when all three linear limits hold (with relative slack

@@ -8,15 +8,20 @@
 //     than 1e-9 relative;
 //   - twist, acceleration and jerk agree with central differences of the sampled poses,
 //     twists and accelerations;
-//   - exp(log(H_E H_B^-1)) == H_E H_B^-1.
+//   - exp(log(H_E H_B^-1)) == H_E H_B^-1;
+//   - screws: the planned duration is compared with the reference search's (the first
+//     planner's nested golden sections, ScrewSearch::NestedGolden); the median and largest
+//     ratio fast/reference over the searched cases are printed and the largest is bounded.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "geometry/rigid.hpp"
 #include "geometry/se3.hpp"
@@ -27,6 +32,8 @@ namespace g = posemotion::geometry;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+// Largest relative increase of a searched screw's duration over the reference search's.
+constexpr double kMaxDurationLoss = 1e-2;
 
 #if defined(__SANITIZE_ADDRESS__)
 constexpr long kDefaultCases = 10000;
@@ -132,6 +139,7 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
   Generator gen(static_cast<unsigned long>(env_long("POSEMOTION_PROPERTY_SEED", 20261213)));
   long failures = 0, screws = 0, searched = 0;
   double worst_end_p = 0, worst_end_r = 0, worst_limit = 0, worst_fd = 0, worst_gap = 0;
+  std::vector<double> ratios;  // searched screws: duration / reference search's duration
   for (long k = 0; k < cases && failures < 5; ++k) {
     const Case c = gen.make();
     const m::Motion mo(c.H_B, c.H_E, c.limits);
@@ -150,6 +158,14 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
       const double lb = mo.profile_limits().duration_lower_bound;
       if (!(lb > 0.0 && T >= lb * (1 - 1e-12))) fail("duration below its lower bound");
       worst_gap = std::max(worst_gap, T / lb - 1.0);
+      if (mo.profile_limits().searched) {
+        const m::ProfileLimits ref = m::choose_profile_limits(mo.path(), c.limits, m::ScrewSearch::NestedGolden);
+        const double T_ref = m::SoftMotionProfile::duration_of(mo.screw().angle, ref.velocity, ref.acceleration, ref.jerk);
+        ratios.push_back(T / T_ref);
+        if (!(T <= T_ref * (1.0 + kMaxDurationLoss))) {
+          fail("duration " + std::to_string(T) + " s exceeds the reference search's " + std::to_string(T_ref) + " s");
+        }
+      }
     }
 
     // Start and end poses.
@@ -265,5 +281,12 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
               "%.3g rad; worst sampled/limit %.12f; worst FD error/tolerance %.3g; "
               "worst screw duration / lower bound - 1: %.3g\n",
               cases, screws, searched, worst_end_p, worst_end_r, worst_limit, worst_fd, worst_gap);
+  if (!ratios.empty()) {
+    std::sort(ratios.begin(), ratios.end());
+    std::printf("[property] searched screws, duration / reference search's: min %.6f median %.6f "
+                "p99 %.6f max %.6f (%zu cases)\n",
+                ratios.front(), ratios[ratios.size() / 2], ratios[ratios.size() * 99 / 100], ratios.back(),
+                ratios.size());
+  }
   EXPECT_EQ(failures, 0);
 }
