@@ -16,9 +16,10 @@ constexpr int kOuterIterations = 12;
 // A greedy screw choice within this relative margin of the duration lower bound is kept.
 constexpr double kGreedyTolerance = 1e-4;
 constexpr int kInnerIterations = 12;
-// The fast search (fast_search): golden steps per level before its parabolic step.
-constexpr int kFastOuterIterations = 6;
-constexpr int kFastInnerIterations = 6;
+// The fast search (fast_search): Brent's method per level, to this fraction of the
+// bracket (the duration error is quadratic in it near the minimum) or this many steps.
+constexpr double kFastTolerance = 1e-3;
+constexpr int kFastMaxEvaluations = 12;
 
 // Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
 // violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.
@@ -234,42 +235,66 @@ Choice nested_golden_search(const SearchContext& ctx, double V_hi) {
   return c;
 }
 
-// Golden-section minimisation of f on [lo, hi] followed by one parabolic step through the
-// final bracket (f is smooth near its minimum, so the vertex is much closer than the
-// golden points). Returns the best argument evaluated (hi included) and its value.
+// Minimisation of a unimodal f on [lo, hi] in few evaluations. When the minimum may be at
+// hi (a limit binding: try_hi), hi and a point just below it are tried first; otherwise,
+// or when f still decreases below hi, Brent's method (parabolic steps through the three
+// best points, golden-section steps when those do not shrink the bracket: R. P. Brent,
+// Algorithms for Minimization without Derivatives, 1973, ch. 5) runs to an absolute
+// tolerance tol_rel (hi - lo) or max_evals evaluations. Returns the best argument
+// evaluated and its value in *f_best.
 template <class F>
-double golden_parabolic_minimise(F f, double lo, double hi, int iterations, double* f_best) {
-  constexpr double g = 0.6180339887498949;
-  double best_x = hi, best_f = f(hi);
-  double a = lo, b = hi, fa = kInf, fb = best_f;
-  double x1 = b - g * (b - a), x2 = a + g * (b - a);
-  double f1 = f(x1), f2 = f(x2);
-  auto keep = [&](double x, double fx) {
-    if (fx < best_f) { best_f = fx; best_x = x; }
-  };
-  keep(x1, f1);
-  keep(x2, f2);
-  for (int k = 0; k < iterations; ++k) {
-    if (f1 <= f2) {
-      b = x2; fb = f2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = f(x1); keep(x1, f1);
+double brent_minimise(F f, double lo, double hi, bool try_hi, double tol_rel, int max_evals,
+                      double* f_best) {
+  constexpr double c = 0.3819660112501051;  // 2 - golden ratio
+  const double tol = tol_rel * (hi - lo);
+  double a = lo, b = hi, x, w, v, fx, fw, fv;
+  if (try_hi) {
+    const double near = hi - tol;
+    const double f_hi = f(hi), f_near = f(near);
+    if (f_hi <= f_near) { *f_best = f_hi; return hi; }
+    b = near;
+    x = near; fx = f_near;
+    w = v = hi; fw = fv = f_hi;
+  } else {
+    x = w = v = a + c * (b - a);
+    fx = fw = fv = f(x);
+  }
+  double d = 0.0, e = 0.0;
+  for (int it = 0; it < max_evals; ++it) {
+    const double m = 0.5 * (a + b);
+    if (std::abs(x - m) <= 2.0 * tol - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::abs(e) > tol) {
+      // Vertex of the parabola through (v, fv), (w, fw), (x, fx) as x + p / q; NaN (from
+      // infinite values) fails every test below and falls back to golden section.
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p; else q = -q;
+      if (std::abs(p) < std::abs(0.5 * q * e) && p > q * (a - x) && p < q * (b - x)) {
+        e = d;
+        d = p / q;
+        golden = false;
+        const double u = x + d;
+        if (u - a < 2.0 * tol || b - u < 2.0 * tol) d = x < m ? tol : -tol;
+      }
+    }
+    if (golden) {
+      e = (x < m ? b : a) - x;
+      d = c * e;
+    }
+    const double u = std::abs(d) >= tol ? x + d : x + (d > 0.0 ? tol : -tol);
+    const double fu = f(u);
+    if (fu <= fx) {
+      (u < x ? b : a) = x;
+      v = w; fv = fw; w = x; fw = fx; x = u; fx = fu;
     } else {
-      a = x1; fa = f1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = f(x2); keep(x2, f2);
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x) { v = w; fv = fw; w = u; fw = fu; }
+      else if (fu <= fv || v == x || v == w) { v = u; fv = fu; }
     }
   }
-  // Parabola through the lowest interior point and its two neighbours in the bracket.
-  double p0 = a, q0 = fa, p1 = x1, q1 = f1, p2 = x2, q2 = f2;
-  if (f2 < f1) { p0 = x1; q0 = f1; p1 = x2; q1 = f2; p2 = b; q2 = fb; }
-  if (std::isfinite(q0) && std::isfinite(q1) && std::isfinite(q2)) {
-    const double d0 = p1 - p0, d2 = p1 - p2;
-    const double num = d0 * d0 * (q1 - q2) - d2 * d2 * (q1 - q0);
-    const double den = d0 * (q1 - q2) - d2 * (q1 - q0);
-    if (den != 0.0) {
-      const double x = p1 - 0.5 * num / den;
-      if (x > p0 && x < p2) keep(x, f(x));
-    }
-  }
-  *f_best = best_f;
-  return best_x;
+  *f_best = fx;
+  return x;
 }
 
 // Peak velocity and acceleration a profile with bounds (V, A, J) reaches over D: a
@@ -293,8 +318,7 @@ void reached_peaks(double D, double V, double A, double J, double* v_peak, doubl
 }
 
 // The fast search: the same nested minimisation over V and A, but on brackets cut down to
-// the lower-bound profile's peaks (see reached_peaks) and with few golden steps each,
-// finished by a parabolic step. Every candidate is feasible by construction (J from
+// the lower-bound profile's peaks (see reached_peaks) and by Brent's method per level. Every candidate is feasible by construction (J from
 // jerk_cap), so the iteration counts only trade duration for planning time.
 Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A_lb, double J_lb) {
   double v_peak, a_peak;
@@ -303,10 +327,14 @@ Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A
   const double A_cap = a_peak * (1.0 + 1e-12);
   auto best_A = [&](double V, double* duration) {
     // A above sqrt(J V) is clamped by the profile (eq. 4.68): not worth trying.
-    const double A_hi = std::min({ctx.A_hi(V), A_cap, std::sqrt(J_lb * V) * (1.0 + 1e-12)});
+    const double A_jerk = acceleration_cap_from_jerk(ctx.h, ctx.limits.linear_jerk, V);
+    const double A_other = std::min({ctx.caps.A, acceleration_cap(ctx.h, ctx.limits.linear_acceleration, V), A_cap,
+                                     std::sqrt(J_lb * V) * (1.0 + 1e-12)});
+    const double A_hi = std::min(A_jerk, A_other);
     if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
     auto T_of_A = [&](double A) { return ctx.T_of(V, A); };
-    return golden_parabolic_minimise(T_of_A, 0.0, A_hi, kFastInnerIterations, duration);
+    // At A_jerk the largest feasible J is 0 (infinite duration): hi is then not worth trying.
+    return brent_minimise(T_of_A, 0.0, A_hi, A_other < A_jerk, kFastTolerance, kFastMaxEvaluations, duration);
   };
   auto T_of_V = [&](double V) {
     if (!(V > 0.0)) return kInf;
@@ -316,7 +344,7 @@ Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A
   };
   Choice c;
   double T_V;
-  c.V = golden_parabolic_minimise(T_of_V, 0.0, V_hi, kFastOuterIterations, &T_V);
+  c.V = brent_minimise(T_of_V, 0.0, V_hi, true, kFastTolerance, kFastMaxEvaluations, &T_V);
   c.A = best_A(c.V, &c.T);
   c.J = ctx.J_of(c.V, c.A);
   return c;

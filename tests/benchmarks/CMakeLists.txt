@@ -1,5 +1,10 @@
 # C++ benchmarks (POSEMOTION_BUILD_BENCHMARKS=ON): compare against the reference libraries in
 # the same run. They need OpenCV contrib (cv::linemod); the library itself never does.
+
+# Motion planning: fast screw search against the reference nested golden search.
+add_executable(bench_motion_plan bench_motion_plan.cpp)
+target_link_libraries(bench_motion_plan PRIVATE posemotion_motion)
+
 find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs rgbd)
 if(OpenCV_rgbd_FOUND OR TARGET opencv_rgbd)
   add_executable(bench_linemod bench_linemod.cpp)
