@@ -20,6 +20,10 @@ constexpr int kInnerIterations = 12;
 // bracket (the duration error is quadratic in it near the minimum) or this many steps.
 constexpr double kFastTolerance = 1e-3;
 constexpr int kFastMaxEvaluations = 12;
+// Warm-started inner searches (V within w V_best of the best V so far): bracket
+// [A / (1 + w), A (1 + w)] around the best A so far, searched to this fraction of its width.
+constexpr double kWarmWidth = 0.1;
+constexpr double kWarmTolerance = 5e-3;
 
 // Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
 // violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.
@@ -325,6 +329,7 @@ Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A
   reached_peaks(ctx.theta, V_top, A_lb, J_lb, &v_peak, &a_peak);
   V_hi = std::min(V_hi, v_peak * (1.0 + 1e-12));
   const double A_cap = a_peak * (1.0 + 1e-12);
+  Choice best;  // best (V, A) evaluated so far; its A warm-starts the next inner search
   auto best_A = [&](double V, double* duration) {
     // A above sqrt(J V) is clamped by the profile (eq. 4.68): not worth trying.
     const double A_jerk = acceleration_cap_from_jerk(ctx.h, ctx.limits.linear_jerk, V);
@@ -334,20 +339,31 @@ Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A
     if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
     auto T_of_A = [&](double A) { return ctx.T_of(V, A); };
     // At A_jerk the largest feasible J is 0 (infinite duration): hi is then not worth trying.
-    return brent_minimise(T_of_A, 0.0, A_hi, A_other < A_jerk, kFastTolerance, kFastMaxEvaluations, duration);
+    const bool try_hi = A_other < A_jerk;
+    if (best.A > 0.0 && std::abs(V - best.V) < kWarmWidth * best.V) {
+      // The minimiser moves little between nearby V: search around the best A so far, and
+      // search the whole bracket only when the answer lands on the narrow bracket's edge.
+      const double lo = best.A / (1.0 + kWarmWidth), hi = std::min(A_hi, best.A * (1.0 + kWarmWidth));
+      if (lo < hi) {
+        double T;
+        const double A = brent_minimise(T_of_A, lo, hi, try_hi && hi == A_hi, kWarmTolerance, kFastMaxEvaluations, &T);
+        const double edge = 2.0 * kWarmTolerance * (hi - lo);
+        if (A > lo + edge && (hi == A_hi || A < hi - edge)) { *duration = T; return A; }
+      }
+    }
+    return brent_minimise(T_of_A, 0.0, A_hi, try_hi, kFastTolerance, kFastMaxEvaluations, duration);
   };
   auto T_of_V = [&](double V) {
     if (!(V > 0.0)) return kInf;
     double T;
-    best_A(V, &T);
+    const double A = best_A(V, &T);
+    if (T < best.T) best = {V, A, 0.0, T};
     return T;
   };
-  Choice c;
   double T_V;
-  c.V = brent_minimise(T_of_V, 0.0, V_hi, true, kFastTolerance, kFastMaxEvaluations, &T_V);
-  c.A = best_A(c.V, &c.T);
-  c.J = ctx.J_of(c.V, c.A);
-  return c;
+  brent_minimise(T_of_V, 0.0, V_hi, true, kFastTolerance, kFastMaxEvaluations, &T_V);
+  if (best.A > 0.0) best.J = ctx.J_of(best.V, best.A);
+  return best;
 }
 
 }  // namespace
