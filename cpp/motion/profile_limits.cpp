@@ -22,8 +22,8 @@ constexpr double kFastTolerance = 1e-3;
 constexpr int kFastMaxEvaluations = 12;
 // Warm-started inner searches (V within w V_best of the best V so far): bracket
 // [A / (1 + w), A (1 + w)] around the best A so far, searched to this fraction of its width.
-constexpr double kWarmWidth = 0.1;
-constexpr double kWarmTolerance = 5e-3;
+constexpr double kWarmWidth = 0.05;
+constexpr double kWarmTolerance = 1e-2;
 
 // Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
 // violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.

@@ -24,10 +24,18 @@
 // These hold over the whole path, whatever its angle. (V, A, J) are chosen inside this
 // feasible set to minimise the profile's duration: the greedy choice (largest V, then
 // largest A at V, then largest J) is kept when its duration is within 1e-4 of a lower
-// bound (the same problem without centripetal terms), otherwise a nested golden-section
-// search over V and A (J then at its largest feasible value) runs and the better choice is
-// kept. Screws are therefore safe but not exactly time-optimal: the bounds are worst cases
-// over the path; duration_lower_bound bounds the loss.
+// bound (the same problem without centripetal terms), otherwise a nested search over V and
+// A (J then at its largest feasible value, so every candidate is feasible by construction)
+// runs and the better choice is kept. The search (ScrewSearch::Fast) uses that a profile is
+// unchanged when its bounds are lowered to the peaks it reaches, so the optimum reaches its
+// V and A and both lie below the lower-bound profile's peaks, and A <= sqrt(J V) (eq. 4.68);
+// on these brackets it runs Brent's method per level, tries the bracket's top first when a
+// limit may bind there, and warm-starts the inner search around the best A found for a
+// nearby V. The first planner's nested golden sections (12 x 12) are kept as
+// ScrewSearch::NestedGolden, the reference of the property test and the benchmark
+// (tests/benchmarks/bench_motion_plan.cpp). Screws are therefore safe but not exactly
+// time-optimal: the bounds are worst cases over the path; duration_lower_bound bounds the
+// loss.
 #include "motion/motion_limits.hpp"
 #include "motion/screw_path.hpp"
 

@@ -3,7 +3,10 @@
 // reported), planning one Motion per case type and the screw search alone with the fast
 // search (ScrewSearch::Fast, the default) against the first planner's nested golden
 // sections (ScrewSearch::NestedGolden) in the same run, with the planned durations of both.
-// Poses: the report's bottle-pouring example (python/posemotion/report_example.py).
+// Poses: the report's bottle-pouring example (python/posemotion/report_example.py), then
+// random screws whose greedy choice is not near-optimal (searched), drawn like the property
+// test's (tests/cpp/motion/test_motion_property.cpp): per-case time percentiles and the
+// ratio of planned durations fast / reference.
 //
 // Usage: build/bench/tests/benchmarks/bench_motion_plan [repeats]
 #include <time.h>
@@ -12,7 +15,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <random>
 #include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 #include "motion/motion.hpp"
 
@@ -96,6 +103,50 @@ int main(int argc, char** argv) {
                 t_fast, t_ref, t_ref / t_fast, T_fast, T_ref, T_fast / T_ref,
                 motion.profile_limits().searched ? "yes" : "no");
   }
+
+  // Random searched screws.
+  std::mt19937_64 rng(20261213);
+  auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  auto decade = [&](double lo, double hi) { return std::pow(10.0, uniform(lo, hi)); };
+  auto unit = [&] {
+    std::normal_distribution<double> nd(0.0, 1.0);
+    return Eigen::Vector3d(nd(rng), nd(rng), nd(rng)).normalized();
+  };
+  auto limit = [&] {
+    const double scale = decade(-3.0, 3.0);
+    if (uniform(0, 1) < 0.5) return m::Limit::norm(scale);
+    return m::Limit::axes({scale * decade(0, 1), scale * decade(0, 1), scale * decade(0, 1)});
+  };
+  const int wanted = 300;
+  std::vector<double> t_fast, t_ref, ratio;
+  for (int tries = 0; static_cast<int>(t_fast.size()) < wanted && tries < 100 * wanted; ++tries) {
+    Eigen::Matrix4d A = Eigen::Matrix4d::Identity(), B = Eigen::Matrix4d::Identity();
+    A.topLeftCorner<3, 3>() = Eigen::AngleAxisd(uniform(0, 3.14159), unit()).toRotationMatrix();
+    B.topLeftCorner<3, 3>() = Eigen::AngleAxisd(uniform(0.01, 3.14159), unit()).toRotationMatrix() * A.topLeftCorner<3, 3>();
+    B.topRightCorner<3, 1>() = decade(-2, 0.3) * unit();
+    const m::MotionLimits lim{limit(), limit(), limit(), limit(), limit(), limit()};
+    const m::Motion motion(A, B, lim);
+    if (!motion.profile_limits().searched) continue;
+    t_fast.push_back(min_ns_per_call([&] { return m::Motion(A, B, lim).duration(); }, 100, 3, &sink));
+    const m::ProfileLimits ref = m::choose_profile_limits(motion.path(), lim, m::ScrewSearch::NestedGolden);
+    t_ref.push_back(t_fast.back() - min_ns_per_call([&] { return m::choose_profile_limits(motion.path(), lim).velocity; }, 100, 3, &sink) +
+                    min_ns_per_call([&] { return m::choose_profile_limits(motion.path(), lim, m::ScrewSearch::NestedGolden).velocity; }, 20, 3, &sink));
+    ratio.push_back(motion.duration() /
+                    m::SoftMotionProfile::duration_of(motion.screw().angle, ref.velocity, ref.acceleration, ref.jerk));
+  }
+  auto pct = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+  };
+  std::printf("\n%zu random searched screws: plan one Motion, CPU ns (reference = same Motion with the nested\n"
+              "golden search instead):\n", t_fast.size());
+  std::printf("%-28s | %10s | %10s | %10s | %10s\n", "", "median", "p90", "p99", "max");
+  std::printf("%-28s | %10.1f | %10.1f | %10.1f | %10.1f\n", "fast (default)", pct(t_fast, 0.5), pct(t_fast, 0.9),
+              pct(t_fast, 0.99), pct(t_fast, 1.0));
+  std::printf("%-28s | %10.1f | %10.1f | %10.1f | %10.1f\n", "reference (nested golden)", pct(t_ref, 0.5), pct(t_ref, 0.9),
+              pct(t_ref, 0.99), pct(t_ref, 1.0));
+  std::printf("%-28s | %10.6f | %10.6f | %10.6f | %10.6f  (min %.6f)\n", "duration fast / reference", pct(ratio, 0.5),
+              pct(ratio, 0.9), pct(ratio, 0.99), pct(ratio, 1.0), pct(ratio, 0.0));
   std::printf("(checksum %g)\n", sink);
   return 0;
 }
