@@ -7,7 +7,13 @@
 * the same 1-DoF rest-to-rest problem solved by Ruckig (PyPI `ruckig`, Python binding),
   beside posemotion's Python call, with the ratio;
 * optionally (--property-cases N, default 1e7) the C++ randomized property test at size N
-  (needs build/cpp/tests/cpp/test_motion from `make test-cpp`).
+  (needs build/cpp/tests/cpp/test_motion from `make test-cpp`);
+* when built, the C++ planning benchmark bench_motion_plan (CPU time, fast screw search
+  against the first planner's nested golden search, random searched screws; build with
+  cmake -B build/bench -DPOSEMOTION_BUILD_BENCHMARKS=ON, target bench_motion_plan).
+
+Planning times here are wall-clock loops inside C++, the minimum over --repeats runs (the
+machine may be shared; bench_motion_plan reports CPU time).
 
 Usage: .venv/bin/python tests/benchmarks/bench_motion.py [--property-cases N] [--quick]
 """
@@ -44,6 +50,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--property-cases", type=int, default=10_000_000)
     ap.add_argument("--quick", action="store_true", help="fewer iterations")
+    ap.add_argument("--repeats", type=int, default=5, help="planning timings: minimum over this many runs")
     args = ap.parse_args()
     k = 10 if args.quick else 1
     rows = []
@@ -55,9 +62,10 @@ def main() -> None:
         "screw, helix bounds binding (H0->H1)": ("H0", "H1", limits()),
     }
     for name, (a, b, lim) in cases.items():
-        r = _core.benchmark_motion(P[a], P[b], lim, plans=200_000 // k if "binding" not in name else 20_000 // k,
-                                   samples=10)
-        rows.append((f"plan one motion, C++: {name}", f"{r['plan_ns'] / 1e3:.3f} us", "target < 2 us"))
+        plan_ns = min(_core.benchmark_motion(P[a], P[b], lim, plans=100_000 // k, samples=10)["plan_ns"]
+                      for _ in range(max(1, args.repeats)))
+        rows.append((f"plan one motion, C++: {name}", f"{plan_ns / 1e3:.3f} us",
+                     f"target < 2 us (min of {max(1, args.repeats)} runs)"))
 
     r = _core.benchmark_motion(P["H0"], P["H1"], limits(), plans=1, samples=4_000_000 // k)
     rows.append(("set-points/s, C++, full (pose+twist+acc+jerk), screw", f"{1e9 / r['setpoint_ns']:.3g} /s",
@@ -107,6 +115,13 @@ def main() -> None:
     print("-" * (width + 50))
     for name, value, note in rows:
         print(f"{name:<{width}} | {value:>22} | {note}")
+
+    plan_exe = ROOT / "build" / "bench" / "tests" / "benchmarks" / "bench_motion_plan"
+    if plan_exe.exists():
+        out = subprocess.run([str(plan_exe)], capture_output=True, text=True)
+        print(f"\n{plan_exe.name} (C++, CPU time):\n{out.stdout}")
+    else:
+        print(f"\n{plan_exe.name} not built (cmake -B build/bench -DPOSEMOTION_BUILD_BENCHMARKS=ON)")
 
     if args.property_cases > 0:
         exe = ROOT / "build" / "cpp" / "tests" / "cpp" / "test_motion"
