@@ -16,6 +16,14 @@ constexpr int kOuterIterations = 12;
 // A greedy screw choice within this relative margin of the duration lower bound is kept.
 constexpr double kGreedyTolerance = 1e-4;
 constexpr int kInnerIterations = 12;
+// The fast search (fast_search): Brent's method per level, to this fraction of the
+// bracket (the duration error is quadratic in it near the minimum) or this many steps.
+constexpr double kFastTolerance = 1e-3;
+constexpr int kFastMaxEvaluations = 12;
+// Warm-started inner searches (V within w V_best of the best V so far): bracket
+// [A / (1 + w), A (1 + w)] around the best A so far, searched to this fraction of its width.
+constexpr double kWarmWidth = 0.05;
+constexpr double kWarmTolerance = 1e-2;
 
 // Largest x >= 0 with P sqrt(x^2 + c2) + Q x <= a (P, Q >= 0, a > 0); -1 if even x = 0
 // violates it. From (Q^2 - P^2) x^2 - 2 a Q x + a^2 - P^2 c2 = 0, rationalised.
@@ -179,6 +187,185 @@ double golden_minimise(F f, double lo, double hi, int iterations) {
   return best_x;
 }
 
+// What the screw searches share: the helix, the limits, the angular caps and the angle.
+struct SearchContext {
+  const Helix& h;
+  const MotionLimits& limits;
+  Caps caps;
+  double theta;
+
+  // Largest A worth trying at velocity bound V (-1 or 0: none).
+  double A_hi(double V) const {
+    return std::min({caps.A, acceleration_cap(h, limits.linear_acceleration, V),
+                     acceleration_cap_from_jerk(h, limits.linear_jerk, V)});
+  }
+  // J at its largest feasible value for (V, A); -1 when none.
+  double J_of(double V, double A) const {
+    return std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+  }
+  // Duration with J at its largest feasible value (inf when infeasible).
+  double T_of(double V, double A) const {
+    if (!(A > 0.0)) return kInf;
+    const double J = J_of(V, A);
+    return J > 0.0 ? SoftMotionProfile::duration_of(theta, V, A, J) : kInf;
+  }
+};
+
+struct Choice {
+  double V = 0.0, A = 0.0, J = 0.0, T = kInf;
+};
+
+// The first planner's search (kept as the reference of tests and benchmarks): nested
+// golden sections, 12 iterations each, over V in (0, V_hi] and A in (0, A_hi(V)].
+Choice nested_golden_search(const SearchContext& ctx, double V_hi) {
+  auto best_A = [&](double V, double* duration) {
+    const double A_hi = ctx.A_hi(V);
+    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
+    auto T_of_A = [&](double A) { return ctx.T_of(V, A); };
+    const double A = golden_minimise(T_of_A, 0.0, A_hi, kInnerIterations);
+    *duration = T_of_A(A);
+    return A;
+  };
+  auto T_of_V = [&](double V) {
+    if (!(V > 0.0)) return kInf;
+    double T;
+    best_A(V, &T);
+    return T;
+  };
+  Choice c;
+  c.V = golden_minimise(T_of_V, 0.0, V_hi, kOuterIterations);
+  c.A = best_A(c.V, &c.T);
+  c.J = ctx.J_of(c.V, c.A);
+  return c;
+}
+
+// Minimisation of a unimodal f on [lo, hi] in few evaluations. When the minimum may be at
+// hi (a limit binding: try_hi), hi and a point just below it are tried first; otherwise,
+// or when f still decreases below hi, Brent's method (parabolic steps through the three
+// best points, golden-section steps when those do not shrink the bracket: R. P. Brent,
+// Algorithms for Minimization without Derivatives, 1973, ch. 5) runs to an absolute
+// tolerance tol_rel (hi - lo) or max_evals evaluations. Returns the best argument
+// evaluated and its value in *f_best.
+template <class F>
+double brent_minimise(F f, double lo, double hi, bool try_hi, double tol_rel, int max_evals,
+                      double* f_best) {
+  constexpr double c = 0.3819660112501051;  // 2 - golden ratio
+  const double tol = tol_rel * (hi - lo);
+  double a = lo, b = hi, x, w, v, fx, fw, fv;
+  if (try_hi) {
+    const double near = hi - tol;
+    const double f_hi = f(hi), f_near = f(near);
+    if (f_hi <= f_near) { *f_best = f_hi; return hi; }
+    b = near;
+    x = near; fx = f_near;
+    w = v = hi; fw = fv = f_hi;
+  } else {
+    x = w = v = a + c * (b - a);
+    fx = fw = fv = f(x);
+  }
+  double d = 0.0, e = 0.0;
+  for (int it = 0; it < max_evals; ++it) {
+    const double m = 0.5 * (a + b);
+    if (std::abs(x - m) <= 2.0 * tol - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::abs(e) > tol) {
+      // Vertex of the parabola through (v, fv), (w, fw), (x, fx) as x + p / q; NaN (from
+      // infinite values) fails every test below and falls back to golden section.
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p; else q = -q;
+      if (std::abs(p) < std::abs(0.5 * q * e) && p > q * (a - x) && p < q * (b - x)) {
+        e = d;
+        d = p / q;
+        golden = false;
+        const double u = x + d;
+        if (u - a < 2.0 * tol || b - u < 2.0 * tol) d = x < m ? tol : -tol;
+      }
+    }
+    if (golden) {
+      e = (x < m ? b : a) - x;
+      d = c * e;
+    }
+    const double u = std::abs(d) >= tol ? x + d : x + (d > 0.0 ? tol : -tol);
+    const double fu = f(u);
+    if (fu <= fx) {
+      (u < x ? b : a) = x;
+      v = w; fv = fw; w = x; fw = fx; x = u; fx = fu;
+    } else {
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x) { v = w; fv = fw; w = u; fw = fu; }
+      else if (fu <= fv || v == x || v == w) { v = u; fv = fu; }
+    }
+  }
+  *f_best = fx;
+  return x;
+}
+
+// Peak velocity and acceleration a profile with bounds (V, A, J) reaches over D: a
+// profile is unchanged when its bounds are lowered to what it reaches, and the duration
+// only grows when the bounds are lowered, so the optimum reaches its bounds and lies
+// below the lower-bound profile's peaks (rest to rest, eq. 4.57-4.68).
+void reached_peaks(double D, double V, double A, double J, double* v_peak, double* a_peak) {
+  A = std::min(A, std::sqrt(J * V));
+  if (D >= V * V / A + A * V / J) { *v_peak = V; *a_peak = A; return; }
+  if (D >= 2.0 * A * A * A / (J * J)) {
+    // Trapezoidal acceleration without cruise: v_peak = A (t_a + t_j).
+    const double t_j = A / J;
+    const double t_a = std::sqrt(0.25 * t_j * t_j + D / A) - 1.5 * t_j;
+    *v_peak = A * (std::max(0.0, t_a) + t_j);
+    *a_peak = A;
+    return;
+  }
+  const double t_j = std::cbrt(D / (2.0 * J));
+  *v_peak = J * t_j * t_j;
+  *a_peak = J * t_j;
+}
+
+// The fast search: the same nested minimisation over V and A, but on brackets cut down to
+// the lower-bound profile's peaks (see reached_peaks) and by Brent's method per level. Every candidate is feasible by construction (J from
+// jerk_cap), so the iteration counts only trade duration for planning time.
+Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A_lb, double J_lb) {
+  double v_peak, a_peak;
+  reached_peaks(ctx.theta, V_top, A_lb, J_lb, &v_peak, &a_peak);
+  V_hi = std::min(V_hi, v_peak * (1.0 + 1e-12));
+  const double A_cap = a_peak * (1.0 + 1e-12);
+  Choice best;  // best (V, A) evaluated so far; its A warm-starts the next inner search
+  auto best_A = [&](double V, double* duration) {
+    // A above sqrt(J V) is clamped by the profile (eq. 4.68): not worth trying.
+    const double A_jerk = acceleration_cap_from_jerk(ctx.h, ctx.limits.linear_jerk, V);
+    const double A_other = std::min({ctx.caps.A, acceleration_cap(ctx.h, ctx.limits.linear_acceleration, V), A_cap,
+                                     std::sqrt(J_lb * V) * (1.0 + 1e-12)});
+    const double A_hi = std::min(A_jerk, A_other);
+    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
+    auto T_of_A = [&](double A) { return ctx.T_of(V, A); };
+    // At A_jerk the largest feasible J is 0 (infinite duration): hi is then not worth trying.
+    const bool try_hi = A_other < A_jerk;
+    if (best.A > 0.0 && std::abs(V - best.V) < kWarmWidth * best.V) {
+      // The minimiser moves little between nearby V: search around the best A so far, and
+      // search the whole bracket only when the answer lands on the narrow bracket's edge.
+      const double lo = best.A / (1.0 + kWarmWidth), hi = std::min(A_hi, best.A * (1.0 + kWarmWidth));
+      if (lo < hi) {
+        double T;
+        const double A = brent_minimise(T_of_A, lo, hi, try_hi && hi == A_hi, kWarmTolerance, kFastMaxEvaluations, &T);
+        const double edge = 2.0 * kWarmTolerance * (hi - lo);
+        if (A > lo + edge && (hi == A_hi || A < hi - edge)) { *duration = T; return A; }
+      }
+    }
+    return brent_minimise(T_of_A, 0.0, A_hi, try_hi, kFastTolerance, kFastMaxEvaluations, duration);
+  };
+  auto T_of_V = [&](double V) {
+    if (!(V > 0.0)) return kInf;
+    double T;
+    const double A = best_A(V, &T);
+    if (T < best.T) best = {V, A, 0.0, T};
+    return T;
+  };
+  double T_V;
+  brent_minimise(T_of_V, 0.0, V_hi, true, kFastTolerance, kFastMaxEvaluations, &T_V);
+  if (best.A > 0.0) best.J = ctx.J_of(best.V, best.A);
+  return best;
+}
+
 }  // namespace
 
 double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V,
@@ -213,7 +400,8 @@ bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limit
   return helix_limit_ratio(screw, limits, V, A, J, nullptr) <= 1.0 + rel;
 }
 
-ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits) {
+ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits,
+                                    ScrewSearch method) {
   ProfileLimits out;
   if (path.kind == MotionKind::None) return out;
   if (path.kind == MotionKind::Linear) {
@@ -255,34 +443,15 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
     }
   }
   out.searched = true;
+  const SearchContext ctx{h, limits, caps, theta};
   const double V_hi = std::min(V_top, centripetal_velocity_cap(h, limits.linear_acceleration,
                                                                limits.linear_jerk));
-  auto best_A = [&](double V, double* duration) {
-    const double A_hi = std::min({caps.A, acceleration_cap(h, limits.linear_acceleration, V),
-                                  acceleration_cap_from_jerk(h, limits.linear_jerk, V)});
-    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
-    auto T_of_A = [&](double A) {
-      if (!(A > 0.0)) return kInf;
-      const double J = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
-      return J > 0.0 ? SoftMotionProfile::duration_of(theta, V, A, J) : kInf;
-    };
-    const double A = golden_minimise(T_of_A, 0.0, A_hi, kInnerIterations);
-    *duration = T_of_A(A);
-    return A;
-  };
-  auto T_of_V = [&](double V) {
-    if (!(V > 0.0)) return kInf;
-    double T;
-    best_A(V, &T);
-    return T;
-  };
-  const double V = golden_minimise(T_of_V, 0.0, V_hi, kOuterIterations);
-  double T;
-  const double A = best_A(V, &T);
-  if (T < best_T) {
-    out.velocity = V;
-    out.acceleration = A;
-    out.jerk = std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
+  const Choice c = method == ScrewSearch::NestedGolden ? nested_golden_search(ctx, V_hi)
+                                                       : fast_search(ctx, V_hi, V_top, A_lb, J_lb);
+  if (c.T < best_T) {
+    out.velocity = c.V;
+    out.acceleration = c.A;
+    out.jerk = c.J;
   }
   return out;
 }
