@@ -59,7 +59,8 @@ class PoseErrors:
     translation_mm: float  # against the ArUco ground truth (its depth is ~37 mm off)
     reprojection_px: float  # mean pixel distance of the model's points, best spin about the axis (acceptance)
     reprojection_plain_px: float  # the same without the spin (point-to-same-point)
-    depth_residual_mm: float  # median |rendered - measured| depth over the estimate's silhouette
+    depth_residual_mm: float  # |median(measured - rendered)| depth over the estimate's silhouette
+    depth_residual_abs_mm: float  # median |measured - rendered|: offset plus the sensor's noise
     depth_residual_gt_mm: float  # the same for the ground-truth pose
     depth_pixels: int  # pixels where both the render and the sensor have depth
 
@@ -76,18 +77,28 @@ def _project(X: np.ndarray, T: np.ndarray, K: np.ndarray) -> np.ndarray:
     return uvw[:, :2] / uvw[:, 2:3]
 
 
-def depth_residual_mm(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, depth_mm: np.ndarray) -> tuple[float, int]:
-    """Median |rendered - measured| depth (mm) over the pixels of the rendered silhouette where the
-    sensor has a measurement, and the number of those pixels (``nan, 0`` if there are none)."""
+def depth_residuals_mm(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, depth_mm: np.ndarray) -> np.ndarray:
+    """measured - rendered depth (mm) at the pixels of the rendered silhouette where the sensor
+    has a measurement (empty if there are none)."""
     H, W = depth_mm.shape
     r = render(mesh, T_cam_obj, K, (W, H), crop=True, normals=False, color=False)
     x0, y0 = r.offset
     rendered = r.depth_mm.astype(np.float64)
     measured = depth_mm[y0:y0 + rendered.shape[0], x0:x0 + rendered.shape[1]].astype(np.float64)
     both = (rendered > 0) & (measured > 0)
-    if not both.any():
+    return measured[both] - rendered[both]
+
+
+def depth_residual_mm(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, depth_mm: np.ndarray) -> tuple[float, int]:
+    """How far the pose's visible surface lies from the measured one: |median(measured -
+    rendered)| (mm) over the rendered silhouette, and the number of pixels (``nan, 0`` if
+    none). The signed median is the surface's offset, the way the ground truth's 37 mm was
+    measured; the median of absolute residuals would add the sensor's noise (about +-25 mm
+    on this metal part), which no pose can remove."""
+    r = depth_residuals_mm(mesh, T_cam_obj, K, depth_mm)
+    if r.size == 0:
         return float("nan"), 0
-    return float(np.median(np.abs(rendered[both] - measured[both]))), int(both.sum())
+    return float(abs(np.median(r))), int(r.size)
 
 
 def pose_errors(T_est, T_gt, mesh: Mesh, K, depth_mm: np.ndarray, axis=BEARING_AXIS) -> PoseErrors:
@@ -123,6 +134,8 @@ def pose_errors(T_est, T_gt, mesh: Mesh, K, depth_mm: np.ndarray, axis=BEARING_A
     reproj = min(reprojection(spin(best)), reproj_plain)
     res, n = depth_residual_mm(mesh, T_est, K, depth_mm)
     res_gt, _ = depth_residual_mm(mesh, T_gt, K, depth_mm)
+    r_all = depth_residuals_mm(mesh, T_est, K, depth_mm)
+    res_abs = float(np.median(np.abs(r_all))) if r_all.size else float("nan")
     return PoseErrors(
         rotation_deg=metrics.rotation_error_deg(T_est, T_gt),
         axis_rotation_deg=axis_angle,
@@ -130,6 +143,7 @@ def pose_errors(T_est, T_gt, mesh: Mesh, K, depth_mm: np.ndarray, axis=BEARING_A
         reprojection_px=reproj,
         reprojection_plain_px=reproj_plain,
         depth_residual_mm=res,
+        depth_residual_abs_mm=res_abs,
         depth_residual_gt_mm=res_gt,
         depth_pixels=n,
     )

@@ -201,44 +201,16 @@ def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
 
 
 def bearing_errors(T_cam_obj: np.ndarray, frame: Optional[BearingFrame] = None, mesh: Optional[Mesh] = None) -> dict:
-    """How far a bearing pose is from the frame's ArUco ground truth, symmetry-aware:
-    ``axis_deg`` (angle between the model y axes), ``rotation_deg`` (full angle, for
-    information), ``reprojection_px`` (mean image distance of the model points, minimised
-    over rotations about the axis, 1-degree steps), ``depth_residual_mm`` (median |measured
-    - rendered| depth over the visible surface pixels within 7.5 mm; the ground truth's own
-    depth is ~37 mm off the sensor's, so depth is judged against the sensor)."""
-    from . import metrics
+    """How far a bearing pose is from the frame's ArUco ground truth, symmetry-aware: the
+    demo's measures (`posemotion.demo.pose_errors`) as a dict: ``axis_deg`` (angle between
+    the model y axes), ``rotation_deg`` (full angle, for information), ``reprojection_px``
+    (mean image distance of the model points after the best spin about the axis),
+    ``depth_residual_mm`` (|median(measured - rendered)| over the visible surface; the ground
+    truth's own depth is ~37 mm off the sensor's, so depth is judged against the sensor)."""
+    from .demo import pose_errors
 
     frame = frame if frame is not None else BearingFrame()
     mesh = mesh if mesh is not None else Mesh.load(frame.model_path, scale=0.001)
-    T = _core.validate_pose(np.asarray(T_cam_obj, dtype=np.float64), "T_cam_obj")
-    Tg, K, P = frame.T_cam_obj, frame.K, mesh.vertices
-
-    def proj(M):
-        X = P @ M[:3, :3].T + M[:3, 3]
-        return X[:, :2] / X[:, 2:] * [K[0, 0], K[1, 1]] + K[:2, 2]
-
-    ref = proj(Tg)
-    best = math.inf
-    for a in np.radians(np.arange(0.0, 360.0, 1.0)):
-        R = np.eye(4)
-        R[:3, :3] = [[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]]
-        best = min(best, float(np.linalg.norm(proj(T @ R) - ref, axis=1).mean()))
-    est = PoseEstimator(_EmptyDetector(), {BEARING_CLASS: mesh}, depth_tolerance=0.015)
-    _, med = est.depth_agreement(BEARING_CLASS, T, frame.depth, K)
-    return {"axis_deg": math.degrees(math.acos(float(np.clip(T[:3, 1] @ Tg[:3, 1], -1.0, 1.0)))),
-            "rotation_deg": metrics.rotation_error_deg(T, Tg), "reprojection_px": best,
-            "depth_residual_mm": 1000.0 * med}
-
-
-class _EmptyDetector:
-    """Stands in for a detector where only PoseEstimator's geometry helpers are used."""
-
-    class_ids: list = []
-    modalities = ("color_gradient",)
-
-    def match(self, *a, **k):
-        return []
-
-    def template_info(self, tid):
-        raise ValueError("detector: empty")
+    e = pose_errors(T_cam_obj, frame.T_cam_obj, mesh, frame.K, frame.depth)
+    return {"axis_deg": e.axis_rotation_deg, "rotation_deg": e.rotation_deg,
+            "reprojection_px": e.reprojection_px, "depth_residual_mm": e.depth_residual_mm}
