@@ -13,6 +13,7 @@
 #include "linemod/parallel.hpp"
 #include "linemod/quantize.hpp"
 #include "linemod/response.hpp"
+#include "linemod/window_scores.hpp"
 
 namespace posemotion::linemod {
 namespace {
@@ -159,6 +160,29 @@ bool local_scores(const Prepared& p, const Settings& s, const LevelTemplates& lt
   return true;
 }
 
+// Cells of the band pass worth one window row (8 cells) of window_scores (see match_one).
+constexpr size_t kWindowRowCells = 16;
+
+// The level's features of every modality as pointers into the linear memories at cell (0, 0),
+// and the maxima still to come after each (for window_scores' early stop).
+void feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt, std::vector<FeatureRef>& refs,
+                  std::vector<int>& remaining_after) {
+  refs.clear();
+  for (size_t mi = 0; mi < lt.M; ++mi) {
+    const LinearMemory& lm = p.lm[lt.level][mi];
+    const int T = lm.T;
+    const int fmax = similarity_table(s.modalities[mi], s.opencv_parity).max_score;
+    for (const Feature& f : lt.t(mi).features)
+      refs.push_back({lm.memory(f.label, (f.y % T) * T + f.x % T) + static_cast<size_t>(f.y / T) * lm.Gw + f.x / T, fmax});
+  }
+  remaining_after.resize(refs.size());
+  int rest = 0;
+  for (size_t i = refs.size(); i-- > 0;) {
+    remaining_after[i] = rest;
+    rest += refs[i].max_score;
+  }
+}
+
 void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
                std::vector<Match>& out, std::vector<uint16_t>& acc) {
   const int L = static_cast<int>(s.T.size());
@@ -248,7 +272,12 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
       ry1 = std::max(ry1, w.cy0 + w.ny);
     }
     const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
-    const bool use_full = band_run > 0 && windows.size() * static_cast<size_t>((2 * Rw + 1) * (2 * Rw + 1)) * 8 > band_run;
+    // Cost model (measured with callgrind on the benchmark's templates): a window row costs one
+    // 8-byte load and add per feature, the band one 32-cell AVX2 step per feature but it streams
+    // whole memories through the cache, so a window row is worth about kWindowRowCells band cells.
+    size_t window_rows = 0;
+    for (const Window& w : windows) window_rows += static_cast<size_t>(w.ny) * ((w.nx + 7) / 8);
+    const bool use_full = band_run > 0 && window_rows * kWindowRowCells > band_run;
     std::vector<uint16_t> full;
     if (use_full) {
       full.assign(band_run, 0);
@@ -260,9 +289,16 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
                      band_run);
       }
     }
+    // Default mode, few windows: scores straight from the memories, window by window, with the
+    // exact early stop (see window_scores).
+    std::vector<FeatureRef> refs;
+    std::vector<int> remaining_after;
+    if (!parity && !use_full) feature_refs(p, s, lt, refs, remaining_after);
     for (const Window& w : windows) {
       const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
-      if (use_full) {
+      if (!parity && !use_full) {
+        if (!window_scores(refs, remaining_after, lm.Gw, cx0, cy0, nx, ny, needed, local)) continue;
+      } else if (use_full) {
         local.resize(static_cast<size_t>(nx) * ny);
         for (int r = 0; r < ny; ++r)
           for (int q = 0; q < nx; ++q)

@@ -2,6 +2,7 @@
 
 #include "linemod/parallel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <emmintrin.h>
@@ -223,7 +224,10 @@ void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int n
   lm.Gh = spread.rows / T;
   lm.num_labels = table.num_labels;
   const size_t cells = lm.cells();
-  lm.data.resize(cells * T * T * table.num_labels);  // every byte is written below
+  // Every byte is written below; the 16 bytes of padding let window_scores() read 8 bytes
+  // from the last cell of a memory (zeroed: those lanes are never used).
+  lm.data.resize(cells * T * T * table.num_labels + LinearMemory::kPadding);
+  std::fill(lm.data.end() - LinearMemory::kPadding, lm.data.end(), uint8_t{0});
   std::vector<NibbleTables> tables;
   for (int l = 0; l < table.num_labels; ++l) tables.push_back(nibble_tables(table, l));
   // Per row: split the spread pixels by their column offset dx (one strided pass), then every

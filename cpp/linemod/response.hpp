@@ -42,7 +42,8 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out);
 // at pixel (cx*T + dx, cy*T + dy).
 struct LinearMemory {
   int T = 0, Gw = 0, Gh = 0, num_labels = 0;
-  std::vector<uint8_t> data;
+  std::vector<uint8_t> data;  // the memories, then kPadding zero bytes
+  static constexpr size_t kPadding = 16;
   size_t cells() const { return static_cast<size_t>(Gw) * Gh; }
   const uint8_t* memory(int label, int k) const {
     return data.data() + (static_cast<size_t>(label) * T * T + k) * cells();

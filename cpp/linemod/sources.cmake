@@ -5,6 +5,7 @@ set(COMPONENT_SOURCES
   quantize_normals.cpp
   quantize_color_names.cpp
   response.cpp
+  window_scores.cpp
   train.cpp
   detector.cpp
   serialize.cpp

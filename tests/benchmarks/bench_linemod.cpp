@@ -6,7 +6,12 @@
 // pyramids and linear memories first); matching = full match() minus that.
 //
 //   cmake -S . -B build/bench -DPOSEMOTION_BUILD_BENCHMARKS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
-//   cmake --build build/bench --target bench_linemod && build/bench/tests/benchmarks/bench_linemod [reps [max_sets]]
+//   cmake --build build/bench --target bench_linemod && build/bench/tests/benchmarks/bench_linemod [reps [max_sets [dump]]]
+//
+// `dump` (a file path) writes every posemotion match (template, x, y, raw, similarity) per
+// configuration, frame and thread count, so that two builds can be checked for identical results
+// (`cmp` the files). PM_BENCH_SKIP_OPENCV=1 skips OpenCV's matching (for profiling runs under
+// callgrind; OpenCV is still trained, because its refusals decide which masks are used).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +20,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/rgbd/linemod.hpp>
 #include <random>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -55,17 +61,30 @@ double ms_since(Clock::time_point t0) {
 
 struct Timing {
   double pre = 0, match = 0;
+  double pre_cpu = 0, match_cpu = 0;  // thread CPU time (meaningful single-threaded only)
   size_t found = 0;
 };
 
+// CPU time of the calling thread (ms): on a shared machine the single-threaded runs are
+// compared by this too, since wall time includes waiting for the other users' processes.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+// Best wall time of `reps` runs; `cpu` receives the best thread CPU time.
 template <class F>
-double best_of(int reps, F&& f) {
-  double best = 1e300;
+double best_of(int reps, F&& f, double* cpu = nullptr) {
+  double best = 1e300, best_cpu = 1e300;
   for (int r = 0; r < reps; ++r) {
+    const double c0 = thread_cpu_ms();
     const auto t0 = Clock::now();
     f();
     best = std::min(best, ms_since(t0));
+    best_cpu = std::min(best_cpu, thread_cpu_ms() - c0);
   }
+  if (cpu) *cpu = best_cpu;
   return best;
 }
 
@@ -74,6 +93,9 @@ double best_of(int reps, F&& f) {
 int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 3;
   const int max_sets = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3000;  // quick runs: fewer sets
+  FILE* dump = argc > 3 ? std::fopen(argv[3], "w") : nullptr;
+  const char* skip_env = std::getenv("PM_BENCH_SKIP_OPENCV");
+  const bool skip_opencv = skip_env && std::string(skip_env) == "1";
   cv::setNumThreads(1);  // OpenCV single-threaded (also inside posemotion's blur/Sobel calls)
   const std::vector<View> views = {
       load("tests/data/linemod_rgbd_frames/0000_rgb.png", "tests/data/linemod_rgbd_frames/0000_dep.png"),
@@ -88,6 +110,12 @@ int main(int argc, char** argv) {
   std::printf("%-22s %6s | %8s %8s | %8s %8s | %8s %8s | %8s %8s\n", "", "", "pre ms", "match ms", "pre ms",
               "match ms", "pre ms", "match ms", "total", "total");
 
+  struct CpuRow {
+    const char* name;
+    int sets;
+    Timing pm1, cv;
+  };
+  std::vector<CpuRow> cpu_rows;
   for (int with_normals = 0; with_normals < 2; ++with_normals) {
     lm::Settings s;
     if (with_normals) s.modalities = {lm::Modality::ColorGradient, lm::Modality::DepthNormal};
@@ -139,22 +167,36 @@ int main(int argc, char** argv) {
           ours.set_num_threads(threads);
           ours_empty.set_num_threads(threads);
           Timing& t = threads == 1 ? t1 : t2;
-          const double pre = best_of(reps, [&] { ours_empty.match(f, 80.0f); });
-          const double all = best_of(reps, [&] { mo = ours.match(f, 80.0f); });
+          double pre_cpu = 0, all_cpu = 0;
+          const double pre = best_of(reps, [&] { ours_empty.match(f, 80.0f); }, &pre_cpu);
+          const double all = best_of(reps, [&] { mo = ours.match(f, 80.0f); }, &all_cpu);
           t.pre += pre / views.size();
           t.match += std::max(0.0, all - pre) / views.size();
+          t.pre_cpu += pre_cpu / views.size();
+          t.match_cpu += std::max(0.0, all_cpu - pre_cpu) / views.size();
           t.found += mo.size();
+          if (dump) {
+            std::fprintf(dump, "# %s sets %d frame %zu threads %d matches %zu\n", with_normals ? "gn" : "g", trained,
+                         static_cast<size_t>(&v - views.data()), threads, mo.size());
+            for (const lm::Match& m : mo)
+              std::fprintf(dump, "%d %d %d %d %.4f\n", m.template_id, m.x, m.y, m.raw, m.similarity);
+          }
         }
-        const double pre = best_of(reps, [&] { theirs_empty->match(src, 80.0f, mc); });
-        const double all = best_of(reps, [&] { theirs->match(src, 80.0f, mc); });
+        if (skip_opencv) continue;
+        double pre_cpu = 0, all_cpu = 0;
+        const double pre = best_of(reps, [&] { theirs_empty->match(src, 80.0f, mc); }, &pre_cpu);
+        const double all = best_of(reps, [&] { theirs->match(src, 80.0f, mc); }, &all_cpu);
         tc.pre += pre / views.size();
         tc.match += std::max(0.0, all - pre) / views.size();
+        tc.pre_cpu += pre_cpu / views.size();
+        tc.match_cpu += std::max(0.0, all_cpu - pre_cpu) / views.size();
         tc.found += mc.size();
       }
       std::printf("%-22s %6d | %8.2f %8.2f | %8.2f %8.2f | %8.2f %8.2f | %7.2fx %7.2fx\n",
                   with_normals ? "gradients+normals" : "gradients", trained, t1.pre, t1.match, t2.pre, t2.match,
                   tc.pre, tc.match, (tc.pre + tc.match) / (t1.pre + t1.match),
                   (tc.pre + tc.match) / (t2.pre + t2.match));
+      cpu_rows.push_back({with_normals ? "gradients+normals" : "gradients", trained, t1, tc});
       std::fflush(stdout);
       if (n_sets == 3000)
         std::printf("%-22s training ms/template: posemotion %.2f (full frame in, crops itself), OpenCV %.2f "
@@ -162,5 +204,15 @@ int main(int argc, char** argv) {
                     "", train_ours / trained, train_theirs / trained, t1.found, tc.found);
     }
   }
+  std::printf("\nSingle-threaded runs by thread CPU time (ms per frame; not inflated by the other processes "
+              "on the machine):\n");
+  std::printf("%-22s %6s | %8s %8s | %8s %8s | %8s %8s\n", "modalities", "sets", "pm pre", "pm match", "cv pre",
+              "cv match", "cv/pm", "match");
+  for (const CpuRow& r : cpu_rows)
+    std::printf("%-22s %6d | %8.2f %8.2f | %8.2f %8.2f | %7.2fx %7.2fx\n", r.name, r.sets, r.pm1.pre_cpu,
+                r.pm1.match_cpu, r.cv.pre_cpu, r.cv.match_cpu,
+                (r.cv.pre_cpu + r.cv.match_cpu) / (r.pm1.pre_cpu + r.pm1.match_cpu),
+                r.cv.match_cpu / std::max(1e-9, r.pm1.match_cpu));
+  if (dump) std::fclose(dump);
   return 0;
 }
