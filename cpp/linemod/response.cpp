@@ -181,12 +181,11 @@ void respond_scalar(const uint16_t* s, size_t n, const NibbleTables& nt, uint8_t
   }
 }
 
-// The same with SSSE3 byte shuffles as table lookups (16 pixels per step), as in the paper.
-__attribute__((target("ssse3"))) void respond_ssse3(const uint16_t* s, size_t n, const NibbleTables& nt,
-                                                    uint8_t* out) {
-  const __m128i t0 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[0]));
-  const __m128i t1 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[1]));
-  const __m128i t2 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[2]));
+// All labels of n spread pixels s[i]: out[l][i] = score of label l. The nibble indices of a
+// block of 16 pixels are computed once and shared by every label's three byte shuffles (SSSE3
+// table lookups, as in the paper), so a label costs 3 shuffles, 2 maxima and a store per block.
+__attribute__((target("ssse3"))) void respond_all_ssse3(const uint16_t* s, size_t n, const NibbleTables* nt,
+                                                        int labels, uint8_t* const* out) {
   const __m128i low = _mm_set1_epi16(0x00FF), nib = _mm_set1_epi8(0x0F);
   size_t i = 0;
   for (; i + 16 <= n; i += 16) {
@@ -194,20 +193,29 @@ __attribute__((target("ssse3"))) void respond_ssse3(const uint16_t* s, size_t n,
     const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i + 8));
     const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
     const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
-    const __m128i r0 = _mm_shuffle_epi8(t0, _mm_and_si128(lo, nib));
-    const __m128i r1 = _mm_shuffle_epi8(t1, _mm_and_si128(_mm_srli_epi16(lo, 4), nib));
-    const __m128i r2 = _mm_shuffle_epi8(t2, _mm_and_si128(hi, nib));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+    const __m128i i0 = _mm_and_si128(lo, nib);
+    const __m128i i1 = _mm_and_si128(_mm_srli_epi16(lo, 4), nib);
+    const __m128i i2 = _mm_and_si128(hi, nib);
+    for (int l = 0; l < labels; ++l) {
+      const __m128i r0 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[0])), i0);
+      const __m128i r1 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[1])), i1);
+      const __m128i r2 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[2])), i2);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out[l] + i), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+    }
   }
-  respond_scalar(s + i, n - i, nt, out + i);
+  for (int l = 0; l < labels; ++l) respond_scalar(s + i, n - i, nt[l], out[l] + i);
 }
 
-using RespondFn = void (*)(const uint16_t*, size_t, const NibbleTables&, uint8_t*);
-RespondFn pick_respond() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("ssse3") ? respond_ssse3 : respond_scalar;
+void respond_all_scalar(const uint16_t* s, size_t n, const NibbleTables* nt, int labels, uint8_t* const* out) {
+  for (int l = 0; l < labels; ++l) respond_scalar(s, n, nt[l], out[l]);
 }
-const RespondFn g_respond = pick_respond();
+
+using RespondAllFn = void (*)(const uint16_t*, size_t, const NibbleTables*, int, uint8_t* const*);
+RespondAllFn pick_respond() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("ssse3") ? respond_all_ssse3 : respond_all_scalar;
+}
+const RespondAllFn g_respond = pick_respond();
 
 }  // namespace
 
@@ -243,10 +251,13 @@ void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int n
     }
     const int dy = y % T;
     const size_t row_cell = static_cast<size_t>(y / T) * lm.Gw;
-    for (int l = 0; l < table.num_labels; ++l)
-      for (int dx = 0; dx < T; ++dx)
-        g_respond(split.data() + static_cast<size_t>(dx) * lm.Gw, static_cast<size_t>(lm.Gw), tables[l],
-                  lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell);
+    uint8_t* out[16];
+    for (int dx = 0; dx < T; ++dx) {
+      for (int l = 0; l < table.num_labels; ++l)
+        out[l] = lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell;
+      g_respond(split.data() + static_cast<size_t>(dx) * lm.Gw, static_cast<size_t>(lm.Gw), tables.data(),
+                table.num_labels, out);
+    }
   });
 }
 
