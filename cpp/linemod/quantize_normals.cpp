@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <cstdlib>
 
+#include <algorithm>
+#include <immintrin.h>
 #include <vector>
 
 #include "linemod/quantize.hpp"
@@ -27,40 +29,113 @@ PM_CLONES void backproject_row(const uint16_t* __restrict z, const double* __res
   }
 }
 
-// Labels of row v (columns step .. W-step-1) from the depth rows v-step, v, v+step and their
-// back-projections; branch-free so that it vectorises. Identical decisions to the reference
-// (normals_reference) pixel for pixel.
-PM_CLONES void label_row(const uint16_t* __restrict up, const uint16_t* __restrict row, const uint16_t* __restrict dn,
-                         const float* __restrict Xu, const float* __restrict Yu, const float* __restrict Xr,
-                         const float* __restrict Yr, const float* __restrict Xd, const float* __restrict Yd, int W,
-                         int step, int jump, int far, float cos_frontal, uint16_t* __restrict out) {
+// Label bit of one pixel from its depths and the back-projections of its four neighbours
+// (X, Y of the left/right/up/down neighbour), 0 when unlabelled. Same operations, in the same
+// order, as the per-pixel reference below.
+inline uint16_t label_pixel(int z, int zl, int zr, int zu, int zd, float xl, float xr, float yl, float yr, float xu,
+                            float xd, float yu, float yd, int jump, int far, float cos_frontal) {
+  if (z == 0 || z > far || zl == 0 || zr == 0 || zu == 0 || zd == 0) return 0;
+  if (std::abs(zl - z) > jump || std::abs(zr - z) > jump || std::abs(zu - z) > jump || std::abs(zd - z) > jump)
+    return 0;
+  const float ax = xr - xl, ay = yr - yl, az = static_cast<float>(zr - zl);
+  const float bx = xd - xu, by = yd - yu, bz = static_cast<float>(zd - zu);
+  float nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
+  const float norm = std::sqrt(nx * nx + ny * ny + nz * nz);
+  if (!(norm > 0.0f)) return 0;
+  if (nz > 0.0f) { nx = -nx; ny = -ny; nz = -nz; }
+  if (-nz / norm >= cos_frontal) return 1u << 8;
   const float tan_22_5 = 0.41421356f;
-  for (int u = step; u < W - step; ++u) {
-    const int z = row[u], zl = row[u - step], zr = row[u + step], zu = up[u], zd = dn[u];
-    const int dl = zl - z, dr = zr - z, du = zu - z, dd = zd - z;
-    const bool depth_ok = (z != 0) & (z <= far) & (zl != 0) & (zr != 0) & (zu != 0) & (zd != 0) &
-                          (dl <= jump) & (-dl <= jump) & (dr <= jump) & (-dr <= jump) & (du <= jump) &
-                          (-du <= jump) & (dd <= jump) & (-dd <= jump);
-    const float ax = Xr[u + step] - Xr[u - step], ay = Yr[u + step] - Yr[u - step];
-    const float az = static_cast<float>(zr - zl);
-    const float bx = Xd[u] - Xu[u], by = Yd[u] - Yu[u], bz = static_cast<float>(zd - zu);
-    float nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
-    const float norm = std::sqrt(nx * nx + ny * ny + nz * nz);
-    const bool flip = nz > 0.0f;  // orient towards the camera
-    nx = flip ? -nx : nx;
-    ny = flip ? -ny : ny;
-    nz = flip ? -nz : nz;
-    const float cos_tilt = -nz / norm;
-    const float ax_ = std::fabs(nx), ay_ = std::fabs(ny);
-    const bool horizontal = ay_ <= tan_22_5 * ax_, vertical = ax_ <= tan_22_5 * ay_;
-    const bool px = nx >= 0.0f, py = ny >= 0.0f;
-    // label bits: 0 +x, 1 +x+y, 2 +y, 3 -x+y, 4 -x, 5 -x-y, 6 -y, 7 +x-y, 8 frontal
-    const int diagonal = px ? (py ? 1 << 1 : 1 << 7) : (py ? 1 << 3 : 1 << 5);
-    const int tilted = horizontal ? (px ? 1 << 0 : 1 << 4) : (vertical ? (py ? 1 << 2 : 1 << 6) : diagonal);
-    const int bit = cos_tilt >= cos_frontal ? 1 << 8 : tilted;
-    out[u] = static_cast<uint16_t>(depth_ok & (norm > 0.0f) ? bit : 0);
-  }
+  const float ax_ = std::fabs(nx), ay_ = std::fabs(ny);
+  int label;
+  if (ay_ <= tan_22_5 * ax_) label = nx >= 0 ? 0 : 4;
+  else if (ax_ <= tan_22_5 * ay_) label = ny >= 0 ? 2 : 6;
+  else if (nx >= 0) label = ny >= 0 ? 1 : 7;
+  else label = ny >= 0 ? 3 : 5;
+  return static_cast<uint16_t>(1u << label);
 }
+
+struct LabelRowArgs {
+  const uint16_t *up, *row, *dn;             // depth rows v - step, v, v + step
+  const float *Xu, *Yu, *Xr, *Yr, *Xd, *Yd;  // their back-projections
+  int W, step, jump, far;
+  float cos_frontal;
+  uint16_t* out;
+};
+
+void label_row_scalar(const LabelRowArgs& a, int u0) {
+  const int st = a.step;
+  for (int u = std::max(u0, st); u < a.W - st; ++u)
+    a.out[u] = label_pixel(a.row[u], a.row[u - st], a.row[u + st], a.up[u], a.dn[u], a.Xr[u - st], a.Xr[u + st],
+                           a.Yr[u - st], a.Yr[u + st], a.Xu[u], a.Xd[u], a.Yu[u], a.Yd[u], a.jump, a.far,
+                           a.cos_frontal);
+}
+
+__attribute__((target("avx2"))) inline __m256i load_z8(const uint16_t* p) {
+  return _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
+}
+__attribute__((target("avx2"))) inline __m256i bits(int b) { return _mm256_set1_epi32(1 << b); }
+// m ? if_true : if_false per lane (m: all-ones or all-zeros float compare result)
+__attribute__((target("avx2"))) inline __m256i sel(__m256 m, __m256i if_true, __m256i if_false) {
+  return _mm256_blendv_epi8(if_false, if_true, _mm256_castps_si256(m));
+}
+
+// 8 pixels per step with AVX2, branch-free (masks instead of the early returns); IEEE
+// operations identical to label_pixel (no FMA: the target is plain AVX2), so identical labels.
+__attribute__((target("avx2"))) void label_row_avx2(const LabelRowArgs& a) {
+  const int st = a.step;
+  const __m256i zero = _mm256_setzero_si256(), far = _mm256_set1_epi32(a.far), jump = _mm256_set1_epi32(a.jump);
+  const __m256 sign = _mm256_set1_ps(-0.0f), fzero = _mm256_setzero_ps();
+  const __m256 tan_22_5 = _mm256_set1_ps(0.41421356f), cos_frontal = _mm256_set1_ps(a.cos_frontal);
+  int u = st;
+  for (; u + 8 <= a.W - st; u += 8) {
+    const __m256i z = load_z8(a.row + u), zl = load_z8(a.row + u - st), zr = load_z8(a.row + u + st);
+    const __m256i zu = load_z8(a.up + u), zd = load_z8(a.dn + u);
+    __m256i bad = _mm256_or_si256(_mm256_cmpeq_epi32(z, zero), _mm256_cmpgt_epi32(z, far));
+    bad = _mm256_or_si256(bad, _mm256_or_si256(_mm256_cmpeq_epi32(zl, zero), _mm256_cmpeq_epi32(zr, zero)));
+    bad = _mm256_or_si256(bad, _mm256_or_si256(_mm256_cmpeq_epi32(zu, zero), _mm256_cmpeq_epi32(zd, zero)));
+    bad = _mm256_or_si256(bad, _mm256_cmpgt_epi32(_mm256_abs_epi32(_mm256_sub_epi32(zl, z)), jump));
+    bad = _mm256_or_si256(bad, _mm256_cmpgt_epi32(_mm256_abs_epi32(_mm256_sub_epi32(zr, z)), jump));
+    bad = _mm256_or_si256(bad, _mm256_cmpgt_epi32(_mm256_abs_epi32(_mm256_sub_epi32(zu, z)), jump));
+    bad = _mm256_or_si256(bad, _mm256_cmpgt_epi32(_mm256_abs_epi32(_mm256_sub_epi32(zd, z)), jump));
+    const __m256 ax = _mm256_sub_ps(_mm256_loadu_ps(a.Xr + u + st), _mm256_loadu_ps(a.Xr + u - st));
+    const __m256 ay = _mm256_sub_ps(_mm256_loadu_ps(a.Yr + u + st), _mm256_loadu_ps(a.Yr + u - st));
+    const __m256 az = _mm256_cvtepi32_ps(_mm256_sub_epi32(zr, zl));
+    const __m256 bx = _mm256_sub_ps(_mm256_loadu_ps(a.Xd + u), _mm256_loadu_ps(a.Xu + u));
+    const __m256 by = _mm256_sub_ps(_mm256_loadu_ps(a.Yd + u), _mm256_loadu_ps(a.Yu + u));
+    const __m256 bz = _mm256_cvtepi32_ps(_mm256_sub_epi32(zd, zu));
+    __m256 nx = _mm256_sub_ps(_mm256_mul_ps(ay, bz), _mm256_mul_ps(az, by));
+    __m256 ny = _mm256_sub_ps(_mm256_mul_ps(az, bx), _mm256_mul_ps(ax, bz));
+    __m256 nz = _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
+    const __m256 norm = _mm256_sqrt_ps(
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_mul_ps(ny, ny)), _mm256_mul_ps(nz, nz)));
+    const __m256 flip = _mm256_and_ps(_mm256_cmp_ps(nz, fzero, _CMP_GT_OQ), sign);  // sign bit where nz > 0
+    nx = _mm256_xor_ps(nx, flip);
+    ny = _mm256_xor_ps(ny, flip);
+    nz = _mm256_xor_ps(nz, flip);
+    const __m256 frontal = _mm256_cmp_ps(_mm256_div_ps(_mm256_xor_ps(nz, sign), norm), cos_frontal, _CMP_GE_OQ);
+    const __m256 anx = _mm256_andnot_ps(sign, nx), any = _mm256_andnot_ps(sign, ny);
+    const __m256 horizontal = _mm256_cmp_ps(any, _mm256_mul_ps(tan_22_5, anx), _CMP_LE_OQ);
+    const __m256 vertical = _mm256_cmp_ps(anx, _mm256_mul_ps(tan_22_5, any), _CMP_LE_OQ);
+    const __m256 px = _mm256_cmp_ps(nx, fzero, _CMP_GE_OQ), py = _mm256_cmp_ps(ny, fzero, _CMP_GE_OQ);
+    const __m256i diagonal = sel(px, sel(py, bits(1), bits(7)), sel(py, bits(3), bits(5)));
+    const __m256i tilted =
+        sel(horizontal, sel(px, bits(0), bits(4)), sel(vertical, sel(py, bits(2), bits(6)), diagonal));
+    __m256i label = sel(frontal, bits(8), tilted);
+    const __m256 has_norm = _mm256_cmp_ps(norm, fzero, _CMP_GT_OQ);
+    label = _mm256_and_si256(_mm256_andnot_si256(bad, label), _mm256_castps_si256(has_norm));
+    const __m256i packed = _mm256_permute4x64_epi64(_mm256_packus_epi32(label, label), 0xD8);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(a.out + u), _mm256_castsi256_si128(packed));
+  }
+  label_row_scalar(a, u);
+}
+
+using LabelRowFn = void (*)(const LabelRowArgs&);
+LabelRowFn pick_label_row() {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2")) return label_row_avx2;
+  return [](const LabelRowArgs& a) { label_row_scalar(a, a.step); };
+}
+const LabelRowFn g_label_row = pick_label_row();
 
 // Per-pixel reference (also the training path, which needs strength and angle).
 Quantized normals_reference(const cv::Mat& depth, double fx, double fy, double cx, double cy,
@@ -149,9 +224,9 @@ Quantized quantize_normals(const cv::Mat& depth, double fx, double fy, double cx
   for (int v = step; v < H - step; ++v) {
     const size_t ru = static_cast<size_t>(v - step) * W, rr = static_cast<size_t>(v) * W,
                  rd = static_cast<size_t>(v + step) * W;
-    label_row(depth.ptr<uint16_t>(v - step), depth.ptr<uint16_t>(v), depth.ptr<uint16_t>(v + step), X.data() + ru,
-              Y.data() + ru, X.data() + rr, Y.data() + rr, X.data() + rd, Y.data() + rd, W, step, s.depth_jump_mm,
-              s.max_depth_mm, cos_frontal, out.bits.ptr<uint16_t>(v));
+    g_label_row(LabelRowArgs{depth.ptr<uint16_t>(v - step), depth.ptr<uint16_t>(v), depth.ptr<uint16_t>(v + step),
+                             X.data() + ru, Y.data() + ru, X.data() + rr, Y.data() + rr, X.data() + rd, Y.data() + rd,
+                             W, step, s.depth_jump_mm, s.max_depth_mm, cos_frontal, out.bits.ptr<uint16_t>(v)});
   }
   return out;
 }

@@ -125,10 +125,19 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
   for (int r = 0; r < H; ++r) {
     const uint16_t* s = bits.ptr<uint16_t>(r);
     uint16_t* d = horiz.ptr<uint16_t>(r);
-    std::copy(s, s + W, d);
+    // d[c] = OR of s[c .. min(c + T, W) - 1]: 8 pixels per SSE2 step while c + T - 1 + 8 <= W.
+    int c = 0;
+    for (; c + T - 1 + 8 <= W; c += 8) {
+      __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + c));
+      for (int dx = 1; dx < T; ++dx) v = _mm_or_si128(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + c + dx)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(d + c), v);
+    }
+    for (; c < W; ++c) {
+      uint16_t v = 0;
+      for (int dx = 0; dx < T && c + dx < W; ++dx) v = static_cast<uint16_t>(v | s[c + dx]);
+      d[c] = v;
+    }
     std::fill(d + W, d + Wp, uint16_t{0});
-    for (int dx = 1; dx < T; ++dx)
-      for (int c = 0; c + dx < W; ++c) d[c] |= s[c + dx];
   }
   out.create(Hp, Wp, CV_16U);
   for (int r = 0; r < Hp; ++r) {
@@ -137,11 +146,18 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
       std::fill(d, d + Wp, uint16_t{0});
       continue;
     }
-    const uint16_t* s0 = horiz.ptr<uint16_t>(r);
-    std::copy(s0, s0 + Wp, d);
-    for (int dy = 1; dy < T && r + dy < H; ++dy) {
-      const uint16_t* s = horiz.ptr<uint16_t>(r + dy);
-      for (int c = 0; c < Wp; ++c) d[c] |= s[c];
+    const int rows = std::min(T, H - r);  // rows r .. r + rows - 1 exist
+    int c = 0;
+    for (; c + 8 <= Wp; c += 8) {
+      __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(horiz.ptr<uint16_t>(r) + c));
+      for (int dy = 1; dy < rows; ++dy)
+        v = _mm_or_si128(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(horiz.ptr<uint16_t>(r + dy) + c)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(d + c), v);
+    }
+    for (; c < Wp; ++c) {
+      uint16_t v = 0;
+      for (int dy = 0; dy < rows; ++dy) v = static_cast<uint16_t>(v | horiz.ptr<uint16_t>(r + dy)[c]);
+      d[c] = v;
     }
   }
 }
@@ -203,7 +219,27 @@ __attribute__((target("ssse3"))) void respond_all_ssse3(const uint16_t* s, size_
       _mm_storeu_si128(reinterpret_cast<__m128i*>(out[l] + i), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
     }
   }
-  for (int l = 0; l < labels; ++l) respond_scalar(s + i, n - i, nt[l], out[l] + i);
+  if (i < n) {
+    // Tail: one more block from a zero-padded copy, stored through a scratch block, so that
+    // nothing past out[l] + n is written (other threads own the next cells).
+    alignas(16) uint16_t pad[16] = {};
+    std::copy(s + i, s + n, pad);
+    alignas(16) uint8_t block[16];
+    const __m128i a = _mm_load_si128(reinterpret_cast<const __m128i*>(pad));
+    const __m128i b = _mm_load_si128(reinterpret_cast<const __m128i*>(pad + 8));
+    const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+    const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+    const __m128i i0 = _mm_and_si128(lo, nib);
+    const __m128i i1 = _mm_and_si128(_mm_srli_epi16(lo, 4), nib);
+    const __m128i i2 = _mm_and_si128(hi, nib);
+    for (int l = 0; l < labels; ++l) {
+      const __m128i r0 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[0])), i0);
+      const __m128i r1 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[1])), i1);
+      const __m128i r2 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[2])), i2);
+      _mm_store_si128(reinterpret_cast<__m128i*>(block), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+      std::copy(block, block + (n - i), out[l] + i);
+    }
+  }
 }
 
 void respond_all_scalar(const uint16_t* s, size_t n, const NibbleTables* nt, int labels, uint8_t* const* out) {
