@@ -6,7 +6,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <random>
+
 #include "linemod/quantize.hpp"
+#include "linemod/response.hpp"
 #include "lm_test_util.hpp"
 
 namespace lm = posemotion::linemod;
@@ -41,6 +44,44 @@ TEST(FastPaths, NormalLabelsEqualThePerPixelPath) {
           lm::quantize_normals(depth, K(0, 0) * scale, K(1, 1) * scale, K(0, 2) * scale, K(1, 2) * scale, s, true);
       EXPECT_GT(cv::countNonZero(ref.bits), depth.total() / 200) << depth_file;  // the frames have surfaces
       EXPECT_EQ(differing_pixels(fast.bits, ref.bits), 0) << depth_file << " level " << level;
+    }
+  }
+}
+
+// Spreading (SIMD ORs) and linearised responses (byte shuffles, padded tails) against their
+// definitions, on sizes that are not multiples of T or of the SIMD width.
+TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
+  std::mt19937 rng(11);
+  for (const auto& [W, H, T] : {std::tuple{37, 23, 5}, std::tuple{64, 40, 8}, std::tuple{93, 51, 4}, std::tuple{8, 8, 8}}) {
+    cv::Mat bits(H, W, CV_16U);
+    for (int r = 0; r < H; ++r)
+      for (int c = 0; c < W; ++c) bits.at<uint16_t>(r, c) = rng() % 3 ? 0 : static_cast<uint16_t>(1u << (rng() % 11));
+    const cv::Mat spread = lm::spread_labels(bits, T);
+    const int Gw = (W + T - 1) / T, Gh = (H + T - 1) / T;
+    ASSERT_EQ(spread.cols, Gw * T);
+    ASSERT_EQ(spread.rows, Gh * T);
+    for (int r = 0; r < spread.rows; ++r)
+      for (int c = 0; c < spread.cols; ++c) {
+        uint16_t expect = 0;
+        for (int dy = 0; dy < T; ++dy)
+          for (int dx = 0; dx < T; ++dx)
+            if (r + dy < H && c + dx < W) expect = static_cast<uint16_t>(expect | bits.at<uint16_t>(r + dy, c + dx));
+        ASSERT_EQ(spread.at<uint16_t>(r, c), expect) << W << "x" << H << " T " << T << " at " << c << "," << r;
+      }
+    for (lm::Modality m : {lm::Modality::ColorGradient, lm::Modality::DepthNormal, lm::Modality::ColorNames}) {
+      const lm::SimilarityTable& table = lm::similarity_table(m, false);
+      for (int threads : {1, 2}) {
+        const lm::LinearMemory mem = lm::linearize(spread, table, T, threads);
+        for (int label = 0; label < table.num_labels; ++label)
+          for (int y = 0; y < spread.rows; ++y)
+            for (int x = 0; x < spread.cols; ++x) {
+              const unsigned v = spread.at<uint16_t>(y, x);
+              int expect = 0;
+              for (int b = 0; b < table.num_labels; ++b)
+                if ((v >> b) & 1) expect = std::max<int>(expect, table.score[label][b]);
+              ASSERT_EQ(mem.at(label, x, y), expect) << "label " << label << " at " << x << "," << y;
+            }
+      }
     }
   }
 }
