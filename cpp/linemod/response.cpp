@@ -147,16 +147,17 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
       continue;
     }
     const int rows = std::min(T, H - r);  // rows r .. r + rows - 1 exist
+    const uint16_t* src[16];  // T <= 16 (Settings::validate)
+    for (int dy = 0; dy < rows; ++dy) src[dy] = horiz.ptr<uint16_t>(r + dy);
     int c = 0;
     for (; c + 8 <= Wp; c += 8) {
-      __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(horiz.ptr<uint16_t>(r) + c));
-      for (int dy = 1; dy < rows; ++dy)
-        v = _mm_or_si128(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(horiz.ptr<uint16_t>(r + dy) + c)));
+      __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[0] + c));
+      for (int dy = 1; dy < rows; ++dy) v = _mm_or_si128(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[dy] + c)));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(d + c), v);
     }
     for (; c < Wp; ++c) {
       uint16_t v = 0;
-      for (int dy = 0; dy < rows; ++dy) v = static_cast<uint16_t>(v | horiz.ptr<uint16_t>(r + dy)[c]);
+      for (int dy = 0; dy < rows; ++dy) v = static_cast<uint16_t>(v | src[dy][c]);
       d[c] = v;
     }
   }
