@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <emmintrin.h>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -183,6 +184,17 @@ void feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt
   }
 }
 
+// True when none of the 8 scores s[0..7] reaches `min_pass` (SSE2; scores < 32768 after
+// the bias: raw sums are at most 8191 * 8).
+bool no_cell_reaches(const uint16_t* s, int min_pass) {
+  if (min_pass <= 0) return false;  // every score passes
+  if (min_pass > 0xFFFF) return true;
+  const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
+  const __m128i v = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s)), bias);
+  const __m128i t = _mm_xor_si128(_mm_set1_epi16(static_cast<short>(min_pass - 1)), bias);
+  return _mm_movemask_epi8(_mm_cmpgt_epi16(v, t)) == 0;  // unsigned s > min_pass - 1 via the bias
+}
+
 void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
                std::vector<Match>& out, std::vector<uint16_t>& acc) {
   const int L = static_cast<int>(s.T.size());
@@ -207,9 +219,24 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
   const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
   std::vector<Candidate> cands;
   const long Gw = lm0.Gw;
+  // Default mode: the smallest raw score passing `raw * 100 >= threshold * max` (evaluated in
+  // float exactly as below), so that rows can be skipped 8 cells at a time by an integer compare.
+  int min_pass = 0;
+  if (!parity) {
+    const auto passes = [&](int raw) {
+      return static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
+    };
+    min_pass = std::max(0, static_cast<int>(threshold * static_cast<float>(max_top) / 100.0f) - 2);
+    while (min_pass <= max_top && !passes(min_pass)) ++min_pass;
+    while (min_pass > 0 && passes(min_pass - 1)) --min_pass;
+  }
   for (int cy = 0; cy < ncy; ++cy)
     for (int cx = 0; cx < ncx; ++cx) {
       const size_t i = static_cast<size_t>(cy) * Gw + cx;
+      if (!parity && cx + 8 <= ncx && no_cell_reaches(acc.data() + i, min_pass)) {
+        cx += 7;
+        continue;
+      }
       const int raw = acc[i];
       const bool keep = parity ? raw > parity_raw_threshold
                                : static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
