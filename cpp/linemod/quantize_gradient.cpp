@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <algorithm>
 #include <cstring>
+#include <immintrin.h>
 #include <opencv2/imgproc.hpp>
 
 #include "linemod/parallel.hpp"
@@ -65,6 +66,61 @@ PM_CLONES void vote_row(const uint8_t* a, const uint8_t* b, const uint8_t* d, co
     out[c] = static_cast<uint16_t>(keep ? (1u << (k & 7)) : 0u);
   }
 }
+
+// One output pixel of the vote (scalar form of vote_row's loop body).
+inline uint16_t vote_pixel(uint32_t votes, int32_t mag, int32_t weak_sq_floor) {
+  const uint32_t major = (votes + 0x33333333u) & 0x88888888u;
+  const float f = static_cast<float>(static_cast<int32_t>(major >> 3));
+  int32_t e;
+  std::memcpy(&e, &f, sizeof e);
+  const int k = ((e >> 23) - 127) >> 2;
+  const bool keep = (major != 0) & (mag > weak_sq_floor);
+  return static_cast<uint16_t>(keep ? (1u << (k & 7)) : 0u);
+}
+
+// vote_row with AVX2 intrinsics, 8 pixels per step (the packed counters in 32-bit lanes, the
+// nibble index from the float exponent as above); identical output.
+__attribute__((target("avx2"))) inline __m256i nibble_votes(const uint8_t* p) {
+  const __m256i x = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)));
+  return _mm256_sllv_epi32(_mm256_set1_epi32(1), _mm256_slli_epi32(x, 2));
+}
+
+__attribute__((target("avx2"))) void vote_row_avx2(const uint8_t* a, const uint8_t* b, const uint8_t* d,
+                                                   const int32_t* mag, int W, int32_t weak_sq_floor, uint16_t* out) {
+  const __m256i three = _mm256_set1_epi32(0x33333333), eights = _mm256_set1_epi32(static_cast<int>(0x88888888u));
+  const __m256i one = _mm256_set1_epi32(1), bias = _mm256_set1_epi32(127), weak = _mm256_set1_epi32(weak_sq_floor);
+  const __m256i zero = _mm256_setzero_si256();
+  int c = 1;
+  for (; c + 8 <= W - 1; c += 8) {
+    __m256i votes = _mm256_setzero_si256();
+    for (int dc = -1; dc <= 1; ++dc) {
+      votes = _mm256_add_epi32(votes, nibble_votes(a + c + dc));
+      votes = _mm256_add_epi32(votes, nibble_votes(b + c + dc));
+      votes = _mm256_add_epi32(votes, nibble_votes(d + c + dc));
+    }
+    const __m256i major = _mm256_and_si256(_mm256_add_epi32(votes, three), eights);
+    const __m256 f = _mm256_cvtepi32_ps(_mm256_srli_epi32(major, 3));
+    const __m256i k = _mm256_srai_epi32(_mm256_sub_epi32(_mm256_srli_epi32(_mm256_castps_si256(f), 23), bias), 2);
+    const __m256i bit = _mm256_sllv_epi32(one, _mm256_and_si256(k, _mm256_set1_epi32(7)));
+    const __m256i m = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(mag + c));
+    const __m256i keep = _mm256_andnot_si256(_mm256_cmpeq_epi32(major, zero), _mm256_cmpgt_epi32(m, weak));
+    const __m256i v = _mm256_and_si256(bit, keep);
+    const __m256i packed = _mm256_permute4x64_epi64(_mm256_packus_epi32(v, v), 0xD8);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + c), _mm256_castsi256_si128(packed));
+  }
+  for (; c < W - 1; ++c) {
+    uint32_t votes = 0;
+    for (int dc = -1; dc <= 1; ++dc)
+      votes += (1u << (4 * a[c + dc])) + (1u << (4 * b[c + dc])) + (1u << (4 * d[c + dc]));
+    out[c] = vote_pixel(votes, mag[c], weak_sq_floor);
+  }
+}
+
+bool have_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+const bool g_have_avx2 = have_avx2();
 
 }  // namespace
 
@@ -151,7 +207,8 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
     col.resize(static_cast<size_t>(W));
     const int32_t* m = mag.ptr<int32_t>(r);
     uint16_t* o = out.bits.ptr<uint16_t>(r);
-    vote_row(raw.ptr<uint8_t>(r - 1), raw.ptr<uint8_t>(r), raw.ptr<uint8_t>(r + 1), m, W, weak_sq_floor, col.data(), o);
+    if (g_have_avx2) vote_row_avx2(raw.ptr<uint8_t>(r - 1), raw.ptr<uint8_t>(r), raw.ptr<uint8_t>(r + 1), m, W, weak_sq_floor, o);
+    else vote_row(raw.ptr<uint8_t>(r - 1), raw.ptr<uint8_t>(r), raw.ptr<uint8_t>(r + 1), m, W, weak_sq_floor, col.data(), o);
     if (training) {
       const int16_t* x = gx.ptr<int16_t>(r);
       const int16_t* y = gy.ptr<int16_t>(r);
