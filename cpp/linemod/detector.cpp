@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <emmintrin.h>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -13,6 +14,7 @@
 #include "linemod/parallel.hpp"
 #include "linemod/quantize.hpp"
 #include "linemod/response.hpp"
+#include "linemod/window_scores.hpp"
 
 namespace posemotion::linemod {
 namespace {
@@ -159,6 +161,40 @@ bool local_scores(const Prepared& p, const Settings& s, const LevelTemplates& lt
   return true;
 }
 
+// Cells of the band pass worth one window row (8 cells) of window_scores (see match_one).
+constexpr size_t kWindowRowCells = 16;
+
+// The level's features of every modality as pointers into the linear memories at cell (0, 0),
+// and the maxima still to come after each (for window_scores' early stop).
+void feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt, std::vector<FeatureRef>& refs,
+                  std::vector<int>& remaining_after) {
+  refs.clear();
+  for (size_t mi = 0; mi < lt.M; ++mi) {
+    const LinearMemory& lm = p.lm[lt.level][mi];
+    const int T = lm.T;
+    const int fmax = similarity_table(s.modalities[mi], s.opencv_parity).max_score;
+    for (const Feature& f : lt.t(mi).features)
+      refs.push_back({lm.memory(f.label, (f.y % T) * T + f.x % T) + static_cast<size_t>(f.y / T) * lm.Gw + f.x / T, fmax});
+  }
+  remaining_after.resize(refs.size());
+  int rest = 0;
+  for (size_t i = refs.size(); i-- > 0;) {
+    remaining_after[i] = rest;
+    rest += refs[i].max_score;
+  }
+}
+
+// True when none of the 8 scores s[0..7] reaches `min_pass` (SSE2; scores < 32768 after
+// the bias: raw sums are at most 8191 * 8).
+bool no_cell_reaches(const uint16_t* s, int min_pass) {
+  if (min_pass <= 0) return false;  // every score passes
+  if (min_pass > 0xFFFF) return true;
+  const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
+  const __m128i v = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s)), bias);
+  const __m128i t = _mm_xor_si128(_mm_set1_epi16(static_cast<short>(min_pass - 1)), bias);
+  return _mm_movemask_epi8(_mm_cmpgt_epi16(v, t)) == 0;  // unsigned s > min_pass - 1 via the bias
+}
+
 void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
                std::vector<Match>& out, std::vector<uint16_t>& acc) {
   const int L = static_cast<int>(s.T.size());
@@ -183,9 +219,24 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
   const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
   std::vector<Candidate> cands;
   const long Gw = lm0.Gw;
+  // Default mode: the smallest raw score passing `raw * 100 >= threshold * max` (evaluated in
+  // float exactly as below), so that rows can be skipped 8 cells at a time by an integer compare.
+  int min_pass = 0;
+  if (!parity) {
+    const auto passes = [&](int raw) {
+      return static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
+    };
+    min_pass = std::max(0, static_cast<int>(threshold * static_cast<float>(max_top) / 100.0f) - 2);
+    while (min_pass <= max_top && !passes(min_pass)) ++min_pass;
+    while (min_pass > 0 && passes(min_pass - 1)) --min_pass;
+  }
   for (int cy = 0; cy < ncy; ++cy)
     for (int cx = 0; cx < ncx; ++cx) {
       const size_t i = static_cast<size_t>(cy) * Gw + cx;
+      if (!parity && cx + 8 <= ncx && no_cell_reaches(acc.data() + i, min_pass)) {
+        cx += 7;
+        continue;
+      }
       const int raw = acc[i];
       const bool keep = parity ? raw > parity_raw_threshold
                                : static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
@@ -248,7 +299,12 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
       ry1 = std::max(ry1, w.cy0 + w.ny);
     }
     const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
-    const bool use_full = band_run > 0 && windows.size() * static_cast<size_t>((2 * Rw + 1) * (2 * Rw + 1)) * 8 > band_run;
+    // Cost model (measured with callgrind on the benchmark's templates): a window row costs one
+    // 8-byte load and add per feature, the band one 32-cell AVX2 step per feature but it streams
+    // whole memories through the cache, so a window row is worth about kWindowRowCells band cells.
+    size_t window_rows = 0;
+    for (const Window& w : windows) window_rows += static_cast<size_t>(w.ny) * ((w.nx + 7) / 8);
+    const bool use_full = band_run > 0 && window_rows * kWindowRowCells > band_run;
     std::vector<uint16_t> full;
     if (use_full) {
       full.assign(band_run, 0);
@@ -260,9 +316,16 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
                      band_run);
       }
     }
+    // Default mode, few windows: scores straight from the memories, window by window, with the
+    // exact early stop (see window_scores).
+    std::vector<FeatureRef> refs;
+    std::vector<int> remaining_after;
+    if (!parity && !use_full) feature_refs(p, s, lt, refs, remaining_after);
     for (const Window& w : windows) {
       const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
-      if (use_full) {
+      if (!parity && !use_full) {
+        if (!window_scores(refs, remaining_after, lm.Gw, cx0, cy0, nx, ny, needed, local)) continue;
+      } else if (use_full) {
         local.resize(static_cast<size_t>(nx) * ny);
         for (int r = 0; r < ny; ++r)
           for (int q = 0; q < nx; ++q)

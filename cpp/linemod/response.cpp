@@ -2,6 +2,7 @@
 
 #include "linemod/parallel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <emmintrin.h>
@@ -124,10 +125,19 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
   for (int r = 0; r < H; ++r) {
     const uint16_t* s = bits.ptr<uint16_t>(r);
     uint16_t* d = horiz.ptr<uint16_t>(r);
-    std::copy(s, s + W, d);
+    // d[c] = OR of s[c .. min(c + T, W) - 1]: 8 pixels per SSE2 step while c + T - 1 + 8 <= W.
+    int c = 0;
+    for (; c + T - 1 + 8 <= W; c += 8) {
+      __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + c));
+      for (int dx = 1; dx < T; ++dx) v = _mm_or_si128(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + c + dx)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(d + c), v);
+    }
+    for (; c < W; ++c) {
+      uint16_t v = 0;
+      for (int dx = 0; dx < T && c + dx < W; ++dx) v = static_cast<uint16_t>(v | s[c + dx]);
+      d[c] = v;
+    }
     std::fill(d + W, d + Wp, uint16_t{0});
-    for (int dx = 1; dx < T; ++dx)
-      for (int c = 0; c + dx < W; ++c) d[c] |= s[c + dx];
   }
   out.create(Hp, Wp, CV_16U);
   for (int r = 0; r < Hp; ++r) {
@@ -136,11 +146,19 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
       std::fill(d, d + Wp, uint16_t{0});
       continue;
     }
-    const uint16_t* s0 = horiz.ptr<uint16_t>(r);
-    std::copy(s0, s0 + Wp, d);
-    for (int dy = 1; dy < T && r + dy < H; ++dy) {
-      const uint16_t* s = horiz.ptr<uint16_t>(r + dy);
-      for (int c = 0; c < Wp; ++c) d[c] |= s[c];
+    const int rows = std::min(T, H - r);  // rows r .. r + rows - 1 exist
+    const uint16_t* src[16];  // T <= 16 (Settings::validate)
+    for (int dy = 0; dy < rows; ++dy) src[dy] = horiz.ptr<uint16_t>(r + dy);
+    int c = 0;
+    for (; c + 8 <= Wp; c += 8) {
+      __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[0] + c));
+      for (int dy = 1; dy < rows; ++dy) v = _mm_or_si128(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[dy] + c)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(d + c), v);
+    }
+    for (; c < Wp; ++c) {
+      uint16_t v = 0;
+      for (int dy = 0; dy < rows; ++dy) v = static_cast<uint16_t>(v | src[dy][c]);
+      d[c] = v;
     }
   }
 }
@@ -180,12 +198,11 @@ void respond_scalar(const uint16_t* s, size_t n, const NibbleTables& nt, uint8_t
   }
 }
 
-// The same with SSSE3 byte shuffles as table lookups (16 pixels per step), as in the paper.
-__attribute__((target("ssse3"))) void respond_ssse3(const uint16_t* s, size_t n, const NibbleTables& nt,
-                                                    uint8_t* out) {
-  const __m128i t0 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[0]));
-  const __m128i t1 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[1]));
-  const __m128i t2 = _mm_load_si128(reinterpret_cast<const __m128i*>(nt.t[2]));
+// All labels of n spread pixels s[i]: out[l][i] = score of label l. The nibble indices of a
+// block of 16 pixels are computed once and shared by every label's three byte shuffles (SSSE3
+// table lookups, as in the paper), so a label costs 3 shuffles, 2 maxima and a store per block.
+__attribute__((target("ssse3"))) void respond_all_ssse3(const uint16_t* s, size_t n, const NibbleTables* nt,
+                                                        int labels, uint8_t* const* out) {
   const __m128i low = _mm_set1_epi16(0x00FF), nib = _mm_set1_epi8(0x0F);
   size_t i = 0;
   for (; i + 16 <= n; i += 16) {
@@ -193,20 +210,49 @@ __attribute__((target("ssse3"))) void respond_ssse3(const uint16_t* s, size_t n,
     const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i + 8));
     const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
     const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
-    const __m128i r0 = _mm_shuffle_epi8(t0, _mm_and_si128(lo, nib));
-    const __m128i r1 = _mm_shuffle_epi8(t1, _mm_and_si128(_mm_srli_epi16(lo, 4), nib));
-    const __m128i r2 = _mm_shuffle_epi8(t2, _mm_and_si128(hi, nib));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+    const __m128i i0 = _mm_and_si128(lo, nib);
+    const __m128i i1 = _mm_and_si128(_mm_srli_epi16(lo, 4), nib);
+    const __m128i i2 = _mm_and_si128(hi, nib);
+    for (int l = 0; l < labels; ++l) {
+      const __m128i r0 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[0])), i0);
+      const __m128i r1 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[1])), i1);
+      const __m128i r2 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[2])), i2);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out[l] + i), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+    }
   }
-  respond_scalar(s + i, n - i, nt, out + i);
+  if (i < n) {
+    // Tail: one more block from a zero-padded copy, stored through a scratch block, so that
+    // nothing past out[l] + n is written (other threads own the next cells).
+    alignas(16) uint16_t pad[16] = {};
+    std::copy(s + i, s + n, pad);
+    alignas(16) uint8_t block[16];
+    const __m128i a = _mm_load_si128(reinterpret_cast<const __m128i*>(pad));
+    const __m128i b = _mm_load_si128(reinterpret_cast<const __m128i*>(pad + 8));
+    const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+    const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+    const __m128i i0 = _mm_and_si128(lo, nib);
+    const __m128i i1 = _mm_and_si128(_mm_srli_epi16(lo, 4), nib);
+    const __m128i i2 = _mm_and_si128(hi, nib);
+    for (int l = 0; l < labels; ++l) {
+      const __m128i r0 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[0])), i0);
+      const __m128i r1 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[1])), i1);
+      const __m128i r2 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[2])), i2);
+      _mm_store_si128(reinterpret_cast<__m128i*>(block), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+      std::copy(block, block + (n - i), out[l] + i);
+    }
+  }
 }
 
-using RespondFn = void (*)(const uint16_t*, size_t, const NibbleTables&, uint8_t*);
-RespondFn pick_respond() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("ssse3") ? respond_ssse3 : respond_scalar;
+void respond_all_scalar(const uint16_t* s, size_t n, const NibbleTables* nt, int labels, uint8_t* const* out) {
+  for (int l = 0; l < labels; ++l) respond_scalar(s, n, nt[l], out[l]);
 }
-const RespondFn g_respond = pick_respond();
+
+using RespondAllFn = void (*)(const uint16_t*, size_t, const NibbleTables*, int, uint8_t* const*);
+RespondAllFn pick_respond() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("ssse3") ? respond_all_ssse3 : respond_all_scalar;
+}
+const RespondAllFn g_respond = pick_respond();
 
 }  // namespace
 
@@ -223,7 +269,10 @@ void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int n
   lm.Gh = spread.rows / T;
   lm.num_labels = table.num_labels;
   const size_t cells = lm.cells();
-  lm.data.resize(cells * T * T * table.num_labels);  // every byte is written below
+  // Every byte is written below; the 16 bytes of padding let window_scores() read 8 bytes
+  // from the last cell of a memory (zeroed: those lanes are never used).
+  lm.data.resize(cells * T * T * table.num_labels + LinearMemory::kPadding);
+  std::fill(lm.data.end() - LinearMemory::kPadding, lm.data.end(), uint8_t{0});
   std::vector<NibbleTables> tables;
   for (int l = 0; l < table.num_labels; ++l) tables.push_back(nibble_tables(table, l));
   // Per row: split the spread pixels by their column offset dx (one strided pass), then every
@@ -239,10 +288,13 @@ void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int n
     }
     const int dy = y % T;
     const size_t row_cell = static_cast<size_t>(y / T) * lm.Gw;
-    for (int l = 0; l < table.num_labels; ++l)
-      for (int dx = 0; dx < T; ++dx)
-        g_respond(split.data() + static_cast<size_t>(dx) * lm.Gw, static_cast<size_t>(lm.Gw), tables[l],
-                  lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell);
+    uint8_t* out[16];
+    for (int dx = 0; dx < T; ++dx) {
+      for (int l = 0; l < table.num_labels; ++l)
+        out[l] = lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell;
+      g_respond(split.data() + static_cast<size_t>(dx) * lm.Gw, static_cast<size_t>(lm.Gw), tables.data(),
+                table.num_labels, out);
+    }
   });
 }
 
