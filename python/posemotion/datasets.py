@@ -444,28 +444,21 @@ class BearingFrame:
 
     @property
     def models_info(self) -> Dict[int, ModelInfo]:
-        """The diameter measured on the model's vertices (no symmetries are listed)."""
+        """Diameter (the mesh's exact vertex diameter) and symmetry of the housing.
+
+        `lagergehaeuse.yml` declares the part rotationally symmetric; the CAD model is a body
+        of revolution about its y axis through the origin (x and z both span +-27 mm), so
+        the continuous symmetry is that axis (BOP's ``symmetries_continuous`` form): ADD-S,
+        MSSD and MSPD then ignore a spin about it, as they must.
+        """
+        from .mesh import Mesh
+
         X = self.model_points()
-        diameter = _diameter(X)
         lo = X.min(axis=0)
-        return {self.obj_id: ModelInfo(self.obj_id, diameter, lo, X.max(axis=0) - lo)}
-
-
-def _diameter(X: np.ndarray, directions: int = 500) -> float:
-    """Largest pairwise distance of the points.
-
-    The two ends of a diameter are extreme along the diameter's direction, so the exact
-    search runs over the points extreme along a dense set of directions (a Fibonacci
-    sphere); the error is far below a millimetre for the models here.
-    """
-    k = np.arange(directions) + 0.5
-    z = 1 - 2 * k / directions
-    phi = np.pi * (1 + 5**0.5) * k
-    D = np.stack([np.sqrt(1 - z**2) * np.cos(phi), np.sqrt(1 - z**2) * np.sin(phi), z], axis=1)
-    proj = X @ D.T
-    P = np.unique(X[np.concatenate([proj.argmax(axis=0), proj.argmin(axis=0)])], axis=0)
-    d2 = np.einsum("ij,ij->i", P, P)
-    return float(np.sqrt(max(float((d2[:, None] + d2[None] - 2 * P @ P.T).max()), 0.0)))
+        diameter = Mesh.load(self.model_path, scale=MM).diameter
+        axis = (np.array([0.0, 1.0, 0.0]), np.zeros(3))
+        return {self.obj_id: ModelInfo(self.obj_id, diameter, lo, X.max(axis=0) - lo,
+                                       symmetries_continuous=[axis])}
 
 
 def open_dataset(spec: PathLike, scene_id: Optional[int] = None) -> Union[BopScene, BearingFrame]:

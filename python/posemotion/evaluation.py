@@ -107,7 +107,7 @@ class InstanceResult:
     metric: str  # "ADD" or "ADD-S"
     add_error: float  # metres (ADD or ADD-S); inf when not found
     correct: bool  # add_error <= threshold * diameter
-    rotation_error_deg: float  # nan when not found
+    rotation_error_deg: float  # nan when not found; the smallest over the model's symmetries
     translation_error: float  # metres, nan when not found
     mssd: float  # metres, inf when not found
     mspd: float  # pixels, inf when not found
@@ -358,7 +358,9 @@ def evaluate(
                     metric=metric,
                     add_error=err,
                     correct=metrics.add_correct(err, obj_info.diameter, add_threshold),
-                    rotation_error_deg=metrics.rotation_error_deg(T, gt.T_cam_obj),
+                    # Symmetric objects: the smallest error over the model's symmetries (a spin
+                    # about an axis of revolution is invisible).
+                    rotation_error_deg=min(metrics.rotation_error_deg(T @ S, gt.T_cam_obj) for S in syms),
                     translation_error=metrics.translation_error(T, gt.T_cam_obj),
                     mssd=metrics.mssd(T, gt.T_cam_obj, X, syms),
                     mspd=metrics.mspd(T, gt.T_cam_obj, X, frame.K, syms),

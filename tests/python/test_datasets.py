@@ -60,7 +60,7 @@ def test_lmo_models_info_and_points(lmo):
     X = lmo.model_points(1)
     assert X.shape == (5841, 3)
     np.testing.assert_allclose(X.min(axis=0), info[1].min_corner, atol=1e-6)
-    np.testing.assert_allclose(pm.datasets._diameter(X), info[1].diameter, atol=1e-4)
+    assert pm.Mesh.load(lmo.model_path(1), scale=0.001).diameter == pytest.approx(info[1].diameter, abs=1e-4)
     assert lmo.model_path(5).name == "obj_000005.ply"
     with pytest.raises(ValueError, match="no model"):
         lmo.model_path(2)
