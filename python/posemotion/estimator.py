@@ -45,6 +45,16 @@
    object frame; ``icp_projective``), kept when it does not lower the depth agreement nor
    turn the object by more than ``max_icp_rotation_deg``; the depth check is recomputed
    over the visible pixels and the score updated.
+9. **Support plane** (``support_plane=True`` with ``rest_axes={class_id: axis}``, off by
+   default; after step 8): for objects resting on a table on a known face or axis (the
+   axis in the object frame, e.g. model +y for an upright body of revolution), a plane is
+   fitted robustly (RANSAC + least squares) to the scene depth in a ring around the
+   rendered silhouette, the rest axis is turned onto its normal by the minimal rotation
+   (about the visible surface's centroid; skipped when more than ``max_support_tilt_deg``,
+   default 15, is needed or no plane holds half the ring), and the edge search is re-run
+   with rotation only about the normal plus the image shift. The support is measured over
+   many more pixels than the object, so it fixes the two tilt DoF far better than a small,
+   smooth object's edges or noisy depth do (``posemotion.support_plane``).
 """
 from __future__ import annotations
 
@@ -54,7 +64,7 @@ from typing import Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from . import _core
+from . import _core, support_plane
 from .mesh import Mesh
 from .render import render
 
@@ -85,6 +95,7 @@ class PoseHypothesis:
     icp_fitness: float = float("nan")
     icp_accepted: bool = False
     edge_score: float = float("nan")
+    support_tilt_deg: float = float("nan")
     match: object = None
 
     def __repr__(self) -> str:
@@ -226,7 +237,9 @@ class PoseEstimator:
                  min_color_fraction: float = 0.4, nms_radius: float = 0.3, max_matches: int = 200,
                  max_refine: int = 5, icp_max_distance: Optional[float] = None,
                  refine_points: int = 1000, max_icp_rotation_deg: float = 10.0, score_checks: bool = True,
-                 edge_refine: int = 0, max_align: int = 10):
+                 edge_refine: int = 0, max_align: int = 10, support_plane: bool = False,
+                 rest_axes: Optional[Mapping[str, Sequence[float]]] = None,
+                 max_support_tilt_deg: float = 15.0):
         if not hasattr(detector, "match") or not hasattr(detector, "template_info"):
             raise ValueError(f"detector: expected a posemotion.linemod.Detector, got {type(detector).__name__}")
         if not isinstance(meshes, Mapping) or not meshes:
@@ -250,6 +263,21 @@ class PoseEstimator:
                 raise ValueError(f"{name}: expected an integer >= {lo}, got {v!r}")
         if depth_tolerance is not None and not (depth_tolerance > 0):
             raise ValueError(f"depth_tolerance: expected a positive distance in metres, got {depth_tolerance}")
+        if not (max_support_tilt_deg > 0):
+            raise ValueError(f"max_support_tilt_deg: expected a positive angle, got {max_support_tilt_deg}")
+        axes: Dict[str, np.ndarray] = {}
+        for cid, a in dict(rest_axes or {}).items():
+            if cid not in meshes:
+                raise ValueError(f"rest_axes: {cid!r} is not one of the meshes' classes")
+            v = np.asarray(a, dtype=np.float64).ravel()
+            if v.shape != (3,) or not np.all(np.isfinite(v)) or np.linalg.norm(v) < 1e-9:
+                raise ValueError(f"rest_axes: entry {cid!r} must be a finite non-zero 3-vector, got {a!r}")
+            axes[cid] = v / np.linalg.norm(v)
+        if support_plane and not axes:
+            raise ValueError("support_plane: needs rest_axes ({class_id: axis in the object frame})")
+        self.support_plane = bool(support_plane)
+        self.rest_axes = axes
+        self.max_support_tilt_deg = float(max_support_tilt_deg)
         self.detector = detector
         self.meshes: Dict[str, Mesh] = dict(meshes)
         self.threshold = float(threshold)
@@ -458,27 +486,27 @@ class PoseEstimator:
         return out
 
     def refine_edges(self, h: PoseHypothesis, color: np.ndarray, K: np.ndarray,
-                     steps_deg=(4.0, 2.0, 1.0, 0.5), steps_px=(2.0, 2.0, 1.0, 0.5)) -> float:
-        """Local search (coordinate descent) over a small rotation (3 axes, camera frame,
-        about the object origin) and an image-plane shift at fixed depth maximising
-        :meth:`edge_score`; updates h.T_cam_obj and returns the final edge score."""
+                     steps_deg=(4.0, 2.0, 1.0, 0.5), steps_px=(2.0, 2.0, 1.0, 0.5), axes=None) -> float:
+        """Local search (coordinate descent) over a small rotation (about ``axes``, unit
+        vectors in the camera frame, default its x, y, z; about the object origin) and an
+        image-plane shift at fixed depth maximising :meth:`edge_score`; updates h.T_cam_obj
+        and returns the final edge score."""
         T = h.T_cam_obj.copy()
         best = self.edge_score(h.class_id, T, color, K)
         z = T[2, 3]
         f = math.sqrt(K[0, 0] * K[1, 1])
+        rot_axes = [np.asarray(a, float) / np.linalg.norm(a) for a in (np.eye(3) if axes is None else axes)]
         for sd, sp in zip(steps_deg, steps_px):
             improved = True
             while improved:
                 improved = False
-                for k in range(5):
+                for k in range(len(rot_axes) + 2):
                     for sign in (1.0, -1.0):
                         C = T.copy()
-                        if k < 3:
-                            axis = np.zeros(3)
-                            axis[k] = 1.0
-                            C[:3, :3] = _core.rodrigues(axis, sign * math.radians(sd)) @ T[:3, :3]
+                        if k < len(rot_axes):
+                            C[:3, :3] = _core.rodrigues(rot_axes[k], sign * math.radians(sd)) @ T[:3, :3]
                         else:
-                            C[k - 3, 3] += sign * sp * z / f
+                            C[k - len(rot_axes), 3] += sign * sp * z / f
                         sc = self.edge_score(h.class_id, C, color, K)
                         if sc > best + 1e-6:
                             best, T, improved = sc, C, True
@@ -544,6 +572,66 @@ class PoseEstimator:
         h.score = self._score(h)
         return h
 
+    def support_normal(self, class_id: str, T: np.ndarray, depth: np.ndarray, K: np.ndarray):
+        """Normal (camera frame, towards the camera) of the plane fitted robustly to the
+        scene depth in a ring around the object's silhouette at T (``support_plane`` module),
+        or None when fewer than 200 ring pixels, or under half of them, lie on one plane."""
+        H, W = depth.shape
+        r = render(self.meshes[class_id], T, K, (W, H), crop=True, normals=False, color=False, cull_back="auto")
+        ys, xs = np.nonzero(r.mask)
+        if len(xs) == 0:
+            return None
+        mask = np.zeros((H, W), bool)
+        x0, y0 = r.offset
+        mask[ys + y0, xs + x0] = True
+        size = max(ys.max() - ys.min(), xs.max() - xs.min()) + 1
+        ry, rx = support_plane.ring_pixels(mask, inner_px=max(4, size // 8), outer_px=max(20, size // 2))
+        P = support_plane.backproject(depth, K, ry, rx)
+        if len(P) > 4000:
+            P = P[np.linspace(0, len(P) - 1, 4000).astype(int)]
+        fit = support_plane.fit_plane(P, threshold=max(0.002, 0.25 * self.tolerance(class_id)))
+        if fit is None or fit[2].sum() < max(200, 0.5 * len(P)):
+            return None
+        return fit[0]
+
+    def refine_support(self, h: PoseHypothesis, color: np.ndarray, depth: np.ndarray, K: np.ndarray) -> PoseHypothesis:
+        """Support-plane refinement (``support_plane=True``; see the ``support_plane``
+        module): turn the class's rest axis onto the normal of the plane around the object
+        (minimal rotation about the centroid of the visible surface, so the depth placed by
+        :meth:`refine` is kept; skipped beyond ``max_support_tilt_deg``), then the edge
+        search with rotation only about that normal (the DoF the support leaves) plus the
+        image shift at fixed depth. Sets ``h.support_tilt_deg`` (NaN when no plane was
+        found or the tilt was too large to trust)."""
+        h.support_tilt_deg = float("nan")
+        axis = self.rest_axes.get(h.class_id)
+        if axis is None:
+            return h
+        n = self.support_normal(h.class_id, h.T_cam_obj, depth, K)
+        if n is None:
+            return h
+        R, tilt = support_plane.align_axis(h.T_cam_obj[:3, :3], axis, n)
+        if tilt > self.max_support_tilt_deg:
+            return h
+        h.support_tilt_deg = tilt
+        # pivot: the centroid of the visible surface, which the depth refinement has placed
+        # (turning about the model origin would move the measured surface in depth)
+        T = h.T_cam_obj.copy()
+        H, W = depth.shape
+        src = self.visible_model_points(h.class_id, T, K, (W, H))
+        c = T[:3, :3] @ src.mean(0) + T[:3, 3] if len(src) else T[:3, 3].copy()
+        Q = R @ T[:3, :3].T
+        T[:3, :3] = R
+        T[:3, 3] = c + Q @ (h.T_cam_obj[:3, 3] - c)
+        h.T_cam_obj = T
+        es = self.refine_edges(h, color, K, steps_deg=(2.0, 1.0, 0.5), steps_px=(2.0, 1.0, 0.5), axes=[n])
+        if not math.isnan(h.edge_score):
+            h.edge_score = es
+        frac, _ = self.depth_agreement(h.class_id, h.T_cam_obj, depth, K)
+        if not math.isnan(h.depth_fraction):
+            h.depth_fraction = frac
+        h.score = self._score(h)  # as refine() scores
+        return h
+
     # -- the frame ----------------------------------------------------------------------
     def estimate(self, color: np.ndarray, depth: Optional[np.ndarray] = None, K=None, *,
                  refine: bool = True, class_ids: Optional[Sequence[str]] = None,
@@ -580,6 +668,8 @@ class PoseEstimator:
         if refine and depth is not None:
             for h in hyps[: self.max_refine]:
                 self.refine(h, depth, K)
+                if self.support_plane:
+                    self.refine_support(h, color, depth, K)
             hyps = self.suppress(hyps)
         return hyps
 

@@ -14,7 +14,9 @@ from the plane perpendicular to the symmetry axis.
 
 Modalities: colour gradients and depth normals (the board under the object is flat and
 textured: its normals are all alike, the housing's are not), the depth check of the
-estimator (eq. 3.26 plus feature depth agreement), then projective ICP.
+estimator (eq. 3.26 plus feature depth agreement), then projective ICP, then the
+support-plane step (the part stands on the board: its axis is turned onto the normal of
+the board plane fitted around it, see ``posemotion.support_plane``).
 """
 from __future__ import annotations
 
@@ -38,6 +40,8 @@ __all__ = ["BEARING_SETTINGS", "bearing_views", "train_bearing_detector", "estim
            "bearing_errors", "bearing_estimator", "dataset_estimator", "default_cache_dir"]
 
 BEARING_CLASS = "bearing"
+#: The axis the housing stands on (model frame): its axis of revolution, normal to its base.
+BEARING_REST_AXIS = (0.0, 1.0, 0.0)
 
 BEARING_SETTINGS = {
     "version": 1,
@@ -122,9 +126,13 @@ def bearing_estimator(detector=None, mesh: Optional[Mesh] = None, cache_dir: Opt
         mesh = mesh if mesh is not None else m
     # The sensor's depth of this small metallic part is smooth and noisy (+-25 mm at the
     # features): a 15 mm tolerance and gate-only checks (score = similarity), see estimator.
+    # The part stands upright on the ArUco board: its axis of revolution (model +y) is the
+    # board's normal, which the sensor measures over ~10^4 board pixels around it far better
+    # than the part's own edges fix its tilt (measured: the edge search alone leaves the
+    # axis 5.7 deg off, the fitted board normal is 0.9 deg from the ground truth's axis).
     return PoseEstimator(detector, {BEARING_CLASS: mesh}, threshold=80.0, depth_tolerance=0.015,
                          min_depth_fraction=0.4, score_checks=False, max_refine=1,
-                         edge_refine=8)
+                         edge_refine=8, support_plane=True, rest_axes={BEARING_CLASS: BEARING_REST_AXIS})
 
 
 def estimate_bearing_pose(frame: Optional[BearingFrame] = None, detector=None,

@@ -148,9 +148,6 @@ def test_demo_with_a_given_pose_writes_setpoints_pose_and_figures(tmp_path, bear
 
 
 @pytest.mark.skipif(not HAS_PIPELINES, reason="perception (posemotion.pipelines) is not on this branch")
-@pytest.mark.xfail(strict=True, reason="known gap (issue 8 stays open): the refined pose's model axis is 5.7 deg "
-                   "from the ArUco ground truth's (bound 3 deg); reprojection 2.9 px and depth 3.0 mm meet theirs. "
-                   "strict: the suite fails once the pose meets all three bounds, so this marker gets removed.")
 def test_demo_on_the_bearing_frame_meets_the_acceptance_figures(tmp_path, capsys):
     r = demo.run_demo(tmp_path / "out", figures=False)
     e = r.errors

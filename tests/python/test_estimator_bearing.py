@@ -31,11 +31,13 @@ def test_bearing_pose_from_the_pipeline(cache):
     assert det2.num_templates() == det.num_templates() > 1000
     h = pipelines.estimate_bearing_pose(detector=det2)
     e = pipelines.bearing_errors(h.T_cam_obj)
-    # measured: axis 5.7 deg, reprojection 2.9 px, depth residual 3.8 mm (the issue asks 3, 3, 3)
-    assert e["axis_deg"] < 8.0
-    assert e["reprojection_px"] < 3.5
-    assert e["depth_residual_mm"] < 5.0
+    # measured with the support-plane step: axis 0.9 deg, reprojection 2.1 px, depth residual
+    # 3.0 mm (the issue asks 3, 3, 3); without it the axis was 5.7 deg off
+    assert e["axis_deg"] < 2.0
+    assert e["reprojection_px"] <= 3.0
+    assert e["depth_residual_mm"] <= 3.0
     assert h.refined
+    assert 3.0 < h.support_tilt_deg < 10.0  # the board turned the axis by ~6.5 deg
 
 
 def test_bearing_errors_of_the_ground_truth_are_zero_in_the_image():
