@@ -301,7 +301,7 @@ def run_demo(output_dir: Union[str, Path] = "posemotion-demo", *, T_cam_obj: Opt
         with prog.step("detection, pose of the matched template, ICP refinement against the depth"):
             hypothesis = pipelines.estimate_bearing_pose(frame=frame, detector=detector)
         T_est = np.asarray(hypothesis.T_cam_obj, float)
-        source = "estimated (LINEMOD + ICP)"
+        source = "estimated (LINEMOD + ICP + support plane)"
     else:
         T_est = _core.validate_pose(np.asarray(T_cam_obj, float), "T_cam_obj")
         source = "given"
