@@ -97,3 +97,22 @@ def test_support_plane_needs_rest_axes():
         pm.PoseEstimator(det, {"bearing": mesh}, support_plane=True, rest_axes={"bearing": [0, 0, 0]})
     with pytest.raises(ValueError, match="rest_axes"):
         pm.PoseEstimator(det, {"bearing": mesh}, rest_axes={"other": [0, 1, 0]})
+
+
+def test_support_plane_leaves_the_pose_alone_without_a_plane_or_beyond_the_tilt_limit():
+    frame = BearingFrame()
+    mesh = pm.Mesh.load(frame.model_path, scale=0.001)
+    T = np.eye(4)
+    T[:3, :3] = _core.rodrigues(np.array([1.0, 0, 0]), math.radians(180 - 35))
+    T[:3, 3] = [0.0, 0.0, 0.6]
+    color, depth = _board_scene(mesh, T)
+    det = linemod.Detector(modalities=("color_gradient",))
+    est = pm.PoseEstimator(det, {"bearing": mesh}, support_plane=True, rest_axes={"bearing": [0, 1, 0]},
+                           max_support_tilt_deg=10.0)
+    far = T.copy()
+    far[:3, :3] = _core.rodrigues(np.array([0.0, 0, 1.0]), math.radians(20.0)) @ T[:3, :3]
+    h = est.refine_support(PoseHypothesis("bearing", far.copy(), 1.0, 0, similarity=100.0), color, depth, K)
+    assert math.isnan(h.support_tilt_deg) and np.array_equal(h.T_cam_obj, far)
+    no_board = np.zeros_like(depth)  # no depth at all: no plane
+    h = est.refine_support(PoseHypothesis("bearing", T.copy(), 1.0, 0, similarity=100.0), color, no_board, K)
+    assert math.isnan(h.support_tilt_deg) and np.array_equal(h.T_cam_obj, T)
