@@ -50,6 +50,8 @@ void bind_geometry(py::module_& m) {
   m.def("validate_pose", &validate_rigid, py::arg("H"), py::arg("name") = "H",
         "Check a 4x4 rigid transform; project a nearly orthonormal rotation onto SO(3). "
         "Raises ValueError naming the problem.");
+  m.def("project_to_so3", &project_to_so3, py::arg("M"),
+        "Nearest rotation matrix to a 3x3 matrix (Frobenius norm, det +1).");
   m.def("rigid_inverse", &rigid_inverse, py::arg("H"), "Inverse of a rigid transform.");
   m.def(
       "rodrigues",

@@ -152,11 +152,9 @@ def _nearest_rotation(R: np.ndarray, where: str) -> np.ndarray:
     deviation = float(np.abs(R.T @ R - np.eye(3)).max())
     if deviation > ANNOTATION_ORTHONORMAL_TOLERANCE:
         raise ValueError(f"{where}: not a rotation (max |R^T R - I| = {deviation:.3g})")
-    # Nearest rotation in the Frobenius norm (as geometry::project_to_so3, which is not bound).
-    U, _, Vt = np.linalg.svd(R)
-    if np.linalg.det(U @ Vt) < 0:
+    if np.linalg.det(R) < 0:
         raise ValueError(f"{where}: a reflection, not a rotation")
-    return U @ Vt
+    return _core.project_to_so3(R)  # nearest rotation in the Frobenius norm
 
 
 def _box(value, where: str) -> Optional[Tuple[int, int, int, int]]:

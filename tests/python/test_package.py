@@ -51,3 +51,14 @@ def test_skew_matches_cross_product():
 def test_cli_help(argv):
     out = subprocess.run(argv, capture_output=True, text=True, check=True)
     assert "demo" in out.stdout
+
+
+def test_project_to_so3_gives_the_nearest_rotation():
+    rng = np.random.default_rng(1)
+    R = pm.se3_exp(np.r_[rng.normal(size=3), 0, 0, 0])[:3, :3]
+    noisy = R + 1e-3 * rng.normal(size=(3, 3))
+    P = pm._core.project_to_so3(noisy)
+    np.testing.assert_allclose(P.T @ P, np.eye(3), atol=1e-14)
+    assert np.linalg.det(P) > 0
+    assert np.abs(P - R).max() < 3e-3
+    np.testing.assert_allclose(pm._core.project_to_so3(R), R, atol=1e-14)
