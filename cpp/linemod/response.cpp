@@ -198,48 +198,49 @@ void respond_scalar(const uint16_t* s, size_t n, const NibbleTables& nt, uint8_t
   }
 }
 
-// All labels of n spread pixels s[i]: out[l][i] = score of label l. The nibble indices of a
-// block of 16 pixels are computed once and shared by every label's three byte shuffles (SSSE3
-// table lookups, as in the paper), so a label costs 3 shuffles, 2 maxima and a store per block.
+// Scores of 16 spread pixels (a: pixels 0-7, b: 8-15) for every label: the nibble indices
+// are computed once and shared by every label's three byte shuffles (SSSE3 table lookups, as
+// in the paper), so a label costs 3 shuffles and 2 maxima; store(l, scores) takes the result.
+template <typename Store>
+__attribute__((target("ssse3"))) inline void respond_block_ssse3(__m128i a, __m128i b, const NibbleTables* nt,
+                                                                 int labels, Store store) {
+  const __m128i low = _mm_set1_epi16(0x00FF), nib = _mm_set1_epi8(0x0F);
+  const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
+  const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
+  const __m128i i0 = _mm_and_si128(lo, nib);
+  const __m128i i1 = _mm_and_si128(_mm_srli_epi16(lo, 4), nib);
+  const __m128i i2 = _mm_and_si128(hi, nib);
+  for (int l = 0; l < labels; ++l) {
+    const __m128i r0 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[0])), i0);
+    const __m128i r1 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[1])), i1);
+    const __m128i r2 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[2])), i2);
+    store(l, _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+  }
+}
+
+// All labels of n spread pixels s[i]: out[l][i] = score of label l, 16 pixels per block.
 __attribute__((target("ssse3"))) void respond_all_ssse3(const uint16_t* s, size_t n, const NibbleTables* nt,
                                                         int labels, uint8_t* const* out) {
-  const __m128i low = _mm_set1_epi16(0x00FF), nib = _mm_set1_epi8(0x0F);
   size_t i = 0;
   for (; i + 16 <= n; i += 16) {
     const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i));
     const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i + 8));
-    const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
-    const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
-    const __m128i i0 = _mm_and_si128(lo, nib);
-    const __m128i i1 = _mm_and_si128(_mm_srli_epi16(lo, 4), nib);
-    const __m128i i2 = _mm_and_si128(hi, nib);
-    for (int l = 0; l < labels; ++l) {
-      const __m128i r0 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[0])), i0);
-      const __m128i r1 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[1])), i1);
-      const __m128i r2 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[2])), i2);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(out[l] + i), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
-    }
+    respond_block_ssse3(a, b, nt, labels, [&](int l, __m128i r) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out[l] + i), r);
+    });
   }
   if (i < n) {
     // Tail: one more block from a zero-padded copy, stored through a scratch block, so that
     // nothing past out[l] + n is written (other threads own the next cells).
     alignas(16) uint16_t pad[16] = {};
     std::copy(s + i, s + n, pad);
-    alignas(16) uint8_t block[16];
     const __m128i a = _mm_load_si128(reinterpret_cast<const __m128i*>(pad));
     const __m128i b = _mm_load_si128(reinterpret_cast<const __m128i*>(pad + 8));
-    const __m128i lo = _mm_packus_epi16(_mm_and_si128(a, low), _mm_and_si128(b, low));
-    const __m128i hi = _mm_packus_epi16(_mm_srli_epi16(a, 8), _mm_srli_epi16(b, 8));
-    const __m128i i0 = _mm_and_si128(lo, nib);
-    const __m128i i1 = _mm_and_si128(_mm_srli_epi16(lo, 4), nib);
-    const __m128i i2 = _mm_and_si128(hi, nib);
-    for (int l = 0; l < labels; ++l) {
-      const __m128i r0 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[0])), i0);
-      const __m128i r1 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[1])), i1);
-      const __m128i r2 = _mm_shuffle_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[2])), i2);
-      _mm_store_si128(reinterpret_cast<__m128i*>(block), _mm_max_epu8(_mm_max_epu8(r0, r1), r2));
+    respond_block_ssse3(a, b, nt, labels, [&](int l, __m128i r) {
+      alignas(16) uint8_t block[16];
+      _mm_store_si128(reinterpret_cast<__m128i*>(block), r);
       std::copy(block, block + (n - i), out[l] + i);
-    }
+    });
   }
 }
 
