@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "geometry/rigid.hpp"
+#include "icp/gicp_terms.hpp"
 #include "icp/kdtree.hpp"
 #include "icp/point_ops.hpp"
 #include "icp/threads.hpp"
@@ -23,7 +24,7 @@ constexpr double kPi = 3.14159265358979323846;
 // added in chunk order, so the result is bit-identical for any thread count.
 constexpr Eigen::Index kChunk = 256;
 
-// Partial sums of one chunk: normal equations (point-to-plane, symmetric) or weighted
+// Partial sums of one chunk: normal equations (point-to-plane, symmetric, gicp) or weighted
 // moments (point-to-point), and inlier statistics.
 struct Partial {
   Matrix6d H = Matrix6d::Zero();
@@ -94,10 +95,13 @@ double rotation_angle(const Eigen::Matrix3d& R) {
 // The target side of ICP: points, optional normals and an association rule
 // associate(p, max_d2, &j, &d2) -> bool (j indexes target rows). With `reuse` (the
 // KD-tree of target for exact nearest neighbours) searches are cached, see Cache.
+// gicp needs both covariance sets (source_cov, target_cov, one per row); the other
+// methods ignore them.
 template <class Associate>
 IcpResult run_icp(const Points& source, const Points* source_normals, const Points& target,
                   const Points* target_normals, Associate&& associate, const Eigen::Matrix4d& T_init,
-                  const IcpOptions& o, const KdTree* reuse) {
+                  const IcpOptions& o, const KdTree* reuse, const Covariances* source_cov = nullptr,
+                  const Covariances* target_cov = nullptr) {
   IcpResult result;
   Eigen::Matrix4d T = geometry::validate_rigid(T_init, "T_init");
   const Eigen::Index n = source.rows();
@@ -107,6 +111,10 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
   const double cos_max = std::cos(o.max_normal_angle);
   const double max_d2 = o.max_distance * o.max_distance;
   const Eigen::Vector3d c_source = source.colwise().mean().transpose();
+  const bool gicp = o.method == IcpMethod::kGicp;
+  if (gicp && !(source_cov && target_cov))
+    throw std::logic_error("run_icp: gicp without covariances");  // icp() always supplies them
+  const double info_scale = 2.0 * o.covariance_epsilon;  // residual in metres, gicp_terms.hpp
   std::vector<Partial> partials(static_cast<size_t>(num_chunks));
   // Exact reuse of nearest neighbours (the KD-tree path): a fresh search at the anchor
   // position a of a source point gives its nearest target point q at distance d1 and a
@@ -170,6 +178,13 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
         ++part.count;
         if (!accumulate) continue;
         const Eigen::Vector3d pc = p - c, qc = q - c;
+        if (gicp) {
+          const Eigen::Matrix3d& Cs = (*source_cov)[static_cast<size_t>(i)];
+          const GicpTerm term = gicp_term(p, q, (*target_cov)[static_cast<size_t>(j)],
+                                          R * Cs * R.transpose(), c, info_scale);
+          gicp_accumulate(term, robust_weight(o.kernel, term.r, o.kernel_scale), part.H, part.g);
+          continue;
+        }
         if (o.method == IcpMethod::kPointToPoint) {
           const double w = robust_weight(o.kernel, std::sqrt(d2), o.kernel_scale);
           part.w += w;
@@ -288,17 +303,38 @@ void validate_options(const IcpOptions& o) {
                                 " for this method");
   if (o.num_threads < 0) throw std::invalid_argument("num_threads: must be >= 0 (0 = all)");
   if (o.normal_neighbours < 3) throw std::invalid_argument("normal_neighbours: must be >= 3");
+  if (o.covariance_neighbours < 3) throw std::invalid_argument("covariance_neighbours: must be >= 3");
+  if (!(o.covariance_epsilon > 0.0 && o.covariance_epsilon <= 1.0))
+    throw std::invalid_argument("covariance_epsilon: must be in (0, 1]");
 }
 
 IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d& T_init,
               const IcpOptions& options, const Points* source_normals,
-              const Points* target_normals) {
+              const Points* target_normals, const Covariances* source_covariances,
+              const Covariances* target_covariances) {
   validate_options(options);
   require_cloud(source, "source");
   require_cloud(target, "target");
   if (source_normals) require_normals(*source_normals, source.rows(), "source_normals", true);
   if (target_normals) require_normals(*target_normals, target.rows(), "target_normals", true);
-  const bool needs_target_normals = options.method != IcpMethod::kPointToPoint ||
+  const bool gicp = options.method == IcpMethod::kGicp;
+  if (source_covariances) require_covariances(*source_covariances, source.rows(), "source_covariances");
+  if (target_covariances) require_covariances(*target_covariances, target.rows(), "target_covariances");
+  Covariances estimated_source_cov, estimated_target_cov;
+  if (gicp && !source_covariances) {
+    if (source.rows() < 3) throw std::invalid_argument("source: need >= 3 points for covariances");
+    estimated_source_cov = estimate_covariances_knn(source, options.covariance_neighbours,
+                                                    options.covariance_epsilon, options.num_threads);
+    source_covariances = &estimated_source_cov;
+  }
+  if (gicp && !target_covariances) {
+    if (target.rows() < 3) throw std::invalid_argument("target: need >= 3 points for covariances");
+    estimated_target_cov = estimate_covariances_knn(target, options.covariance_neighbours,
+                                                    options.covariance_epsilon, options.num_threads);
+    target_covariances = &estimated_target_cov;
+  }
+  const bool needs_target_normals = options.method == IcpMethod::kPointToPlane ||
+                                    options.method == IcpMethod::kSymmetric ||
                                     options.max_normal_angle < kPi;
   const bool needs_source_normals = options.method == IcpMethod::kSymmetric ||
                                     options.max_normal_angle < kPi;
@@ -322,13 +358,17 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
     return *j >= 0;
   };
   return run_icp(source, source_normals, target, target_normals, associate, T_init, options,
-                 &tree);  // exact nearest neighbours: cached searches are valid
+                 &tree,  // exact nearest neighbours: cached searches are valid
+                 gicp ? source_covariances : nullptr, gicp ? target_covariances : nullptr);
 }
 
 IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K,
                          double depth_scale, const Eigen::Matrix4d& T_init,
                          const IcpOptions& options, int window, const Points* source_normals) {
   validate_options(options);
+  if (options.method == IcpMethod::kGicp)
+    throw std::invalid_argument("method: 'gicp' is not available for projective ICP (it needs "
+                                "target covariances); use point_to_plane or icp() on the points");
   require_cloud(source, "source");
   if (window < 0 || window > 10) throw std::invalid_argument("window: must be in [0, 10] pixels");
   if (source_normals) require_normals(*source_normals, source.rows(), "source_normals", true);

@@ -9,7 +9,11 @@
 //   point-to-plane  sum w (n_q . (p - q))^2 (Chen & Medioni 1991), linearised for a
 //                   small twist and solved as 6x6 Gauss-Newton normal equations;
 //   symmetric       sum w ((p - q) . (n_p + n_q))^2 with half the rotation applied to
-//                   each side (Rusinkiewicz, SIGGRAPH 2019), wider basin.
+//                   each side (Rusinkiewicz, SIGGRAPH 2019), wider basin;
+//   generalized     sum w e^T (C_q + R C_p R^T)^-1 e, e = p - q, with plane-regularised
+//   (gicp)          per-point covariances (Segal, Haehnel, Thrun, RSS 2009: plane-to-plane),
+//                   Gauss-Newton with the information held fixed per iteration
+//                   (covariance.hpp, gicp_terms.hpp).
 // Gauss-Newton updates are applied through the exact SE(3) exponential, so the rotation
 // block stays orthonormal. Robust kernels (Huber, Tukey, Cauchy) enter by iteratively
 // reweighted least squares with weights w(r) at the stated scale.
@@ -24,11 +28,12 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "icp/covariance.hpp"
 #include "icp/point_types.hpp"
 
 namespace posemotion::icp {
 
-enum class IcpMethod { kPointToPoint, kPointToPlane, kSymmetric };
+enum class IcpMethod { kPointToPoint, kPointToPlane, kSymmetric, kGicp };
 enum class RobustKernel { kNone, kHuber, kTukey, kCauchy };
 
 struct IcpOptions {
@@ -43,6 +48,8 @@ struct IcpOptions {
   int min_correspondences = 10;
   int num_threads = 0;                   // <= 0: all OpenMP threads; results do not depend on it
   int normal_neighbours = 20;            // k for normals estimated when none are given
+  int covariance_neighbours = 20;        // gicp: k for covariances estimated when none are given
+  double covariance_epsilon = 1e-3;      // gicp: plane regularisation (epsilon, 1, 1), in (0, 1]
 };
 
 struct IcpResult {
@@ -60,15 +67,21 @@ void validate_options(const IcpOptions& options);
 
 // Nearest-neighbour ICP. Normals are optional: point-to-plane estimates target normals
 // (and symmetric both sides') by PCA over options.normal_neighbours when they are null.
+// gicp uses the given covariances as they are (one symmetric positive definite 3x3 per
+// point, e.g. from estimate_covariances_knn) or estimates them from
+// options.covariance_neighbours neighbours with options.covariance_epsilon.
 IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d& T_init,
               const IcpOptions& options, const Points* source_normals = nullptr,
-              const Points* target_normals = nullptr);
+              const Points* target_normals = nullptr,
+              const Covariances* source_covariances = nullptr,
+              const Covariances* target_covariances = nullptr);
 
 // Projective ICP against an organized target: a depth image (CV_16U * depth_scale or
 // CV_32F metres) seen through K. The target frame is the camera frame, so the result is
 // T_cam_source. Each transformed source point is projected into the image and matched
 // to the closest valid pixel point in the (2 window + 1)^2 neighbourhood of its pixel.
 // Target normals come from the depth image (cross products, estimate_normals_organized).
+// The gicp method is not offered here (it needs target covariances): std::invalid_argument.
 IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K,
                          double depth_scale, const Eigen::Matrix4d& T_init,
                          const IcpOptions& options, int window = 1,

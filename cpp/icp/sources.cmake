@@ -3,6 +3,7 @@ set(COMPONENT_SOURCES
   point_types.cpp
   kdtree.cpp
   point_ops.cpp
+  covariance.cpp
   icp.cpp
 )
 # io: the point-set readers (PCD, PLY) come with the component for its users and tests.
