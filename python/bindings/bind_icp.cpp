@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "bindings.hpp"
+#include "icp/covariance.hpp"
 #include "icp/icp.hpp"
 #include "icp/point_ops.hpp"
 #include "io/point_cloud.hpp"
@@ -90,8 +91,9 @@ icp::IcpMethod parse_method(const std::string& m) {
   if (m == "point_to_point") return icp::IcpMethod::kPointToPoint;
   if (m == "point_to_plane") return icp::IcpMethod::kPointToPlane;
   if (m == "symmetric") return icp::IcpMethod::kSymmetric;
-  throw std::invalid_argument("method: expected 'point_to_point', 'point_to_plane' or "
-                              "'symmetric', got '" + m + "'");
+  if (m == "gicp") return icp::IcpMethod::kGicp;
+  throw std::invalid_argument("method: expected 'point_to_point', 'point_to_plane', "
+                              "'symmetric' or 'gicp', got '" + m + "'");
 }
 
 icp::RobustKernel parse_kernel(const std::string& k) {
@@ -106,7 +108,8 @@ icp::IcpOptions make_options(const std::string& method, int max_iterations, doub
                              double max_normal_angle, double rotation_tolerance,
                              double translation_tolerance, const std::string& kernel,
                              double kernel_scale, int min_correspondences, int num_threads,
-                             int normal_neighbours) {
+                             int normal_neighbours, int covariance_neighbours = 20,
+                             double covariance_epsilon = 1e-3) {
   icp::IcpOptions o;
   o.method = parse_method(method);
   o.max_iterations = max_iterations;
@@ -119,8 +122,38 @@ icp::IcpOptions make_options(const std::string& method, int max_iterations, doub
   o.min_correspondences = min_correspondences;
   o.num_threads = num_threads;
   o.normal_neighbours = normal_neighbours;
+  o.covariance_neighbours = covariance_neighbours;
+  o.covariance_epsilon = covariance_epsilon;
   icp::validate_options(o);
   return o;
+}
+
+// (N, 3, 3) array of per-point covariances (gicp).
+icp::Covariances to_covariances(const py::object& obj, const std::string& name) {
+  py::array a = as_numeric_array(obj, name);
+  if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 3)
+    throw std::invalid_argument(name + ": expected an (N, 3, 3) array, got " + shape_of(a));
+  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  icp::Covariances C(static_cast<size_t>(d.shape(0)));
+  const double* p = d.data();
+  for (size_t i = 0; i < C.size(); ++i, p += 9)
+    C[i] = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(p);
+  return C;
+}
+
+std::optional<icp::Covariances> optional_covariances(const py::object& obj, const std::string& name) {
+  if (obj.is_none()) return std::nullopt;
+  return to_covariances(obj, name);
+}
+
+py::array_t<double> covariances_to_array(const icp::Covariances& C) {
+  py::array_t<double> out(std::vector<py::ssize_t>{static_cast<py::ssize_t>(C.size()), 3, 3});
+  double* p = out.mutable_data();
+  for (size_t i = 0; i < C.size(); ++i, p += 9) {
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out_i(p);
+    out_i = C[i];
+  }
+  return out;
 }
 
 py::object matrix_or_none(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& M) {
@@ -156,18 +189,24 @@ void bind_icp(py::module_& m) {
          const std::string& method, const py::object& target_normals, int max_iterations,
          double max_distance, const py::object& source_normals, double max_normal_angle,
          double rotation_tolerance, double translation_tolerance, const std::string& kernel,
-         double kernel_scale, int min_correspondences, int num_threads, int normal_neighbours) {
+         double kernel_scale, int min_correspondences, int num_threads, int normal_neighbours,
+         const py::object& source_covariances, const py::object& target_covariances,
+         int covariance_neighbours, double covariance_epsilon) {
         const icp::IcpOptions o = make_options(method, max_iterations, max_distance, max_normal_angle,
                                                rotation_tolerance, translation_tolerance, kernel,
                                                kernel_scale, min_correspondences, num_threads,
-                                               normal_neighbours);
+                                               normal_neighbours, covariance_neighbours,
+                                               covariance_epsilon);
         const Points src = to_points(source, "source"), tgt = to_points(target, "target");
         const Eigen::Matrix4d T0 = T_init.is_none() ? Eigen::Matrix4d::Identity().eval()
                                                     : to_matrix<4, 4>(T_init, "T_init");
         const auto sn = optional_normals(source_normals, "source_normals");
         const auto tn = optional_normals(target_normals, "target_normals");
+        const auto sc = optional_covariances(source_covariances, "source_covariances");
+        const auto tc = optional_covariances(target_covariances, "target_covariances");
         py::gil_scoped_release release;
-        return icp::icp(src, tgt, T0, o, sn ? &*sn : nullptr, tn ? &*tn : nullptr);
+        return icp::icp(src, tgt, T0, o, sn ? &*sn : nullptr, tn ? &*tn : nullptr,
+                        sc ? &*sc : nullptr, tc ? &*tc : nullptr);
       },
       py::arg("source"), py::arg("target"), py::arg("T_init") = py::none(),
       py::arg("method") = "point_to_plane", py::arg("target_normals") = py::none(),
@@ -176,7 +215,25 @@ void bind_icp(py::module_& m) {
       py::arg("rotation_tolerance") = 1e-6, py::arg("translation_tolerance") = 1e-6,
       py::arg("kernel") = "none", py::arg("kernel_scale") = 0.01, py::arg("min_correspondences") = 10,
       py::arg("num_threads") = 0, py::arg("normal_neighbours") = 20,
-      "Nearest-neighbour ICP; returns IcpResult with T_target_source.");
+      py::arg("source_covariances") = py::none(), py::arg("target_covariances") = py::none(),
+      py::arg("covariance_neighbours") = 20, py::arg("covariance_epsilon") = 1e-3,
+      "Nearest-neighbour ICP; returns IcpResult with T_target_source. method='gicp' is "
+      "generalized ICP (plane-to-plane) with (N, 3, 3) covariances given or estimated from "
+      "covariance_neighbours neighbours, regularised to eigenvalues (epsilon, 1, 1).");
+
+  m.def(
+      "estimate_covariances",
+      [](const py::object& points, int k, double epsilon, int num_threads) {
+        const Points P = to_points(points, "points");
+        icp::Covariances C;
+        {
+          py::gil_scoped_release release;
+          C = icp::estimate_covariances_knn(P, k, epsilon, num_threads);
+        }
+        return covariances_to_array(C);
+      },
+      py::arg("points"), py::arg("k") = 20, py::arg("epsilon") = 1e-3, py::arg("num_threads") = 0,
+      "Plane-regularised (eigenvalues epsilon, 1, 1) covariances from k nearest neighbours, (N, 3, 3).");
 
   m.def(
       "icp_projective",

@@ -35,6 +35,7 @@ from .motion import (
 from . import datasets, imageio, metrics, tasks  # noqa: E402  (after the NumPy check)
 from .icp import (IcpResult, PointCloudData, depth_to_points, estimate_normals, icp, icp_multiscale,
                   icp_projective, read_point_cloud, voxel_downsample)
+from .icp import estimate_covariances
 from . import accuracy, views  # noqa: E402  (render: accuracy model, view sampling)
 from .mesh import Mesh  # noqa: E402
 from .render import RenderResult, render, render_many  # noqa: E402
@@ -52,6 +53,7 @@ __all__ += ["Motion", "MotionLimits", "MotionSequence", "ScrewParameters", "Soft
 __all__ += ["datasets", "imageio", "metrics", "tasks"]
 __all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals", "icp",
             "icp_multiscale", "icp_projective", "read_point_cloud", "voxel_downsample"]
+__all__ += ["estimate_covariances"]
 __all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample_views", "views",
             "views_for_accuracy"]
 __all__ += ["linemod"]

@@ -262,7 +262,12 @@ def icp(source: npt.ArrayLike, target: npt.ArrayLike, T_init: Optional[npt.Array
         source_normals: Optional[npt.ArrayLike] = None, max_normal_angle: float = ...,
         rotation_tolerance: float = 1e-6, translation_tolerance: float = 1e-6,
         kernel: str = "none", kernel_scale: float = 0.01, min_correspondences: int = 10,
-        num_threads: int = 0, normal_neighbours: int = 20) -> IcpResult: ...
+        num_threads: int = 0, normal_neighbours: int = 20,
+        source_covariances: Optional[npt.ArrayLike] = None,
+        target_covariances: Optional[npt.ArrayLike] = None, covariance_neighbours: int = 20,
+        covariance_epsilon: float = 1e-3) -> IcpResult: ...
+def estimate_covariances(points: npt.ArrayLike, k: int = 20, epsilon: float = 1e-3,
+                         num_threads: int = 0) -> np.ndarray: ...
 def icp_projective(source: npt.ArrayLike, depth: np.ndarray, K: npt.ArrayLike, T_init: npt.ArrayLike,
                    depth_scale: float = 0.001, method: str = "point_to_plane", window: int = 1,
                    max_iterations: int = 30, max_distance: float = 0.02, *,

@@ -2,6 +2,10 @@
 
 Frames are explicit: every registration returns ``T_target_source``, the 4x4 transform
 that maps source points into the target frame (``x_target = R @ x_source + t``).
+Methods: ``point_to_point``, ``point_to_plane``, ``symmetric`` and ``gicp`` (generalized ICP,
+plane-to-plane: Segal, Haehnel, Thrun, RSS 2009; per-point covariances from
+``covariance_neighbours`` nearest neighbours, regularised to eigenvalues (epsilon, 1, 1), or
+given as ``source_covariances`` / ``target_covariances``, see ``estimate_covariances``).
 ``converged`` is true only when the last update fell below both tolerances
 (``rotation_tolerance`` rad, ``translation_tolerance`` m); otherwise ``reason`` says
 why the iteration stopped.
@@ -17,12 +21,13 @@ import numpy as np
 
 from . import _core
 from ._core import IcpResult, PointCloudData, depth_to_points, icp, icp_projective, read_point_cloud
-from ._core import voxel_downsample
+from ._core import estimate_covariances, voxel_downsample
 
 __all__ = [
     "IcpResult",
     "PointCloudData",
     "depth_to_points",
+    "estimate_covariances",
     "estimate_normals",
     "icp",
     "icp_multiscale",
@@ -88,7 +93,7 @@ def icp_multiscale(source, target, T_init=None, *, voxel_sizes: Sequence[float] 
                 tgt, nrm = tgt[ok], nrm[ok]
             else:
                 tgt = voxel_downsample(target, voxel)
-        if nrm is None and method != "point_to_point":
+        if nrm is None and method in ("point_to_plane", "symmetric"):
             nrm = estimate_normals(tgt, normal_neighbours)
         res = icp(src, tgt, T, method=method, target_normals=nrm, max_iterations=iters,
                   max_distance=dist, normal_neighbours=normal_neighbours, **options)
