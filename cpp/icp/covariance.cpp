@@ -20,6 +20,16 @@ Eigen::Matrix3d regularize_plane(const Eigen::Matrix3d& C, double epsilon) {
 }
 
 Covariances estimate_covariances_knn(const Points& points, int k, double epsilon, int num_threads) {
+  require_finite(points, "points");
+  if (points.rows() < 3)
+    throw std::invalid_argument("points: need at least 3 points to estimate covariances, got " +
+                                std::to_string(points.rows()));
+  const KdTree tree(points);
+  return estimate_covariances_knn(points, tree, k, epsilon, num_threads);
+}
+
+Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, int k,
+                                     double epsilon, int num_threads) {
   if (k < 3)
     throw std::invalid_argument("covariance_neighbours: need at least 3 neighbours for a plane, got " +
                                 std::to_string(k));
@@ -28,8 +38,8 @@ Covariances estimate_covariances_knn(const Points& points, int k, double epsilon
   if (points.rows() < 3)
     throw std::invalid_argument("points: need at least 3 points to estimate covariances, got " +
                                 std::to_string(points.rows()));
-  require_finite(points, "points");
-  const KdTree tree(points);
+  if (tree.size() != points.rows())
+    throw std::invalid_argument("tree: not built over these points");
   const Eigen::Index n = points.rows();
   Covariances out(static_cast<size_t>(n));
   const int threads = resolve_threads(num_threads);

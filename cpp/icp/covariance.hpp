@@ -28,6 +28,10 @@ using Covariances = std::vector<Eigen::Matrix3d>;
 // epsilon in (0, 1]. Throws std::invalid_argument for bad k, epsilon or points.
 Covariances estimate_covariances_knn(const Points& points, int k, double epsilon = 1e-3,
                                      int num_threads = 0);
+// The same with a KD-tree already built over `points` (ICP reuses the target's).
+class KdTree;
+Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, int k,
+                                     double epsilon, int num_threads);
 
 // U diag(epsilon, 1, 1) U^T for the eigenvectors U of the symmetric matrix C (the
 // identity when C has no plane, see above).

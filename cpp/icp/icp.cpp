@@ -327,12 +327,6 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
                                                     options.covariance_epsilon, options.num_threads);
     source_covariances = &estimated_source_cov;
   }
-  if (gicp && !target_covariances) {
-    if (target.rows() < 3) throw std::invalid_argument("target: need >= 3 points for covariances");
-    estimated_target_cov = estimate_covariances_knn(target, options.covariance_neighbours,
-                                                    options.covariance_epsilon, options.num_threads);
-    target_covariances = &estimated_target_cov;
-  }
   const bool needs_target_normals = options.method == IcpMethod::kPointToPlane ||
                                     options.method == IcpMethod::kSymmetric ||
                                     options.max_normal_angle < kPi;
@@ -353,6 +347,12 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
   if (!needs_target_normals) target_normals = nullptr;
   if (!needs_source_normals) source_normals = nullptr;
   const KdTree tree(target);
+  if (gicp && !target_covariances) {
+    if (target.rows() < 3) throw std::invalid_argument("target: need >= 3 points for covariances");
+    estimated_target_cov = estimate_covariances_knn(target, tree, options.covariance_neighbours,
+                                                    options.covariance_epsilon, options.num_threads);
+    target_covariances = &estimated_target_cov;
+  }
   auto associate = [&tree](const Eigen::Vector3d& p, double max_d2, Eigen::Index* j, double* d2) {
     *j = tree.nearest(p, max_d2, d2);
     return *j >= 0;
