@@ -2,8 +2,11 @@
 
 Prints (1) milliseconds per registration at ~5k and ~40k points (the full bunny scans),
 1 and 2 threads, every library running exactly ITER iterations (convergence tests
-disabled), with ratios to posemotion; (2) the accuracy from 5 starts 10 deg / 1 cm away
-from the bun.conf pose (convergence tests on, 50 iterations at most).
+disabled), with ratios to posemotion, for point-to-plane and for generalized ICP (GICP:
+posemotion method="gicp" vs small_gicp GICP, both estimating the covariances of both
+clouds from 20 neighbours inside the timed call); (2) the accuracy from 5 starts 10 deg /
+1 cm away from the bun.conf pose (convergence tests on, 50 iterations at most); (3) the
+same on PCL's bun0/bun4 pair, and GICP on it for a sweep of covariance neighbourhoods.
 
     .venv/bin/python tests/benchmarks/bench_icp.py          # needs: pip install ".[bench]"
 
@@ -44,6 +47,13 @@ def measure(threads: int) -> dict:
             row["Open3D"] = np.median([ms for _, ms in c.run_open3d(src, tgt, tn, inits, ITER, DIST, converge=False)])
         if c.small_gicp_available():
             row["small_gicp"] = np.median([ms for _, ms in c.run_small_gicp(src, tgt, inits, ITER, DIST, threads, converge=False)])
+        c.run_posemotion(src, tgt, None, inits[:1], ITER, DIST, threads, tol=0.0, method="gicp")  # warm-up
+        g_ms = [ms for _, ms in c.run_posemotion(src, tgt, None, inits * 2, ITER, DIST, threads, tol=0.0,
+                                                 method="gicp")]
+        row["pm_gicp"], row["pm_gicp_min"] = float(np.median(g_ms)), float(np.min(g_ms))
+        if c.small_gicp_available():
+            sg = [ms for _, ms in c.run_small_gicp_gicp(src, tgt, inits * 2, ITER, DIST, threads, converge=False)]
+            row["sg_gicp"], row["sg_gicp_min"] = float(np.median(sg)), float(np.min(sg))
         rows[name] = row
     return rows
 
@@ -62,6 +72,9 @@ def accuracy() -> list:
         runs["Open3D point-to-plane"] = c.run_open3d(src, tgt, tn, inits, 50, DIST)
     if c.small_gicp_available():
         runs["small_gicp PLANE_ICP"] = c.run_small_gicp(src, tgt, inits, 50, DIST, 1)
+    runs["posemotion gicp (k=20)"] = c.run_posemotion(src, tgt, None, inits, 50, DIST, 1, method="gicp")
+    if c.small_gicp_available():
+        runs["small_gicp GICP (k=20)"] = c.run_small_gicp_gicp(src, tgt, inits, 50, DIST, 1)
     out = []
     for name, res in runs.items():
         errs = [c.pose_error(T, T_gt) for T, _ in res]
@@ -91,12 +104,43 @@ def pcl_pair() -> list:
             "PCL IterativeClosestPoint": c.run_pcl(b0, sn, b4, tn, inits, 50, DIST, method="point_to_point")}
     if c.open3d_available():
         runs["Open3D point-to-plane"] = c.run_open3d(b0, b4, tn, inits, 50, DIST)
+    # The acceptance configuration of tests/cpp/icp/test_bunny_icp.cpp: k = 5, tight tolerances.
+    runs["posemotion gicp (k=5)"] = c.run_posemotion(b0, b4, None, inits, 100, DIST, 1, tol=1e-8,
+                                                     method="gicp", covariance_neighbours=5)
+    if c.small_gicp_available():
+        runs["small_gicp GICP (k=5)"] = c.run_small_gicp_gicp(b0, b4, inits, 100, DIST, 1, k=5, tol=1e-8)
     out = []
     for name, res in runs.items():
         ec = [c.pose_error(T, T_conf) for T, _ in res]
         ef = [c.pose_error(T, T_file) for T, _ in res]
         out.append((name, max(e[0] for e in ec), 1000 * max(e[1] for e in ec),
                     max(e[0] for e in ef), 1000 * max(e[1] for e in ef)))
+    return out
+
+
+def gicp_neighbourhood_sweep() -> list:
+    """bun0 -> bun4 GICP for covariance neighbourhoods k: worst error vs bun.conf over the 5
+    starts, and how many of them report converged, posemotion and small_gicp."""
+    import numpy as np
+    import posemotion as pm
+    import icp_bench_common as c
+
+    b0 = pm.read_point_cloud(str(c.DATA / "bun0.pcd")).points
+    b4 = pm.read_point_cloud(str(c.DATA / "bun4.pcd")).points
+    T_file = np.loadtxt(c.DATA / "bun0_to_bun4_groundtruth.txt")
+    T_conf = np.linalg.inv(c.T_common_scan("bun045.ply")) @ c.T_common_scan("bun000.ply")
+    inits = c.perturbations(T_file, b0, np.radians(10), 0.01, STARTS, seed=11)
+    out = []
+    for k in (4, 5, 6, 7, 8, 9, 10, 12, 15, 20):
+        res = [pm.icp(b0, b4, T0, method="gicp", max_iterations=100, max_distance=DIST, covariance_neighbours=k,
+                      rotation_tolerance=1e-8, translation_tolerance=1e-8) for T0 in inits]
+        e = [c.pose_error(r.T_target_source, T_conf) for r in res]
+        row = [k, max(x[0] for x in e), 1000 * max(x[1] for x in e), sum(r.converged for r in res)]
+        if c.small_gicp_available():
+            sg = c.run_small_gicp_gicp(b0, b4, inits, 100, DIST, 1, k=k, tol=1e-8)
+            e = [c.pose_error(T, T_conf) for T, _ in sg]
+            row += [max(x[0] for x in e), 1000 * max(x[1] for x in e)]
+        out.append(row)
     return out
 
 
@@ -129,6 +173,19 @@ def main() -> None:
             print(f"{name:>5} {r['points']:>14} {t:>3} {pm_ms:10.1f} {f(pcl)} {f(o3d)} {f(sg):>10} "
                   f"{q(pcl)} {q(o3d)} {q(sg)[1:]:>6}")
     print("(PCL is single-threaded: its 1-thread time is repeated for the 2-thread ratio.)")
+    print()
+    print(f"GICP timing: bun045 -> bun000, {ITER} iterations each, {DIST * 100:.0f} cm cut, ms per registration "
+          "incl. KD-trees and covariances of both clouds (20 neighbours); median and fastest of 10 runs")
+    print(f"{'size':>5} {'points src/tgt':>14} {'thr':>3} {'pm gicp':>9} {'small_gicp':>10} {'sg/pm':>6} "
+          f"{'pm fastest':>10} {'sg fastest':>10} {'sg/pm':>6}")
+    for name in SIZES:
+        for t in (1, 2):
+            r = results[t][name]
+            sg, sgm = r.get("sg_gicp"), r.get("sg_gicp_min")
+            f = lambda v: f"{v:10.1f}" if v is not None else f"{'n/a':>10}"
+            q = lambda a, b: f"{a / b:6.2f}" if a is not None else f"{'n/a':>6}"
+            print(f"{name:>5} {r['points']:>14} {t:>3} {r['pm_gicp']:9.1f} {f(sg)} {q(sg, r['pm_gicp'])} "
+                  f"{r['pm_gicp_min']:10.1f} {f(sgm)} {q(sgm, r['pm_gicp_min'])}")
     print("posemotion fastest of 10 runs (median and fastest differ widely when other processes share the "
           "cores: every OpenMP barrier then waits for a descheduled thread): " +
           ", ".join(f"{n} {t} thr {results[t][n]['posemotion_min']:.1f} ms" for n in SIZES for t in (1, 2)))
@@ -142,7 +199,14 @@ def main() -> None:
     print(f"PCL pair bun0 -> bun4 ({STARTS} starts 10 deg + 1 cm, normals from 10 neighbours), worst over starts")
     print(f"{'method':<38} {'vs bun.conf deg':>15} {'mm':>6} {'vs file deg':>12} {'mm':>6}")
     for name, rc, tc, rf, tf in pcl_pair():
-        print(f"{name:<38} {rc:15.2f} {tc:6.2f} {rf:12.2f} {tf:6.2f}")
+        print(f"{name:<38} {rc:15.3f} {tc:6.3f} {rf:12.3f} {tf:6.3f}")
+    print()
+    print(f"GICP on bun0 -> bun4 by covariance neighbourhood k (epsilon 1e-3, {STARTS} starts, 100 iterations, "
+          "tolerances 1e-8), worst error vs bun.conf")
+    print(f"{'k':>3} {'pm deg':>7} {'pm mm':>6} {'pm converged':>12} {'sg deg':>7} {'sg mm':>6}")
+    for row in gicp_neighbourhood_sweep():
+        sg = f"{row[4]:7.3f} {row[5]:6.3f}" if len(row) > 4 else f"{'n/a':>7} {'n/a':>6}"
+        print(f"{row[0]:>3} {row[1]:7.3f} {row[2]:6.3f} {row[3]:>10d}/{STARTS} {sg}")
 
 
 if __name__ == "__main__":

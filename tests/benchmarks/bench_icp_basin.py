@@ -1,9 +1,11 @@
 """Basin of convergence of ICP: success rate (final error within 1 deg and 2 mm of the
 bun.conf pose) against the initial rotation error, 0-90 deg in 10 deg steps, for
-posemotion, Open3D, PCL (and small_gicp when installed), on the same inputs.
+posemotion (point-to-plane, symmetric, generalized ICP), Open3D, PCL (and small_gicp's
+PLANE_ICP and GICP when installed), on the same inputs.
 
 Inputs: bun045 -> bun000 voxel-downsampled to 2.5 mm (~4.7k points), target normals
-from 20 neighbours shared by all libraries, initial poses = the true pose rotated
+from 20 neighbours shared by all libraries (the GICP runs estimate their own covariances
+from 20 neighbours), initial poses = the true pose rotated
 about random axes through the source centroid (the same axes for every library),
 100 iterations at most, 2 cm correspondence cut, one thread.
 
@@ -27,12 +29,12 @@ def main() -> None:
     ap.add_argument("--axes", type=int, default=50, help="random axes per angle (default 50)")
     args = ap.parse_args()
     src, tgt, tn, sn, T_gt = c.bunny_pair(0.0025)
-    libraries = ["posemotion point_to_plane", "posemotion symmetric", "PCL ICPWithNormals",
+    libraries = ["posemotion point_to_plane", "posemotion symmetric", "posemotion gicp", "PCL ICPWithNormals",
                  "PCL ICPWithNormals symmetric"]
     if c.open3d_available():
         libraries.append("Open3D point-to-plane")
     if c.small_gicp_available():
-        libraries.append("small_gicp PLANE_ICP")
+        libraries += ["small_gicp PLANE_ICP", "small_gicp GICP"]
     runners = c.basin_runners(src, tgt, tn, sn, libraries)
     print(f"ICP basin of convergence: bun045 -> bun000, {len(src)}/{len(tgt)} points, {args.axes} axes per "
           f"angle, success = within 1 deg and 2 mm, {c.BASIN_ITERATIONS} iterations max, "

@@ -88,13 +88,18 @@ def pose_error(T, T_gt):
 
 # --- runners: each returns a list of (T_target_source, milliseconds) per initial pose ---
 
-def run_posemotion(src, tgt, tn, inits, iters, dist, threads, tol=1e-6, method="point_to_plane", sn=None):
+def run_posemotion(src, tgt, tn, inits, iters, dist, threads, tol=1e-6, method="point_to_plane", sn=None,
+                   **options):
+    """With method="gicp" the normals are not used and every call estimates the covariances
+    of both clouds (options["covariance_neighbours"], default 20) inside the timed region."""
     out = []
+    if method == "gicp":
+        tn = sn = None
     for T0 in inits:
         t0 = time.perf_counter()
         r = pm.icp(src, tgt, T0, method=method, target_normals=tn, max_iterations=iters,
                    max_distance=dist, num_threads=threads, rotation_tolerance=tol,
-                   translation_tolerance=tol, source_normals=sn)
+                   translation_tolerance=tol, source_normals=sn, **options)
         out.append((r.T_target_source, 1000 * (time.perf_counter() - t0)))
     return out
 
@@ -146,6 +151,26 @@ def run_small_gicp(src, tgt, inits, iters, dist, threads, converge=True):
                              max_iterations=iters,
                              rotation_epsilon=1e-6 if converge else 0.0,
                              translation_epsilon=1e-6 if converge else 0.0)
+        out.append((np.asarray(r.T_target_source), 1000 * (time.perf_counter() - t0)))
+    return out
+
+
+def run_small_gicp_gicp(src, tgt, inits, iters, dist, threads, k=20, converge=True, tol=1e-6):
+    """small_gicp's GICP; like run_posemotion(method="gicp") every call builds the KD-trees
+    and estimates both clouds' covariances (k neighbours) inside the timed region."""
+    import small_gicp
+    out = []
+    eps = tol if converge else 0.0
+    for T0 in inits:
+        t0 = time.perf_counter()
+        s, t = small_gicp.PointCloud(src), small_gicp.PointCloud(tgt)
+        s_tree = small_gicp.KdTree(s, num_threads=threads)
+        t_tree = small_gicp.KdTree(t, num_threads=threads)
+        small_gicp.estimate_covariances(s, s_tree, num_neighbors=k, num_threads=threads)
+        small_gicp.estimate_covariances(t, t_tree, num_neighbors=k, num_threads=threads)
+        r = small_gicp.align(t, s, t_tree, T0, registration_type="GICP", max_correspondence_distance=dist,
+                             num_threads=threads, max_iterations=iters, rotation_epsilon=eps,
+                             translation_epsilon=eps)
         out.append((np.asarray(r.T_target_source), 1000 * (time.perf_counter() - t0)))
     return out
 
@@ -221,5 +246,7 @@ def basin_runners(src, tgt, tn, sn, libraries, threads=1):
         "PCL ICPWithNormals": lambda I: run_pcl(src, sn, tgt, tn, I, it, d),
         "PCL ICPWithNormals symmetric": lambda I: run_pcl(src, sn, tgt, tn, I, it, d, method="symmetric"),
         "small_gicp PLANE_ICP": lambda I: run_small_gicp(src, tgt, I, it, d, threads),
+        "posemotion gicp": lambda I: run_posemotion(src, tgt, tn, I, it, d, threads, method="gicp"),
+        "small_gicp GICP": lambda I: run_small_gicp_gicp(src, tgt, I, it, d, threads),
     }
     return {name: table[name] for name in libraries}
