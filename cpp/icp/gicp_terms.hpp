@@ -42,12 +42,21 @@ inline GicpTerm gicp_term(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
   return t;
 }
 
-// Adds the weighted Gauss-Newton terms w J^T M J (upper triangle is enough) and w J^T M e.
+// Adds the weighted Gauss-Newton terms w J^T M J and w J^T M e. With J = [S, I],
+// S = -[p - c]x, the blocks are S^T M S, S^T M, M and S^T M e, M e: written out, this is
+// about a third of the flops of the generic 6x3 products (the test checks it against them).
 inline void gicp_accumulate(const GicpTerm& t, double w, Eigen::Matrix<double, 6, 6>& H,
                             Eigen::Matrix<double, 6, 1>& g) {
-  const Eigen::Matrix<double, 3, 6> MJ = t.M * t.J;
-  H.noalias() += w * (t.J.transpose() * MJ);
-  g.noalias() += w * (MJ.transpose() * t.e);
+  const Eigen::Matrix3d S = t.J.leftCols<3>();
+  const Eigen::Matrix3d wM = w * t.M;
+  const Eigen::Matrix3d wMS = wM * S;
+  const Eigen::Vector3d wMe = wM * t.e;
+  H.topLeftCorner<3, 3>().noalias() += S.transpose() * wMS;
+  H.topRightCorner<3, 3>() += wMS.transpose();   // (S^T M)
+  H.bottomLeftCorner<3, 3>() += wMS;             // (M S)
+  H.bottomRightCorner<3, 3>() += wM;
+  g.head<3>().noalias() += S.transpose() * wMe;
+  g.tail<3>() += wMe;
 }
 
 }  // namespace posemotion::icp
