@@ -21,6 +21,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 
 ITER = 30
 DIST = 0.01
@@ -48,11 +49,15 @@ def measure(threads: int) -> dict:
         if c.small_gicp_available():
             row["small_gicp"] = np.median([ms for _, ms in c.run_small_gicp(src, tgt, inits, ITER, DIST, threads, converge=False)])
         c.run_posemotion(src, tgt, None, inits[:1], ITER, DIST, threads, tol=0.0, method="gicp")  # warm-up
+        cpu0 = time.process_time()  # CPU time of all threads of this process: the work, not the wait
         g_ms = [ms for _, ms in c.run_posemotion(src, tgt, None, inits * 2, ITER, DIST, threads, tol=0.0,
                                                  method="gicp")]
+        row["pm_gicp_cpu"] = 1000 * (time.process_time() - cpu0) / len(g_ms)
         row["pm_gicp"], row["pm_gicp_min"] = float(np.median(g_ms)), float(np.min(g_ms))
         if c.small_gicp_available():
+            cpu0 = time.process_time()
             sg = [ms for _, ms in c.run_small_gicp_gicp(src, tgt, inits * 2, ITER, DIST, threads, converge=False)]
+            row["sg_gicp_cpu"] = 1000 * (time.process_time() - cpu0) / len(sg)
             row["sg_gicp"], row["sg_gicp_min"] = float(np.median(sg)), float(np.min(sg))
         rows[name] = row
     return rows
@@ -175,17 +180,19 @@ def main() -> None:
     print("(PCL is single-threaded: its 1-thread time is repeated for the 2-thread ratio.)")
     print()
     print(f"GICP timing: bun045 -> bun000, {ITER} iterations each, {DIST * 100:.0f} cm cut, ms per registration "
-          "incl. KD-trees and covariances of both clouds (20 neighbours); median and fastest of 10 runs")
+          "incl. KD-trees and covariances of both clouds (20 neighbours); wall-clock median and fastest of 10 "
+          "runs, and CPU ms (all threads of the process, mean)")
     print(f"{'size':>5} {'points src/tgt':>14} {'thr':>3} {'pm gicp':>9} {'small_gicp':>10} {'sg/pm':>6} "
-          f"{'pm fastest':>10} {'sg fastest':>10} {'sg/pm':>6}")
+          f"{'pm fastest':>10} {'sg fastest':>10} {'sg/pm':>6} {'pm cpu':>8} {'sg cpu':>8} {'sg/pm':>6}")
     for name in SIZES:
         for t in (1, 2):
             r = results[t][name]
-            sg, sgm = r.get("sg_gicp"), r.get("sg_gicp_min")
-            f = lambda v: f"{v:10.1f}" if v is not None else f"{'n/a':>10}"
+            sg, sgm, sgc = r.get("sg_gicp"), r.get("sg_gicp_min"), r.get("sg_gicp_cpu")
+            f = lambda v, w=10: f"{v:{w}.1f}" if v is not None else f"{'n/a':>{w}}"
             q = lambda a, b: f"{a / b:6.2f}" if a is not None else f"{'n/a':>6}"
             print(f"{name:>5} {r['points']:>14} {t:>3} {r['pm_gicp']:9.1f} {f(sg)} {q(sg, r['pm_gicp'])} "
-                  f"{r['pm_gicp_min']:10.1f} {f(sgm)} {q(sgm, r['pm_gicp_min'])}")
+                  f"{r['pm_gicp_min']:10.1f} {f(sgm)} {q(sgm, r['pm_gicp_min'])} "
+                  f"{r['pm_gicp_cpu']:8.1f} {f(sgc, 8)} {q(sgc, r['pm_gicp_cpu'])}")
     print("posemotion fastest of 10 runs (median and fastest differ widely when other processes share the "
           "cores: every OpenMP barrier then waits for a descheduled thread): " +
           ", ".join(f"{n} {t} thr {results[t][n]['posemotion_min']:.1f} ms" for n in SIZES for t in (1, 2)))

@@ -4,8 +4,8 @@ posemotion (point-to-plane, symmetric, generalized ICP), Open3D, PCL (and small_
 PLANE_ICP and GICP when installed), on the same inputs.
 
 Inputs: bun045 -> bun000 voxel-downsampled to 2.5 mm (~4.7k points), target normals
-from 20 neighbours shared by all libraries (the GICP runs estimate their own covariances
-from 20 neighbours), initial poses = the true pose rotated
+from 20 neighbours shared by all libraries (the GICP runs use covariances from 20 neighbours,
+estimated once per library outside the timed calls), initial poses = the true pose rotated
 about random axes through the source centroid (the same axes for every library),
 100 iterations at most, 2 cm correspondence cut, one thread.
 

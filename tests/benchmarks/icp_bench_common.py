@@ -155,19 +155,32 @@ def run_small_gicp(src, tgt, inits, iters, dist, threads, converge=True):
     return out
 
 
-def run_small_gicp_gicp(src, tgt, inits, iters, dist, threads, k=20, converge=True, tol=1e-6):
+def run_small_gicp_gicp(src, tgt, inits, iters, dist, threads, k=20, converge=True, tol=1e-6,
+                        covariances_once=False):
     """small_gicp's GICP; like run_posemotion(method="gicp") every call builds the KD-trees
-    and estimates both clouds' covariances (k neighbours) inside the timed region."""
+    and estimates both clouds' covariances (k neighbours) inside the timed region, unless
+    covariances_once (then they are estimated once, outside it; the target tree is still
+    built per call, as in run_small_gicp)."""
     import small_gicp
     out = []
     eps = tol if converge else 0.0
-    for T0 in inits:
-        t0 = time.perf_counter()
+
+    def prepare():
         s, t = small_gicp.PointCloud(src), small_gicp.PointCloud(tgt)
         s_tree = small_gicp.KdTree(s, num_threads=threads)
         t_tree = small_gicp.KdTree(t, num_threads=threads)
         small_gicp.estimate_covariances(s, s_tree, num_neighbors=k, num_threads=threads)
         small_gicp.estimate_covariances(t, t_tree, num_neighbors=k, num_threads=threads)
+        return s, t, t_tree
+
+    if covariances_once:
+        s, t, _ = prepare()
+    for T0 in inits:
+        t0 = time.perf_counter()
+        if covariances_once:
+            t_tree = small_gicp.KdTree(t, num_threads=threads)
+        else:
+            s, t, t_tree = prepare()
         r = small_gicp.align(t, s, t_tree, T0, registration_type="GICP", max_correspondence_distance=dist,
                              num_threads=threads, max_iterations=iters, rotation_epsilon=eps,
                              translation_epsilon=eps)
@@ -239,6 +252,14 @@ def basin_study(runner, src, T_gt, axes, angles_deg=BASIN_ANGLES_DEG, seed=0):
 def basin_runners(src, tgt, tn, sn, libraries, threads=1):
     """Runner per library name, all with BASIN_MAX_DISTANCE and BASIN_ITERATIONS."""
     d, it = BASIN_MAX_DISTANCE, BASIN_ITERATIONS
+    cov = {}  # GICP covariances (20 neighbours), estimated once, outside the timed calls
+
+    def run_gicp(inits):
+        if not cov:
+            cov["source_covariances"] = pm.estimate_covariances(src, 20, num_threads=threads)
+            cov["target_covariances"] = pm.estimate_covariances(tgt, 20, num_threads=threads)
+        return run_posemotion(src, tgt, tn, inits, it, d, threads, method="gicp", **cov)
+
     table = {
         "posemotion point_to_plane": lambda I: run_posemotion(src, tgt, tn, I, it, d, threads),
         "posemotion symmetric": lambda I: run_posemotion(src, tgt, tn, I, it, d, threads, method="symmetric", sn=sn),
@@ -246,7 +267,7 @@ def basin_runners(src, tgt, tn, sn, libraries, threads=1):
         "PCL ICPWithNormals": lambda I: run_pcl(src, sn, tgt, tn, I, it, d),
         "PCL ICPWithNormals symmetric": lambda I: run_pcl(src, sn, tgt, tn, I, it, d, method="symmetric"),
         "small_gicp PLANE_ICP": lambda I: run_small_gicp(src, tgt, I, it, d, threads),
-        "posemotion gicp": lambda I: run_posemotion(src, tgt, tn, I, it, d, threads, method="gicp"),
-        "small_gicp GICP": lambda I: run_small_gicp_gicp(src, tgt, I, it, d, threads),
+        "posemotion gicp": run_gicp,
+        "small_gicp GICP": lambda I: run_small_gicp_gicp(src, tgt, I, it, d, threads, covariances_once=True),
     }
     return {name: table[name] for name in libraries}

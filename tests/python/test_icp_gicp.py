@@ -144,3 +144,16 @@ def test_bad_input_is_a_value_error_naming_the_argument(pair):
     far[0, 3] += 1.0
     res = pm.icp(b0, b4, far, method="gicp")
     assert not res.converged and res.reason.startswith("too few correspondences")
+
+
+def test_multiscale_gicp_on_the_full_scans():
+    # icp_multiscale passes method="gicp" through and estimates covariances at each level
+    # (it must not ask for normals it does not use).
+    src = pm.read_point_cloud(str(DATA / "bun045.ply")).points
+    tgt = pm.read_point_cloud(str(DATA / "bun000.ply")).points
+    T_gt = np.linalg.inv(T_common("bun000.ply")) @ T_common("bun045.ply")
+    T0 = perturbations(T_gt, src, np.radians(10), 0.01, 1, seed=3)[0]
+    res = pm.icp_multiscale(src, tgt, T0, voxel_sizes=(0.004, 0.002), max_distances=(0.02, 0.01),
+                            max_iterations=(30, 30), method="gicp", covariance_neighbours=10)
+    rot, trans = errors(res.T_target_source, T_gt)
+    assert rot < 0.25 and trans < 0.0005 and res.converged, (rot, trans, res)
