@@ -213,6 +213,13 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
     return total;
   };
 
+  // Each iteration depends on T alone (correspondences, pivot and weights all follow from
+  // it), so a pose that comes back to where it was two updates earlier has entered a
+  // period-2 cycle (some points alternate between two nearest neighbours) and would
+  // repeat it until max_iterations. Measured on the bunny with gicp and a 2 cm cut:
+  // alternating updates of 5e-6 rad, identical in small_gicp. We stop there, with
+  // converged = false and the reason, instead of iterating on.
+  Eigen::Matrix4d T_previous = T, T_before_previous = T;
   int iter = 0;
   for (; iter < o.max_iterations; ++iter) {
     const Eigen::Vector3d c = T.topLeftCorner<3, 3>() * c_source + T.topRightCorner<3, 1>();
@@ -265,6 +272,19 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
       result.reason = "converged: update below rotation_tolerance and translation_tolerance";
       break;
     }
+    if (iter >= 1) {
+      const Eigen::Matrix4d back = T_before_previous.inverse() * T;
+      if (rotation_angle(back.topLeftCorner<3, 3>()) < o.rotation_tolerance &&
+          back.topRightCorner<3, 1>().norm() < o.translation_tolerance) {
+        ++iter;
+        result.reason = "cycling: the pose returned within the tolerances to where it was two "
+                        "updates earlier (two correspondence sets alternate; last update " +
+                        std::to_string(d_rot) + " rad, " + std::to_string(d_trans) + " m)";
+        break;
+      }
+    }
+    T_before_previous = T_previous;
+    T_previous = T;
   }
   result.iterations = iter;
   if (!result.converged && result.reason.empty()) result.reason = "max_iterations reached";

@@ -23,7 +23,9 @@
 //
 // Honest convergence: `converged` is true only when an update's rotation fell below
 // rotation_tolerance (rad) AND its translation below translation_tolerance (m).
-// Every other stop sets converged = false and names the reason.
+// Every other stop sets converged = false and names the reason; one of them: the pose
+// came back within the tolerances to where it was two updates earlier (a period-2 cycle
+// of correspondence sets, which would otherwise run to max_iterations).
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <string>

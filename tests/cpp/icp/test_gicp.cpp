@@ -203,6 +203,36 @@ TEST(Gicp, GivenCovariancesAndThreadCountsGiveTheSameResult) {
   EXPECT_NE(a.T_target_source, d.T_target_source);
 }
 
+TEST(Gicp, APeriodTwoCycleStopsEarlyAndIsNotCalledConverged) {
+  // bun045 -> bun000 at 2.5 mm, 2 cm cut, from the bun.conf pose: some points alternate
+  // between two nearest neighbours and the pose between two states 5e-6 rad apart
+  // (small_gicp does the same and runs to its iteration cap). The loop must notice, stop
+  // with converged = false and say why; the returned pose really is the one of two
+  // updates earlier.
+  const icp::Points target = icp::voxel_downsample(load_points("bun000.ply"), 0.0025);
+  const icp::Points source = icp::voxel_downsample(load_points("bun045.ply"), 0.0025);
+  const Eigen::Matrix4d T_gt = T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply");
+  icp::IcpOptions o;
+  o.method = icp::IcpMethod::kGicp;
+  o.max_iterations = 100;
+  o.max_distance = 0.02;
+  const icp::Covariances cs = icp::estimate_covariances_knn(source, 20);
+  const icp::Covariances ct = icp::estimate_covariances_knn(target, 20);
+  const icp::IcpResult r = icp::icp(source, target, T_gt, o, nullptr, nullptr, &cs, &ct);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.reason.rfind("cycling:", 0), 0u) << r.reason;
+  ASSERT_GE(r.iterations, 3);
+  EXPECT_LT(r.iterations, 20);
+  o.max_iterations = r.iterations - 2;
+  const icp::IcpResult back = icp::icp(source, target, T_gt, o, nullptr, nullptr, &cs, &ct);
+  o.max_iterations = r.iterations - 1;
+  const icp::IcpResult other = icp::icp(source, target, T_gt, o, nullptr, nullptr, &cs, &ct);
+  EXPECT_LT(rotation_error_deg(r.T_target_source, back.T_target_source), 1e-6 * 180.0 / M_PI);
+  EXPECT_LT(translation_error(r.T_target_source, back.T_target_source), 1e-6);
+  // ... and the state in between differs by more than the tolerance (a real cycle).
+  EXPECT_GT(rotation_error_deg(r.T_target_source, other.T_target_source), 1e-6 * 180.0 / M_PI);
+}
+
 TEST(GicpBadInput, ThrowsNamingTheArgument) {
   const icp::Points good = bunny_3mm();
   const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
