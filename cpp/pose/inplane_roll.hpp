@@ -8,6 +8,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "pose/gradient_angles.hpp"
+
 namespace posemotion::pose {
 
 struct RollEstimate {
@@ -26,12 +28,6 @@ RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles,
                                    const std::vector<double>& scene_angles,
                                    double inlier_band = 0.3927 /* 22.5 degrees */);
 
-// Unquantised gradient orientation atan2(gy, gx) (radians, y down) of an RGB/BGR 8-bit
-// image at the given pixels, taken from the channel with the largest gradient magnitude
-// after Gaussian smoothing (as LINEMOD's colour-gradient modality does), computed only in a
-// small window around each pixel. NaN where the gradient magnitude is below
-// `min_magnitude` (Sobel units on the smoothed 8-bit image) or the pixel is outside.
-std::vector<double> gradient_angles_at(const cv::Mat& color, const std::vector<cv::Point>& pixels,
-                                       double min_magnitude = 10.0);
+// gradient_angles_at and gradient_angle_image: see pose/gradient_angles.hpp.
 
 }  // namespace posemotion::pose

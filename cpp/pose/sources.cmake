@@ -1,5 +1,7 @@
 # Sources of the pose component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
+  align_corner.cpp
+  gradient_angles.cpp
   inplane_roll.cpp
   nms3d.cpp
   pose_from_match.cpp

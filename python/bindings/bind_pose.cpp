@@ -4,10 +4,13 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "bindings.hpp"
+#include "pose/align_corner.hpp"
 #include "pose/inplane_roll.hpp"
 #include "pose/nms3d.hpp"
 #include "pose/pose_from_match.hpp"
@@ -24,6 +27,17 @@ std::vector<cv::Point> to_pixels(const py::array_t<int, py::array::c_style | py:
   for (py::ssize_t i = 0; i < px.shape(0); ++i) out[static_cast<size_t>(i)] = cv::Point(r(i, 0), r(i, 1));
   return out;
 }
+
+std::vector<cv::Point2d> to_points2d(const py::array_t<double, py::array::c_style | py::array::forcecast>& a,
+                                     const char* name) {
+  if (a.ndim() != 2 || a.shape(1) != 2) throw std::invalid_argument(std::string(name) + ": expected an (N, 2) array");
+  std::vector<cv::Point2d> out(static_cast<size_t>(a.shape(0)));
+  auto r = a.unchecked<2>();
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) out[static_cast<size_t>(i)] = cv::Point2d(r(i, 0), r(i, 1));
+  return out;
+}
+
+cv::Point2d to_point2d(const Eigen::Vector2d& v) { return cv::Point2d(v.x(), v.y()); }
 
 }  // namespace
 
@@ -56,6 +70,44 @@ void bind_pose(py::module_& m) {
       },
       py::arg("color"), py::arg("pixels"), py::arg("min_magnitude") = 10.0,
       "Unquantised gradient orientation atan2(gy, gx) (radians, y down) at (N, 2) pixels (x, y); NaN where weak.");
+
+  m.def(
+      "gradient_angle_image",
+      [](const py::array_t<uint8_t, py::array::c_style>& color, double min_magnitude) {
+        if (color.ndim() != 3 || color.shape(2) != 3) throw std::invalid_argument("color: expected an HxWx3 uint8 image");
+        const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
+                          const_cast<uint8_t*>(color.data()));
+        py::array_t<double> out({color.shape(0), color.shape(1)});
+        {
+          py::gil_scoped_release release;
+          const cv::Mat a = gradient_angle_image(img, min_magnitude);
+          std::memcpy(out.mutable_data(), a.ptr<double>(0), sizeof(double) * a.total());
+        }
+        return out;
+      },
+      py::arg("color"), py::arg("min_magnitude") = 10.0,
+      "gradient_angles_at for every pixel: HxW float64 radians, NaN where weak or within 3 px of the border.");
+
+  m.def(
+      "align_corner_and_roll",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& scene_angles, const py::array& feature_xy,
+         const std::vector<double>& feature_angles, const Eigen::Vector2d& pivot, const Eigen::Vector2d& corner,
+         int radius, int roll_iterations) {
+        if (scene_angles.ndim() != 2) throw std::invalid_argument("scene_angles: expected an HxW float64 image");
+        const cv::Mat A(static_cast<int>(scene_angles.shape(0)), static_cast<int>(scene_angles.shape(1)), CV_64F,
+                        const_cast<double*>(scene_angles.data()));
+        const auto xy = to_points2d(feature_xy, "feature_xy");
+        CornerRoll r;
+        {
+          py::gil_scoped_release release;
+          r = align_corner_and_roll(A, xy, feature_angles, to_point2d(pivot), to_point2d(corner), radius,
+                                    roll_iterations);
+        }
+        return py::make_tuple(Eigen::Vector2d(r.corner.x, r.corner.y), r.roll, r.quality);
+      },
+      py::arg("scene_angles"), py::arg("feature_xy"), py::arg("feature_angles"), py::arg("pivot"), py::arg("corner"),
+      py::arg("radius") = 3, py::arg("roll_iterations") = 6,
+      "Box corner and in-plane roll of a match (section 3.4.3): -> (corner (2,), roll radians, quality; -1 = none).");
 
   py::class_<OriginDepth>(m, "OriginDepth", "Depth of the object origin from the features' depths (eq. 3.26).")
       .def_readonly("z", &OriginDepth::z, "metres")

@@ -356,34 +356,10 @@ class PoseEstimator:
         within +-ALIGN_RADIUS_PX (then +-1 around the best) gets theta by a two-step fixed
         point (features of a rolled object sit at rolled positions); the corner whose
         unquantised orientations agree best (largest resultant) wins."""
-        def at(c, theta):
-            sa = _core.gradient_angles_at(color, np.rint(_rotate(g.grad_xy, g.pivot, theta) + c).astype(np.int32))
-            if np.count_nonzero(np.isfinite(sa)) < 3:
-                return None
-            return _core.estimate_inplane_roll(g.grad_angle, sa)
-
-        best = (-1.0, corner, 0.0)
-        for rad, centre in ((radius, corner), (1, None)) if radius > 0 else ((0, corner),):
-            centre = best[1] if centre is None else centre
-            for dy in range(-rad, rad + 1):
-                for dx in range(-rad, rad + 1):
-                    c = centre + np.array([dx, dy], dtype=np.float64)
-                    theta, r = 0.0, None
-                    for _ in range(ROLL_ITERATIONS):  # fixed point: features of a rolled object sit rolled
-                        r = at(c, theta)
-                        if r is None:
-                            break
-                        step = float(r.theta) - theta
-                        theta = float(r.theta)
-                        if abs(step) < 1e-3:
-                            break
-                    # agreement over all features: a corner where few features see a
-                    # gradient must not win on a handful of agreeing ones
-                    quality = -1.0 if r is None else float(r.resultant) * r.inliers / len(g.grad_xy)
-                    if quality > best[0]:
-                        best = (quality, c, theta)
-        best_c, roll = best[1], best[2]
-        return best_c, roll
+        self._scene_angles(color, np.zeros((0, 2), np.int64))  # the frame's orientation image
+        c, roll, _ = _core.align_corner_and_roll(self._angle_cache[1], g.grad_xy, g.grad_angle, g.pivot, corner,
+                                                 radius, ROLL_ITERATIONS)
+        return np.asarray(c, dtype=np.float64), float(roll)
 
     def _score(self, h: PoseHypothesis) -> float:
         s = h.similarity / 100.0
@@ -444,62 +420,112 @@ class PoseEstimator:
         |cos(theta_render - theta_scene)| over the render's edge pixels (0 where the scene
         has no gradient). Orientations modulo pi, as LINEMOD's (eq. 3.1), but unquantised
         and at every edge pixel rather than 63 features."""
+        return self._edge_model(class_id, T, color, K)[0]
+
+    def _edge_model(self, class_id: str, T: np.ndarray, color: np.ndarray, K: np.ndarray):
+        """(edge score at T, edge model) from one render. The model is the render's edge
+        pixels lifted into the object frame, each with a point one pixel along its edge:
+        projected at a nearby pose C it predicts where the edge lands and how it is turned
+        (exact for in-plane motion, first order otherwise; edges that appear or vanish are
+        missed), so :meth:`refine_edges` ranks its candidate moves without rendering them.
+        None when the render has fewer than 10 edge pixels."""
         H, W = color.shape[:2]
         r = render(self.meshes[class_id], T, K, (W, H), crop=True, normals=False, cull_back="auto")
         x0, y0, w, hh = r.bbox
         if w == 0:
-            return 0.0
+            return 0.0, None
         pad = 3  # background around the crop, so the silhouette's gradients are seen
         img = np.zeros((hh + 2 * pad, w + 2 * pad, 3), np.uint8)
         img[pad:pad + hh, pad:pad + w] = r.color
         m = np.zeros(img.shape[:2], bool)
         m[pad:pad + hh, pad:pad + w] = r.mask > 0
-        ys, xs = np.nonzero(m | np.roll(m, 1, 0) | np.roll(m, -1, 0) | np.roll(m, 1, 1) | np.roll(m, -1, 1))
+        ring = m | np.roll(m, 1, 0) | np.roll(m, -1, 0) | np.roll(m, 1, 1) | np.roll(m, -1, 1)
+        ys, xs = np.nonzero(ring)
         px = np.stack([xs, ys], 1).astype(np.int32)
         ar = _core.gradient_angles_at(img, px, 30.0)
         use = np.isfinite(ar)
         if use.sum() < 10:
-            return 0.0
+            return 0.0, None
         ar = ar[use]
-        px = px[use] + np.array([x0 - pad, y0 - pad], np.int32)
+        pc = px[use]  # padded-crop coordinates
+        px = pc + np.array([x0 - pad, y0 - pad], np.int32)
         asc = self._scene_angles(color, px)
         c = np.abs(np.cos(ar - asc)) ** EDGE_POWER
         c[~np.isfinite(c)] = 0.0
-        return float(c.mean())
+        # depth at each edge pixel; ring pixels just outside the silhouette take the
+        # largest depth among their 4 neighbours (the object's side of the edge)
+        d = np.zeros(img.shape[:2], np.float64)
+        d[pad:pad + hh, pad:pad + w] = np.where(r.mask > 0, r.depth, 0.0)
+        dn = np.maximum.reduce([d, np.roll(d, 1, 0), np.roll(d, -1, 0), np.roll(d, 1, 1), np.roll(d, -1, 1)])
+        z = np.where(d[pc[:, 1], pc[:, 0]] > 0, d[pc[:, 1], pc[:, 0]], dn[pc[:, 1], pc[:, 0]])
+        ok = z > 0
+        u = px[ok].astype(np.float64)
+        tangent = np.stack([-np.sin(ar[ok]), np.cos(ar[ok])], 1)
+        Ki = np.linalg.inv(K)
+        Tinv = np.linalg.inv(T)
+
+        def lift(uv):
+            X = (Ki @ np.vstack([uv.T, np.ones(len(uv))])) * z[ok]
+            return (Tinv[:3, :3] @ X + Tinv[:3, 3:4]).T
+
+        model = (lift(u), lift(u + tangent), len(ar))
+        return float(c.mean()), model
+
+    def _predicted_edge_score(self, model, C: np.ndarray, color: np.ndarray, K: np.ndarray) -> float:
+        """Edge score at pose C predicted from an edge model (``_edge_model``)."""
+        P, Q, n = model
+        def project(X):
+            Y = X @ C[:3, :3].T + C[:3, 3]
+            Y = Y @ K.T
+            return Y[:, :2] / Y[:, 2:3]
+        p, q = project(P), project(Q)
+        t = q - p
+        ar = np.arctan2(-t[:, 0], t[:, 1])  # the gradient is normal to the edge's direction
+        asc = self._scene_angles(color, np.rint(p).astype(np.int64))
+        c = np.abs(np.cos(ar - asc)) ** EDGE_POWER
+        return float(np.nansum(c) / n)
 
     def _scene_angles(self, color: np.ndarray, px: np.ndarray) -> np.ndarray:
-        """Scene gradient orientations at px, computed once per frame and pixel (cache)."""
+        """Scene gradient orientations (``_core.gradient_angle_image``, magnitude >= 10) at
+        (N, 2) integer pixels (x, y); NaN where weak or outside. The orientation image is
+        computed once per frame (``estimate`` drops it, so an image changed in place between
+        calls is seen anew)."""
         cache = getattr(self, "_angle_cache", None)
         if cache is None or cache[0] is not color:
-            cache = self._angle_cache = (color, np.full(color.shape[:2], np.inf))
+            cache = self._angle_cache = (color, _core.gradient_angle_image(color, 10.0))
         A = cache[1]
         x, y = px[:, 0], px[:, 1]
         H, W = A.shape
         inside = (x >= 0) & (x < W) & (y >= 0) & (y < H)
         out = np.full(len(px), np.nan)
-        xi, yi = x[inside], y[inside]
-        todo = np.isinf(A[yi, xi])
-        if todo.any():
-            q = np.stack([xi[todo], yi[todo]], 1).astype(np.int32)
-            A[q[:, 1], q[:, 0]] = _core.gradient_angles_at(color, q, 10.0)
-        out[inside] = A[yi, xi]
+        out[inside] = A[y[inside], x[inside]]
         return out
 
     def refine_edges(self, h: PoseHypothesis, color: np.ndarray, K: np.ndarray,
-                     steps_deg=(4.0, 2.0, 1.0, 0.5), steps_px=(2.0, 2.0, 1.0, 0.5), axes=None) -> float:
-        """Local search (coordinate descent) over a small rotation (about ``axes``, unit
-        vectors in the camera frame, default its x, y, z; about the object origin) and an
-        image-plane shift at fixed depth maximising :meth:`edge_score`; updates h.T_cam_obj
-        and returns the final edge score."""
+                     steps_deg=(4.0, 2.0, 1.0, 0.5), steps_px=(2.0, 2.0, 1.0, 0.5), axes=None,
+                     tries: int = 4) -> float:
+        """Local search over a small rotation (about ``axes``, unit vectors in the camera
+        frame, default its x, y, z; about the object origin) and an image-plane shift at
+        fixed depth, maximising :meth:`edge_score`; updates h.T_cam_obj and returns the
+        final edge score.
+
+        Per step size, the moves (+-step about each axis, +-step px along x and y) are
+        ranked by the score the current render's edge model predicts for them
+        (``_predicted_edge_score``, no rendering); the best ``tries`` are rendered in that
+        order and the first that truly improves is taken; the step size shrinks when none
+        does. The prediction is good for shifts and in-plane turns and rough for tilts
+        (the silhouette changes), so the first few ranked moves are tried even when none is
+        predicted to gain (on obj 1 at 1000 sets, 20 poses: median error 1.52 / 1.20 /
+        1.06 degrees with 2 / 3 / 5 tries, 0.84 trying every move at 4x the renders). Every accepted score is a real render's, so the search never reports
+        a pose better than it is."""
         T = h.T_cam_obj.copy()
-        best = self.edge_score(h.class_id, T, color, K)
+        best, model = self._edge_model(h.class_id, T, color, K)
         z = T[2, 3]
         f = math.sqrt(K[0, 0] * K[1, 1])
         rot_axes = [np.asarray(a, float) / np.linalg.norm(a) for a in (np.eye(3) if axes is None else axes)]
         for sd, sp in zip(steps_deg, steps_px):
-            improved = True
-            while improved:
-                improved = False
+            while model is not None:
+                moves = []
                 for k in range(len(rot_axes) + 2):
                     for sign in (1.0, -1.0):
                         C = T.copy()
@@ -507,9 +533,16 @@ class PoseEstimator:
                             C[:3, :3] = _core.rodrigues(rot_axes[k], sign * math.radians(sd)) @ T[:3, :3]
                         else:
                             C[k - len(rot_axes), 3] += sign * sp * z / f
-                        sc = self.edge_score(h.class_id, C, color, K)
-                        if sc > best + 1e-6:
-                            best, T, improved = sc, C, True
+                        moves.append((self._predicted_edge_score(model, C, color, K), len(moves), C))
+                moves.sort(key=lambda mv: (-mv[0], mv[1]))
+                taken = False
+                for pred, _, C in moves[:tries]:
+                    sc, m = self._edge_model(h.class_id, C, color, K)
+                    if sc > best + 1e-6:
+                        best, T, model, taken = sc, C, m, True
+                        break
+                if not taken:
+                    break
         h.T_cam_obj = T
         return best
 
@@ -639,6 +672,7 @@ class PoseEstimator:
         """Pose hypotheses in one frame, best first (module doc). ``refine`` runs ICP on the
         best ``max_refine`` hypotheses when ``depth`` is given."""
         color, depth, K = _check_image(color, depth, K)
+        self._angle_cache = None
         thr = self.threshold if threshold is None else float(threshold)
         match_depth = depth if "depth_normal" in self.detector.modalities else None
         matches = self.detector.match(color, depth=match_depth, K=K if match_depth is not None else None,

@@ -76,3 +76,80 @@ TEST(InplaneRoll, GradientAnglesAreNaNOutsideAndOnFlatRegions) {
   cv::Mat gray(10, 10, CV_8UC1);
   EXPECT_THROW(gradient_angles_at(gray, {{5, 5}}), std::invalid_argument);
 }
+
+namespace {
+// The straightforward windowed computation in doubles (the original definition): the
+// integer routes must reproduce it exactly.
+double reference_angle(const cv::Mat& img, cv::Point p, double min_magnitude) {
+  const double k[5] = {1.0 / 16, 4.0 / 16, 6.0 / 16, 4.0 / 16, 1.0 / 16};
+  double sm[3][3][3];
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int c = 0; c < 3; ++c) {
+        double acc = 0.0;
+        for (int j = -2; j <= 2; ++j)
+          for (int i = -2; i <= 2; ++i) acc += k[j + 2] * k[i + 2] * img.at<cv::Vec3b>(p.y + dy + j, p.x + dx + i)[c];
+        sm[dy + 1][dx + 1][c] = acc;
+      }
+  double best = -1, bx = 0, by = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double gx = (sm[0][2][c] + 2 * sm[1][2][c] + sm[2][2][c]) - (sm[0][0][c] + 2 * sm[1][0][c] + sm[2][0][c]);
+    const double gy = (sm[2][0][c] + 2 * sm[2][1][c] + sm[2][2][c]) - (sm[0][0][c] + 2 * sm[0][1][c] + sm[0][2][c]);
+    if (gx * gx + gy * gy > best) best = gx * gx + gy * gy, bx = gx, by = gy;
+  }
+  return best >= min_magnitude * min_magnitude ? std::atan2(by, bx) : std::nan("");
+}
+
+bool same(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+}  // namespace
+
+TEST(GradientAngles, DenseAndWindowedRoutesEqualTheDoubleReferenceBitForBit) {
+  using posemotion::pose::gradient_angle_image;
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int w = 17 + 13 * trial, h = 11 + 9 * trial;
+    cv::Mat img(h, w, CV_8UC3);
+    cv::randu(img, 0, 256);
+    if (trial % 2) cv::GaussianBlur(img, img, cv::Size(5, 5), 2.0);  // weak gradients too
+    const double thr = trial < 3 ? 10.0 : 30.0;
+    const cv::Mat dense = gradient_angle_image(img, thr);
+    ASSERT_EQ(dense.size(), img.size());
+    std::vector<cv::Point> all;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) all.emplace_back(x, y);
+    const auto via_dense = gradient_angles_at(img, all, thr);  // many pixels: dense route
+    std::vector<cv::Point> few;
+    for (int i = 0; i < 20; ++i) few.emplace_back(rng() % w, rng() % h);
+    const auto via_windows = gradient_angles_at(img, few, thr);  // few pixels: windowed route
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const bool in = x >= 3 && y >= 3 && x < w - 3 && y < h - 3;
+        const double ref = in ? reference_angle(img, {x, y}, thr) : std::nan("");
+        ASSERT_TRUE(same(dense.at<double>(y, x), ref)) << trial << " at " << x << "," << y;
+        ASSERT_TRUE(same(via_dense[y * w + x], ref)) << trial << " at " << x << "," << y;
+      }
+    for (size_t i = 0; i < few.size(); ++i) {
+      const cv::Point p = few[i];
+      const bool in = p.x >= 3 && p.y >= 3 && p.x < w - 3 && p.y < h - 3;
+      EXPECT_TRUE(same(via_windows[i], in ? reference_angle(img, p, thr) : std::nan(""))) << p;
+    }
+    // A region of interest is the same as the crop of the whole image.
+    const cv::Rect roi(2, 1, w / 2, h / 2);
+    const cv::Mat part = gradient_angle_image(img, thr, roi);
+    for (int y = 0; y < roi.height; ++y)
+      for (int x = 0; x < roi.width; ++x) ASSERT_TRUE(same(part.at<double>(y, x), dense.at<double>(y + 1, x + 2)));
+  }
+}
+
+TEST(GradientAngles, RejectsBadRoiAndMagnitude) {
+  using posemotion::pose::gradient_angle_image;
+  cv::Mat img(20, 30, CV_8UC3, cv::Scalar(0, 0, 0));
+  EXPECT_THROW(gradient_angle_image(img, 10.0, cv::Rect(25, 0, 10, 5)), std::invalid_argument);
+  EXPECT_THROW(gradient_angle_image(img, 10.0, cv::Rect(0, 0, 0, 5)), std::invalid_argument);
+  EXPECT_THROW(gradient_angle_image(img, -1.0), std::invalid_argument);
+  EXPECT_THROW(gradient_angle_image(img, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(gradient_angles_at(img, {{5, 5}}, std::nan("")), std::invalid_argument);
+  const cv::Mat tiny = gradient_angle_image(cv::Mat(5, 5, CV_8UC3, cv::Scalar(1, 2, 3)), 0.0);
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 5; ++x) EXPECT_TRUE(std::isnan(tiny.at<double>(y, x)));  // all within the border
+}
