@@ -59,6 +59,7 @@
 from __future__ import annotations
 
 import math
+import dataclasses
 from dataclasses import dataclass
 from typing import Dict, List, Mapping, Optional, Sequence
 
@@ -142,6 +143,12 @@ def template_geometry(detector, template_id: int) -> TemplateGeometry:
     view = _core.TemplateView(T, K, np.asarray(info["offset"], dtype=np.float64))
     return TemplateGeometry(view, T, np.stack([gx, gy], 1).astype(np.float64), ga,
                             np.stack([ax[keep], ay[keep]], 1).astype(np.float64), ad[keep], pivot)
+
+
+def _copy_hypothesis(h: "PoseHypothesis") -> "PoseHypothesis":
+    c = dataclasses.replace(h)
+    c.T_cam_obj = h.T_cam_obj.copy()
+    return c
 
 
 def _rotate(xy: np.ndarray, pivot: np.ndarray, roll: float) -> np.ndarray:
@@ -672,33 +679,8 @@ class PoseEstimator:
         """Pose hypotheses in one frame, best first (module doc). ``refine`` runs ICP on the
         best ``max_refine`` hypotheses when ``depth`` is given."""
         color, depth, K = _check_image(color, depth, K)
-        self._angle_cache = None
-        thr = self.threshold if threshold is None else float(threshold)
-        match_depth = depth if "depth_normal" in self.detector.modalities else None
-        matches = self.detector.match(color, depth=match_depth, K=K if match_depth is not None else None,
-                                      threshold=thr, class_ids=list(class_ids) if class_ids else None)
-        hyps: List[PoseHypothesis] = []
-        for m in matches[: self.max_matches]:
-            h = self.hypothesis_from_match(m, color, depth, K, align=False)
-            if h is not None:
-                hyps.append(h)
-        # corner + roll search (section 3.4.3) only for the survivors of a first NMS (~40 ms
-        # each); with the edge search, for the best seeds over all classes instead
-        if self.edge_refine:  # keep several seeds per object for the edge search (no NMS yet)
-            hyps = sorted(hyps, key=lambda h: -h.score)[: max(self.max_align, self.edge_refine)]
-        else:
-            hyps = self.suppress(hyps)[: self.max_align]
-        hyps = [a for a in (self.hypothesis_from_match(h.match, color, depth, K) for h in hyps) if a is not None]
-        if self.edge_refine:
-            # several seeds per object (NMS afterwards): LINEMOD's similarity is flat across
-            # neighbouring views of a smooth object, the dense edge score is not
-            hyps.sort(key=lambda h: -h.score)
-            hyps = hyps[: self.edge_refine]
-            for h in hyps:
-                h.edge_score = self.refine_edges(h, color, K)
-                h.score = h.edge_score * (self._score(h) / max(h.similarity / 100.0, 1e-9))
-            hyps.sort(key=lambda h: -h.score)
-        hyps = self.suppress(hyps)
+        hyps = self.estimate_stages(color, depth, K, edge_refine=(self.edge_refine,), class_ids=class_ids,
+                                    threshold=threshold)[self.edge_refine]
         if refine and depth is not None:
             for h in hyps[: self.max_refine]:
                 self.refine(h, depth, K)
@@ -706,6 +688,52 @@ class PoseEstimator:
                     self.refine_support(h, color, depth, K)
             hyps = self.suppress(hyps)
         return hyps
+
+    def estimate_stages(self, color: np.ndarray, depth: Optional[np.ndarray] = None, K=None, *,
+                        edge_refine: Sequence[int] = (0,), class_ids: Optional[Sequence[str]] = None,
+                        threshold: Optional[float] = None) -> Dict[int, List[PoseHypothesis]]:
+        """Hypotheses before depth refinement (steps 1-7) for several ``edge_refine``
+        settings from one LINEMOD match and one corner + roll search per match: {k: list,
+        best first}, each as ``estimate(..., refine=False)`` with ``edge_refine=k`` gives
+        (experiments compare the stages without paying the detection twice)."""
+        color, depth, K = _check_image(color, depth, K)
+        self._angle_cache = None
+        thr = self.threshold if threshold is None else float(threshold)
+        match_depth = depth if "depth_normal" in self.detector.modalities else None
+        matches = self.detector.match(color, depth=match_depth, K=K if match_depth is not None else None,
+                                      threshold=thr, class_ids=list(class_ids) if class_ids else None)
+        first: List[PoseHypothesis] = []
+        for m in matches[: self.max_matches]:
+            h = self.hypothesis_from_match(m, color, depth, K, align=False)
+            if h is not None:
+                first.append(h)
+        aligned: Dict[int, Optional[PoseHypothesis]] = {}  # per match: its corner + roll search
+
+        def align(h: PoseHypothesis) -> Optional[PoseHypothesis]:
+            if id(h) not in aligned:
+                aligned[id(h)] = self.hypothesis_from_match(h.match, color, depth, K)
+            a = aligned[id(h)]
+            return None if a is None else _copy_hypothesis(a)
+
+        out: Dict[int, List[PoseHypothesis]] = {}
+        for k in edge_refine:
+            k = int(k)
+            # the corner + roll search (section 3.4.3) only for the survivors of a first NMS;
+            # with the edge search, for the best seeds over all classes instead (several
+            # seeds per object, NMS afterwards: LINEMOD's similarity is flat across
+            # neighbouring views of a smooth object, the dense edge score is not)
+            seeds = (sorted(first, key=lambda h: -h.score)[: max(self.max_align, k)] if k
+                     else self.suppress(first)[: self.max_align])
+            hyps = [a for a in (align(h) for h in seeds) if a is not None]
+            if k:
+                hyps.sort(key=lambda h: -h.score)
+                hyps = hyps[:k]
+                for h in hyps:
+                    h.edge_score = self.refine_edges(h, color, K)
+                    h.score = h.edge_score * (self._score(h) / max(h.similarity / 100.0, 1e-9))
+                hyps.sort(key=lambda h: -h.score)
+            out[k] = self.suppress(hyps)
+        return out
 
     def suppress(self, hyps: List[PoseHypothesis]) -> List[PoseHypothesis]:
         """3-D NMS (``_core.nms_3d``): per class, radius = nms_radius x diameter."""

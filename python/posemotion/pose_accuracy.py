@@ -27,7 +27,7 @@ from .render import render
 from .training import train_object
 from .views import sample_views
 
-__all__ = ["AccuracyRow", "random_test_poses", "composite", "synthetic_accuracy"]
+__all__ = ["AccuracyRow", "random_test_poses", "composite", "synthetic_accuracy", "synthetic_accuracy_stages", "nearest_view_deg", "table"]
 
 
 @dataclass
@@ -39,6 +39,7 @@ class AccuracyRow:
     translation_mm: np.ndarray = field(repr=False)
     train_seconds: float = 0.0
     estimate_seconds: float = 0.0
+    nearest_deg: np.ndarray = field(default=None, repr=False)  # per pose: nearest_view_deg
 
     @property
     def detected(self) -> float:
@@ -67,6 +68,17 @@ def random_test_poses(n: int, radius: float, elevation=(10.0, 80.0), roll_deg: f
     return np.array(out)
 
 
+def nearest_view_deg(poses: np.ndarray, views: np.ndarray) -> np.ndarray:
+    """Per pose, the angle (degrees) between its viewing direction and the nearest training
+    view's, both as the camera's direction in the object frame (-R^T t): the floor a
+    template set count allows (the in-plane roll is estimated separately, section 3.4.3)."""
+    def directions(T):
+        d = -np.einsum("nji,nj->ni", T[:, :3, :3], T[:, :3, 3])
+        return d / np.linalg.norm(d, axis=1, keepdims=True)
+    c = np.clip(directions(np.asarray(poses)) @ directions(np.asarray(views)).T, -1.0, 1.0)
+    return np.degrees(np.arccos(c.max(axis=1)))
+
+
 def composite(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, background: np.ndarray) -> np.ndarray:
     """The render of ``mesh`` at ``T_cam_obj`` pasted over ``background`` through its mask."""
     H, W = background.shape[:2]
@@ -86,46 +98,69 @@ def synthetic_accuracy(mesh: Mesh, class_id: str, K: np.ndarray, backgrounds: Se
                        modalities=("color_gradient",), progress: Optional[bool] = False,
                        edge_refine: int = 0) -> List[AccuracyRow]:
     """One row per template-set count (see the module doc)."""
+    return synthetic_accuracy_stages(mesh, class_id, K, backgrounds, n_sets=n_sets, n_poses=n_poses, radius=radius,
+                                     elevation=elevation, seed=seed, threshold=threshold, modalities=modalities,
+                                     progress=progress, stages={"": edge_refine})[""]
+
+
+def synthetic_accuracy_stages(mesh: Mesh, class_id: str, K: np.ndarray, backgrounds: Sequence[np.ndarray],
+                              n_sets: Sequence[int] = (100, 1000), n_poses: int = 50, radius: float = 0.6,
+                              elevation=(10.0, 80.0), seed: int = 0, threshold: float = 70.0,
+                              modalities=("color_gradient",), progress: Optional[bool] = False,
+                              stages: Optional[Dict[str, int]] = None) -> Dict[str, List[AccuracyRow]]:
+    """``synthetic_accuracy`` for several estimator stages at once, {stage name: rows}:
+    ``stages`` maps a name to its ``edge_refine`` (default {"match": 0, "+edges": 2}). Each
+    detector is trained once and each scene matched once for all stages
+    (``PoseEstimator.estimate_stages``). ``estimate_seconds`` is the time of all stages."""
     import time
 
     from . import linemod
 
+    stages = {"match": 0, "+edges": 2} if stages is None else dict(stages)
     H, W = backgrounds[0].shape[:2]
     poses = random_test_poses(n_poses, radius, elevation, seed=seed)
     scenes = [composite(mesh, T, K, backgrounds[i % len(backgrounds)]) for i, T in enumerate(poses)]
     band = 2 * math.pi * (math.sin(math.radians(elevation[1])) - math.sin(math.radians(elevation[0])))
-    rows = []
+    out: Dict[str, List[AccuracyRow]] = {name: [] for name in stages}
     for n in n_sets:
         det = linemod.Detector(modalities=tuple(modalities), num_threads=2)
         views = sample_views(n=int(n), radius=radius, elevation=elevation)
         t0 = time.perf_counter()
         res = train_object(det, mesh, class_id, K, (W, H), views, progress=progress)
         t_train = time.perf_counter() - t0
-        est = PoseEstimator(det, {class_id: mesh}, threshold=threshold, max_matches=30,
-                            min_color_fraction=0.3, edge_refine=edge_refine)
-        rot, tra = [], []
+        est = PoseEstimator(det, {class_id: mesh}, threshold=threshold, max_matches=30, min_color_fraction=0.3)
+        nearest = nearest_view_deg(poses, views)
+        rot = {name: [] for name in stages}
+        tra = {name: [] for name in stages}
         t0 = time.perf_counter()
         for T, img in zip(poses, scenes):
-            hyps = est.estimate(img, None, K, refine=False)
-            if hyps:
-                rot.append(metrics.rotation_error_deg(hyps[0].T_cam_obj, T))
-                tra.append(1000.0 * float(np.linalg.norm(hyps[0].T_cam_obj[:3, 3] - T[:3, 3])))
-            else:
-                rot.append(math.inf)
-                tra.append(math.inf)
-        rows.append(AccuracyRow(int(n), res.added, math.degrees(accuracy_for_templates(int(n), band)),
-                                np.array(rot), np.array(tra), t_train, time.perf_counter() - t0))
-    return rows
+            by_k = est.estimate_stages(img, None, K, edge_refine=tuple(sorted(set(stages.values()))))
+            for name, k in stages.items():
+                hyps = by_k[k]
+                if hyps:
+                    rot[name].append(metrics.rotation_error_deg(hyps[0].T_cam_obj, T))
+                    tra[name].append(1000.0 * float(np.linalg.norm(hyps[0].T_cam_obj[:3, 3] - T[:3, 3])))
+                else:
+                    rot[name].append(math.inf)
+                    tra[name].append(math.inf)
+        t_est = time.perf_counter() - t0
+        for name in stages:
+            out[name].append(AccuracyRow(int(n), res.added, math.degrees(accuracy_for_templates(int(n), band)),
+                                         np.array(rot[name]), np.array(tra[name]), t_train, t_est, nearest))
+    return out
 
 
 def table(rows: Dict[str, List[AccuracyRow]]) -> str:
-    """Markdown table: model, sets, prediction, detected, rotation quantiles, translation."""
-    head = ("| model / stage | sets | predicted max deg | detected | rot median deg | rot p90 deg | trans median mm | "
-            "train s | est ms/frame |")
-    lines = [head, "|" + " --- |" * 9]
+    """Markdown table: model / stage, sets, solid-angle prediction (max error, eq. 3.25)
+    and the nearest training view's median error (the floor), detection rate, rotation
+    quantiles, translation, timings."""
+    head = ("| model / stage | sets | predicted max deg | nearest view median deg | detected | rot median deg | "
+            "rot p90 deg | trans median mm | train s | est ms/frame |")
+    lines = [head, "|" + " --- |" * 10]
     for name, rs in rows.items():
         for r in rs:
-            lines.append(f"| {name} | {r.n_sets} | {r.predicted_deg:.2f} | {r.detected:.2f} | "
+            near = float(np.median(r.nearest_deg)) if r.nearest_deg is not None else float("nan")
+            lines.append(f"| {name} | {r.n_sets} | {r.predicted_deg:.2f} | {near:.2f} | {r.detected:.2f} | "
                          f"{r.quantile(0.5):.2f} | {r.quantile(0.9):.2f} | {r.quantile(0.5, 'translation'):.1f} | "
                          f"{r.train_seconds:.1f} | {1000 * r.estimate_seconds / max(1, len(r.rotation_deg)):.0f} |")
     return "\n".join(lines)

@@ -148,3 +148,22 @@ def test_inplane_roll_is_recovered_below_the_bin_width():
         # roll is counter-clockwise with y down, i.e. the same sense in the camera frame
         assert abs(np.degrees(h.roll) - deg) < 1.5, (deg, np.degrees(h.roll))
         assert metrics.rotation_error_deg(h.T_cam_obj, T) < 1.5
+
+
+def test_estimate_stages_equal_separate_estimates(trained):
+    det, mesh, views, res = trained
+    T = pm.sample_views(n=1, radius=0.6, elevation=(35.0, 35.0), inplane=(-3.0,))[0]
+    color, _ = _scene(mesh, T)
+    kw = dict(threshold=75.0, min_color_fraction=0.3)
+    stages = pm.PoseEstimator(det, {"ape": mesh}, **kw).estimate_stages(color, None, K, edge_refine=(0, 2))
+    assert set(stages) == {0, 2}
+    for k in (0, 2):
+        alone = pm.PoseEstimator(det, {"ape": mesh}, edge_refine=k, **kw).estimate(color, None, K, refine=False)
+        assert len(alone) == len(stages[k]) > 0
+        for a, b in zip(alone, stages[k]):
+            np.testing.assert_array_equal(a.T_cam_obj, b.T_cam_obj)
+            assert a.score == b.score and a.template_id == b.template_id
+    # the edge search turned the best hypothesis closer to the truth than the match alone
+    e0 = metrics.rotation_error_deg(stages[0][0].T_cam_obj, T)
+    e2 = metrics.rotation_error_deg(stages[2][0].T_cam_obj, T)
+    assert e2 < e0 and e2 < 3.0
