@@ -149,13 +149,15 @@ def estimate_bearing_pose(frame: Optional[BearingFrame] = None, detector=None,
 
 
 def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
-                      cache_dir: Optional[os.PathLike] = None, progress: Optional[bool] = None):
+                      cache_dir: Optional[os.PathLike] = None, progress: Optional[bool] = None,
+                      edge_refine: int = 0):
     """An estimator for ``posemotion evaluate``: ``estimate(color, depth, K)`` returning
     ``{"obj_id", "T_cam_obj", "score"}`` dicts. The bundled bearing frame uses the bearing
     pipeline; a BOP scene gets ``templates`` template sets per object: Fibonacci views over
     the sphere, split evenly over the distances ``radius`` (metres, one or several: LINEMOD
     matches at one scale) with in-plane 0 (the roll estimate covers small rolls),
-    trained with the scene's camera and cached like :func:`train_bearing_detector`."""
+    trained with the scene's camera and cached like :func:`train_bearing_detector`.
+    ``edge_refine``: the estimator's dense edge search on the best k hypotheses (0: off)."""
     from . import linemod
 
     if isinstance(dataset, BearingFrame):
@@ -200,7 +202,9 @@ def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
         det.save(str(file.with_suffix(".tmp")))
         os.replace(file.with_suffix(".tmp"), file)
     det.num_threads = 2
-    est = PoseEstimator(det, meshes, threshold=80.0, max_matches=100)
+    if isinstance(edge_refine, bool) or int(edge_refine) != edge_refine or edge_refine < 0:
+        raise ValueError(f"edge_refine: expected a number of hypotheses >= 0, got {edge_refine!r}")
+    est = PoseEstimator(det, meshes, threshold=80.0, max_matches=100, edge_refine=int(edge_refine))
 
     def run(color, depth, K):
         return [{"obj_id": int(h.class_id[4:]), "T_cam_obj": h.T_cam_obj, "score": h.score}

@@ -8,7 +8,7 @@ Bearing: the pipeline's pose against the ArUco ground truth (symmetry-aware rota
 over rotations about the axis; median |depth residual| of the visible surface against the
 measured depth, since the ground truth's depth is ~37 mm off the sensor's).
 
-    python tests/benchmarks/bench_pose_lmo.py [templates per object] [radii m, comma-separated]
+    python tests/benchmarks/bench_pose_lmo.py [templates per object] [radii m, comma-separated] [edge_refine k,...]
 """
 import sys
 import tempfile
@@ -58,19 +58,24 @@ def bearing() -> None:
           f"{reproj:.2f} | {1000 * med:.2f} | {1000 * T[2, 3]:.1f} ({1000 * Tg[2, 3]:.1f}) | {t_train:.1f} | {t_est:.1f} |")
 
 
-def lmo(templates: int, radius: float) -> None:
+def lmo(templates: int, radius: float, edge_refine=(0,)) -> None:
     scene = datasets.open_dataset(DATA)
     with tempfile.TemporaryDirectory() as cache:
-        t = time.perf_counter()
-        est = pipelines.dataset_estimator(scene, templates=templates, radius=radius, cache_dir=cache, progress=False)
-        t_train = time.perf_counter() - t
-        res = evaluation.evaluate(scene, est, progress=False)
-    print(f"\nLM-O sample, RGB only, {templates} template sets per object at {radius} m "
-          f"(training {t_train:.0f} s for {len(scene.objects)} objects):")
-    print(res.table())
+        for k in edge_refine:
+            t = time.perf_counter()
+            est = pipelines.dataset_estimator(scene, templates=templates, radius=radius, cache_dir=cache,
+                                              progress=False, edge_refine=k)
+            t_train = time.perf_counter() - t  # the first builds the cache, the others load it
+            t = time.perf_counter()
+            res = evaluation.evaluate(scene, est, progress=False)
+            t_eval = time.perf_counter() - t
+            print(f"\nLM-O sample, RGB only, {templates} template sets per object at {radius} m, edge_refine={k} "
+                  f"(training/loading {t_train:.0f} s for {len(scene.objects)} objects, {t_eval:.0f} s for the frames):")
+            print(res.table())
 
 
 if __name__ == "__main__":
     bearing()
     lmo(int(sys.argv[1]) if len(sys.argv) > 1 else 1000,
-        [float(r) for r in sys.argv[2].split(",")] if len(sys.argv) > 2 else [0.9])
+        [float(r) for r in sys.argv[2].split(",")] if len(sys.argv) > 2 else [0.9],
+        [int(k) for k in sys.argv[3].split(",")] if len(sys.argv) > 3 else [0, 3])
