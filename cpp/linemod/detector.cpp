@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "geometry/rigid.hpp"
+#include "linemod/nms.hpp"
 #include "linemod/parallel.hpp"
 #include "linemod/quantize.hpp"
 #include "linemod/response.hpp"
@@ -112,6 +113,12 @@ int valid_cells(int size, int extent, int T, int grid) {
   return std::min(grid, (size - 1 - extent) / T + 1);
 }
 
+// A match before NMS: what sorting and suppression need (the Match is built for the kept ones).
+struct Hit {
+  float similarity;
+  int template_id, x, y, raw;
+};
+
 struct Candidate {
   int x, y;  // reported position at its level (cell origin + offset)
   int raw;
@@ -196,7 +203,7 @@ bool no_cell_reaches(const uint16_t* s, int min_pass) {
 }
 
 void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
-               std::vector<Match>& out, std::vector<uint16_t>& acc) {
+               std::vector<Hit>& out, std::vector<uint16_t>& acc) {
   const int L = static_cast<int>(s.T.size());
   const size_t M = s.modalities.size();
   const bool parity = s.opencv_parity;
@@ -355,32 +362,18 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
   LevelTemplates finest{&set, 0, M};
   const int n0 = num_features(finest), max0 = max_raw(s, finest);
   for (const Candidate& c : cands) {
-    Match m;
-    m.x = c.x;
-    m.y = c.y;
-    m.width = set.width;
-    m.height = set.height;
-    m.raw = c.raw;
-    m.similarity = parity ? (c.raw * 100.f) / (4 * n0) : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
-    m.class_id = set.class_id;
-    m.template_id = template_id;
-    out.push_back(std::move(m));
+    const float similarity =
+        parity ? (c.raw * 100.f) / (4 * n0) : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
+    out.push_back({similarity, template_id, c.x, c.y, c.raw});
   }
 }
 
-bool better(const Match& a, const Match& b) {
+// Best first: similarity, then template id, then position (a total order on distinct hits).
+bool better(const Hit& a, const Hit& b) {
   if (a.similarity != b.similarity) return a.similarity > b.similarity;
   if (a.template_id != b.template_id) return a.template_id < b.template_id;
   if (a.y != b.y) return a.y < b.y;
   return a.x < b.x;
-}
-
-float iou(const Match& a, const Match& b) {
-  const int ix = std::max(0, std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x));
-  const int iy = std::max(0, std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y));
-  const double inter = static_cast<double>(ix) * iy;
-  const double uni = static_cast<double>(a.width) * a.height + static_cast<double>(b.width) * b.height - inter;
-  return uni > 0 ? static_cast<float>(inter / uni) : 0.0f;
 }
 
 }  // namespace
@@ -454,31 +447,50 @@ std::vector<Match> Detector::match(const Frame& frame, float threshold, const st
     if (class_ids.empty() || std::find(class_ids.begin(), class_ids.end(), sets_[i].class_id) != class_ids.end())
       ids.push_back(i);
   const int nt = std::max(1, settings_.num_threads);
-  std::vector<std::vector<Match>> per_thread(nt);
+  std::vector<std::vector<Hit>> per_thread(nt);
   std::vector<std::vector<uint16_t>> acc(nt);
   parallel_for_slots(static_cast<int>(ids.size()), nt, 8, [&](int slot, int k) {
     match_one(p, settings_, sets_[ids[k]], ids[k], threshold, per_thread[slot], acc[slot]);
   });
-  std::vector<Match> all;
-  for (std::vector<Match>& v : per_thread) {
-    all.insert(all.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
-  }
+  std::vector<Hit> all;
+  for (const std::vector<Hit>& v : per_thread) all.insert(all.end(), v.begin(), v.end());
   std::sort(all.begin(), all.end(), better);
   // Refinement of neighbouring coarse candidates can land on the same place twice.
   all.erase(std::unique(all.begin(), all.end(),
-                        [](const Match& a, const Match& b) {
+                        [](const Hit& a, const Hit& b) {
                           return a.template_id == b.template_id && a.x == b.x && a.y == b.y;
                         }),
             all.end());
-  if (!nms) return all;
-  std::vector<Match> kept;
-  for (const Match& m : all) {
-    bool suppressed = false;
-    for (const Match& k : kept)
-      if (k.class_id == m.class_id && iou(k, m) > settings_.nms_iou) { suppressed = true; break; }
-    if (!suppressed) kept.push_back(m);
+  const auto to_match = [&](const Hit& h) {
+    const TemplateSet& set = sets_[h.template_id];
+    Match m;
+    m.x = h.x;
+    m.y = h.y;
+    m.width = set.width;
+    m.height = set.height;
+    m.similarity = h.similarity;
+    m.raw = h.raw;
+    m.class_id = set.class_id;
+    m.template_id = h.template_id;
+    return m;
+  };
+  std::vector<Match> out;
+  if (!nms) {
+    out.reserve(all.size());
+    for (const Hit& h : all) out.push_back(to_match(h));
+    return out;
   }
-  return kept;
+  // Classes as small integers (one string comparison per template set, not per pair of matches).
+  std::map<std::string, int> class_index;
+  std::vector<NmsBox> boxes;
+  boxes.reserve(all.size());
+  for (const Hit& h : all) {
+    const TemplateSet& set = sets_[h.template_id];
+    const int ci = class_index.emplace(set.class_id, static_cast<int>(class_index.size())).first->second;
+    boxes.push_back({h.x, h.y, set.width, set.height, ci});
+  }
+  for (int i : greedy_nms(boxes, settings_.nms_iou)) out.push_back(to_match(all[i]));
+  return out;
 }
 
 Match Detector::similarity(int template_id, const Frame& frame, int x, int y) const {
