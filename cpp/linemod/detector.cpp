@@ -101,6 +101,13 @@ int max_raw(const Settings& s, const LevelTemplates& lt) {
   return total;
 }
 
+// Largest score of any active modality's table (bounds every byte of the linear memories).
+int max_table_score(const Settings& s) {
+  int m = 0;
+  for (Modality mod : s.modalities) m = std::max(m, similarity_table(mod, s.opencv_parity).max_score);
+  return m;
+}
+
 int num_features(const LevelTemplates& lt) {
   int n = 0;
   for (size_t mi = 0; mi < lt.M; ++mi) n += static_cast<int>(lt.t(mi).features.size());
@@ -168,6 +175,13 @@ bool local_scores(const Prepared& p, const Settings& s, const LevelTemplates& lt
   return true;
 }
 
+// Smallest raw score worth verifying at a finer level (default mode; one below the exact
+// value so that float rounding can never reject a passing window). Parity mode: -1 (no early stop).
+int level_needed(const Settings& s, float threshold, int mx) {
+  if (s.opencv_parity) return -1;
+  return std::max(0, static_cast<int>(threshold * static_cast<float>(mx) / 100.0f) - 1);
+}
+
 // Cells of the band pass worth one window row (8 cells) of window_scores (see match_one).
 constexpr size_t kWindowRowCells = 16;
 
@@ -191,19 +205,22 @@ void feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt
   }
 }
 
-// True when none of the 8 scores s[0..7] reaches `min_pass` (SSE2; scores < 32768 after
-// the bias: raw sums are at most 8191 * 8).
-bool no_cell_reaches(const uint16_t* s, int min_pass) {
-  if (min_pass <= 0) return false;  // every score passes
-  if (min_pass > 0xFFFF) return true;
+// Bit q set when s[q] >= min_pass, q < 16 (SSE2: unsigned compare via the sign-bit bias).
+unsigned cells_reaching(const uint16_t* s, int min_pass) {
+  if (min_pass <= 0) return 0xFFFF;  // every score passes
+  if (min_pass > 0xFFFF) return 0;
   const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
-  const __m128i v = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s)), bias);
   const __m128i t = _mm_xor_si128(_mm_set1_epi16(static_cast<short>(min_pass - 1)), bias);
-  return _mm_movemask_epi8(_mm_cmpgt_epi16(v, t)) == 0;  // unsigned s > min_pass - 1 via the bias
+  const __m128i a = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s)), bias);
+  const __m128i b = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s + 8)), bias);
+  return static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(_mm_cmpgt_epi16(a, t), _mm_cmpgt_epi16(b, t))));
 }
 
-void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
-               std::vector<Hit>& out, std::vector<uint16_t>& acc) {
+// Candidates of one template set at the coarsest level: every valid cell is scored; default
+// mode keeps the local maxima reaching the threshold, parity mode OpenCV's remapped threshold.
+void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& set, float threshold,
+                       std::vector<Candidate>& cands, std::vector<uint16_t>& acc) {
+  cands.clear();
   const int L = static_cast<int>(s.T.size());
   const size_t M = s.modalities.size();
   const bool parity = s.opencv_parity;
@@ -215,16 +232,20 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
   const int ncy = valid_cells(p.H[L - 1], top.height(), T, lm0.Gh);
   if (ncx <= 0 || ncy <= 0) return;
   const size_t run = static_cast<size_t>(ncy - 1) * lm0.Gw + ncx;
-  acc.assign(run, 0);
+  // 16 cells past the run (zero) so that the scan below can read whole 16-cell blocks.
+  acc.resize(run + 16);
+  std::fill(acc.begin() + run, acc.end(), uint16_t{0});
+  thread_local std::vector<const uint8_t*> rows;
+  rows.clear();
   for (size_t mi = 0; mi < M; ++mi) {
     const LinearMemory& lm = p.lm[L - 1][mi];
     for (const Feature& f : top.t(mi).features)
-      accumulate(acc.data(), lm.memory(f.label, (f.y % T) * T + f.x % T) + (f.y / T) * lm.Gw + f.x / T, run);
+      rows.push_back(lm.memory(f.label, (f.y % T) * T + f.x % T) + (f.y / T) * lm.Gw + f.x / T);
   }
+  accumulate_features(acc.data(), rows.data(), rows.size(), run, max_table_score(s));
   const int n_top = num_features(top), max_top = max_raw(s, top);
   // Parity: OpenCV remaps the percentage to [2n, 4n] at the coarsest level (strict >).
   const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
-  std::vector<Candidate> cands;
   const long Gw = lm0.Gw;
   // Default mode: the smallest raw score passing `raw * 100 >= threshold * max` (evaluated in
   // float exactly as below), so that rows can be skipped 8 cells at a time by an integer compare.
@@ -237,135 +258,179 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
     while (min_pass <= max_top && !passes(min_pass)) ++min_pass;
     while (min_pass > 0 && passes(min_pass - 1)) --min_pass;
   }
-  for (int cy = 0; cy < ncy; ++cy)
-    for (int cx = 0; cx < ncx; ++cx) {
-      const size_t i = static_cast<size_t>(cy) * Gw + cx;
-      if (!parity && cx + 8 <= ncx && no_cell_reaches(acc.data() + i, min_pass)) {
-        cx += 7;
+  if (parity) {
+    for (int cy = 0; cy < ncy; ++cy)
+      for (int cx = 0; cx < ncx; ++cx) {
+        const int raw = acc[static_cast<size_t>(cy) * Gw + cx];
+        if (raw > parity_raw_threshold) cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
+      }
+  } else {
+    // Cells reaching min_pass found 16 at a time (a bit mask per block), then only those are
+    // tested for being local maxima of the coarse score map: the refinement window of a cell
+    // (+-1 coarse cell and more) covers its neighbours' refinements anyway. Ties: the first
+    // cell in raster order wins.
+    for (int cy = 0; cy < ncy; ++cy) {
+      const uint16_t* row = acc.data() + static_cast<size_t>(cy) * Gw;
+      for (int bx = 0; bx < ncx; bx += 16) {
+        unsigned bits = cells_reaching(row + bx, min_pass);
+        if (ncx - bx < 16) bits &= (1u << (ncx - bx)) - 1;
+        while (bits) {
+          const int cx = bx + __builtin_ctz(bits);
+          bits &= bits - 1;
+          const int raw = row[cx];
+          bool is_max = true;
+          for (int dy = -1; dy <= 1 && is_max; ++dy)
+            for (int dx = -1; dx <= 1 && is_max; ++dx) {
+              const int nx_ = cx + dx, ny_ = cy + dy;
+              if ((dx == 0 && dy == 0) || nx_ < 0 || ny_ < 0 || nx_ >= ncx || ny_ >= ncy) continue;
+              const int other = acc[static_cast<size_t>(ny_) * Gw + nx_];
+              const bool earlier = dy < 0 || (dy == 0 && dx < 0);
+              is_max = earlier ? raw > other : raw >= other;
+            }
+          if (is_max) cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
+        }
+      }
+    }
+  }
+}
+
+// Search window of a candidate at a finer level, in cells of that level.
+struct Window {
+  int cx0, cy0, nx, ny;
+};
+
+struct LevelScoring {
+  int Tl, Gw, n, mx, needed;
+};
+
+// Keeps the window's best cell (first in raster order among equal scores) as a candidate if
+// it passes the threshold; `local` holds the window's scores (ny x nx, row-major).
+bool best_of_window(const Settings& s, const LevelScoring& ls, const Window& w, float threshold,
+                    const std::vector<uint16_t>& local, Candidate& out) {
+  const bool parity = s.opencv_parity;
+  int best = parity ? 0 : -1, br = -1, bc = -1;
+  for (int r = 0; r < w.ny; ++r)
+    for (int q = 0; q < w.nx; ++q)
+      if (local[static_cast<size_t>(r) * w.nx + q] > best) {
+        best = local[static_cast<size_t>(r) * w.nx + q];
+        br = r;
+        bc = q;
+      }
+  if (br < 0) {
+    if (!parity) return false;
+    br = bc = -1;  // OpenCV keeps the candidate with score 0 at cell (-1, -1)
+    best = 0;
+  }
+  const bool keep = parity ? (best * 100.f) / (4 * ls.n) >= threshold
+                           : static_cast<float>(best) * 100.0f >= threshold * static_cast<float>(ls.mx);
+  if (!keep) return false;
+  out = {(w.cx0 + bc) * ls.Tl + cell_offset(ls.Tl), (w.cy0 + br) * ls.Tl + cell_offset(ls.Tl), best};
+  return true;
+}
+
+// Refinement of one template set's candidates from level l + 1 to level l into `refined`.
+void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, int l, float threshold,
+                  const std::vector<Candidate>& cands, std::vector<Candidate>& refined, std::vector<uint16_t>& local) {
+  refined.clear();
+  const size_t M = s.modalities.size();
+  const bool parity = s.opencv_parity;
+  LevelTemplates lt{&set, l, M};
+  const LinearMemory& lm = p.lm[l][0];
+  const int Tl = lm.T, Tc = s.T[l + 1];
+  const int n = num_features(lt), mx = max_raw(s, lt);
+  const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
+  thread_local std::vector<Window> windows;
+  windows.clear();
+  const int Rw = (Tc + Tl - 1) / Tl + 1;  // +-Tc/2 coarse = +-Tc pixels here, in cells, rounded up
+  for (const Candidate& c : cands) {
+    if (parity) {  // OpenCV: 16x16 cells around the upsampled position, clamped 8 cells in
+      const int border = 8 * Tl;
+      int x = std::max(c.x * 2 + 1, border), y = std::max(c.y * 2 + 1, border);
+      x = std::min(x, p.W[l] - lt.width() - border);
+      y = std::min(y, p.H[l] - lt.height() - border);
+      windows.push_back({x / Tl - 8, y / Tl - 8, 16, 16});
+    } else {
+      const int ccx = (2 * c.x) / Tl, ccy = (2 * c.y) / Tl;
+      const int cx0 = std::max(0, ccx - Rw), cy0 = std::max(0, ccy - Rw);
+      const int nx = std::min(vx, ccx + Rw + 1) - cx0, ny = std::min(vy, ccy + Rw + 1) - cy0;
+      if (nx > 0 && ny > 0) windows.push_back({cx0, cy0, nx, ny});
+    }
+  }
+  const LevelScoring ls{Tl, lm.Gw, n, mx, level_needed(s, threshold, mx)};
+  // Many candidates: one SIMD pass over the rows their windows cover is cheaper than the
+  // windows one by one (same scores either way).
+  int ry0 = vy, ry1 = 0;
+  for (const Window& w : windows) {
+    ry0 = std::min(ry0, w.cy0);
+    ry1 = std::max(ry1, w.cy0 + w.ny);
+  }
+  const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
+  // Cost model (measured with callgrind on the benchmark's templates): a window row costs one
+  // 8-byte load and add per feature, the band one 32-cell AVX2 step per feature but it streams
+  // whole memories through the cache, so a window row is worth about kWindowRowCells band cells.
+  size_t window_rows = 0;
+  for (const Window& w : windows) window_rows += static_cast<size_t>(w.ny) * ((w.nx + 7) / 8);
+  const bool use_full = band_run > 0 && window_rows * kWindowRowCells > band_run;
+  thread_local std::vector<uint16_t> full;
+  thread_local std::vector<const uint8_t*> rows;
+  if (use_full) {
+    full.resize(band_run);
+    rows.clear();
+    for (size_t mi = 0; mi < M; ++mi) {
+      const LinearMemory& lmm = p.lm[l][mi];
+      for (const Feature& f : lt.t(mi).features)
+        rows.push_back(lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + static_cast<size_t>(f.y / Tl + ry0) * lmm.Gw +
+                       f.x / Tl);
+    }
+    accumulate_features(full.data(), rows.data(), rows.size(), band_run, max_table_score(s));
+  }
+  // Default mode, few windows: scores straight from the memories, window by window, with the
+  // exact early stop (see window_scores).
+  thread_local std::vector<FeatureRef> refs;
+  thread_local std::vector<int> remaining_after;
+  if (!parity && !use_full) feature_refs(p, s, lt, refs, remaining_after);
+  for (const Window& w : windows) {
+    const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
+    if (!parity && !use_full) {
+      if (!window_scores(refs.data(), remaining_after.data(), refs.size(), lm.Gw, cx0, cy0, nx, ny, ls.needed, local))
         continue;
-      }
-      const int raw = acc[i];
-      const bool keep = parity ? raw > parity_raw_threshold
-                               : static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
-      if (!keep) continue;
-      if (!parity) {
-        // Only local maxima of the coarse score map go on to refinement: the refinement window
-        // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway.
-        // Ties: the first cell in raster order wins.
-        bool is_max = true;
-        for (int dy = -1; dy <= 1 && is_max; ++dy)
-          for (int dx = -1; dx <= 1 && is_max; ++dx) {
-            const int nx_ = cx + dx, ny_ = cy + dy;
-            if ((dx == 0 && dy == 0) || nx_ < 0 || ny_ < 0 || nx_ >= ncx || ny_ >= ncy) continue;
-            const int other = acc[static_cast<size_t>(ny_) * Gw + nx_];
-            const bool earlier = dy < 0 || (dy == 0 && dx < 0);
-            is_max = earlier ? raw > other : raw >= other;
-          }
-        if (!is_max) continue;
-      }
-      cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
-    }
-  if (cands.empty()) return;
-  std::vector<uint16_t> local;
-  for (int l = L - 2; l >= 0; --l) {
-    LevelTemplates lt{&set, l, M};
-    const LinearMemory& lm = p.lm[l][0];
-    const int Tl = lm.T, Tc = s.T[l + 1];
-    const int n = num_features(lt), mx = max_raw(s, lt);
-    const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
-    std::vector<Candidate> refined;
-    // Search window of every candidate, in cells of this level.
-    struct Window {
-      int cx0, cy0, nx, ny;
-      int raw;
-    };
-    std::vector<Window> windows;
-    const int Rw = (Tc + Tl - 1) / Tl + 1;  // +-Tc/2 coarse = +-Tc pixels here, in cells, rounded up
-    for (const Candidate& c : cands) {
-      if (parity) {  // OpenCV: 16x16 cells around the upsampled position, clamped 8 cells in
-        const int border = 8 * Tl;
-        int x = std::max(c.x * 2 + 1, border), y = std::max(c.y * 2 + 1, border);
-        x = std::min(x, p.W[l] - lt.width() - border);
-        y = std::min(y, p.H[l] - lt.height() - border);
-        windows.push_back({x / Tl - 8, y / Tl - 8, 16, 16, c.raw});
-      } else {
-        const int ccx = (2 * c.x) / Tl, ccy = (2 * c.y) / Tl;
-        const int cx0 = std::max(0, ccx - Rw), cy0 = std::max(0, ccy - Rw);
-        const int nx = std::min(vx, ccx + Rw + 1) - cx0, ny = std::min(vy, ccy + Rw + 1) - cy0;
-        if (nx > 0 && ny > 0) windows.push_back({cx0, cy0, nx, ny, c.raw});
-      }
-    }
-    // Smallest raw score that passes the threshold at this level (default mode; one below the
-    // exact value so that float rounding can never reject a passing window).
-    const int needed = parity ? -1 : std::max(0, static_cast<int>(threshold * static_cast<float>(mx) / 100.0f) - 1);
-    // Many candidates: one SIMD pass over the rows their windows cover is cheaper than the
-    // windows one by one (same scores either way).
-    int ry0 = vy, ry1 = 0;
-    for (const Window& w : windows) {
-      ry0 = std::min(ry0, w.cy0);
-      ry1 = std::max(ry1, w.cy0 + w.ny);
-    }
-    const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
-    // Cost model (measured with callgrind on the benchmark's templates): a window row costs one
-    // 8-byte load and add per feature, the band one 32-cell AVX2 step per feature but it streams
-    // whole memories through the cache, so a window row is worth about kWindowRowCells band cells.
-    size_t window_rows = 0;
-    for (const Window& w : windows) window_rows += static_cast<size_t>(w.ny) * ((w.nx + 7) / 8);
-    const bool use_full = band_run > 0 && window_rows * kWindowRowCells > band_run;
-    std::vector<uint16_t> full;
-    if (use_full) {
-      full.assign(band_run, 0);
-      for (size_t mi = 0; mi < M; ++mi) {
-        const LinearMemory& lmm = p.lm[l][mi];
-        for (const Feature& f : lt.t(mi).features)
-          accumulate(full.data(),
-                     lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + static_cast<size_t>(f.y / Tl + ry0) * lmm.Gw + f.x / Tl,
-                     band_run);
-      }
-    }
-    // Default mode, few windows: scores straight from the memories, window by window, with the
-    // exact early stop (see window_scores).
-    std::vector<FeatureRef> refs;
-    std::vector<int> remaining_after;
-    if (!parity && !use_full) feature_refs(p, s, lt, refs, remaining_after);
-    for (const Window& w : windows) {
-      const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
-      if (!parity && !use_full) {
-        if (!window_scores(refs, remaining_after, lm.Gw, cx0, cy0, nx, ny, needed, local)) continue;
-      } else if (use_full) {
-        local.resize(static_cast<size_t>(nx) * ny);
-        for (int r = 0; r < ny; ++r)
-          for (int q = 0; q < nx; ++q)
-            local[static_cast<size_t>(r) * nx + q] = full[static_cast<size_t>(cy0 - ry0 + r) * lm.Gw + cx0 + q];
-      } else if (!local_scores(p, s, lt, cx0, cy0, nx, ny, parity, needed, local)) {
-        continue;  // cannot reach the threshold anywhere in the window
-      }
-      int best = parity ? 0 : -1, br = -1, bc = -1;
+    } else if (use_full) {
+      local.resize(static_cast<size_t>(nx) * ny);
       for (int r = 0; r < ny; ++r)
         for (int q = 0; q < nx; ++q)
-          if (local[static_cast<size_t>(r) * nx + q] > best) {
-            best = local[static_cast<size_t>(r) * nx + q];
-            br = r;
-            bc = q;
-          }
-      if (br < 0) {
-        if (!parity) continue;
-        br = bc = -1;  // OpenCV keeps the candidate with score 0 at cell (-1, -1)
-        best = 0;
-      }
-      const bool keep = parity ? (best * 100.f) / (4 * n) >= threshold
-                               : static_cast<float>(best) * 100.0f >= threshold * static_cast<float>(mx);
-      if (keep) refined.push_back({(cx0 + bc) * Tl + cell_offset(Tl), (cy0 + br) * Tl + cell_offset(Tl), best});
+          local[static_cast<size_t>(r) * nx + q] = full[static_cast<size_t>(cy0 - ry0 + r) * lm.Gw + cx0 + q];
+    } else if (!local_scores(p, s, lt, cx0, cy0, nx, ny, parity, parity ? -1 : ls.needed, local)) {
+      continue;  // cannot reach the threshold anywhere in the window
     }
-    cands.swap(refined);
+    Candidate c;
+    if (best_of_window(s, ls, w, threshold, local, c)) refined.push_back(c);
   }
-  LevelTemplates finest{&set, 0, M};
+}
+
+void emit_hits(const Settings& s, const TemplateSet& set, int template_id, const std::vector<Candidate>& cands,
+               std::vector<Hit>& out) {
+  LevelTemplates finest{&set, 0, s.modalities.size()};
   const int n0 = num_features(finest), max0 = max_raw(s, finest);
   for (const Candidate& c : cands) {
-    const float similarity =
-        parity ? (c.raw * 100.f) / (4 * n0) : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
+    const float similarity = s.opencv_parity ? (c.raw * 100.f) / (4 * n0)
+                                             : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
     out.push_back({similarity, template_id, c.x, c.y, c.raw});
   }
+}
+
+// One template set: coarse candidates, then level by level to level 0. (Verifying all sets'
+// windows sorted by position, so that windows at the same place run one after another, was
+// tried: 1.5x slower; a set's windows share its 63 memories, which is the better locality.)
+void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
+               std::vector<Hit>& out, std::vector<uint16_t>& acc) {
+  std::vector<Candidate> cands, refined;
+  std::vector<uint16_t> local;
+  coarse_candidates(p, s, set, threshold, cands, acc);
+  for (int l = static_cast<int>(s.T.size()) - 2; l >= 0 && !cands.empty(); --l) {
+    refine_level(p, s, set, l, threshold, cands, refined, local);
+    cands.swap(refined);
+  }
+  emit_hits(s, set, template_id, cands, out);
 }
 
 // Best first: similarity, then template id, then position (a total order on distinct hits).

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <emmintrin.h>
 #include <immintrin.h>
+#include <stdexcept>
 
 namespace posemotion::linemod {
 namespace {
@@ -94,6 +95,75 @@ __attribute__((target("avx2"))) void accumulate_avx2(uint16_t* acc, const uint8_
   }
   for (; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] + src[i]);
 }
+
+// Sums of `count` byte rows into 16-bit lanes: within a group of features whose largest
+// possible total fits a byte (`group` = 255 / max_value features) the sum is taken in bytes
+// (one load and one byte add per 32 cells and feature), then the group's sum is widened into
+// 16-bit accumulators kept in registers; exact, since no byte sum can exceed 255.
+void accumulate_features_scalar(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, size_t i) {
+  for (; i < n; ++i) {
+    unsigned sum = 0;
+    for (size_t f = 0; f < count; ++f) sum += src[f][i];
+    acc[i] = static_cast<uint16_t>(sum);
+  }
+}
+
+void accumulate_features_sse2(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, size_t group) {
+  const __m128i zero = _mm_setzero_si128();
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    __m128i lo = zero, hi = zero;
+    for (size_t f0 = 0; f0 < count; f0 += group) {
+      const size_t f1 = std::min(count, f0 + group);
+      __m128i b = zero;
+      for (size_t f = f0; f < f1; ++f) b = _mm_add_epi8(b, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[f] + i)));
+      lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(b, zero));
+      hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(b, zero));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i), lo);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i + 8), hi);
+  }
+  accumulate_features_scalar(acc, src, count, n, i);
+}
+
+__attribute__((target("avx2"))) void accumulate_features_avx2(uint16_t* acc, const uint8_t* const* src, size_t count,
+                                                              size_t n, size_t group) {
+  size_t i = 0;
+  for (; i + 64 <= n; i += 64) {  // two 32-cell blocks per pass over the features
+    __m256i a0 = _mm256_setzero_si256(), a1 = a0, a2 = a0, a3 = a0;
+    for (size_t f0 = 0; f0 < count; f0 += group) {
+      const size_t f1 = std::min(count, f0 + group);
+      __m256i b0 = _mm256_setzero_si256(), b1 = b0;
+      for (size_t f = f0; f < f1; ++f) {
+        const uint8_t* p = src[f] + i;
+        b0 = _mm256_add_epi8(b0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+        b1 = _mm256_add_epi8(b1, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32)));
+      }
+      a0 = _mm256_add_epi16(a0, _mm256_cvtepu8_epi16(_mm256_castsi256_si128(b0)));
+      a1 = _mm256_add_epi16(a1, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(b0, 1)));
+      a2 = _mm256_add_epi16(a2, _mm256_cvtepu8_epi16(_mm256_castsi256_si128(b1)));
+      a3 = _mm256_add_epi16(a3, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(b1, 1)));
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i), a0);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 16), a1);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 32), a2);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 48), a3);
+  }
+  if (i < n) {
+    // The rest (< 64 cells) by the SSE2 path on the shifted arrays.
+    thread_local std::vector<const uint8_t*> shifted;
+    shifted.resize(count);
+    for (size_t f = 0; f < count; ++f) shifted[f] = src[f] + i;
+    accumulate_features_sse2(acc + i, shifted.data(), count, n - i, group);
+  }
+}
+
+using AccumulateFeaturesFn = void (*)(uint16_t*, const uint8_t* const*, size_t, size_t, size_t);
+AccumulateFeaturesFn pick_accumulate_features() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") ? accumulate_features_avx2 : accumulate_features_sse2;
+}
+const AccumulateFeaturesFn g_accumulate_features = pick_accumulate_features();
 
 using AccumulateFn = void (*)(uint16_t*, const uint8_t*, size_t);
 AccumulateFn pick_accumulate() {
@@ -300,6 +370,16 @@ void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int n
 }
 
 void accumulate(uint16_t* acc, const uint8_t* src, size_t n) { g_accumulate(acc, src, n); }
+
+void accumulate_features(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, int max_value) {
+  if (max_value <= 0) max_value = 1;  // all rows zero: any grouping is exact
+  if (max_value > 255) throw std::invalid_argument("accumulate_features: max_value must be at most 255");
+  if (count == 0) {
+    std::fill(acc, acc + n, uint16_t{0});
+    return;
+  }
+  g_accumulate_features(acc, src, count, n, static_cast<size_t>(255 / max_value));
+}
 const char* accumulate_path() { return g_accumulate == accumulate_sse2 ? "sse2" : "avx2"; }
 
 }  // namespace posemotion::linemod

@@ -61,6 +61,11 @@ void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int n
 // acc[i] += src[i] for i < n (16-bit accumulation: no 63-feature cap). AVX2 when the processor
 // has it (checked at run time), SSE2 otherwise.
 void accumulate(uint16_t* acc, const uint8_t* src, size_t n);
+// acc[i] = sum over f < count of src[f][i] for i < n (acc is overwritten; only the n bytes
+// of every row are read). `max_value` bounds every byte of the rows (the tables' largest
+// score): features are summed in bytes in groups of 255 / max_value, so no byte sum can wrap,
+// then widened to 16 bits. AVX2 or SSE2, chosen at run time like accumulate().
+void accumulate_features(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, int max_value);
 // Name of the accumulation path in use ("avx2" or "sse2"), for benchmarks.
 const char* accumulate_path();
 

@@ -25,7 +25,7 @@ struct Lanes {
 // Windows of at most 8 x NY cells (the default T = {5, 8} gives 7 x 7): the NY row
 // accumulators stay in registers over all features.
 template <int NY>
-bool window_scores_narrow(const std::vector<FeatureRef>& features, const std::vector<int>& remaining_after, long Gw,
+bool window_scores_narrow(const FeatureRef* features, const int* remaining_after, size_t n, long Gw,
                           long origin, int nx, int needed, std::vector<uint16_t>& scores) {
   __m128i acc[NY];
   for (int r = 0; r < NY; ++r) acc[r] = _mm_setzero_si128();
@@ -33,7 +33,6 @@ bool window_scores_narrow(const std::vector<FeatureRef>& features, const std::ve
   for (int q = 0; q < 8; ++q) m[q] = q < nx ? 0xFFFF : 0;
   const __m128i mask = _mm_load_si128(reinterpret_cast<const __m128i*>(m));
   const __m128i zero = _mm_setzero_si128();
-  const size_t n = features.size();
   for (size_t i = 0; i < n; ++i) {
     const uint8_t* src = features[i].src + origin;
     for (int r = 0; r < NY; ++r) {
@@ -60,20 +59,20 @@ bool window_scores_narrow(const std::vector<FeatureRef>& features, const std::ve
 
 }  // namespace
 
-bool window_scores(const std::vector<FeatureRef>& features, const std::vector<int>& remaining_after, long Gw,
+bool window_scores(const FeatureRef* features, const int* remaining_after, size_t n, long Gw,
                    int cx0, int cy0, int nx, int ny, int needed, std::vector<uint16_t>& scores) {
   // Accumulators: ny rows x ceil(nx / 8) chunks of 8 lanes; lanes past nx collect bytes of the
   // next cells, which are masked out of every maximum and never copied out.
   const long origin = static_cast<long>(cy0) * Gw + cx0;
   if (nx <= 8) switch (ny) {
-      case 1: return window_scores_narrow<1>(features, remaining_after, Gw, origin, nx, needed, scores);
-      case 2: return window_scores_narrow<2>(features, remaining_after, Gw, origin, nx, needed, scores);
-      case 3: return window_scores_narrow<3>(features, remaining_after, Gw, origin, nx, needed, scores);
-      case 4: return window_scores_narrow<4>(features, remaining_after, Gw, origin, nx, needed, scores);
-      case 5: return window_scores_narrow<5>(features, remaining_after, Gw, origin, nx, needed, scores);
-      case 6: return window_scores_narrow<6>(features, remaining_after, Gw, origin, nx, needed, scores);
-      case 7: return window_scores_narrow<7>(features, remaining_after, Gw, origin, nx, needed, scores);
-      case 8: return window_scores_narrow<8>(features, remaining_after, Gw, origin, nx, needed, scores);
+      case 1: return window_scores_narrow<1>(features, remaining_after, n, Gw, origin, nx, needed, scores);
+      case 2: return window_scores_narrow<2>(features, remaining_after, n, Gw, origin, nx, needed, scores);
+      case 3: return window_scores_narrow<3>(features, remaining_after, n, Gw, origin, nx, needed, scores);
+      case 4: return window_scores_narrow<4>(features, remaining_after, n, Gw, origin, nx, needed, scores);
+      case 5: return window_scores_narrow<5>(features, remaining_after, n, Gw, origin, nx, needed, scores);
+      case 6: return window_scores_narrow<6>(features, remaining_after, n, Gw, origin, nx, needed, scores);
+      case 7: return window_scores_narrow<7>(features, remaining_after, n, Gw, origin, nx, needed, scores);
+      case 8: return window_scores_narrow<8>(features, remaining_after, n, Gw, origin, nx, needed, scores);
       default: break;
     }
   const int chunks = (nx + 7) / 8;
@@ -87,7 +86,6 @@ bool window_scores(const std::vector<FeatureRef>& features, const std::vector<in
     lane_mask[ch].v = _mm_load_si128(reinterpret_cast<const __m128i*>(m));
   }
   const __m128i zero = _mm_setzero_si128();
-  const size_t n = features.size();
   for (size_t i = 0; i < n; ++i) {
     const uint8_t* src = features[i].src + origin;
     Lanes* a = acc.data();

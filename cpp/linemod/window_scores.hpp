@@ -23,7 +23,7 @@ struct FeatureRef {
 // features i+1..end) is compared with `needed`: below it no cell can reach `needed`, the scan
 // stops and returns false (the result of such a window is never used). needed < 0: no early stop.
 // Memories must be readable 8 bytes past every window row (LinearMemory pads its storage).
-bool window_scores(const std::vector<FeatureRef>& features, const std::vector<int>& remaining_after, long Gw,
+bool window_scores(const FeatureRef* features, const int* remaining_after, size_t n, long Gw,
                    int cx0, int cy0, int nx, int ny, int needed, std::vector<uint16_t>& scores);
 
 }  // namespace posemotion::linemod

@@ -44,14 +44,14 @@ TEST(WindowScores, MatchesScalarSumForEveryShape) {
             best = std::max(best, sum);
           }
         std::vector<uint16_t> got;
-        ASSERT_TRUE(lm::window_scores(feats, remaining, Gw, cx0, cy0, nx, ny, -1, got));
+        ASSERT_TRUE(lm::window_scores(feats.data(), remaining.data(), feats.size(), Gw, cx0, cy0, nx, ny, -1, got));
         EXPECT_EQ(got, expect) << nx << "x" << ny << " features " << n_features;
         // Early stop: a reachable threshold gives the same scores, an unreachable one stops
         // (once at least 8 features were added and more remain).
-        ASSERT_TRUE(lm::window_scores(feats, remaining, Gw, cx0, cy0, nx, ny, best, got));
+        ASSERT_TRUE(lm::window_scores(feats.data(), remaining.data(), feats.size(), Gw, cx0, cy0, nx, ny, best, got));
         EXPECT_EQ(got, expect);
         if (n_features > 8)
-          EXPECT_FALSE(lm::window_scores(feats, remaining, Gw, cx0, cy0, nx, ny, 8 * n_features + 1, got));
+          EXPECT_FALSE(lm::window_scores(feats.data(), remaining.data(), feats.size(), Gw, cx0, cy0, nx, ny, 8 * n_features + 1, got));
       }
     }
   }
