@@ -87,3 +87,30 @@ TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
 }
 
 }  // namespace
+
+// accumulate_features (byte sums in groups, widened to 16 bits) against the plain sum, for
+// lengths around the SIMD block sizes and feature counts around the group size (255 / 8 = 31),
+// with every byte at its maximum (the worst case for wrapping) and at random.
+TEST(FastPaths, AccumulateFeaturesEqualsPlainSum) {
+  std::mt19937 rng(3);
+  for (size_t n : {size_t{1}, size_t{15}, size_t{16}, size_t{31}, size_t{63}, size_t{64}, size_t{65}, size_t{200}, size_t{1201}}) {
+    for (size_t count : {size_t{1}, size_t{30}, size_t{31}, size_t{32}, size_t{63}, size_t{130}}) {
+      for (int fill_max = 0; fill_max < 2; ++fill_max) {
+        std::vector<std::vector<uint8_t>> rows(count, std::vector<uint8_t>(n));
+        std::vector<const uint8_t*> ptrs;
+        for (auto& r : rows) {
+          for (uint8_t& b : r) b = fill_max ? 8 : static_cast<uint8_t>(rng() % 9);
+          ptrs.push_back(r.data());
+        }
+        std::vector<uint16_t> got(n + 1, 0xBEEF);
+        lm::accumulate_features(got.data(), ptrs.data(), count, n, 8);
+        for (size_t i = 0; i < n; ++i) {
+          unsigned want = 0;
+          for (const auto& r : rows) want += r[i];
+          ASSERT_EQ(got[i], want) << "n " << n << " count " << count << " cell " << i;
+        }
+        EXPECT_EQ(got[n], 0xBEEF) << "wrote past n";
+      }
+    }
+  }
+}
