@@ -35,6 +35,10 @@ int cell_offset(int T) { return (T - 1) / 2; }
 struct Prepared {
   std::vector<int> W, H;                      // image size per level
   std::vector<std::vector<LinearMemory>> lm;  // [level][modality]
+  // Buffers reused from frame to frame: the pyramid images of the levels above 0, the labels
+  // and their spread images per level and modality.
+  std::vector<cv::Mat> rgb, depth;
+  std::vector<std::vector<cv::Mat>> bits, spread;
 };
 
 // Fills p, reusing its buffers (callers keep one Prepared per thread between frames).
@@ -42,17 +46,20 @@ void prepare(Prepared& p, const Frame& frame, const Settings& s, int levels) {
   p.W.clear();
   p.H.clear();
   p.lm.resize(levels);
+  p.rgb.resize(levels);
+  p.depth.resize(levels);
+  p.bits.resize(levels);
+  p.spread.resize(levels);
   cv::Mat rgb = frame.rgb, depth = frame.depth;
   Eigen::Matrix3d K = frame.K ? *frame.K : Eigen::Matrix3d::Identity();
   for (int l = 0; l < levels; ++l) {
     if (l > 0) {
       const cv::Size half(rgb.cols / 2, rgb.rows / 2);
-      cv::Mat next;
-      cv::pyrDown(rgb, next, half);
-      rgb = next;
+      cv::pyrDown(rgb, p.rgb[l], half);
+      rgb = p.rgb[l];
       if (!depth.empty()) {
-        cv::resize(depth, next, half, 0, 0, cv::INTER_NEAREST);
-        depth = next;
+        cv::resize(depth, p.depth[l], half, 0, 0, cv::INTER_NEAREST);
+        depth = p.depth[l];
       }
       K.topRows<2>() *= 0.5;
     }
@@ -65,14 +72,16 @@ void prepare(Prepared& p, const Frame& frame, const Settings& s, int levels) {
     // Several modalities: one thread each; one modality: its rows are split instead.
     Settings inner = s;
     if (M > 1) inner.num_threads = 1;
+    p.bits[l].resize(M);
+    p.spread[l].resize(M);
     parallel_for(M, s.num_threads, 1, [&](int mi) {
       const Modality mod = s.modalities[mi];
+      cv::Mat* bits = &p.bits[l][mi];
       Quantized q;
-      if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, inner, false);
-      else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), inner, false);
-      else q = quantize_color_names(rgb, inner, false);
-      static thread_local cv::Mat spread_cache;
-      cv::Mat& spread = spread_cache;
+      if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, inner, false, bits);
+      else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), inner, false, bits);
+      else q = quantize_color_names(rgb, inner, false, bits);
+      cv::Mat& spread = p.spread[l][mi];
       spread_labels(q.bits, T, spread);
       linearize(spread, similarity_table(mod, s.opencv_parity), T, inner.num_threads, per_modality[mi]);
     });

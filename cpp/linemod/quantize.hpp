@@ -21,7 +21,9 @@ struct Quantized {
 // and at least 5 of the 3x3 neighbours agree. Border pixels are unlabelled (as in OpenCV).
 // Parity mode computes the angle with cv::phase (OpenCV's approximate atan) so that bins agree
 // bit for bit with cv::linemod; the default mode bins exactly, without any atan.
-Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool training);
+// All three: with `bits`, the labels are written into *bits (its buffer reused when the size
+// matches, as matching does frame after frame) and the result's `bits` shares it.
+Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool training, cv::Mat* bits = nullptr);
 
 // Surface normals from depth (mm) with focal lengths fx, fy and principal point cx, cy in
 // pixels of this image: labels 0-7 are the azimuth of the normal in the image plane (45-degree
@@ -29,13 +31,13 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
 // normals. Pixels with no depth, beyond max_depth_mm or across a depth jump larger than
 // depth_jump_mm (the depth-discontinuity cut) are unlabelled.
 Quantized quantize_normals(const cv::Mat& depth_mm, double fx, double fy, double cx, double cy,
-                           const Settings& s, bool training);
+                           const Settings& s, bool training, cv::Mat* bits = nullptr);
 
 // Colour names: each pixel's colour (sRGB) converted to CIELab (D65) and mapped to the nearest
 // of 11 basic colour names (Berlin & Kay): chromatic pixels (chroma >= 15) to the nearest of
 // red, orange, yellow, green, blue, purple, pink, brown; low-chroma pixels to the nearest of
 // black, gray, white by lightness. The mapping is tabulated once over RGB at 5 bits/channel.
-Quantized quantize_color_names(const cv::Mat& rgb, const Settings& s, bool training);
+Quantized quantize_color_names(const cv::Mat& rgb, const Settings& s, bool training, cv::Mat* bits = nullptr);
 
 // Names of the colour-name labels, index = label.
 const char* color_name(int label);

@@ -64,7 +64,7 @@ struct NameTable {
 
 const char* color_name(int label) { return label >= 0 && label < kNames ? kNameStrings[label] : "?"; }
 
-Quantized quantize_color_names(const cv::Mat& rgb, const Settings& s, bool training) {
+Quantized quantize_color_names(const cv::Mat& rgb, const Settings& s, bool training, cv::Mat* bits) {
   (void)s;
   CV_Assert(rgb.type() == CV_8UC3);
   static const NameTable table;
@@ -72,7 +72,12 @@ Quantized quantize_color_names(const cv::Mat& rgb, const Settings& s, bool train
   cv::Mat smoothed;
   cv::blur(rgb, smoothed, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);  // denoise
   Quantized out;
-  out.bits = cv::Mat(H, W, CV_16U);
+  if (bits) {
+    bits->create(H, W, CV_16U);  // every pixel is written below
+    out.bits = *bits;
+  } else {
+    out.bits = cv::Mat(H, W, CV_16U);
+  }
   if (training) {
     out.strength = cv::Mat(H, W, CV_32F);
     out.angle = cv::Mat(H, W, CV_32F, cv::Scalar(0));

@@ -8,6 +8,7 @@
 
 #include "linemod/parallel.hpp"
 #include "linemod/quantize.hpp"
+#include "linemod/scratch.hpp"
 
 namespace posemotion::linemod {
 
@@ -124,16 +125,15 @@ const bool g_have_avx2 = have_avx2();
 
 }  // namespace
 
-Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool training) {
+Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool training, cv::Mat* bits) {
   CV_Assert(rgb.type() == CV_8UC3);
   const int H = rgb.rows, W = rgb.cols;
-  // Scratch images are kept per thread between calls: fresh multi-megabyte buffers for every
-  // frame cost more in page faults than the arithmetic (measured).
+  // Scratch images are kept per thread and image size between calls: fresh multi-megabyte
+  // buffers for every frame cost more in page faults than the arithmetic (measured).
   struct Scratch {
     cv::Mat smoothed, sx, sy, planes_x[3], planes_y[3], mag, raw;
   };
-  static thread_local Scratch scratch;
-  Scratch& S = scratch;  // the lambdas below must use the caller's buffers, not their thread's
+  Scratch& S = sized_scratch<Scratch, Scratch>(H, W);  // the lambdas below use the caller's buffers
   cv::Mat &smoothed = S.smoothed, &sx = S.sx, &sy = S.sy;
   // OpenCV's cv::linemod: 7x7 Gaussian and 3x3 Sobel, both with replicated borders.
   cv::GaussianBlur(rgb, smoothed, cv::Size(7, 7), 0, 0, cv::BORDER_REPLICATE);
@@ -191,7 +191,13 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
   }
 
   Quantized out;
-  out.bits = cv::Mat(H, W, CV_16U, cv::Scalar(0));
+  if (bits) {
+    bits->create(H, W, CV_16U);
+    bits->setTo(0);
+    out.bits = *bits;
+  } else {
+    out.bits = cv::Mat(H, W, CV_16U, cv::Scalar(0));
+  }
   if (training) {
     out.strength = cv::Mat(H, W, CV_32F, cv::Scalar(0));
     out.angle = cv::Mat(H, W, CV_32F, cv::Scalar(0));

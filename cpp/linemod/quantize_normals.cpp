@@ -203,13 +203,19 @@ Quantized normals_reference(const cv::Mat& depth, double fx, double fy, double c
 }  // namespace
 
 Quantized quantize_normals(const cv::Mat& depth, double fx, double fy, double cx, double cy,
-                           const Settings& s, bool training) {
+                           const Settings& s, bool training, cv::Mat* bits) {
   CV_Assert(depth.type() == CV_16U);
   if (training) return normals_reference(depth, fx, fy, cx, cy, s, true);
   const int H = depth.rows, W = depth.cols;
   constexpr int step = 2;
   Quantized out;
-  out.bits = cv::Mat(H, W, CV_16U, cv::Scalar(0));
+  if (bits) {
+    bits->create(H, W, CV_16U);
+    bits->setTo(0);
+    out.bits = *bits;
+  } else {
+    out.bits = cv::Mat(H, W, CV_16U, cv::Scalar(0));
+  }
   if (H <= 2 * step || W <= 2 * step) return out;
   const float cos_frontal = std::cos(20.0f * static_cast<float>(M_PI) / 180.0f);
   thread_local std::vector<double> u_minus_cx;

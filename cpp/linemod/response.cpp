@@ -1,6 +1,7 @@
 #include "linemod/response.hpp"
 
 #include "linemod/parallel.hpp"
+#include "linemod/scratch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -189,8 +190,8 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
   const int Gw = (W + T - 1) / T, Gh = (H + T - 1) / T;
   const int Wp = Gw * T, Hp = Gh * T;
   // Separable: OR over T columns to the right, then over T rows below; zero padding beyond.
-  static thread_local cv::Mat horiz_cache;
-  cv::Mat& horiz = horiz_cache;
+  struct Horizontal {};
+  cv::Mat& horiz = sized_scratch<Horizontal, cv::Mat>(H, W);
   horiz.create(H, Wp, CV_16U);
   for (int r = 0; r < H; ++r) {
     const uint16_t* s = bits.ptr<uint16_t>(r);
