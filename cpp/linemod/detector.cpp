@@ -225,6 +225,43 @@ unsigned cells_reaching(const uint16_t* s, int min_pass) {
   return static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(_mm_cmpgt_epi16(a, t), _mm_cmpgt_epi16(b, t))));
 }
 
+// Bit q set when cell q of the 16 cells c[0..15] (cells bx .. bx+15 of a row of the coarse
+// score map, row stride Gw, ncx valid cells per row) is a local maximum of its 3 x 3
+// neighbourhood: greater than the neighbours before it in raster order, at least equal to the
+// ones after it; neighbours outside the valid cells (left of 0, from ncx on, the rows above
+// the first and below the last: has_up, has_down) do not count. SSE2, unsigned 16-bit compares
+// via the sign-bit bias. c[-Gw-1 .. Gw+16] must be readable.
+unsigned local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, int bx, int ncx) {
+  const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
+  const __m128i ones = _mm_set1_epi16(-1);
+  const auto at = [&](long offset) {
+    return _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c + offset)), bias);
+  };
+  const auto gt = [](__m128i a, __m128i b) { return _mm_cmpgt_epi16(a, b); };
+  const auto ge = [&](__m128i a, __m128i b) { return _mm_xor_si128(_mm_cmpgt_epi16(b, a), ones); };
+  __m128i half[2];
+  for (int h = 0; h < 2; ++h) {
+    const long o = 8 * h;
+    const __m128i cx = _mm_add_epi16(_mm_set1_epi16(static_cast<short>(bx + o)), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
+    const __m128i no_left = _mm_cmpeq_epi16(cx, _mm_setzero_si128());                             // cx == 0
+    const __m128i no_right = _mm_xor_si128(_mm_cmpgt_epi16(_mm_set1_epi16(static_cast<short>(ncx - 1)), cx), ones);  // cx + 1 >= ncx
+    const __m128i v = at(o);
+    __m128i ok = _mm_and_si128(_mm_or_si128(gt(v, at(o - 1)), no_left), _mm_or_si128(ge(v, at(o + 1)), no_right));
+    if (has_up) {
+      ok = _mm_and_si128(ok, _mm_or_si128(gt(v, at(o - Gw - 1)), no_left));
+      ok = _mm_and_si128(ok, gt(v, at(o - Gw)));
+      ok = _mm_and_si128(ok, _mm_or_si128(gt(v, at(o - Gw + 1)), no_right));
+    }
+    if (has_down) {
+      ok = _mm_and_si128(ok, _mm_or_si128(ge(v, at(o + Gw - 1)), no_left));
+      ok = _mm_and_si128(ok, ge(v, at(o + Gw)));
+      ok = _mm_and_si128(ok, _mm_or_si128(ge(v, at(o + Gw + 1)), no_right));
+    }
+    half[h] = ok;
+  }
+  return static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(half[0], half[1])));
+}
+
 // Candidates of one template set at the coarsest level: every valid cell is scored; default
 // mode keeps the local maxima reaching the threshold, parity mode OpenCV's remapped threshold.
 void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& set, float threshold,
@@ -241,9 +278,13 @@ void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& 
   const int ncy = valid_cells(p.H[L - 1], top.height(), T, lm0.Gh);
   if (ncx <= 0 || ncy <= 0) return;
   const size_t run = static_cast<size_t>(ncy - 1) * lm0.Gw + ncx;
-  // 16 cells past the run (zero) so that the scan below can read whole 16-cell blocks.
-  acc.resize(run + 16);
-  std::fill(acc.begin() + run, acc.end(), uint16_t{0});
+  // The score map sc = acc + kGuard, with kGuard zero cells before and 2 * kGuard after the
+  // run, so that the scan below can read whole 16-cell blocks and their neighbours.
+  constexpr size_t kGuard = 16;
+  acc.resize(kGuard + run + 2 * kGuard);
+  std::fill(acc.begin(), acc.begin() + kGuard, uint16_t{0});
+  std::fill(acc.begin() + kGuard + run, acc.end(), uint16_t{0});
+  uint16_t* const sc = acc.data() + kGuard;
   thread_local std::vector<const uint8_t*> rows;
   rows.clear();
   for (size_t mi = 0; mi < M; ++mi) {
@@ -251,7 +292,7 @@ void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& 
     for (const Feature& f : top.t(mi).features)
       rows.push_back(lm.memory(f.label, (f.y % T) * T + f.x % T) + (f.y / T) * lm.Gw + f.x / T);
   }
-  accumulate_features(acc.data(), rows.data(), rows.size(), run, max_table_score(s));
+  accumulate_features(sc, rows.data(), rows.size(), run, max_table_score(s));
   const int n_top = num_features(top), max_top = max_raw(s, top);
   // Parity: OpenCV remaps the percentage to [2n, 4n] at the coarsest level (strict >).
   const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
@@ -270,33 +311,25 @@ void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& 
   if (parity) {
     for (int cy = 0; cy < ncy; ++cy)
       for (int cx = 0; cx < ncx; ++cx) {
-        const int raw = acc[static_cast<size_t>(cy) * Gw + cx];
+        const int raw = sc[static_cast<size_t>(cy) * Gw + cx];
         if (raw > parity_raw_threshold) cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
       }
   } else {
-    // Cells reaching min_pass found 16 at a time (a bit mask per block), then only those are
-    // tested for being local maxima of the coarse score map: the refinement window of a cell
-    // (+-1 coarse cell and more) covers its neighbours' refinements anyway. Ties: the first
-    // cell in raster order wins.
+    // Cells reaching min_pass found 16 at a time (a bit mask per block), and of those the local
+    // maxima of the coarse score map (also 16 at a time, local_max_bits): the refinement window
+    // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway. Ties: the
+    // first cell in raster order wins.
     for (int cy = 0; cy < ncy; ++cy) {
-      const uint16_t* row = acc.data() + static_cast<size_t>(cy) * Gw;
+      const uint16_t* row = sc + static_cast<size_t>(cy) * Gw;
       for (int bx = 0; bx < ncx; bx += 16) {
         unsigned bits = cells_reaching(row + bx, min_pass);
         if (ncx - bx < 16) bits &= (1u << (ncx - bx)) - 1;
+        if (!bits) continue;
+        bits &= local_max_bits(row + bx, Gw, cy > 0, cy + 1 < ncy, bx, ncx);
         while (bits) {
           const int cx = bx + __builtin_ctz(bits);
           bits &= bits - 1;
-          const int raw = row[cx];
-          bool is_max = true;
-          for (int dy = -1; dy <= 1 && is_max; ++dy)
-            for (int dx = -1; dx <= 1 && is_max; ++dx) {
-              const int nx_ = cx + dx, ny_ = cy + dy;
-              if ((dx == 0 && dy == 0) || nx_ < 0 || ny_ < 0 || nx_ >= ncx || ny_ >= ncy) continue;
-              const int other = acc[static_cast<size_t>(ny_) * Gw + nx_];
-              const bool earlier = dy < 0 || (dy == 0 && dx < 0);
-              is_max = earlier ? raw > other : raw >= other;
-            }
-          if (is_max) cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
+          cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), row[cx]});
         }
       }
     }
