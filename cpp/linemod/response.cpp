@@ -315,6 +315,38 @@ __attribute__((target("ssse3"))) void respond_all_ssse3(const uint16_t* s, size_
   }
 }
 
+// The same 32 pixels per step with AVX2 byte shuffles (the nibble tables in both 128-bit
+// halves); the last < 32 pixels by the SSSE3 routine.
+__attribute__((target("avx2"))) void respond_all_avx2(const uint16_t* s, size_t n, const NibbleTables* nt, int labels,
+                                                      uint8_t* const* out) {
+  __m256i tab[16][3];  // labels <= 16
+  for (int l = 0; l < labels; ++l)
+    for (int part = 0; part < 3; ++part)
+      tab[l][part] = _mm256_broadcastsi128_si256(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[part])));
+  const __m256i low = _mm256_set1_epi16(0x00FF), nib = _mm256_set1_epi8(0x0F);
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + i));
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + i + 16));
+    // packus works per 128-bit half: 0xD8 puts the four 8-pixel groups back in order
+    const __m256i lo = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_and_si256(a, low), _mm256_and_si256(b, low)), 0xD8);
+    const __m256i hi = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a, 8), _mm256_srli_epi16(b, 8)), 0xD8);
+    const __m256i i0 = _mm256_and_si256(lo, nib);
+    const __m256i i1 = _mm256_and_si256(_mm256_srli_epi16(lo, 4), nib);
+    const __m256i i2 = _mm256_and_si256(hi, nib);
+    for (int l = 0; l < labels; ++l) {
+      const __m256i r = _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], i0), _mm256_shuffle_epi8(tab[l][1], i1)),
+                                        _mm256_shuffle_epi8(tab[l][2], i2));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[l] + i), r);
+    }
+  }
+  if (i < n) {
+    uint8_t* rest[16];
+    for (int l = 0; l < labels; ++l) rest[l] = out[l] + i;
+    respond_all_ssse3(s + i, n - i, nt, labels, rest);
+  }
+}
+
 void respond_all_scalar(const uint16_t* s, size_t n, const NibbleTables* nt, int labels, uint8_t* const* out) {
   for (int l = 0; l < labels; ++l) respond_scalar(s, n, nt[l], out[l]);
 }
@@ -322,6 +354,7 @@ void respond_all_scalar(const uint16_t* s, size_t n, const NibbleTables* nt, int
 using RespondAllFn = void (*)(const uint16_t*, size_t, const NibbleTables*, int, uint8_t* const*);
 RespondAllFn pick_respond() {
   __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2")) return respond_all_avx2;
   return __builtin_cpu_supports("ssse3") ? respond_all_ssse3 : respond_all_scalar;
 }
 const RespondAllFn g_respond = pick_respond();

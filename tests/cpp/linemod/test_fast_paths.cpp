@@ -49,10 +49,11 @@ TEST(FastPaths, NormalLabelsEqualThePerPixelPath) {
 }
 
 // Spreading (SIMD ORs) and linearised responses (byte shuffles, padded tails) against their
-// definitions, on sizes that are not multiples of T or of the SIMD width.
+// definitions, on sizes that are not multiples of T or of the SIMD widths (16 and 32 cells).
 TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
   std::mt19937 rng(11);
-  for (const auto& [W, H, T] : {std::tuple{37, 23, 5}, std::tuple{64, 40, 8}, std::tuple{93, 51, 4}, std::tuple{8, 8, 8}}) {
+  for (const auto& [W, H, T] : {std::tuple{37, 23, 5}, std::tuple{64, 40, 8}, std::tuple{93, 51, 4}, std::tuple{8, 8, 8},
+                                 std::tuple{333, 21, 5}, std::tuple{520, 17, 8}}) {  // AVX2 blocks of 32 cells + tails
     cv::Mat bits(H, W, CV_16U);
     for (int r = 0; r < H; ++r)
       for (int c = 0; c < W; ++c) bits.at<uint16_t>(r, c) = rng() % 3 ? 0 : static_cast<uint16_t>(1u << (rng() % 11));
