@@ -17,9 +17,12 @@ namespace posemotion::linemod {
 
 class WorkerPool {
  public:
+  // Never destroyed: at process exit the sleeping workers simply end with the process (joining
+  // them from a static destructor could race with other exit-time work, and in a forked child
+  // the parent's threads do not exist).
   static WorkerPool& instance() {
-    static WorkerPool pool;
-    return pool;
+    static WorkerPool* pool = new WorkerPool;
+    return *pool;
   }
 
   // Runs fn(slot) for slot 1 .. threads-1 on pool workers and fn(0) on the caller, returns when
@@ -48,16 +51,6 @@ class WorkerPool {
     return true;
   }
 
-  ~WorkerPool() {
-    {
-      std::lock_guard<std::mutex> lk(m_);
-      stop_ = true;
-    }
-    start_.notify_all();
-    for (std::thread& t : workers_)
-      if (t.joinable()) t.join();
-  }
-
  private:
   WorkerPool() : pid_(getpid()) {}
 
@@ -65,8 +58,7 @@ class WorkerPool {
     long seen = 0;
     std::unique_lock<std::mutex> lk(m_);
     for (;;) {
-      start_.wait(lk, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
+      start_.wait(lk, [&] { return generation_ != seen; });
       seen = generation_;
       if (slot >= job_threads_) continue;  // not needed for this job
       const std::function<void(int)>* fn = job_;
@@ -85,7 +77,6 @@ class WorkerPool {
   const std::function<void(int)>* job_ = nullptr;
   int job_threads_ = 0, pending_ = 0;
   long generation_ = 0;
-  bool stop_ = false;
 };
 
 // Runs worker(slot) for slot 0 .. threads-1, on the pool when it is free, else on new threads.

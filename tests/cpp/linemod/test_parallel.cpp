@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 #include "linemod/parallel.hpp"
@@ -48,6 +50,23 @@ TEST(Parallel, NestedAndConcurrentCallsComplete) {
     });
   for (std::thread& t : callers) t.join();
   EXPECT_EQ(total.load(), 4L * 50 * 200);
+}
+
+// After fork() the parent's pool workers do not exist in the child: parallel_for must fall back
+// to plain threads there instead of waiting for them forever.
+TEST(Parallel, WorksInAForkedChild) {
+  lm::parallel_for(64, 2, 8, [](int) {});  // the pool has its workers now
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::atomic<int> count{0};
+    lm::parallel_for(1000, 2, 10, [&](int) { ++count; });
+    _exit(count.load() == 1000 ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 }  // namespace
