@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "geometry/rigid.hpp"
+#include "linemod/nms.hpp"
 #include "linemod/parallel.hpp"
 #include "linemod/quantize.hpp"
 #include "linemod/response.hpp"
@@ -34,6 +35,10 @@ int cell_offset(int T) { return (T - 1) / 2; }
 struct Prepared {
   std::vector<int> W, H;                      // image size per level
   std::vector<std::vector<LinearMemory>> lm;  // [level][modality]
+  // Buffers reused from frame to frame: the pyramid images of the levels above 0, the labels
+  // and their spread images per level and modality.
+  std::vector<cv::Mat> rgb, depth;
+  std::vector<std::vector<cv::Mat>> bits, spread;
 };
 
 // Fills p, reusing its buffers (callers keep one Prepared per thread between frames).
@@ -41,17 +46,20 @@ void prepare(Prepared& p, const Frame& frame, const Settings& s, int levels) {
   p.W.clear();
   p.H.clear();
   p.lm.resize(levels);
+  p.rgb.resize(levels);
+  p.depth.resize(levels);
+  p.bits.resize(levels);
+  p.spread.resize(levels);
   cv::Mat rgb = frame.rgb, depth = frame.depth;
   Eigen::Matrix3d K = frame.K ? *frame.K : Eigen::Matrix3d::Identity();
   for (int l = 0; l < levels; ++l) {
     if (l > 0) {
       const cv::Size half(rgb.cols / 2, rgb.rows / 2);
-      cv::Mat next;
-      cv::pyrDown(rgb, next, half);
-      rgb = next;
+      cv::pyrDown(rgb, p.rgb[l], half);
+      rgb = p.rgb[l];
       if (!depth.empty()) {
-        cv::resize(depth, next, half, 0, 0, cv::INTER_NEAREST);
-        depth = next;
+        cv::resize(depth, p.depth[l], half, 0, 0, cv::INTER_NEAREST);
+        depth = p.depth[l];
       }
       K.topRows<2>() *= 0.5;
     }
@@ -64,14 +72,16 @@ void prepare(Prepared& p, const Frame& frame, const Settings& s, int levels) {
     // Several modalities: one thread each; one modality: its rows are split instead.
     Settings inner = s;
     if (M > 1) inner.num_threads = 1;
+    p.bits[l].resize(M);
+    p.spread[l].resize(M);
     parallel_for(M, s.num_threads, 1, [&](int mi) {
       const Modality mod = s.modalities[mi];
+      cv::Mat* bits = &p.bits[l][mi];
       Quantized q;
-      if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, inner, false);
-      else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), inner, false);
-      else q = quantize_color_names(rgb, inner, false);
-      static thread_local cv::Mat spread_cache;
-      cv::Mat& spread = spread_cache;
+      if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, inner, false, bits);
+      else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), inner, false, bits);
+      else q = quantize_color_names(rgb, inner, false, bits);
+      cv::Mat& spread = p.spread[l][mi];
       spread_labels(q.bits, T, spread);
       linearize(spread, similarity_table(mod, s.opencv_parity), T, inner.num_threads, per_modality[mi]);
     });
@@ -100,6 +110,13 @@ int max_raw(const Settings& s, const LevelTemplates& lt) {
   return total;
 }
 
+// Largest score of any active modality's table (bounds every byte of the linear memories).
+int max_table_score(const Settings& s) {
+  int m = 0;
+  for (Modality mod : s.modalities) m = std::max(m, similarity_table(mod, s.opencv_parity).max_score);
+  return m;
+}
+
 int num_features(const LevelTemplates& lt) {
   int n = 0;
   for (size_t mi = 0; mi < lt.M; ++mi) n += static_cast<int>(lt.t(mi).features.size());
@@ -111,6 +128,12 @@ int valid_cells(int size, int extent, int T, int grid) {
   if (size - 1 - extent < 0) return 0;
   return std::min(grid, (size - 1 - extent) / T + 1);
 }
+
+// A match before NMS: what sorting and suppression need (the Match is built for the kept ones).
+struct Hit {
+  float similarity;
+  int template_id, x, y, raw;
+};
 
 struct Candidate {
   int x, y;  // reported position at its level (cell origin + offset)
@@ -161,6 +184,13 @@ bool local_scores(const Prepared& p, const Settings& s, const LevelTemplates& lt
   return true;
 }
 
+// Smallest raw score worth verifying at a finer level (default mode; one below the exact
+// value so that float rounding can never reject a passing window). Parity mode: -1 (no early stop).
+int level_needed(const Settings& s, float threshold, int mx) {
+  if (s.opencv_parity) return -1;
+  return std::max(0, static_cast<int>(threshold * static_cast<float>(mx) / 100.0f) - 1);
+}
+
 // Cells of the band pass worth one window row (8 cells) of window_scores (see match_one).
 constexpr size_t kWindowRowCells = 16;
 
@@ -184,19 +214,59 @@ void feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt
   }
 }
 
-// True when none of the 8 scores s[0..7] reaches `min_pass` (SSE2; scores < 32768 after
-// the bias: raw sums are at most 8191 * 8).
-bool no_cell_reaches(const uint16_t* s, int min_pass) {
-  if (min_pass <= 0) return false;  // every score passes
-  if (min_pass > 0xFFFF) return true;
+// Bit q set when s[q] >= min_pass, q < 16 (SSE2: unsigned compare via the sign-bit bias).
+unsigned cells_reaching(const uint16_t* s, int min_pass) {
+  if (min_pass <= 0) return 0xFFFF;  // every score passes
+  if (min_pass > 0xFFFF) return 0;
   const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
-  const __m128i v = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s)), bias);
   const __m128i t = _mm_xor_si128(_mm_set1_epi16(static_cast<short>(min_pass - 1)), bias);
-  return _mm_movemask_epi8(_mm_cmpgt_epi16(v, t)) == 0;  // unsigned s > min_pass - 1 via the bias
+  const __m128i a = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s)), bias);
+  const __m128i b = _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(s + 8)), bias);
+  return static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(_mm_cmpgt_epi16(a, t), _mm_cmpgt_epi16(b, t))));
 }
 
-void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
-               std::vector<Match>& out, std::vector<uint16_t>& acc) {
+// Bit q set when cell q of the 16 cells c[0..15] (cells bx .. bx+15 of a row of the coarse
+// score map, row stride Gw, ncx valid cells per row) is a local maximum of its 3 x 3
+// neighbourhood: greater than the neighbours before it in raster order, at least equal to the
+// ones after it; neighbours outside the valid cells (left of 0, from ncx on, the rows above
+// the first and below the last: has_up, has_down) do not count. SSE2, unsigned 16-bit compares
+// via the sign-bit bias. c[-Gw-1 .. Gw+16] must be readable.
+unsigned local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, int bx, int ncx) {
+  const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
+  const __m128i ones = _mm_set1_epi16(-1);
+  const auto at = [&](long offset) {
+    return _mm_xor_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(c + offset)), bias);
+  };
+  const auto gt = [](__m128i a, __m128i b) { return _mm_cmpgt_epi16(a, b); };
+  const auto ge = [&](__m128i a, __m128i b) { return _mm_xor_si128(_mm_cmpgt_epi16(b, a), ones); };
+  __m128i half[2];
+  for (int h = 0; h < 2; ++h) {
+    const long o = 8 * h;
+    const __m128i cx = _mm_add_epi16(_mm_set1_epi16(static_cast<short>(bx + o)), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
+    const __m128i no_left = _mm_cmpeq_epi16(cx, _mm_setzero_si128());                             // cx == 0
+    const __m128i no_right = _mm_xor_si128(_mm_cmpgt_epi16(_mm_set1_epi16(static_cast<short>(ncx - 1)), cx), ones);  // cx + 1 >= ncx
+    const __m128i v = at(o);
+    __m128i ok = _mm_and_si128(_mm_or_si128(gt(v, at(o - 1)), no_left), _mm_or_si128(ge(v, at(o + 1)), no_right));
+    if (has_up) {
+      ok = _mm_and_si128(ok, _mm_or_si128(gt(v, at(o - Gw - 1)), no_left));
+      ok = _mm_and_si128(ok, gt(v, at(o - Gw)));
+      ok = _mm_and_si128(ok, _mm_or_si128(gt(v, at(o - Gw + 1)), no_right));
+    }
+    if (has_down) {
+      ok = _mm_and_si128(ok, _mm_or_si128(ge(v, at(o + Gw - 1)), no_left));
+      ok = _mm_and_si128(ok, ge(v, at(o + Gw)));
+      ok = _mm_and_si128(ok, _mm_or_si128(ge(v, at(o + Gw + 1)), no_right));
+    }
+    half[h] = ok;
+  }
+  return static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(half[0], half[1])));
+}
+
+// Candidates of one template set at the coarsest level: every valid cell is scored; default
+// mode keeps the local maxima reaching the threshold, parity mode OpenCV's remapped threshold.
+void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& set, float threshold,
+                       std::vector<Candidate>& cands, std::vector<uint16_t>& acc) {
+  cands.clear();
   const int L = static_cast<int>(s.T.size());
   const size_t M = s.modalities.size();
   const bool parity = s.opencv_parity;
@@ -208,16 +278,24 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
   const int ncy = valid_cells(p.H[L - 1], top.height(), T, lm0.Gh);
   if (ncx <= 0 || ncy <= 0) return;
   const size_t run = static_cast<size_t>(ncy - 1) * lm0.Gw + ncx;
-  acc.assign(run, 0);
+  // The score map sc = acc + kGuard, with kGuard zero cells before and 2 * kGuard after the
+  // run, so that the scan below can read whole 16-cell blocks and their neighbours.
+  constexpr size_t kGuard = 16;
+  acc.resize(kGuard + run + 2 * kGuard);
+  std::fill(acc.begin(), acc.begin() + kGuard, uint16_t{0});
+  std::fill(acc.begin() + kGuard + run, acc.end(), uint16_t{0});
+  uint16_t* const sc = acc.data() + kGuard;
+  thread_local std::vector<const uint8_t*> rows;
+  rows.clear();
   for (size_t mi = 0; mi < M; ++mi) {
     const LinearMemory& lm = p.lm[L - 1][mi];
     for (const Feature& f : top.t(mi).features)
-      accumulate(acc.data(), lm.memory(f.label, (f.y % T) * T + f.x % T) + (f.y / T) * lm.Gw + f.x / T, run);
+      rows.push_back(lm.memory(f.label, (f.y % T) * T + f.x % T) + (f.y / T) * lm.Gw + f.x / T);
   }
+  accumulate_features(sc, rows.data(), rows.size(), run, max_table_score(s));
   const int n_top = num_features(top), max_top = max_raw(s, top);
   // Parity: OpenCV remaps the percentage to [2n, 4n] at the coarsest level (strict >).
   const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
-  std::vector<Candidate> cands;
   const long Gw = lm0.Gw;
   // Default mode: the smallest raw score passing `raw * 100 >= threshold * max` (evaluated in
   // float exactly as below), so that rows can be skipped 8 cells at a time by an integer compare.
@@ -230,157 +308,179 @@ void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int
     while (min_pass <= max_top && !passes(min_pass)) ++min_pass;
     while (min_pass > 0 && passes(min_pass - 1)) --min_pass;
   }
-  for (int cy = 0; cy < ncy; ++cy)
-    for (int cx = 0; cx < ncx; ++cx) {
-      const size_t i = static_cast<size_t>(cy) * Gw + cx;
-      if (!parity && cx + 8 <= ncx && no_cell_reaches(acc.data() + i, min_pass)) {
-        cx += 7;
-        continue;
+  if (parity) {
+    for (int cy = 0; cy < ncy; ++cy)
+      for (int cx = 0; cx < ncx; ++cx) {
+        const int raw = sc[static_cast<size_t>(cy) * Gw + cx];
+        if (raw > parity_raw_threshold) cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
       }
-      const int raw = acc[i];
-      const bool keep = parity ? raw > parity_raw_threshold
-                               : static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
-      if (!keep) continue;
-      if (!parity) {
-        // Only local maxima of the coarse score map go on to refinement: the refinement window
-        // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway.
-        // Ties: the first cell in raster order wins.
-        bool is_max = true;
-        for (int dy = -1; dy <= 1 && is_max; ++dy)
-          for (int dx = -1; dx <= 1 && is_max; ++dx) {
-            const int nx_ = cx + dx, ny_ = cy + dy;
-            if ((dx == 0 && dy == 0) || nx_ < 0 || ny_ < 0 || nx_ >= ncx || ny_ >= ncy) continue;
-            const int other = acc[static_cast<size_t>(ny_) * Gw + nx_];
-            const bool earlier = dy < 0 || (dy == 0 && dx < 0);
-            is_max = earlier ? raw > other : raw >= other;
-          }
-        if (!is_max) continue;
-      }
-      cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
-    }
-  if (cands.empty()) return;
-  std::vector<uint16_t> local;
-  for (int l = L - 2; l >= 0; --l) {
-    LevelTemplates lt{&set, l, M};
-    const LinearMemory& lm = p.lm[l][0];
-    const int Tl = lm.T, Tc = s.T[l + 1];
-    const int n = num_features(lt), mx = max_raw(s, lt);
-    const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
-    std::vector<Candidate> refined;
-    // Search window of every candidate, in cells of this level.
-    struct Window {
-      int cx0, cy0, nx, ny;
-      int raw;
-    };
-    std::vector<Window> windows;
-    const int Rw = (Tc + Tl - 1) / Tl + 1;  // +-Tc/2 coarse = +-Tc pixels here, in cells, rounded up
-    for (const Candidate& c : cands) {
-      if (parity) {  // OpenCV: 16x16 cells around the upsampled position, clamped 8 cells in
-        const int border = 8 * Tl;
-        int x = std::max(c.x * 2 + 1, border), y = std::max(c.y * 2 + 1, border);
-        x = std::min(x, p.W[l] - lt.width() - border);
-        y = std::min(y, p.H[l] - lt.height() - border);
-        windows.push_back({x / Tl - 8, y / Tl - 8, 16, 16, c.raw});
-      } else {
-        const int ccx = (2 * c.x) / Tl, ccy = (2 * c.y) / Tl;
-        const int cx0 = std::max(0, ccx - Rw), cy0 = std::max(0, ccy - Rw);
-        const int nx = std::min(vx, ccx + Rw + 1) - cx0, ny = std::min(vy, ccy + Rw + 1) - cy0;
-        if (nx > 0 && ny > 0) windows.push_back({cx0, cy0, nx, ny, c.raw});
+  } else {
+    // Cells reaching min_pass found 16 at a time (a bit mask per block), and of those the local
+    // maxima of the coarse score map (also 16 at a time, local_max_bits): the refinement window
+    // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway. Ties: the
+    // first cell in raster order wins.
+    for (int cy = 0; cy < ncy; ++cy) {
+      const uint16_t* row = sc + static_cast<size_t>(cy) * Gw;
+      for (int bx = 0; bx < ncx; bx += 16) {
+        unsigned bits = cells_reaching(row + bx, min_pass);
+        if (ncx - bx < 16) bits &= (1u << (ncx - bx)) - 1;
+        if (!bits) continue;
+        bits &= local_max_bits(row + bx, Gw, cy > 0, cy + 1 < ncy, bx, ncx);
+        while (bits) {
+          const int cx = bx + __builtin_ctz(bits);
+          bits &= bits - 1;
+          cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), row[cx]});
+        }
       }
     }
-    // Smallest raw score that passes the threshold at this level (default mode; one below the
-    // exact value so that float rounding can never reject a passing window).
-    const int needed = parity ? -1 : std::max(0, static_cast<int>(threshold * static_cast<float>(mx) / 100.0f) - 1);
-    // Many candidates: one SIMD pass over the rows their windows cover is cheaper than the
-    // windows one by one (same scores either way).
-    int ry0 = vy, ry1 = 0;
-    for (const Window& w : windows) {
-      ry0 = std::min(ry0, w.cy0);
-      ry1 = std::max(ry1, w.cy0 + w.ny);
-    }
-    const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
-    // Cost model (measured with callgrind on the benchmark's templates): a window row costs one
-    // 8-byte load and add per feature, the band one 32-cell AVX2 step per feature but it streams
-    // whole memories through the cache, so a window row is worth about kWindowRowCells band cells.
-    size_t window_rows = 0;
-    for (const Window& w : windows) window_rows += static_cast<size_t>(w.ny) * ((w.nx + 7) / 8);
-    const bool use_full = band_run > 0 && window_rows * kWindowRowCells > band_run;
-    std::vector<uint16_t> full;
-    if (use_full) {
-      full.assign(band_run, 0);
-      for (size_t mi = 0; mi < M; ++mi) {
-        const LinearMemory& lmm = p.lm[l][mi];
-        for (const Feature& f : lt.t(mi).features)
-          accumulate(full.data(),
-                     lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + static_cast<size_t>(f.y / Tl + ry0) * lmm.Gw + f.x / Tl,
-                     band_run);
-      }
-    }
-    // Default mode, few windows: scores straight from the memories, window by window, with the
-    // exact early stop (see window_scores).
-    std::vector<FeatureRef> refs;
-    std::vector<int> remaining_after;
-    if (!parity && !use_full) feature_refs(p, s, lt, refs, remaining_after);
-    for (const Window& w : windows) {
-      const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
-      if (!parity && !use_full) {
-        if (!window_scores(refs, remaining_after, lm.Gw, cx0, cy0, nx, ny, needed, local)) continue;
-      } else if (use_full) {
-        local.resize(static_cast<size_t>(nx) * ny);
-        for (int r = 0; r < ny; ++r)
-          for (int q = 0; q < nx; ++q)
-            local[static_cast<size_t>(r) * nx + q] = full[static_cast<size_t>(cy0 - ry0 + r) * lm.Gw + cx0 + q];
-      } else if (!local_scores(p, s, lt, cx0, cy0, nx, ny, parity, needed, local)) {
-        continue;  // cannot reach the threshold anywhere in the window
-      }
-      int best = parity ? 0 : -1, br = -1, bc = -1;
-      for (int r = 0; r < ny; ++r)
-        for (int q = 0; q < nx; ++q)
-          if (local[static_cast<size_t>(r) * nx + q] > best) {
-            best = local[static_cast<size_t>(r) * nx + q];
-            br = r;
-            bc = q;
-          }
-      if (br < 0) {
-        if (!parity) continue;
-        br = bc = -1;  // OpenCV keeps the candidate with score 0 at cell (-1, -1)
-        best = 0;
-      }
-      const bool keep = parity ? (best * 100.f) / (4 * n) >= threshold
-                               : static_cast<float>(best) * 100.0f >= threshold * static_cast<float>(mx);
-      if (keep) refined.push_back({(cx0 + bc) * Tl + cell_offset(Tl), (cy0 + br) * Tl + cell_offset(Tl), best});
-    }
-    cands.swap(refined);
-  }
-  LevelTemplates finest{&set, 0, M};
-  const int n0 = num_features(finest), max0 = max_raw(s, finest);
-  for (const Candidate& c : cands) {
-    Match m;
-    m.x = c.x;
-    m.y = c.y;
-    m.width = set.width;
-    m.height = set.height;
-    m.raw = c.raw;
-    m.similarity = parity ? (c.raw * 100.f) / (4 * n0) : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
-    m.class_id = set.class_id;
-    m.template_id = template_id;
-    out.push_back(std::move(m));
   }
 }
 
-bool better(const Match& a, const Match& b) {
+// Search window of a candidate at a finer level, in cells of that level.
+struct Window {
+  int cx0, cy0, nx, ny;
+};
+
+struct LevelScoring {
+  int Tl, Gw, n, mx, needed;
+};
+
+// Keeps the window's best cell (first in raster order among equal scores) as a candidate if
+// it passes the threshold; `local` holds the window's scores (ny x nx, row-major).
+bool best_of_window(const Settings& s, const LevelScoring& ls, const Window& w, float threshold,
+                    const std::vector<uint16_t>& local, Candidate& out) {
+  const bool parity = s.opencv_parity;
+  int best = parity ? 0 : -1, br = -1, bc = -1;
+  for (int r = 0; r < w.ny; ++r)
+    for (int q = 0; q < w.nx; ++q)
+      if (local[static_cast<size_t>(r) * w.nx + q] > best) {
+        best = local[static_cast<size_t>(r) * w.nx + q];
+        br = r;
+        bc = q;
+      }
+  if (br < 0) {
+    if (!parity) return false;
+    br = bc = -1;  // OpenCV keeps the candidate with score 0 at cell (-1, -1)
+    best = 0;
+  }
+  const bool keep = parity ? (best * 100.f) / (4 * ls.n) >= threshold
+                           : static_cast<float>(best) * 100.0f >= threshold * static_cast<float>(ls.mx);
+  if (!keep) return false;
+  out = {(w.cx0 + bc) * ls.Tl + cell_offset(ls.Tl), (w.cy0 + br) * ls.Tl + cell_offset(ls.Tl), best};
+  return true;
+}
+
+// Refinement of one template set's candidates from level l + 1 to level l into `refined`.
+void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, int l, float threshold,
+                  const std::vector<Candidate>& cands, std::vector<Candidate>& refined, std::vector<uint16_t>& local) {
+  refined.clear();
+  const size_t M = s.modalities.size();
+  const bool parity = s.opencv_parity;
+  LevelTemplates lt{&set, l, M};
+  const LinearMemory& lm = p.lm[l][0];
+  const int Tl = lm.T, Tc = s.T[l + 1];
+  const int n = num_features(lt), mx = max_raw(s, lt);
+  const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
+  thread_local std::vector<Window> windows;
+  windows.clear();
+  const int Rw = (Tc + Tl - 1) / Tl + 1;  // +-Tc/2 coarse = +-Tc pixels here, in cells, rounded up
+  for (const Candidate& c : cands) {
+    if (parity) {  // OpenCV: 16x16 cells around the upsampled position, clamped 8 cells in
+      const int border = 8 * Tl;
+      int x = std::max(c.x * 2 + 1, border), y = std::max(c.y * 2 + 1, border);
+      x = std::min(x, p.W[l] - lt.width() - border);
+      y = std::min(y, p.H[l] - lt.height() - border);
+      windows.push_back({x / Tl - 8, y / Tl - 8, 16, 16});
+    } else {
+      const int ccx = (2 * c.x) / Tl, ccy = (2 * c.y) / Tl;
+      const int cx0 = std::max(0, ccx - Rw), cy0 = std::max(0, ccy - Rw);
+      const int nx = std::min(vx, ccx + Rw + 1) - cx0, ny = std::min(vy, ccy + Rw + 1) - cy0;
+      if (nx > 0 && ny > 0) windows.push_back({cx0, cy0, nx, ny});
+    }
+  }
+  const LevelScoring ls{Tl, lm.Gw, n, mx, level_needed(s, threshold, mx)};
+  // Many candidates: one SIMD pass over the rows their windows cover is cheaper than the
+  // windows one by one (same scores either way).
+  int ry0 = vy, ry1 = 0;
+  for (const Window& w : windows) {
+    ry0 = std::min(ry0, w.cy0);
+    ry1 = std::max(ry1, w.cy0 + w.ny);
+  }
+  const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
+  // Cost model (measured with callgrind on the benchmark's templates): a window row costs one
+  // 8-byte load and add per feature, the band one 32-cell AVX2 step per feature but it streams
+  // whole memories through the cache, so a window row is worth about kWindowRowCells band cells.
+  size_t window_rows = 0;
+  for (const Window& w : windows) window_rows += static_cast<size_t>(w.ny) * ((w.nx + 7) / 8);
+  const bool use_full = band_run > 0 && window_rows * kWindowRowCells > band_run;
+  thread_local std::vector<uint16_t> full;
+  thread_local std::vector<const uint8_t*> rows;
+  if (use_full) {
+    full.resize(band_run);
+    rows.clear();
+    for (size_t mi = 0; mi < M; ++mi) {
+      const LinearMemory& lmm = p.lm[l][mi];
+      for (const Feature& f : lt.t(mi).features)
+        rows.push_back(lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + static_cast<size_t>(f.y / Tl + ry0) * lmm.Gw +
+                       f.x / Tl);
+    }
+    accumulate_features(full.data(), rows.data(), rows.size(), band_run, max_table_score(s));
+  }
+  // Default mode, few windows: scores straight from the memories, window by window, with the
+  // exact early stop (see window_scores).
+  thread_local std::vector<FeatureRef> refs;
+  thread_local std::vector<int> remaining_after;
+  if (!parity && !use_full) feature_refs(p, s, lt, refs, remaining_after);
+  for (const Window& w : windows) {
+    const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
+    if (!parity && !use_full) {
+      if (!window_scores(refs.data(), remaining_after.data(), refs.size(), lm.Gw, cx0, cy0, nx, ny, ls.needed, local))
+        continue;
+    } else if (use_full) {
+      local.resize(static_cast<size_t>(nx) * ny);
+      for (int r = 0; r < ny; ++r)
+        for (int q = 0; q < nx; ++q)
+          local[static_cast<size_t>(r) * nx + q] = full[static_cast<size_t>(cy0 - ry0 + r) * lm.Gw + cx0 + q];
+    } else if (!local_scores(p, s, lt, cx0, cy0, nx, ny, parity, parity ? -1 : ls.needed, local)) {
+      continue;  // cannot reach the threshold anywhere in the window
+    }
+    Candidate c;
+    if (best_of_window(s, ls, w, threshold, local, c)) refined.push_back(c);
+  }
+}
+
+void emit_hits(const Settings& s, const TemplateSet& set, int template_id, const std::vector<Candidate>& cands,
+               std::vector<Hit>& out) {
+  LevelTemplates finest{&set, 0, s.modalities.size()};
+  const int n0 = num_features(finest), max0 = max_raw(s, finest);
+  for (const Candidate& c : cands) {
+    const float similarity = s.opencv_parity ? (c.raw * 100.f) / (4 * n0)
+                                             : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
+    out.push_back({similarity, template_id, c.x, c.y, c.raw});
+  }
+}
+
+// One template set: coarse candidates, then level by level to level 0. (Verifying all sets'
+// windows sorted by position, so that windows at the same place run one after another, was
+// tried: 1.5x slower; a set's windows share its 63 memories, which is the better locality.)
+void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
+               std::vector<Hit>& out, std::vector<uint16_t>& acc) {
+  std::vector<Candidate> cands, refined;
+  std::vector<uint16_t> local;
+  coarse_candidates(p, s, set, threshold, cands, acc);
+  for (int l = static_cast<int>(s.T.size()) - 2; l >= 0 && !cands.empty(); --l) {
+    refine_level(p, s, set, l, threshold, cands, refined, local);
+    cands.swap(refined);
+  }
+  emit_hits(s, set, template_id, cands, out);
+}
+
+// Best first: similarity, then template id, then position (a total order on distinct hits).
+bool better(const Hit& a, const Hit& b) {
   if (a.similarity != b.similarity) return a.similarity > b.similarity;
   if (a.template_id != b.template_id) return a.template_id < b.template_id;
   if (a.y != b.y) return a.y < b.y;
   return a.x < b.x;
-}
-
-float iou(const Match& a, const Match& b) {
-  const int ix = std::max(0, std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x));
-  const int iy = std::max(0, std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y));
-  const double inter = static_cast<double>(ix) * iy;
-  const double uni = static_cast<double>(a.width) * a.height + static_cast<double>(b.width) * b.height - inter;
-  return uni > 0 ? static_cast<float>(inter / uni) : 0.0f;
 }
 
 }  // namespace
@@ -454,31 +554,50 @@ std::vector<Match> Detector::match(const Frame& frame, float threshold, const st
     if (class_ids.empty() || std::find(class_ids.begin(), class_ids.end(), sets_[i].class_id) != class_ids.end())
       ids.push_back(i);
   const int nt = std::max(1, settings_.num_threads);
-  std::vector<std::vector<Match>> per_thread(nt);
+  std::vector<std::vector<Hit>> per_thread(nt);
   std::vector<std::vector<uint16_t>> acc(nt);
   parallel_for_slots(static_cast<int>(ids.size()), nt, 8, [&](int slot, int k) {
     match_one(p, settings_, sets_[ids[k]], ids[k], threshold, per_thread[slot], acc[slot]);
   });
-  std::vector<Match> all;
-  for (std::vector<Match>& v : per_thread) {
-    all.insert(all.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
-  }
+  std::vector<Hit> all;
+  for (const std::vector<Hit>& v : per_thread) all.insert(all.end(), v.begin(), v.end());
   std::sort(all.begin(), all.end(), better);
   // Refinement of neighbouring coarse candidates can land on the same place twice.
   all.erase(std::unique(all.begin(), all.end(),
-                        [](const Match& a, const Match& b) {
+                        [](const Hit& a, const Hit& b) {
                           return a.template_id == b.template_id && a.x == b.x && a.y == b.y;
                         }),
             all.end());
-  if (!nms) return all;
-  std::vector<Match> kept;
-  for (const Match& m : all) {
-    bool suppressed = false;
-    for (const Match& k : kept)
-      if (k.class_id == m.class_id && iou(k, m) > settings_.nms_iou) { suppressed = true; break; }
-    if (!suppressed) kept.push_back(m);
+  const auto to_match = [&](const Hit& h) {
+    const TemplateSet& set = sets_[h.template_id];
+    Match m;
+    m.x = h.x;
+    m.y = h.y;
+    m.width = set.width;
+    m.height = set.height;
+    m.similarity = h.similarity;
+    m.raw = h.raw;
+    m.class_id = set.class_id;
+    m.template_id = h.template_id;
+    return m;
+  };
+  std::vector<Match> out;
+  if (!nms) {
+    out.reserve(all.size());
+    for (const Hit& h : all) out.push_back(to_match(h));
+    return out;
   }
-  return kept;
+  // Classes as small integers (one string comparison per template set, not per pair of matches).
+  std::map<std::string, int> class_index;
+  std::vector<NmsBox> boxes;
+  boxes.reserve(all.size());
+  for (const Hit& h : all) {
+    const TemplateSet& set = sets_[h.template_id];
+    const int ci = class_index.emplace(set.class_id, static_cast<int>(class_index.size())).first->second;
+    boxes.push_back({h.x, h.y, set.width, set.height, ci});
+  }
+  for (int i : greedy_nms(boxes, settings_.nms_iou)) out.push_back(to_match(all[i]));
+  return out;
 }
 
 Match Detector::similarity(int template_id, const Frame& frame, int x, int y) const {

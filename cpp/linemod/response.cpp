@@ -1,12 +1,14 @@
 #include "linemod/response.hpp"
 
 #include "linemod/parallel.hpp"
+#include "linemod/scratch.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <emmintrin.h>
 #include <immintrin.h>
+#include <stdexcept>
 
 namespace posemotion::linemod {
 namespace {
@@ -95,6 +97,75 @@ __attribute__((target("avx2"))) void accumulate_avx2(uint16_t* acc, const uint8_
   for (; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] + src[i]);
 }
 
+// Sums of `count` byte rows into 16-bit lanes: within a group of features whose largest
+// possible total fits a byte (`group` = 255 / max_value features) the sum is taken in bytes
+// (one load and one byte add per 32 cells and feature), then the group's sum is widened into
+// 16-bit accumulators kept in registers; exact, since no byte sum can exceed 255.
+void accumulate_features_scalar(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, size_t i) {
+  for (; i < n; ++i) {
+    unsigned sum = 0;
+    for (size_t f = 0; f < count; ++f) sum += src[f][i];
+    acc[i] = static_cast<uint16_t>(sum);
+  }
+}
+
+void accumulate_features_sse2(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, size_t group) {
+  const __m128i zero = _mm_setzero_si128();
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    __m128i lo = zero, hi = zero;
+    for (size_t f0 = 0; f0 < count; f0 += group) {
+      const size_t f1 = std::min(count, f0 + group);
+      __m128i b = zero;
+      for (size_t f = f0; f < f1; ++f) b = _mm_add_epi8(b, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[f] + i)));
+      lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(b, zero));
+      hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(b, zero));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i), lo);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i + 8), hi);
+  }
+  accumulate_features_scalar(acc, src, count, n, i);
+}
+
+__attribute__((target("avx2"))) void accumulate_features_avx2(uint16_t* acc, const uint8_t* const* src, size_t count,
+                                                              size_t n, size_t group) {
+  size_t i = 0;
+  for (; i + 64 <= n; i += 64) {  // two 32-cell blocks per pass over the features
+    __m256i a0 = _mm256_setzero_si256(), a1 = a0, a2 = a0, a3 = a0;
+    for (size_t f0 = 0; f0 < count; f0 += group) {
+      const size_t f1 = std::min(count, f0 + group);
+      __m256i b0 = _mm256_setzero_si256(), b1 = b0;
+      for (size_t f = f0; f < f1; ++f) {
+        const uint8_t* p = src[f] + i;
+        b0 = _mm256_add_epi8(b0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
+        b1 = _mm256_add_epi8(b1, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32)));
+      }
+      a0 = _mm256_add_epi16(a0, _mm256_cvtepu8_epi16(_mm256_castsi256_si128(b0)));
+      a1 = _mm256_add_epi16(a1, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(b0, 1)));
+      a2 = _mm256_add_epi16(a2, _mm256_cvtepu8_epi16(_mm256_castsi256_si128(b1)));
+      a3 = _mm256_add_epi16(a3, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(b1, 1)));
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i), a0);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 16), a1);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 32), a2);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 48), a3);
+  }
+  if (i < n) {
+    // The rest (< 64 cells) by the SSE2 path on the shifted arrays.
+    thread_local std::vector<const uint8_t*> shifted;
+    shifted.resize(count);
+    for (size_t f = 0; f < count; ++f) shifted[f] = src[f] + i;
+    accumulate_features_sse2(acc + i, shifted.data(), count, n - i, group);
+  }
+}
+
+using AccumulateFeaturesFn = void (*)(uint16_t*, const uint8_t* const*, size_t, size_t, size_t);
+AccumulateFeaturesFn pick_accumulate_features() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") ? accumulate_features_avx2 : accumulate_features_sse2;
+}
+const AccumulateFeaturesFn g_accumulate_features = pick_accumulate_features();
+
 using AccumulateFn = void (*)(uint16_t*, const uint8_t*, size_t);
 AccumulateFn pick_accumulate() {
   __builtin_cpu_init();
@@ -119,8 +190,8 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
   const int Gw = (W + T - 1) / T, Gh = (H + T - 1) / T;
   const int Wp = Gw * T, Hp = Gh * T;
   // Separable: OR over T columns to the right, then over T rows below; zero padding beyond.
-  static thread_local cv::Mat horiz_cache;
-  cv::Mat& horiz = horiz_cache;
+  struct Horizontal {};
+  cv::Mat& horiz = sized_scratch<Horizontal, cv::Mat>(H, W);
   horiz.create(H, Wp, CV_16U);
   for (int r = 0; r < H; ++r) {
     const uint16_t* s = bits.ptr<uint16_t>(r);
@@ -244,6 +315,38 @@ __attribute__((target("ssse3"))) void respond_all_ssse3(const uint16_t* s, size_
   }
 }
 
+// The same 32 pixels per step with AVX2 byte shuffles (the nibble tables in both 128-bit
+// halves); the last < 32 pixels by the SSSE3 routine.
+__attribute__((target("avx2"))) void respond_all_avx2(const uint16_t* s, size_t n, const NibbleTables* nt, int labels,
+                                                      uint8_t* const* out) {
+  __m256i tab[16][3];  // labels <= 16
+  for (int l = 0; l < labels; ++l)
+    for (int part = 0; part < 3; ++part)
+      tab[l][part] = _mm256_broadcastsi128_si256(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[part])));
+  const __m256i low = _mm256_set1_epi16(0x00FF), nib = _mm256_set1_epi8(0x0F);
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + i));
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + i + 16));
+    // packus works per 128-bit half: 0xD8 puts the four 8-pixel groups back in order
+    const __m256i lo = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_and_si256(a, low), _mm256_and_si256(b, low)), 0xD8);
+    const __m256i hi = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a, 8), _mm256_srli_epi16(b, 8)), 0xD8);
+    const __m256i i0 = _mm256_and_si256(lo, nib);
+    const __m256i i1 = _mm256_and_si256(_mm256_srli_epi16(lo, 4), nib);
+    const __m256i i2 = _mm256_and_si256(hi, nib);
+    for (int l = 0; l < labels; ++l) {
+      const __m256i r = _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], i0), _mm256_shuffle_epi8(tab[l][1], i1)),
+                                        _mm256_shuffle_epi8(tab[l][2], i2));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[l] + i), r);
+    }
+  }
+  if (i < n) {
+    uint8_t* rest[16];
+    for (int l = 0; l < labels; ++l) rest[l] = out[l] + i;
+    respond_all_ssse3(s + i, n - i, nt, labels, rest);
+  }
+}
+
 void respond_all_scalar(const uint16_t* s, size_t n, const NibbleTables* nt, int labels, uint8_t* const* out) {
   for (int l = 0; l < labels; ++l) respond_scalar(s, n, nt[l], out[l]);
 }
@@ -251,6 +354,7 @@ void respond_all_scalar(const uint16_t* s, size_t n, const NibbleTables* nt, int
 using RespondAllFn = void (*)(const uint16_t*, size_t, const NibbleTables*, int, uint8_t* const*);
 RespondAllFn pick_respond() {
   __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2")) return respond_all_avx2;
   return __builtin_cpu_supports("ssse3") ? respond_all_ssse3 : respond_all_scalar;
 }
 const RespondAllFn g_respond = pick_respond();
@@ -300,6 +404,16 @@ void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int n
 }
 
 void accumulate(uint16_t* acc, const uint8_t* src, size_t n) { g_accumulate(acc, src, n); }
+
+void accumulate_features(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, int max_value) {
+  if (max_value <= 0) max_value = 1;  // all rows zero: any grouping is exact
+  if (max_value > 255) throw std::invalid_argument("accumulate_features: max_value must be at most 255");
+  if (count == 0) {
+    std::fill(acc, acc + n, uint16_t{0});
+    return;
+  }
+  g_accumulate_features(acc, src, count, n, static_cast<size_t>(255 / max_value));
+}
 const char* accumulate_path() { return g_accumulate == accumulate_sse2 ? "sse2" : "avx2"; }
 
 }  // namespace posemotion::linemod

@@ -49,10 +49,11 @@ TEST(FastPaths, NormalLabelsEqualThePerPixelPath) {
 }
 
 // Spreading (SIMD ORs) and linearised responses (byte shuffles, padded tails) against their
-// definitions, on sizes that are not multiples of T or of the SIMD width.
+// definitions, on sizes that are not multiples of T or of the SIMD widths (16 and 32 cells).
 TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
   std::mt19937 rng(11);
-  for (const auto& [W, H, T] : {std::tuple{37, 23, 5}, std::tuple{64, 40, 8}, std::tuple{93, 51, 4}, std::tuple{8, 8, 8}}) {
+  for (const auto& [W, H, T] : {std::tuple{37, 23, 5}, std::tuple{64, 40, 8}, std::tuple{93, 51, 4}, std::tuple{8, 8, 8},
+                                 std::tuple{333, 21, 5}, std::tuple{520, 17, 8}}) {  // AVX2 blocks of 32 cells + tails
     cv::Mat bits(H, W, CV_16U);
     for (int r = 0; r < H; ++r)
       for (int c = 0; c < W; ++c) bits.at<uint16_t>(r, c) = rng() % 3 ? 0 : static_cast<uint16_t>(1u << (rng() % 11));
@@ -87,3 +88,30 @@ TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
 }
 
 }  // namespace
+
+// accumulate_features (byte sums in groups, widened to 16 bits) against the plain sum, for
+// lengths around the SIMD block sizes and feature counts around the group size (255 / 8 = 31),
+// with every byte at its maximum (the worst case for wrapping) and at random.
+TEST(FastPaths, AccumulateFeaturesEqualsPlainSum) {
+  std::mt19937 rng(3);
+  for (size_t n : {size_t{1}, size_t{15}, size_t{16}, size_t{31}, size_t{63}, size_t{64}, size_t{65}, size_t{200}, size_t{1201}}) {
+    for (size_t count : {size_t{1}, size_t{30}, size_t{31}, size_t{32}, size_t{63}, size_t{130}}) {
+      for (int fill_max = 0; fill_max < 2; ++fill_max) {
+        std::vector<std::vector<uint8_t>> rows(count, std::vector<uint8_t>(n));
+        std::vector<const uint8_t*> ptrs;
+        for (auto& r : rows) {
+          for (uint8_t& b : r) b = fill_max ? 8 : static_cast<uint8_t>(rng() % 9);
+          ptrs.push_back(r.data());
+        }
+        std::vector<uint16_t> got(n + 1, 0xBEEF);
+        lm::accumulate_features(got.data(), ptrs.data(), count, n, 8);
+        for (size_t i = 0; i < n; ++i) {
+          unsigned want = 0;
+          for (const auto& r : rows) want += r[i];
+          ASSERT_EQ(got[i], want) << "n " << n << " count " << count << " cell " << i;
+        }
+        EXPECT_EQ(got[n], 0xBEEF) << "wrote past n";
+      }
+    }
+  }
+}
