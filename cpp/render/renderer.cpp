@@ -10,13 +10,34 @@
 #include <thread>
 
 #include "geometry/rigid.hpp"
+#include "render/raster.hpp"
 
 namespace posemotion::render {
 namespace {
 
-struct ScreenVertex {
-  double u, v, iz;  // pixel coordinates and 1/z
+// Pixel-centre bounds of a projected vertex, ceil and floor of u and v clamped to
+// [-1, 16384] (the largest image side): a triangle covers no pixel centre when
+// max(floor) < min(ceil) in u or v (ceil and floor are monotonic, so this is the test of
+// the triangle's bounding box), decided with integers before any triangle set-up.
+struct PixelBounds {
+  int16_t cu, fu, cv, fv;
 };
+
+// floor(x) clamped to [-1, 16384], by truncation (std::floor is a slow sequence on x86-64
+// without SSE4.1); x is finite.
+int16_t floor_px(double x) {
+  const double c = std::min(16384.0, std::max(-1.0, x));
+  int i = static_cast<int>(c);
+  if (static_cast<double>(i) > c) --i;
+  return static_cast<int16_t>(i);
+}
+// ceil(x) clamped to [-1, 16384].
+int16_t ceil_px(double x) {
+  const double c = std::min(16384.0, std::max(-1.0, x));
+  int i = static_cast<int>(c);
+  if (static_cast<double>(i) < c) ++i;
+  return static_cast<int16_t>(i);
+}
 
 // Per-thread buffers of the full image size, kept cleared between renders (only the
 // touched rectangle is reset), so a render never pays for clearing the whole frame.
@@ -27,6 +48,8 @@ struct Scratch {
   std::vector<float> cam;        // camera-frame positions, 3 per vertex
   std::vector<float> cam_normals;
   std::vector<ScreenVertex> screen;
+  std::vector<PixelBounds> bounds;
+  std::vector<uint8_t> front;    // camera-frame z >= znear
 
   void ensure(int w, int h) {
     if (w == width && h == height) return;
@@ -37,84 +60,114 @@ struct Scratch {
   }
 };
 
-struct Rect {
-  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;  // inclusive
-  bool empty() const { return x1 < x0 || y1 < y0; }
-  void add(int ax0, int ay0, int ax1, int ay1) {
-    x0 = std::min(x0, ax0); y0 = std::min(y0, ay0);
-    x1 = std::max(x1, ax1); y1 = std::max(y1, ay1);
+// Attribute pass over the crop `box` (deferred shading: once per visible pixel).
+void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const RenderOptions& opt,
+             const std::vector<int32_t>& faces_, const std::vector<float>& normals_, const std::vector<uint8_t>& colors_,
+             RenderResult& r) {
+  r.x0 = box.x0;
+  r.y0 = box.y0;
+  r.width = box.x1 - box.x0 + 1;
+  r.height = box.y1 - box.y0 + 1;
+  const size_t npx = static_cast<size_t>(r.width) * static_cast<size_t>(r.height);
+  r.depth.resize(npx);
+  r.depth_mm.resize(npx);
+  r.mask.resize(npx);
+  // Depth and mask for every crop pixel, branch-free (the compiler vectorises it).
+  for (int y = box.y0; y <= box.y1; ++y) {
+    const size_t row = static_cast<size_t>(y) * static_cast<size_t>(opt.width) + static_cast<size_t>(box.x0);
+    const int32_t* frow = s.face.data() + row;
+    const float* zrow = s.inv_depth.data() + row;
+    const size_t o = static_cast<size_t>(y - box.y0) * static_cast<size_t>(r.width);
+    float* depth = r.depth.data() + o;
+    uint16_t* depth_mm = r.depth_mm.data() + o;
+    uint8_t* mask = r.mask.data() + o;
+    for (int x = 0; x < r.width; ++x) {
+      const bool hit = frow[x] >= 0;
+      const float z = hit ? 1.0f / zrow[x] : 0.0f;
+      const double mmd = static_cast<double>(z) * 1000.0 + 0.5;  // round half up (z > 0)
+      depth[x] = z;
+      depth_mm[x] = mmd < 65536.0 ? static_cast<uint16_t>(mmd) : uint16_t{0};
+      mask[x] = hit ? uint8_t{255} : uint8_t{0};
+    }
   }
-};
-
-bool lex_less(const ScreenVertex& a, const ScreenVertex& b) {
-  return a.u < b.u || (a.u == b.u && a.v < b.v);
-}
-
-// One edge of a triangle in canonical orientation (a lexicographically before b), so
-// that the two triangles sharing it evaluate bit-identical edge values.
-struct Edge {
-  double ax, ay, dx, dy;
-  int side;     // sign of the raw edge value at the triangle's interior (folded into dx, dy)
-  bool on_edge_inside;  // whether a sample exactly on the edge belongs to this triangle
-  double eval(double px, double py) const { return dx * (py - ay) - dy * (px - ax); }
-};
-
-bool make_edge(const ScreenVertex& p, const ScreenVertex& q, const ScreenVertex& opposite, Edge& e) {
-  const ScreenVertex& a = lex_less(q, p) ? q : p;
-  const ScreenVertex& b = lex_less(q, p) ? p : q;
-  e.ax = a.u; e.ay = a.v; e.dx = b.u - a.u; e.dy = b.v - a.v;
-  const double at_opposite = e.eval(opposite.u, opposite.v);
-  if (!(at_opposite != 0.0) || !std::isfinite(at_opposite)) return false;
-  e.side = at_opposite > 0.0 ? 1 : -1;
-  // Tie rule: shift the sample by (eps, eps^2); the edge value changes by
-  // -dy eps + dx eps^2, whose sign decides which of the two triangles owns the sample.
-  const int shift_sign = e.dy != 0.0 ? (e.dy < 0.0 ? 1 : -1) : (e.dx > 0.0 ? 1 : -1);
-  e.on_edge_inside = shift_sign == e.side;
-  // Fold the side into the coefficients (negation is exact), so that the edge value
-  // is positive inside; the shared edge's neighbour still gets the exact negative.
-  if (e.side < 0) { e.dx = -e.dx; e.dy = -e.dy; }
-  return true;
-}
-
-void raster_triangle(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C,
-                     int32_t face_id, Scratch& s, Rect& touched) {
-  const double min_u = std::min({A.u, B.u, C.u}), max_u = std::max({A.u, B.u, C.u});
-  const double min_v = std::min({A.v, B.v, C.v}), max_v = std::max({A.v, B.v, C.v});
-  if (!(max_u >= 0.0) || !(max_v >= 0.0) || !(min_u <= s.width - 1.0) || !(min_v <= s.height - 1.0)) return;
-  const int x0 = std::max(0, static_cast<int>(std::ceil(min_u)));
-  const int x1 = std::min(s.width - 1, static_cast<int>(std::floor(max_u)));
-  const int y0 = std::max(0, static_cast<int>(std::ceil(min_v)));
-  const int y1 = std::min(s.height - 1, static_cast<int>(std::floor(max_v)));
-  if (x1 < x0 || y1 < y0) return;
-  Edge e[3];
-  if (!make_edge(B, C, A, e[0]) || !make_edge(C, A, B, e[1]) || !make_edge(A, B, C, e[2])) return;
-  // 1/z is affine in (u, v) over a planar triangle: plane through the three vertices.
-  const double du1 = B.u - A.u, dv1 = B.v - A.v, du2 = C.u - A.u, dv2 = C.v - A.v;
-  const double area = du1 * dv2 - dv1 * du2;
-  if (!(area != 0.0)) return;
-  const double diz1 = B.iz - A.iz, diz2 = C.iz - A.iz;
-  const double gu = (diz1 * dv2 - diz2 * dv1) / area;
-  const double gv = (diz2 * du1 - diz1 * du2) / area;
-  touched.add(x0, y0, x1, y1);
-  for (int y = y0; y <= y1; ++y) {
-    const double py = y;
-    float* zrow = s.inv_depth.data() + static_cast<size_t>(y) * static_cast<size_t>(s.width);
-    int32_t* frow = s.face.data() + static_cast<size_t>(y) * static_cast<size_t>(s.width);
-    const double row_iz = A.iz + gv * (py - A.v);
-    const double r0 = e[0].dx * (py - e[0].ay), r1 = e[1].dx * (py - e[1].ay), r2 = e[2].dx * (py - e[2].ay);
-    for (int x = x0; x <= x1; ++x) {
-      const double px = x;
-      const double v0 = r0 - e[0].dy * (px - e[0].ax);
-      const double v1 = r1 - e[1].dy * (px - e[1].ax);
-      const double v2 = r2 - e[2].dy * (px - e[2].ax);
-      const bool inside = (v0 > 0.0 || (v0 == 0.0 && e[0].on_edge_inside)) &&
-                          (v1 > 0.0 || (v1 == 0.0 && e[1].on_edge_inside)) &&
-                          (v2 > 0.0 || (v2 == 0.0 && e[2].on_edge_inside));
-      if (!inside) continue;
-      const float iz = static_cast<float>(row_iz + gu * (px - A.u));
-      if (iz > zrow[x]) {
-        zrow[x] = iz;
-        frow[x] = face_id;
+  const bool want_normals = opt.normals || opt.color;
+  if (!want_normals) return;
+  if (opt.normals) r.normals.assign(3 * npx, 0.0f);
+  if (opt.color) r.color.assign(3 * npx, 0);
+  const bool has_n = !normals_.empty(), has_c = !colors_.empty();
+  int32_t cached_face = -1;
+  const int32_t* ids = nullptr;
+  const float* p0 = nullptr;
+  bool have_unit = false;
+  Eigen::Vector3f face_n = Eigen::Vector3f::Zero(), face_a = face_n, face_q = face_n, face_unit = face_n;
+  for (int y = box.y0; y <= box.y1; ++y) {
+    const size_t row = static_cast<size_t>(y) * static_cast<size_t>(opt.width);
+    const double yn = (y - K.cy) / K.fy;
+    for (int x = box.x0; x <= box.x1; ++x) {
+      const int32_t f = s.face[row + static_cast<size_t>(x)];
+      if (f < 0) continue;
+      const size_t o = static_cast<size_t>(y - box.y0) * static_cast<size_t>(r.width) + static_cast<size_t>(x - box.x0);
+      // Exact barycentrics of the pixel ray's hit on the original triangle
+      // (Moeller-Trumbore with the ray d from the camera centre, rearranged so that
+      // only three dot products with d remain per pixel: with e1 = p1 - p0,
+      // e2 = p2 - p0, N = e1 x e2: det = -d.N, b1 = d.(e2 x -p0) / det,
+      // b2 = d.(-p0 x e1) / det). Face terms are cached while the face repeats.
+      if (f != cached_face) {
+        cached_face = f;
+        ids = &faces_[3 * static_cast<size_t>(f)];
+        p0 = &s.cam[3 * static_cast<size_t>(ids[0])];
+        const Eigen::Map<const Eigen::Vector3f> q0(p0);
+        const Eigen::Map<const Eigen::Vector3f> q1(&s.cam[3 * static_cast<size_t>(ids[1])]);
+        const Eigen::Map<const Eigen::Vector3f> q2(&s.cam[3 * static_cast<size_t>(ids[2])]);
+        const Eigen::Vector3f e1 = q1 - q0, e2 = q2 - q0, minus_p0 = -q0;
+        face_n = e1.cross(e2);
+        face_a = e2.cross(minus_p0);
+        face_q = minus_p0.cross(e1);
+        have_unit = false;  // the face normal is only needed without vertex normals
+      }
+      const double xn = (x - K.cx - K.skew * yn) / K.fx;
+      const Eigen::Vector3f d(static_cast<float>(xn), static_cast<float>(yn), 1.0f);
+      float b1 = 1.0f / 3.0f, b2 = 1.0f / 3.0f;
+      const float det = -d.dot(face_n);
+      if (std::abs(det) > 1e-20f) {
+        b1 = std::clamp(d.dot(face_a) / det, 0.0f, 1.0f);
+        b2 = std::clamp(d.dot(face_q) / det, 0.0f, 1.0f);
+        if (b1 + b2 > 1.0f) { const float sum = b1 + b2; b1 /= sum; b2 /= sum; }
+      }
+      const float b0 = 1.0f - b1 - b2;
+      Eigen::Vector3f n;
+      bool have_n = false;
+      if (has_n) {
+        const Eigen::Map<const Eigen::Vector3f> n0(&s.cam_normals[3 * static_cast<size_t>(ids[0])]);
+        const Eigen::Map<const Eigen::Vector3f> n1(&s.cam_normals[3 * static_cast<size_t>(ids[1])]);
+        const Eigen::Map<const Eigen::Vector3f> n2(&s.cam_normals[3 * static_cast<size_t>(ids[2])]);
+        n = b0 * n0 + b1 * n1 + b2 * n2;
+        const float len = n.norm();
+        have_n = len > 1e-6f;
+        if (have_n) n /= len;
+      }
+      if (!have_n) {
+        if (!have_unit) {
+          have_unit = true;
+          const float len = face_n.norm();
+          face_unit = len > 0.0f ? Eigen::Vector3f(face_n / len) : Eigen::Vector3f(0, 0, -1);
+          if (face_unit.dot(Eigen::Map<const Eigen::Vector3f>(p0)) > 0.0f) face_unit = -face_unit;  // towards the camera
+        }
+        n = face_unit;
+      }
+      if (opt.normals) {
+        r.normals[3 * o] = n.x(); r.normals[3 * o + 1] = n.y(); r.normals[3 * o + 2] = n.z();
+      }
+      if (opt.color) {
+        const float shade = opt.shade ? kAmbient + (1.0f - kAmbient) * std::abs(n.dot(d)) / d.norm() : 1.0f;
+        for (int k = 0; k < 3; ++k) {
+          float base = kDefaultGrey;
+          if (has_c) {
+            base = b0 * colors_[3 * static_cast<size_t>(ids[0]) + k] + b1 * colors_[3 * static_cast<size_t>(ids[1]) + k] +
+                   b2 * colors_[3 * static_cast<size_t>(ids[2]) + k];
+          }
+          r.color[3 * o + static_cast<size_t>(k)] = static_cast<uint8_t>(std::min(255.0f, base * shade + 0.5f));
+        }
       }
     }
   }
@@ -178,6 +231,8 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     const double iz = 1.0 / z;
     return ScreenVertex{K.fx * x * iz + K.skew * y * iz + K.cx, K.fy * y * iz + K.cy, iz};
   };
+  s.bounds.resize(nv);
+  s.front.resize(nv);
   for (size_t i = 0; i < nv; ++i) {
     const double x = positions_[3 * i], y = positions_[3 * i + 1], z = positions_[3 * i + 2];
     const double cx = T(0, 0) * x + T(0, 1) * y + T(0, 2) * z + T(0, 3);
@@ -186,7 +241,13 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     s.cam[3 * i] = static_cast<float>(cx);
     s.cam[3 * i + 1] = static_cast<float>(cy);
     s.cam[3 * i + 2] = static_cast<float>(cz);
-    if (cz >= znear) s.screen[i] = project(cx, cy, cz);
+    // In front by the stored (float) z, the one the face loop and clipping use.
+    s.front[i] = s.cam[3 * i + 2] >= znear;
+    if (s.front[i]) {
+      const ScreenVertex sv = project(cx, cy, cz);
+      s.screen[i] = sv;
+      s.bounds[i] = PixelBounds{ceil_px(sv.u), floor_px(sv.u), ceil_px(sv.v), floor_px(sv.v)};
+    }
   }
   const bool want_normals = opt.normals || opt.color;
   if (want_normals && !normals_.empty()) {
@@ -197,26 +258,39 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     }
   }
 
+  const RasterFn raster = active_raster();
+  const RasterTarget target{opt.width, opt.height, s.inv_depth.data(), s.face.data()};
   Rect touched;
   const bool cull = opt.cull_back || (opt.auto_cull && closed_outward_);
+  const int last_x = opt.width - 1, last_y = opt.height - 1;
+  auto back_facing = [](const float* p0, const float* p1, const float* p2) {
+    const Eigen::Vector3f a(p0[0], p0[1], p0[2]), b(p1[0], p1[1], p1[2]), c(p2[0], p2[1], p2[2]);
+    return (b - a).cross(c - a).dot(a) >= 0.0f;  // the normal points away from the camera
+  };
   const size_t nf = faces_.size() / 3;
   for (size_t f = 0; f < nf; ++f) {
-    const int32_t idx[3] = {faces_[3 * f], faces_[3 * f + 1], faces_[3 * f + 2]};
-    const float* p[3] = {&s.cam[3 * static_cast<size_t>(idx[0])], &s.cam[3 * static_cast<size_t>(idx[1])],
-                         &s.cam[3 * static_cast<size_t>(idx[2])]};
-    const bool in_front[3] = {p[0][2] >= znear, p[1][2] >= znear, p[2][2] >= znear};
-    const int n_front = in_front[0] + in_front[1] + in_front[2];
+    const auto i0 = static_cast<size_t>(faces_[3 * f]), i1 = static_cast<size_t>(faces_[3 * f + 1]),
+               i2 = static_cast<size_t>(faces_[3 * f + 2]);
+    const int n_front = s.front[i0] + s.front[i1] + s.front[i2];
     if (n_front == 0) continue;
-    if (cull) {
-      const Eigen::Vector3f a(p[0][0], p[0][1], p[0][2]), b(p[1][0], p[1][1], p[1][2]), c(p[2][0], p[2][1], p[2][2]);
-      if ((b - a).cross(c - a).dot(a) >= 0.0f) continue;  // normal points away from the camera
-    }
     const auto fid = static_cast<int32_t>(f);
     if (n_front == 3) {
-      raster_triangle(s.screen[static_cast<size_t>(idx[0])], s.screen[static_cast<size_t>(idx[1])],
-                      s.screen[static_cast<size_t>(idx[2])], fid, s, touched);
+      // Most faces of a detailed mesh cover no pixel centre: reject them with integers.
+      const PixelBounds &b0 = s.bounds[i0], &b1 = s.bounds[i1], &b2 = s.bounds[i2];
+      const int x0 = std::max<int>(0, std::min({b0.cu, b1.cu, b2.cu}));
+      const int x1 = std::min<int>(last_x, std::max({b0.fu, b1.fu, b2.fu}));
+      if (x1 < x0) continue;
+      const int y0 = std::max<int>(0, std::min({b0.cv, b1.cv, b2.cv}));
+      const int y1 = std::min<int>(last_y, std::max({b0.fv, b1.fv, b2.fv}));
+      if (y1 < y0) continue;
+      if (cull && back_facing(&s.cam[3 * i0], &s.cam[3 * i1], &s.cam[3 * i2])) continue;
+      raster(s.screen[i0], s.screen[i1], s.screen[i2], fid, target, touched);
       continue;
     }
+    const size_t idx[3] = {i0, i1, i2};
+    const float* p[3] = {&s.cam[3 * i0], &s.cam[3 * i1], &s.cam[3 * i2]};
+    if (cull && back_facing(p[0], p[1], p[2])) continue;
+    const bool in_front[3] = {s.front[i0] != 0, s.front[i1] != 0, s.front[i2] != 0};
     // Near-plane clipping (Sutherland-Hodgman against z = znear). The crossing point of
     // an edge is computed from its lower-index endpoint so that neighbours sharing the
     // edge get the bit-identical point.
@@ -224,7 +298,7 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     int np = 0;
     for (int k = 0; k < 3; ++k) {
       const int k2 = (k + 1) % 3;
-      if (in_front[k]) poly[np++] = s.screen[static_cast<size_t>(idx[k])];
+      if (in_front[k]) poly[np++] = s.screen[idx[k]];
       if (in_front[k] != in_front[k2]) {
         const int lo = idx[k] < idx[k2] ? k : k2, hi = lo == k ? k2 : k;
         const double za = p[lo][2], zb = p[hi][2];
@@ -234,107 +308,25 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
         poly[np++] = project(x, y, znear);
       }
     }
-    for (int k = 1; k + 1 < np; ++k) raster_triangle(poly[0], poly[k], poly[k + 1], fid, s, touched);
+    for (int k = 1; k + 1 < np; ++k) raster(poly[0], poly[k], poly[k + 1], fid, target, touched);
   }
 
   RenderResult r;
   r.image_width = opt.width;
   r.image_height = opt.height;
   if (touched.empty()) return r;
-  // Tight bounding box of the covered pixels.
+  // Tight bounding box of the covered pixels: per row, the first and the last one.
   Rect box;
   for (int y = touched.y0; y <= touched.y1; ++y) {
     const int32_t* frow = s.face.data() + static_cast<size_t>(y) * static_cast<size_t>(opt.width);
-    for (int x = touched.x0; x <= touched.x1; ++x) {
-      if (frow[x] >= 0) box.add(x, y, x, y);
-    }
+    int first = touched.x0;
+    while (first <= touched.x1 && frow[first] < 0) ++first;
+    if (first > touched.x1) continue;
+    int last = touched.x1;
+    while (frow[last] < 0) --last;
+    box.add(first, y, last, y);
   }
-  if (!box.empty()) {
-    r.x0 = box.x0;
-    r.y0 = box.y0;
-    r.width = box.x1 - box.x0 + 1;
-    r.height = box.y1 - box.y0 + 1;
-    const size_t npx = static_cast<size_t>(r.width) * static_cast<size_t>(r.height);
-    r.depth.assign(npx, 0.0f);
-    r.depth_mm.assign(npx, 0);
-    r.mask.assign(npx, 0);
-    if (opt.normals) r.normals.assign(3 * npx, 0.0f);
-    if (opt.color) r.color.assign(3 * npx, 0);
-    const bool has_n = !normals_.empty(), has_c = !colors_.empty();
-    int32_t cached_face = -1;
-    const int32_t* ids = nullptr;
-    Eigen::Vector3f face_n = Eigen::Vector3f::Zero(), face_a = face_n, face_q = face_n, face_unit = face_n;
-    for (int y = box.y0; y <= box.y1; ++y) {
-      const size_t row = static_cast<size_t>(y) * static_cast<size_t>(opt.width);
-      const double yn = (y - K.cy) / K.fy;
-      for (int x = box.x0; x <= box.x1; ++x) {
-        const int32_t f = s.face[row + static_cast<size_t>(x)];
-        if (f < 0) continue;
-        const size_t o = static_cast<size_t>(y - box.y0) * static_cast<size_t>(r.width) + static_cast<size_t>(x - box.x0);
-        const float z = 1.0f / s.inv_depth[row + static_cast<size_t>(x)];
-        r.depth[o] = z;
-        const double mm = static_cast<double>(z) * 1000.0 + 0.5;  // round half up (z > 0)
-        r.depth_mm[o] = mm < 65536.0 ? static_cast<uint16_t>(mm) : 0;
-        r.mask[o] = 255;
-        if (!want_normals) continue;
-        // Exact barycentrics of the pixel ray's hit on the original triangle
-        // (Moeller-Trumbore with the ray d from the camera centre, rearranged so that
-        // only three dot products with d remain per pixel: with e1 = p1 - p0,
-        // e2 = p2 - p0, N = e1 x e2: det = -d.N, b1 = d.(e2 x -p0) / det,
-        // b2 = d.(-p0 x e1) / det). Face terms are cached while the face repeats.
-        if (f != cached_face) {
-          cached_face = f;
-          ids = &faces_[3 * static_cast<size_t>(f)];
-          const Eigen::Map<const Eigen::Vector3f> p0(&s.cam[3 * static_cast<size_t>(ids[0])]);
-          const Eigen::Map<const Eigen::Vector3f> p1(&s.cam[3 * static_cast<size_t>(ids[1])]);
-          const Eigen::Map<const Eigen::Vector3f> p2(&s.cam[3 * static_cast<size_t>(ids[2])]);
-          const Eigen::Vector3f e1 = p1 - p0, e2 = p2 - p0, minus_p0 = -p0;
-          face_n = e1.cross(e2);
-          face_a = e2.cross(minus_p0);
-          face_q = minus_p0.cross(e1);
-          const float len = face_n.norm();
-          face_unit = len > 0.0f ? Eigen::Vector3f(face_n / len) : Eigen::Vector3f(0, 0, -1);
-          if (face_unit.dot(p0) > 0.0f) face_unit = -face_unit;  // towards the camera
-        }
-        const double xn = (x - K.cx - K.skew * yn) / K.fx;
-        const Eigen::Vector3f d(static_cast<float>(xn), static_cast<float>(yn), 1.0f);
-        float b1 = 1.0f / 3.0f, b2 = 1.0f / 3.0f;
-        const float det = -d.dot(face_n);
-        if (std::abs(det) > 1e-20f) {
-          b1 = std::clamp(d.dot(face_a) / det, 0.0f, 1.0f);
-          b2 = std::clamp(d.dot(face_q) / det, 0.0f, 1.0f);
-          if (b1 + b2 > 1.0f) { const float sum = b1 + b2; b1 /= sum; b2 /= sum; }
-        }
-        const float b0 = 1.0f - b1 - b2;
-        Eigen::Vector3f n;
-        bool have_n = false;
-        if (has_n) {
-          const Eigen::Map<const Eigen::Vector3f> n0(&s.cam_normals[3 * static_cast<size_t>(ids[0])]);
-          const Eigen::Map<const Eigen::Vector3f> n1(&s.cam_normals[3 * static_cast<size_t>(ids[1])]);
-          const Eigen::Map<const Eigen::Vector3f> n2(&s.cam_normals[3 * static_cast<size_t>(ids[2])]);
-          n = b0 * n0 + b1 * n1 + b2 * n2;
-          const float len = n.norm();
-          have_n = len > 1e-6f;
-          if (have_n) n /= len;
-        }
-        if (!have_n) n = face_unit;
-        if (opt.normals) {
-          r.normals[3 * o] = n.x(); r.normals[3 * o + 1] = n.y(); r.normals[3 * o + 2] = n.z();
-        }
-        if (opt.color) {
-          const float shade = opt.shade ? kAmbient + (1.0f - kAmbient) * std::abs(n.dot(d)) / d.norm() : 1.0f;
-          for (int k = 0; k < 3; ++k) {
-            float base = kDefaultGrey;
-            if (has_c) {
-              base = b0 * colors_[3 * static_cast<size_t>(ids[0]) + k] + b1 * colors_[3 * static_cast<size_t>(ids[1]) + k] +
-                     b2 * colors_[3 * static_cast<size_t>(ids[2]) + k];
-            }
-            r.color[3 * o + static_cast<size_t>(k)] = static_cast<uint8_t>(std::min(255.0f, base * shade + 0.5f));
-          }
-        }
-      }
-    }
-  }
+  if (!box.empty()) resolve(s, box, K, opt, faces_, normals_, colors_, r);
   // Reset the touched rectangle so the next render starts from an empty buffer.
   for (int y = touched.y0; y <= touched.y1; ++y) {
     const size_t row = static_cast<size_t>(y) * static_cast<size_t>(opt.width);

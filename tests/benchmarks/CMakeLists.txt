@@ -16,3 +16,8 @@ endif()
 
 # ICP reference: PCL's registration on the inputs of tests/benchmarks/bench_icp*.py.
 add_subdirectory(bench_icp_pcl)
+
+# Rasterizer speed without Python (profiling with perf; bench_render.py has the full table).
+add_executable(bench_render_cpp bench_render.cpp)
+target_link_libraries(bench_render_cpp PRIVATE posemotion_render)
+target_compile_definitions(bench_render_cpp PRIVATE POSEMOTION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
