@@ -2,7 +2,7 @@
 # sources and the components it depends on in its own sources.cmake, so that work on
 # one component never touches another's build file and a component's tests build
 # only what it needs. posemotion_core links them all (used by the extension).
-set(POSEMOTION_COMPONENTS geometry io motion linemod render icp pose)
+set(POSEMOTION_COMPONENTS geometry io motion linemod render icp pose training)
 
 add_library(posemotion_core INTERFACE)
 target_compile_definitions(posemotion_core INTERFACE POSEMOTION_VERSION="${PROJECT_VERSION}")

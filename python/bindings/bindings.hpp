@@ -11,4 +11,5 @@ void bind_icp(pybind11::module_& m);
 void bind_pose(pybind11::module_& m);
 void bind_io(pybind11::module_& m);
 void bind_image_io(pybind11::module_& m);
+void bind_training(pybind11::module_& m);
 }  // namespace posemotion::bindings

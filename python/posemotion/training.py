@@ -10,20 +10,21 @@ few features (object seen edge-on, too small) is skipped and reported, never sil
 shifting the poses of the views after it (a known bug of the ROS implementation, which kept
 poses in a separate list).
 
-Rendering runs in C++ on all cores with the GIL released (``render_many``), in batches, so
-the next batch renders while the current one is trained.
+Rendering and feature extraction run in C++ (``cpp/training/train_views``) on all cores with
+the GIL released: each thread renders a view and trains its template set, and the sets are
+appended in view order, so the detector gets the same templates whatever the thread count.
+Python only hands over batches of ``batch`` views (for the progress bar).
 """
 from __future__ import annotations
 
-import concurrent.futures as _futures
 from dataclasses import dataclass, field
 from typing import List, Optional, Sequence, TextIO, Tuple
 
 import numpy as np
 
+from . import _core
 from .evaluation import ProgressBar
 from .mesh import Mesh
-from .render import render_many
 
 __all__ = ["TrainResult", "train_object", "PAD_PX"]
 
@@ -43,7 +44,6 @@ class TrainResult:
     view_index: List[int] = field(default_factory=list)
     skipped: List[Tuple[int, str]] = field(default_factory=list)
     seconds: float = 0.0
-    render_seconds: float = 0.0
 
     @property
     def added(self) -> int:
@@ -57,26 +57,6 @@ class TrainResult:
     def __repr__(self) -> str:
         return (f"TrainResult(class_id={self.class_id!r}, added={self.added}, skipped={len(self.skipped)}, "
                 f"seconds={self.seconds:.2f}, rate={self.rate:.0f}/s)")
-
-
-def _padded(r, size: Tuple[int, int], K: np.ndarray):
-    """Crop of a render with PAD_PX of background around the mask, and the crop's K."""
-    x0, y0, w, h = r.bbox
-    width, height = size
-    px0, py0 = max(0, x0 - PAD_PX), max(0, y0 - PAD_PX)
-    px1, py1 = min(width, x0 + w + PAD_PX), min(height, y0 + h + PAD_PX)
-    H, W = py1 - py0, px1 - px0
-    sl = (slice(y0 - py0, y0 - py0 + h), slice(x0 - px0, x0 - px0 + w))
-    color = np.zeros((H, W, 3), np.uint8)
-    color[sl] = r.color
-    mask = np.zeros((H, W), np.uint8)
-    mask[sl] = r.mask
-    depth = np.zeros((H, W), np.uint16)
-    depth[sl] = r.depth_mm
-    Kc = K.copy()
-    Kc[0, 2] -= px0
-    Kc[1, 2] -= py0
-    return color, mask, depth, Kc
 
 
 def _check_views(views) -> np.ndarray:
@@ -96,7 +76,7 @@ def _check_views(views) -> np.ndarray:
 
 
 def train_object(detector, mesh: Mesh, class_id: str, K, size: Sequence[int] = (640, 480),
-                 views=None, *, batch: int = 64, threads: int = 0, progress: Optional[bool] = None,
+                 views=None, *, batch: int = 128, threads: int = 0, progress: Optional[bool] = None,
                  stream: Optional[TextIO] = None) -> TrainResult:
     """Render ``mesh`` at every pose of ``views`` and add one template set per view to
     ``detector`` (a :class:`posemotion.linemod.Detector`) under ``class_id``.
@@ -105,6 +85,8 @@ def train_object(detector, mesh: Mesh, class_id: str, K, size: Sequence[int] = (
     object), ``size = (width, height)``. The depth image (uint16 mm) is passed as well, so
     the ``depth_normal`` modality works and every feature stores its depth (eq. 3.26).
     Views that yield too few features are skipped (see ``TrainResult.skipped``).
+    ``threads``: render + feature threads (0: all cores); the templates do not depend on it.
+    ``batch``: views per C++ call (the progress bar advances between calls).
     ``progress``: a bar on stderr (``None``: only on a terminal).
     """
     import time
@@ -122,40 +104,25 @@ def train_object(detector, mesh: Mesh, class_id: str, K, size: Sequence[int] = (
         raise ValueError(f"K: expected a finite 3x3 camera matrix with positive focal lengths, got {K!r}")
     if isinstance(batch, bool) or int(batch) != batch or batch < 1:
         raise ValueError(f"batch: expected a positive integer, got {batch!r}")
+    if isinstance(threads, bool) or int(threads) != threads or threads < 0:
+        raise ValueError(f"threads: expected a non-negative integer (0: all cores), got {threads!r}")
     V = _check_views(views)
     size = (int(size[0]), int(size[1]))
     result = TrainResult(class_id)
     bar = ProgressBar(len(V), f"train {class_id}", stream=stream, enabled=progress)
     start = time.perf_counter()
 
-    def render_batch(lo: int):
-        t0 = time.perf_counter()
-        out = render_many(mesh, V[lo:lo + batch], K, size, crop=True, threads=threads, normals=False,
-                          cull_back="auto")
-        return out, time.perf_counter() - t0
-
-    with _futures.ThreadPoolExecutor(max_workers=1) as pool:
-        pending = pool.submit(render_batch, 0)
-        for lo in range(0, len(V), batch):
-            renders, dt = pending.result()
-            result.render_seconds += dt
-            if lo + batch < len(V):
-                pending = pool.submit(render_batch, lo + batch)  # overlaps with training below
-            for j, r in enumerate(renders):
-                i = lo + j
-                if r.bbox[2] == 0 or r.bbox[3] == 0:
-                    result.skipped.append((i, "object not visible"))
-                    bar.update()
-                    continue
-                color, mask, depth, Kc = _padded(r, size, K)
-                try:
-                    tid = detector.add_template(class_id, color, mask, depth=depth, K=Kc, T_cam_obj=V[i])
-                except ValueError as exc:
-                    result.skipped.append((i, str(exc)))
-                else:
-                    result.template_ids.append(int(tid))
-                    result.view_index.append(i)
-                bar.update()
+    threads = int(threads)
+    for lo in range(0, len(V), batch):
+        ids, reasons = _core.train_views(detector, mesh.renderer, class_id, K, size, V[lo:lo + batch],
+                                         threads=threads, pad_px=PAD_PX, auto_cull=True)
+        for j, (tid, reason) in enumerate(zip(ids, reasons)):
+            if tid < 0:
+                result.skipped.append((lo + j, reason))
+            else:
+                result.template_ids.append(int(tid))
+                result.view_index.append(lo + j)
+        bar.update(len(ids))
     bar.close()
     result.seconds = time.perf_counter() - start
     return result

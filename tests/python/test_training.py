@@ -32,6 +32,39 @@ def test_every_view_gets_its_own_pose(ape, tmp_path):
         assert back.template_info(tid)["offset"] == det.template_info(tid)["offset"]
 
 
+def _add_one_by_one(det, mesh, views, pad=6):
+    """Reference: render each view, pad the crop, Detector.add_template."""
+    for T in views:
+        r = pm.render(mesh, T, K, (640, 480), crop=True, normals=False, cull_back="auto")
+        x0, y0, w, h = r.bbox
+        px0, py0 = max(0, x0 - pad), max(0, y0 - pad)
+        px1, py1 = min(640, x0 + w + pad), min(480, y0 + h + pad)
+        color = np.zeros((py1 - py0, px1 - px0, 3), np.uint8)
+        mask = np.zeros(color.shape[:2], np.uint8)
+        depth = np.zeros(color.shape[:2], np.uint16)
+        sl = (slice(y0 - py0, y0 - py0 + h), slice(x0 - px0, x0 - px0 + w))
+        color[sl], mask[sl], depth[sl] = r.color, r.mask, r.depth_mm
+        Kc = K.copy()
+        Kc[0, 2] -= px0
+        Kc[1, 2] -= py0
+        det.add_template("ape", color, mask, depth=depth, K=Kc, T_cam_obj=T)
+
+
+def test_templates_equal_add_template_and_do_not_depend_on_threads(ape, tmp_path):
+    views = pm.sample_views(n=5, radius=0.5, elevation=(10.0, 80.0), inplane=(-20, 20))
+    mods = ("color_gradient", "depth_normal")
+    ref = linemod.Detector(modalities=mods)
+    _add_one_by_one(ref, ape, views)
+    ref.save(str(tmp_path / "ref.pmlm"))
+    for threads, batch in ((1, 128), (2, 3), (2, 128)):
+        det = linemod.Detector(modalities=mods)
+        res = pm.train_object(det, ape, "ape", K=K, size=(640, 480), views=views, threads=threads, batch=batch,
+                              progress=False)
+        assert res.template_ids == list(range(len(views))) and not res.skipped
+        det.save(str(tmp_path / "det.pmlm"))
+        assert (tmp_path / "det.pmlm").read_bytes() == (tmp_path / "ref.pmlm").read_bytes(), (threads, batch)
+
+
 def test_invisible_views_are_skipped_without_shifting_poses(ape):
     views = pm.sample_views(n=3, radius=0.6, elevation=(20.0, 60.0))
     away = views[1].copy()
@@ -69,6 +102,8 @@ def test_bad_input(ape):
         pm.train_object(det, ape, "", K=K, size=(640, 480), views=views)
     with pytest.raises(ValueError, match="mesh"):
         pm.train_object(det, "ape.ply", "ape", K=K, size=(640, 480), views=views)
+    with pytest.raises(ValueError, match="threads"):
+        pm.train_object(det, ape, "ape", K=K, size=(640, 480), views=views, threads=-1)
     behind = views.copy()
     behind[:, 2, 3] = -0.5
     with pytest.raises(ValueError, match="behind"):
