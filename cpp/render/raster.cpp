@@ -44,11 +44,27 @@ __attribute__((always_inline)) inline bool make_edge(const ScreenVertex& p, cons
 struct Setup {
   int x0, x1, y0, y1;
   Edge e[3];
-  double area, gu, gv;
+  double area = 0.0, gu = 0.0, gv = 0.0;
 };
 
-inline bool setup_triangle(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C,
-                           const RasterTarget& t, Setup& s) {
+inline bool pixel_box(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, const RasterTarget& t,
+                      Setup& s);
+
+__attribute__((always_inline)) inline bool setup_triangle(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C,
+                           const RasterTarget& t, const Rect* box, Setup& s) {
+  if (box) {
+    s.x0 = box->x0; s.y0 = box->y0; s.x1 = box->x1; s.y1 = box->y1;
+  } else if (!pixel_box(A, B, C, t, s)) {
+    return false;
+  }
+  if (!make_edge(B, C, A, s.e[0]) || !make_edge(C, A, B, s.e[1]) || !make_edge(A, B, C, s.e[2])) return false;
+  const double du1 = B.u - A.u, dv1 = B.v - A.v, du2 = C.u - A.u, dv2 = C.v - A.v;
+  s.area = du1 * dv2 - dv1 * du2;
+  return s.area != 0.0;
+}
+
+inline bool pixel_box(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, const RasterTarget& t,
+                      Setup& s) {
   const double min_u = std::min({A.u, B.u, C.u}), max_u = std::max({A.u, B.u, C.u});
   const double min_v = std::min({A.v, B.v, C.v}), max_v = std::max({A.v, B.v, C.v});
   if (!(max_u >= 0.0) || !(max_v >= 0.0) || !(min_u <= t.width - 1.0) || !(min_v <= t.height - 1.0)) return false;
@@ -57,11 +73,7 @@ inline bool setup_triangle(const ScreenVertex& A, const ScreenVertex& B, const S
   s.x1 = static_cast<int>(std::min(t.width - 1.0, std::floor(max_u)));
   s.y0 = static_cast<int>(std::max(0.0, std::ceil(min_v)));
   s.y1 = static_cast<int>(std::min(t.height - 1.0, std::floor(max_v)));
-  if (s.x1 < s.x0 || s.y1 < s.y0) return false;
-  if (!make_edge(B, C, A, s.e[0]) || !make_edge(C, A, B, s.e[1]) || !make_edge(A, B, C, s.e[2])) return false;
-  const double du1 = B.u - A.u, dv1 = B.v - A.v, du2 = C.u - A.u, dv2 = C.v - A.v;
-  s.area = du1 * dv2 - dv1 * du2;
-  return s.area != 0.0;
+  return s.x1 >= s.x0 && s.y1 >= s.y0;
 }
 
 // 1/z is affine in (u, v) over a planar triangle: the plane through the three vertices.
@@ -79,9 +91,9 @@ inline void depth_plane(const ScreenVertex& A, const ScreenVertex& B, const Scre
 // buffers are bit-identical to raster_triangle_scalar's.
 __attribute__((target("avx2"))) void raster_avx2_impl(const ScreenVertex& A, const ScreenVertex& B,
                                                       const ScreenVertex& C, int32_t face_id, const RasterTarget& t,
-                                                      Rect& touched) {
+                                                      Rect& touched, const Rect* box) {
   Setup s;
-  if (!setup_triangle(A, B, C, t, s)) return;
+  if (!setup_triangle(A, B, C, t, box, s)) return;
   touched.add(s.x0, s.y0, s.x1, s.y1);
   const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0), zero = _mm256_setzero_pd();
   __m256d dy[3], ax[3], tie[3];
@@ -137,9 +149,9 @@ std::atomic<bool> g_force_scalar{false};
 }  // namespace
 
 void raster_triangle_scalar(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, int32_t face_id,
-                            const RasterTarget& t, Rect& touched) {
+                            const RasterTarget& t, Rect& touched, const Rect* box) {
   Setup s;
-  if (!setup_triangle(A, B, C, t, s)) return;
+  if (!setup_triangle(A, B, C, t, box, s)) return;
   depth_plane(A, B, C, s);
   touched.add(s.x0, s.y0, s.x1, s.y1);
   const Edge* e = s.e;

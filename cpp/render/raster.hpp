@@ -42,12 +42,13 @@ struct RasterTarget {
 
 // Rasterises triangle (A, B, C) with id face_id; `touched` grows by the pixel rectangle
 // the triangle may have written. Degenerate, off-screen and pixel-centre-free triangles
-// return without work.
+// return without work. `box`, when not null, is the triangle's pixel-centre box clipped to
+// the image (x0, y0, x1, y1 inclusive; the caller computed it already), else it is computed.
 using RasterFn = void (*)(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, int32_t face_id,
-                          const RasterTarget& t, Rect& touched);
+                          const RasterTarget& t, Rect& touched, const Rect* box);
 
 void raster_triangle_scalar(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, int32_t face_id,
-                            const RasterTarget& t, Rect& touched);
+                            const RasterTarget& t, Rect& touched, const Rect* box);
 // Null when the CPU (or compiler) has no AVX2.
 RasterFn raster_triangle_avx2();
 

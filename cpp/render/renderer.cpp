@@ -100,9 +100,18 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
   const float* p0 = nullptr;
   bool have_unit = false;
   Eigen::Vector3f face_n = Eigen::Vector3f::Zero(), face_a = face_n, face_q = face_n, face_unit = face_n;
+  // Normalised ray x per crop column (per row as well with skew): one division per
+  // column instead of one per pixel, the same value.
+  thread_local std::vector<float> ray_x;
+  ray_x.resize(static_cast<size_t>(r.width));
   for (int y = box.y0; y <= box.y1; ++y) {
     const size_t row = static_cast<size_t>(y) * static_cast<size_t>(opt.width);
     const double yn = (y - K.cy) / K.fy;
+    if (y == box.y0 || K.skew != 0.0) {
+      for (int x = box.x0; x <= box.x1; ++x) {
+        ray_x[static_cast<size_t>(x - box.x0)] = static_cast<float>((x - K.cx - K.skew * yn) / K.fx);
+      }
+    }
     for (int x = box.x0; x <= box.x1; ++x) {
       const int32_t f = s.face[row + static_cast<size_t>(x)];
       if (f < 0) continue;
@@ -125,8 +134,7 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
         face_q = minus_p0.cross(e1);
         have_unit = false;  // the face normal is only needed without vertex normals
       }
-      const double xn = (x - K.cx - K.skew * yn) / K.fx;
-      const Eigen::Vector3f d(static_cast<float>(xn), static_cast<float>(yn), 1.0f);
+      const Eigen::Vector3f d(ray_x[static_cast<size_t>(x - box.x0)], static_cast<float>(yn), 1.0f);
       float b1 = 1.0f / 3.0f, b2 = 1.0f / 3.0f;
       const float det = -d.dot(face_n);
       if (std::abs(det) > 1e-20f) {
@@ -284,7 +292,10 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
       const int y1 = std::min<int>(last_y, std::max({b0.fv, b1.fv, b2.fv}));
       if (y1 < y0) continue;
       if (cull && back_facing(&s.cam[3 * i0], &s.cam[3 * i1], &s.cam[3 * i2])) continue;
-      raster(s.screen[i0], s.screen[i1], s.screen[i2], fid, target, touched);
+      // The same box as the raster's own double computation (ceil and floor are monotonic).
+      Rect box;
+      box.x0 = x0; box.y0 = y0; box.x1 = x1; box.y1 = y1;
+      raster(s.screen[i0], s.screen[i1], s.screen[i2], fid, target, touched, &box);
       continue;
     }
     const size_t idx[3] = {i0, i1, i2};
@@ -308,7 +319,7 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
         poly[np++] = project(x, y, znear);
       }
     }
-    for (int k = 1; k + 1 < np; ++k) raster(poly[0], poly[k], poly[k + 1], fid, target, touched);
+    for (int k = 1; k + 1 < np; ++k) raster(poly[0], poly[k], poly[k + 1], fid, target, touched, nullptr);
   }
 
   RenderResult r;

@@ -55,8 +55,8 @@ TEST(Raster, Avx2MatchesScalarBitForBitOnRandomTriangles) {
     }
     // Small triangles as well as large ones.
     if (i % 3 == 0) for (int k = 1; k < 3; ++k) { v[k].u = v[0].u + 0.1 * (v[k].u - v[0].u); v[k].v = v[0].v + 0.1 * (v[k].v - v[0].v); }
-    render::raster_triangle_scalar(v[0], v[1], v[2], i, a.target(), ta);
-    simd(v[0], v[1], v[2], i, b.target(), tb);
+    render::raster_triangle_scalar(v[0], v[1], v[2], i, a.target(), ta, nullptr);
+    simd(v[0], v[1], v[2], i, b.target(), tb, nullptr);
   }
   for (size_t k = 0; k < a.face.size(); ++k) drawn += a.face[k] >= 0;
   EXPECT_GT(drawn, 2000);
