@@ -62,7 +62,7 @@ struct Scratch {
 
 // Attribute pass over the crop `box` (deferred shading: once per visible pixel).
 void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const RenderOptions& opt,
-             const std::vector<int32_t>& faces_, const std::vector<float>& normals_, const std::vector<uint8_t>& colors_,
+             const std::vector<int32_t>& faces_, const std::vector<float>& normals_, const std::vector<float>& colors_,
              RenderResult& r) {
   r.x0 = box.x0;
   r.y0 = box.y0;
@@ -102,8 +102,10 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
   Eigen::Vector3f face_n = Eigen::Vector3f::Zero(), face_a = face_n, face_q = face_n, face_unit = face_n;
   // Normalised ray x per crop column (per row as well with skew): one division per
   // column instead of one per pixel, the same value.
-  thread_local std::vector<float> ray_x;
+  // 1 / |d| of every crop pixel of the row, for the headlight (a loop the compiler vectorises).
+  thread_local std::vector<float> ray_x, inv_ray_len;
   ray_x.resize(static_cast<size_t>(r.width));
+  inv_ray_len.resize(static_cast<size_t>(r.width));
   for (int y = box.y0; y <= box.y1; ++y) {
     const size_t row = static_cast<size_t>(y) * static_cast<size_t>(opt.width);
     const double yn = (y - K.cy) / K.fy;
@@ -111,6 +113,10 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
       for (int x = box.x0; x <= box.x1; ++x) {
         ray_x[static_cast<size_t>(x - box.x0)] = static_cast<float>((x - K.cx - K.skew * yn) / K.fx);
       }
+    }
+    if (opt.color && opt.shade) {
+      const float ynf = static_cast<float>(yn), yy1 = ynf * ynf + 1.0f;
+      for (size_t i = 0; i < ray_x.size(); ++i) inv_ray_len[i] = 1.0f / std::sqrt(ray_x[i] * ray_x[i] + yy1);
     }
     for (int x = box.x0; x <= box.x1; ++x) {
       const int32_t f = s.face[row + static_cast<size_t>(x)];
@@ -138,8 +144,9 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
       float b1 = 1.0f / 3.0f, b2 = 1.0f / 3.0f;
       const float det = -d.dot(face_n);
       if (std::abs(det) > 1e-20f) {
-        b1 = std::clamp(d.dot(face_a) / det, 0.0f, 1.0f);
-        b2 = std::clamp(d.dot(face_q) / det, 0.0f, 1.0f);
+        const float inv_det = 1.0f / det;
+        b1 = std::clamp(d.dot(face_a) * inv_det, 0.0f, 1.0f);
+        b2 = std::clamp(d.dot(face_q) * inv_det, 0.0f, 1.0f);
         if (b1 + b2 > 1.0f) { const float sum = b1 + b2; b1 /= sum; b2 /= sum; }
       }
       const float b0 = 1.0f - b1 - b2;
@@ -152,7 +159,7 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
         n = b0 * n0 + b1 * n1 + b2 * n2;
         const float len = n.norm();
         have_n = len > 1e-6f;
-        if (have_n) n /= len;
+        if (have_n) n *= 1.0f / len;
       }
       if (!have_n) {
         if (!have_unit) {
@@ -167,13 +174,14 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
         r.normals[3 * o] = n.x(); r.normals[3 * o + 1] = n.y(); r.normals[3 * o + 2] = n.z();
       }
       if (opt.color) {
-        const float shade = opt.shade ? kAmbient + (1.0f - kAmbient) * std::abs(n.dot(d)) / d.norm() : 1.0f;
+        const float shade =
+            opt.shade ? kAmbient + (1.0f - kAmbient) * std::abs(n.dot(d)) * inv_ray_len[static_cast<size_t>(x - box.x0)]
+                      : 1.0f;
+        const float* c0 = has_c ? &colors_[3 * static_cast<size_t>(ids[0])] : nullptr;
+        const float* c1 = has_c ? &colors_[3 * static_cast<size_t>(ids[1])] : nullptr;
+        const float* c2 = has_c ? &colors_[3 * static_cast<size_t>(ids[2])] : nullptr;
         for (int k = 0; k < 3; ++k) {
-          float base = kDefaultGrey;
-          if (has_c) {
-            base = b0 * colors_[3 * static_cast<size_t>(ids[0]) + k] + b1 * colors_[3 * static_cast<size_t>(ids[1]) + k] +
-                   b2 * colors_[3 * static_cast<size_t>(ids[2]) + k];
-          }
+          const float base = has_c ? b0 * c0[k] + b1 * c1[k] + b2 * c2[k] : static_cast<float>(kDefaultGrey);
           r.color[3 * o + static_cast<size_t>(k)] = static_cast<uint8_t>(std::min(255.0f, base * shade + 0.5f));
         }
       }
@@ -219,7 +227,7 @@ Renderer::Renderer(const io::Mesh& mesh) {
       for (int k = 0; k < 3; ++k) normals_[3 * i + k] = static_cast<float>(checked.normals(static_cast<Eigen::Index>(i), k));
     }
   }
-  if (checked.has_colors()) colors_.assign(checked.colors.data(), checked.colors.data() + 3 * n);
+  if (checked.has_colors()) colors_f_.assign(checked.colors.data(), checked.colors.data() + 3 * n);
   faces_.assign(checked.faces.data(), checked.faces.data() + checked.faces.size());
   closed_outward_ = io::is_closed_oriented(checked) && io::signed_volume(checked) > 0.0;
 }
@@ -337,7 +345,7 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     while (frow[last] < 0) --last;
     box.add(first, y, last, y);
   }
-  if (!box.empty()) resolve(s, box, K, opt, faces_, normals_, colors_, r);
+  if (!box.empty()) resolve(s, box, K, opt, faces_, normals_, colors_f_, r);
   // Reset the touched rectangle so the next render starts from an empty buffer.
   for (int y = touched.y0; y <= touched.y1; ++y) {
     const size_t row = static_cast<size_t>(y) * static_cast<size_t>(opt.width);

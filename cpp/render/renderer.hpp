@@ -84,7 +84,7 @@ class Renderer {
  private:
   std::vector<float> positions_;  // 3 per vertex, object frame, metres
   std::vector<float> normals_;    // 3 per vertex or empty
-  std::vector<uint8_t> colors_;   // 3 per vertex or empty
+  std::vector<float> colors_f_;   // 3 per vertex (0..255, as float for interpolation) or empty
   std::vector<int32_t> faces_;    // 3 per triangle
   bool closed_outward_ = false;
 };

@@ -21,3 +21,8 @@ add_subdirectory(bench_icp_pcl)
 add_executable(bench_render_cpp bench_render.cpp)
 target_link_libraries(bench_render_cpp PRIVATE posemotion_render)
 target_compile_definitions(bench_render_cpp PRIVATE POSEMOTION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Training: render vs feature-extraction time per view, train_views on 1 and 2 threads.
+add_executable(bench_training_cpp bench_training.cpp)
+target_link_libraries(bench_training_cpp PRIVATE posemotion_training)
+target_compile_definitions(bench_training_cpp PRIVATE POSEMOTION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
