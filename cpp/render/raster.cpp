@@ -89,11 +89,63 @@ inline void depth_plane(const ScreenVertex& A, const ScreenVertex& B, const Scre
 // Four pixels of a row per step. Every value is computed with the scalar loop's double
 // operations in the same order (AVX without FMA rounds each one identically), so the
 // buffers are bit-identical to raster_triangle_scalar's.
+//
+// The three edges are set up together, one per lane, with make_edge's operations (blends
+// instead of its branches, which mispredict on small triangles).
+__attribute__((target("avx2"), always_inline)) inline bool make_edges_avx2(const ScreenVertex& A,
+                                                                           const ScreenVertex& B,
+                                                                           const ScreenVertex& C, Setup& s) {
+  // Edge k runs from p to q with `o` opposite: (B, C; A), (C, A; B), (A, B; C); lane 3 repeats lane 0.
+  const __m256d pu = _mm256_set_pd(B.u, A.u, C.u, B.u), pv = _mm256_set_pd(B.v, A.v, C.v, B.v);
+  const __m256d qu = _mm256_set_pd(C.u, B.u, A.u, C.u), qv = _mm256_set_pd(C.v, B.v, A.v, C.v);
+  const __m256d ou = _mm256_set_pd(A.u, C.u, B.u, A.u), ov = _mm256_set_pd(A.v, C.v, B.v, A.v);
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d swap = _mm256_or_pd(_mm256_cmp_pd(qu, pu, _CMP_LT_OQ),
+                                    _mm256_and_pd(_mm256_cmp_pd(qu, pu, _CMP_EQ_OQ), _mm256_cmp_pd(qv, pv, _CMP_LT_OQ)));
+  const __m256d au = _mm256_blendv_pd(pu, qu, swap), av = _mm256_blendv_pd(pv, qv, swap);
+  const __m256d bu = _mm256_blendv_pd(qu, pu, swap), bv = _mm256_blendv_pd(qv, pv, swap);
+  __m256d dx = _mm256_sub_pd(bu, au), dy = _mm256_sub_pd(bv, av);
+  const __m256d at = _mm256_sub_pd(_mm256_mul_pd(dx, _mm256_sub_pd(ov, av)), _mm256_mul_pd(dy, _mm256_sub_pd(ou, au)));
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d finite = _mm256_cmp_pd(_mm256_andnot_pd(sign, at), _mm256_set1_pd(HUGE_VAL), _CMP_LT_OQ);
+  const __m256d valid = _mm256_and_pd(finite, _mm256_cmp_pd(at, zero, _CMP_NEQ_OQ));
+  if ((_mm256_movemask_pd(valid) & 7) != 7) return false;
+  const __m256d side_positive = _mm256_cmp_pd(at, zero, _CMP_GT_OQ);
+  const __m256d shift_positive = _mm256_blendv_pd(_mm256_cmp_pd(dx, zero, _CMP_GT_OQ), _mm256_cmp_pd(dy, zero, _CMP_LT_OQ),
+                                                  _mm256_cmp_pd(dy, zero, _CMP_NEQ_OQ));
+  // on_edge_inside = (shift_positive == side_positive); negation = flipping the sign bit.
+  const __m256d tie = _mm256_xor_pd(_mm256_xor_pd(shift_positive, side_positive), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+  const __m256d flip = _mm256_andnot_pd(side_positive, sign);
+  dx = _mm256_xor_pd(dx, flip);
+  dy = _mm256_xor_pd(dy, flip);
+  alignas(32) double v_ax[4], v_ay[4], v_dx[4], v_dy[4], v_tie[4];
+  _mm256_store_pd(v_ax, au);
+  _mm256_store_pd(v_ay, av);
+  _mm256_store_pd(v_dx, dx);
+  _mm256_store_pd(v_dy, dy);
+  _mm256_store_pd(v_tie, tie);
+  for (int k = 0; k < 3; ++k) {
+    s.e[k].ax = v_ax[k]; s.e[k].ay = v_ay[k]; s.e[k].dx = v_dx[k]; s.e[k].dy = v_dy[k];
+    s.e[k].on_edge_inside = std::signbit(v_tie[k]);  // all-ones lanes are negative NaNs
+  }
+  return true;
+}
+
 __attribute__((target("avx2"))) void raster_avx2_impl(const ScreenVertex& A, const ScreenVertex& B,
                                                       const ScreenVertex& C, int32_t face_id, const RasterTarget& t,
                                                       Rect& touched, const Rect* box) {
   Setup s;
-  if (!setup_triangle(A, B, C, t, box, s)) return;
+  if (box) {
+    s.x0 = box->x0; s.y0 = box->y0; s.x1 = box->x1; s.y1 = box->y1;
+  } else if (!pixel_box(A, B, C, t, s)) {
+    return;
+  }
+  if (!make_edges_avx2(A, B, C, s)) return;
+  {
+    const double du1 = B.u - A.u, dv1 = B.v - A.v, du2 = C.u - A.u, dv2 = C.v - A.v;
+    s.area = du1 * dv2 - dv1 * du2;
+    if (!(s.area != 0.0)) return;
+  }
   touched.add(s.x0, s.y0, s.x1, s.y1);
   const __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0), zero = _mm256_setzero_pd();
   __m256d dy[3], ax[3], tie[3];
