@@ -188,7 +188,9 @@ __attribute__((target("avx2"))) void raster_avx2_impl(const ScreenVertex& A, con
       const __m128i in32 = _mm256_cvtpd_epi32(in);
       const __m128 iz = _mm256_cvtpd_ps(_mm256_add_pd(row_iz, _mm256_mul_pd(gu, _mm256_sub_pd(px, au))));
       const __m128 old = _mm_maskload_ps(zrow + x, in32);
-      const __m128i nearer = _mm_and_si128(in32, _mm_castps_si128(_mm_cmpgt_ps(iz, old)));
+      const __m128i old_face = _mm_maskload_epi32(frow + x, in32);
+      const __m128i tie = _mm_and_si128(_mm_castps_si128(_mm_cmpeq_ps(iz, old)), _mm_cmpgt_epi32(old_face, fid));
+      const __m128i nearer = _mm_and_si128(in32, _mm_or_si128(_mm_castps_si128(_mm_cmpgt_ps(iz, old)), tie));
       _mm_maskstore_ps(zrow + x, nearer, iz);
       _mm_maskstore_epi32(frow + x, nearer, fid);
     }
@@ -223,7 +225,7 @@ void raster_triangle_scalar(const ScreenVertex& A, const ScreenVertex& B, const 
                           (v2 > 0.0 || (v2 == 0.0 && e[2].on_edge_inside));
       if (!inside) continue;
       const float iz = static_cast<float>(row_iz + s.gu * (px - A.u));
-      if (iz > zrow[x]) {
+      if (iz > zrow[x] || (iz == zrow[x] && face_id < frow[x])) {
         zrow[x] = iz;
         frow[x] = face_id;
       }

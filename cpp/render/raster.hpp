@@ -6,8 +6,10 @@
 // edge evaluated in one canonical vertex order with ties broken by a fixed infinitesimal
 // shift of the sample point (watertight: no gaps, no double coverage); 1/z interpolated
 // linearly in screen space (exact for a planar triangle under perspective); a pixel takes a
-// triangle when its 1/z (rounded to float) is strictly larger (first triangle in mesh order
-// wins a tie).
+// triangle when its 1/z (rounded to float) is larger, or equal with a smaller face id: the
+// buffers keep the lexicographic maximum of (1/z, -face id) over the covering triangles,
+// which does not depend on the order in which triangles are drawn (renderer.cpp draws
+// front-facing ones first) and equals drawing in mesh order with "first one wins a tie".
 //
 // Two implementations give bit-identical buffers: a scalar loop and an AVX2 loop over four
 // pixels of a row (the same double operations, no FMA contraction, so the same roundings).

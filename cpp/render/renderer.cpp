@@ -50,6 +50,7 @@ struct Scratch {
   std::vector<ScreenVertex> screen;
   std::vector<PixelBounds> bounds;
   std::vector<uint8_t> front;    // camera-frame z >= znear
+  std::vector<int32_t> deferred; // faces seen from the back, drawn in the second pass
 
   void ensure(int w, int h) {
     if (w == width && h == height) return;
@@ -59,6 +60,39 @@ struct Scratch {
     face.assign(static_cast<size_t>(w) * static_cast<size_t>(h), -1);
   }
 };
+
+// Whether a projected triangle is seen from its back: signed area in the image (u right,
+// v down) >= 0, which for z > 0 is the sign of det[a b c] = ((b - a) x (c - a)) . a of its
+// camera-frame vertices. Only orders the drawing (it never changes the image).
+bool facing_away(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C) {
+  return (B.u - A.u) * (C.v - A.v) - (B.v - A.v) * (C.u - A.u) >= 0.0;
+}
+
+// True when the triangle cannot take any pixel of its (small) pixel-centre box: every pixel
+// there already holds a surface nearer than the triangle's nearest vertex, with a margin of
+// 1e-5 (relative) for the rounding of the raster's 1/z plane. 1/z is affine over the
+// triangle, so no point of it is nearer than its nearest vertex; the plane's rounding error
+// is below 1e-11 relative unless the triangle is a sliver (|2 area| < 1e-3 L^2, L its
+// bounding-box diagonal), which is never dropped here. Exact: a dropped triangle would not
+// have changed any pixel.
+bool occluded(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, const Rect& box,
+              const Scratch& s) {
+  const int w = box.x1 - box.x0 + 1, h = box.y1 - box.y0 + 1;
+  if (w <= 0 || h <= 0) return true;  // covers no pixel centre
+  if (w * h > 24) return false;       // large: the raster itself is cheaper than a full test
+  const double du = std::max({A.u, B.u, C.u}) - std::min({A.u, B.u, C.u});
+  const double dv = std::max({A.v, B.v, C.v}) - std::min({A.v, B.v, C.v});
+  const double area2 = std::abs((B.u - A.u) * (C.v - A.v) - (B.v - A.v) * (C.u - A.u));
+  if (!(area2 >= 1e-3 * (du * du + dv * dv))) return false;
+  const double bound = std::max({A.iz, B.iz, C.iz}) * (1.0 + 1e-5);
+  for (int y = box.y0; y <= box.y1; ++y) {
+    const float* zrow = s.inv_depth.data() + static_cast<size_t>(y) * static_cast<size_t>(s.width);
+    for (int x = box.x0; x <= box.x1; ++x) {
+      if (!(static_cast<double>(zrow[x]) > bound)) return false;
+    }
+  }
+  return true;
+}
 
 // Attribute pass over the crop `box` (deferred shading: once per visible pixel).
 void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const RenderOptions& opt,
@@ -283,6 +317,10 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     const Eigen::Vector3f a(p0[0], p0[1], p0[2]), b(p1[0], p1[1], p1[2]), c(p2[0], p2[1], p2[2]);
     return (b - a).cross(c - a).dot(a) >= 0.0f;  // the normal points away from the camera
   };
+  // Two passes: faces turned towards the camera first, the others after them, when the depth
+  // buffer is mostly filled, so that most can be dropped by `occluded` without set-up. The
+  // raster's tie rule makes the buffers independent of this order (raster.hpp).
+  s.deferred.clear();
   const size_t nf = faces_.size() / 3;
   for (size_t f = 0; f < nf; ++f) {
     const auto i0 = static_cast<size_t>(faces_[3 * f]), i1 = static_cast<size_t>(faces_[3 * f + 1]),
@@ -300,6 +338,10 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
       const int y1 = std::min<int>(last_y, std::max({b0.fv, b1.fv, b2.fv}));
       if (y1 < y0) continue;
       if (cull && back_facing(&s.cam[3 * i0], &s.cam[3 * i1], &s.cam[3 * i2])) continue;
+      if (!cull && facing_away(s.screen[i0], s.screen[i1], s.screen[i2])) {
+        s.deferred.push_back(fid);
+        continue;
+      }
       // The same box as the raster's own double computation (ceil and floor are monotonic).
       Rect box;
       box.x0 = x0; box.y0 = y0; box.x1 = x1; box.y1 = y1;
@@ -328,6 +370,19 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
       }
     }
     for (int k = 1; k + 1 < np; ++k) raster(poly[0], poly[k], poly[k + 1], fid, target, touched, nullptr);
+  }
+  for (const int32_t fid : s.deferred) {
+    const auto f = static_cast<size_t>(fid);
+    const auto i0 = static_cast<size_t>(faces_[3 * f]), i1 = static_cast<size_t>(faces_[3 * f + 1]),
+               i2 = static_cast<size_t>(faces_[3 * f + 2]);
+    const PixelBounds &b0 = s.bounds[i0], &b1 = s.bounds[i1], &b2 = s.bounds[i2];
+    Rect box;
+    box.x0 = std::max<int>(0, std::min({b0.cu, b1.cu, b2.cu}));
+    box.x1 = std::min<int>(last_x, std::max({b0.fu, b1.fu, b2.fu}));
+    box.y0 = std::max<int>(0, std::min({b0.cv, b1.cv, b2.cv}));
+    box.y1 = std::min<int>(last_y, std::max({b0.fv, b1.fv, b2.fv}));
+    if (occluded(s.screen[i0], s.screen[i1], s.screen[i2], box, s)) continue;
+    raster(s.screen[i0], s.screen[i1], s.screen[i2], fid, target, touched, &box);
   }
 
   RenderResult r;

@@ -99,3 +99,32 @@ TEST(Raster, SimdAndScalarRendersOfARealModelAreIdentical) {
   }
   EXPECT_GT(clipped, 0);
 }
+
+TEST(Raster, CoincidentTrianglesFirstInMeshOrderWinsWhateverTheirFacing) {
+  // Two copies of one square, red then blue. Back-facing triangles are drawn in a second
+  // pass, so without the face-id tie rule a back-facing red copy would lose to the blue one.
+  for (bool red_reversed : {false, true}) {  // one of the two copies faces away in each case
+    io::Mesh m;
+    m.vertices.resize(8, 3);
+    m.vertices << -0.1, -0.1, 0, 0.1, -0.1, 0, 0.1, 0.1, 0, -0.1, 0.1, 0, -0.1, -0.1, 0, 0.1, -0.1, 0, 0.1, 0.1, 0,
+        -0.1, 0.1, 0;
+    m.colors.resize(8, 3);
+    for (int i = 0; i < 8; ++i) m.colors.row(i) << (i < 4 ? 200 : 0), 0, (i < 4 ? 0 : 200);
+    m.faces.resize(4, 3);
+    if (red_reversed) m.faces << 0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7;
+    else m.faces << 0, 1, 2, 0, 2, 3, 4, 6, 5, 4, 7, 6;
+    render::RenderOptions opt;
+    opt.shade = false;
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T(2, 3) = 0.5;
+    for (bool scalar : {false, true}) {
+      ScalarGuard g(scalar);
+      const render::RenderResult r = render::Renderer(m).render(T, render::Intrinsics{500, 500, 319.5, 239.5, 0}, opt);
+      ASSERT_EQ(r.pixel_count(), 200 * 200);
+      for (size_t i = 0; i < r.mask.size(); ++i) {
+        ASSERT_EQ(r.color[3 * i], 200) << i << (red_reversed ? " red winding reversed" : " blue winding reversed");
+        ASSERT_EQ(r.color[3 * i + 2], 0);
+      }
+    }
+  }
+}
