@@ -17,6 +17,13 @@
 // Normals and colours are then computed per visible pixel (deferred) from the exact
 // ray-triangle barycentrics, which are perspective-correct by construction.
 //
+// Speed (raster.hpp, renderer.cpp): the raster pass writes only 1/z and the face id; its
+// inner loop runs over 4 pixels with AVX2 when the CPU has it (bit-identical to the scalar
+// loop); faces without a pixel centre in their box are rejected with integers before any
+// set-up; faces seen from the back are drawn after the others and dropped without set-up
+// when their few pixels already hold a nearer surface (exact; the tie rule makes the
+// result independent of the drawing order). Only the requested outputs are computed.
+//
 // Only the bounding box of the projected mesh is touched: results are stored as that
 // crop (x0, y0, width, height) of the image. Each render runs on one thread; the
 // results are bit-identical whatever the number of threads of render_many.
