@@ -36,8 +36,8 @@ int main(int argc, char** argv) {
   spec.n = n;
   spec.radii = {0.6};
   const std::vector<Eigen::Matrix4d> views = render::sample_views(spec).T_cam_obj;
-  std::printf("%-11s %6s %-16s %11s %13s %14s %12s\n", "model", "faces", "modalities", "render ms", "features ms",
-              "1 thread sets/s", "2 thr sets/s");
+  std::printf("%-11s %6s %-16s %10s %12s %16s %13s %16s\n", "model", "faces", "modalities", "render ms", "features ms",
+              "1 thr sets/CPU-s", "2 thr sets/s", "2 thr sets/CPU-s");
   for (const std::string& name : models) {
     const render::Renderer renderer(
         io::load_mesh(std::string(POSEMOTION_SOURCE_DIR) + "/tests/data/lmo_sample/models/" + name + ".ply", 0.001));
@@ -57,11 +57,13 @@ int main(int argc, char** argv) {
       const double one_ms = 1e3 * (cpu_seconds(CLOCK_PROCESS_CPUTIME_ID) - t0) / n;
       o.threads = 2;
       const auto w0 = std::chrono::steady_clock::now();
+      t0 = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID);
       training::train_views(two, renderer, "x", K, views, o);
+      const double two_cpu = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID) - t0;
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-      std::printf("%-11s %6lld %-16s %11.2f %13.2f %14.0f %12.0f\n", name.c_str(),
+      std::printf("%-11s %6lld %-16s %10.2f %12.2f %16.0f %13.0f %16.0f\n", name.c_str(),
                   static_cast<long long>(renderer.face_count()), normals ? "gradient+normal" : "gradient", render_ms,
-                  one_ms - render_ms, 1e3 / one_ms, n / wall);
+                  one_ms - render_ms, 1e3 / one_ms, n / wall, n / two_cpu);
     }
   }
   return 0;
