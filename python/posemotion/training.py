@@ -107,6 +107,8 @@ def train_object(detector, mesh: Mesh, class_id: str, K, size: Sequence[int] = (
     if isinstance(threads, bool) or int(threads) != threads or threads < 0:
         raise ValueError(f"threads: expected a non-negative integer (0: all cores), got {threads!r}")
     V = _check_views(views)
+    for i, T in enumerate(V):  # every pose, before the first batch adds anything
+        _core.validate_pose(T, f"views[{i}]")
     size = (int(size[0]), int(size[1]))
     result = TrainResult(class_id)
     bar = ProgressBar(len(V), f"train {class_id}", stream=stream, enabled=progress)

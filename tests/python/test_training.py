@@ -102,6 +102,11 @@ def test_bad_input(ape):
         pm.train_object(det, ape, "", K=K, size=(640, 480), views=views)
     with pytest.raises(ValueError, match="mesh"):
         pm.train_object(det, "ape.ply", "ape", K=K, size=(640, 480), views=views)
+    sheared = views.copy()
+    sheared[1, 0, 1] += 0.2  # not a rotation
+    with pytest.raises(ValueError, match=r"views\[1\]"):
+        pm.train_object(det, ape, "ape", K=K, size=(640, 480), views=sheared, batch=1)
+    assert det.num_templates() == 0  # rejected before the first batch
     with pytest.raises(ValueError, match="threads"):
         pm.train_object(det, ape, "ape", K=K, size=(640, 480), views=views, threads=-1)
     behind = views.copy()
