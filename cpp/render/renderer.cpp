@@ -39,6 +39,14 @@ int16_t ceil_px(double x) {
   return static_cast<int16_t>(i);
 }
 
+// A face left for the second pass: its pixel box and the 1/z every pixel of the box must
+// exceed for the face to be occluded (+inf: never dropped unseen, see occlusion_bound).
+struct Deferred {
+  int32_t face;
+  int16_t x0, y0, x1, y1;
+  double bound;
+};
+
 // Per-thread buffers of the full image size, kept cleared between renders (only the
 // touched rectangle is reset), so a render never pays for clearing the whole frame.
 struct Scratch {
@@ -50,7 +58,7 @@ struct Scratch {
   std::vector<ScreenVertex> screen;
   std::vector<PixelBounds> bounds;
   std::vector<uint8_t> front;    // camera-frame z >= znear
-  std::vector<int32_t> deferred; // faces seen from the back, drawn in the second pass
+  std::vector<Deferred> deferred;  // faces seen from the back, drawn in the second pass
 
   void ensure(int w, int h) {
     if (w == width && h == height) return;
@@ -61,34 +69,36 @@ struct Scratch {
   }
 };
 
-// Whether a projected triangle is seen from its back: signed area in the image (u right,
-// v down) >= 0, which for z > 0 is the sign of det[a b c] = ((b - a) x (c - a)) . a of its
-// camera-frame vertices. Only orders the drawing (it never changes the image).
-bool facing_away(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C) {
-  return (B.u - A.u) * (C.v - A.v) - (B.v - A.v) * (C.u - A.u) >= 0.0;
+// Signed 2 x area of a projected triangle in the image (u right, v down); >= 0 when it is
+// seen from its back (for z > 0 its sign is that of det[a b c] = ((b - a) x (c - a)) . a of
+// the camera-frame vertices). Only orders the drawing (it never changes the image).
+double image_area2(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C) {
+  return (B.u - A.u) * (C.v - A.v) - (B.v - A.v) * (C.u - A.u);
 }
 
-// True when the triangle cannot take any pixel of its (small) pixel-centre box: every pixel
-// there already holds a surface nearer than the triangle's nearest vertex, with a margin of
-// 1e-5 (relative) for the rounding of the raster's 1/z plane. 1/z is affine over the
-// triangle, so no point of it is nearer than its nearest vertex; the plane's rounding error
-// is below 1e-11 relative unless the triangle is a sliver (|2 area| < 1e-3 L^2, L its
-// bounding-box diagonal), which is never dropped here. Exact: a dropped triangle would not
-// have changed any pixel.
-bool occluded(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, const Rect& box,
-              const Scratch& s) {
+// The triangle cannot take any pixel of its (small) pixel-centre box once every pixel there
+// holds a 1/z above this bound: its nearest vertex's 1/z with a margin of 1e-5 (relative)
+// for the rounding of the raster's 1/z plane. 1/z is affine over the triangle, so no point of
+// it is nearer than its nearest vertex; the plane's rounding error is below 1e-11 relative
+// unless the triangle is a sliver (|2 area| < 1e-3 L^2, L its bounding-box diagonal), which
+// gets +inf (never dropped), as do large boxes (the raster is then cheaper than the test).
+// Exact: a dropped triangle would not have changed any pixel. `area2`: its signed 2 x area.
+double occlusion_bound(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, double area2,
+                       const Rect& box) {
   const int w = box.x1 - box.x0 + 1, h = box.y1 - box.y0 + 1;
-  if (w <= 0 || h <= 0) return true;  // covers no pixel centre
-  if (w * h > 24) return false;       // large: the raster itself is cheaper than a full test
+  if (w * h > 24) return HUGE_VAL;
   const double du = std::max({A.u, B.u, C.u}) - std::min({A.u, B.u, C.u});
   const double dv = std::max({A.v, B.v, C.v}) - std::min({A.v, B.v, C.v});
-  const double area2 = std::abs((B.u - A.u) * (C.v - A.v) - (B.v - A.v) * (C.u - A.u));
-  if (!(area2 >= 1e-3 * (du * du + dv * dv))) return false;
-  const double bound = std::max({A.iz, B.iz, C.iz}) * (1.0 + 1e-5);
-  for (int y = box.y0; y <= box.y1; ++y) {
+  if (!(std::abs(area2) >= 1e-3 * (du * du + dv * dv))) return HUGE_VAL;
+  return std::max({A.iz, B.iz, C.iz}) * (1.0 + 1e-5);
+}
+
+bool occluded(const Deferred& d, const Scratch& s) {
+  if (!(d.bound < HUGE_VAL)) return false;
+  for (int y = d.y0; y <= d.y1; ++y) {
     const float* zrow = s.inv_depth.data() + static_cast<size_t>(y) * static_cast<size_t>(s.width);
-    for (int x = box.x0; x <= box.x1; ++x) {
-      if (!(static_cast<double>(zrow[x]) > bound)) return false;
+    for (int x = d.x0; x <= d.x1; ++x) {
+      if (!(static_cast<double>(zrow[x]) > d.bound)) return false;
     }
   }
   return true;
@@ -338,13 +348,18 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
       const int y1 = std::min<int>(last_y, std::max({b0.fv, b1.fv, b2.fv}));
       if (y1 < y0) continue;
       if (cull && back_facing(&s.cam[3 * i0], &s.cam[3 * i1], &s.cam[3 * i2])) continue;
-      if (!cull && facing_away(s.screen[i0], s.screen[i1], s.screen[i2])) {
-        s.deferred.push_back(fid);
-        continue;
-      }
       // The same box as the raster's own double computation (ceil and floor are monotonic).
       Rect box;
       box.x0 = x0; box.y0 = y0; box.x1 = x1; box.y1 = y1;
+      if (!cull) {
+        const double area2 = image_area2(s.screen[i0], s.screen[i1], s.screen[i2]);
+        if (area2 >= 0.0) {  // seen from the back: second pass
+          s.deferred.push_back(Deferred{fid, static_cast<int16_t>(x0), static_cast<int16_t>(y0), static_cast<int16_t>(x1),
+                                        static_cast<int16_t>(y1),
+                                        occlusion_bound(s.screen[i0], s.screen[i1], s.screen[i2], area2, box)});
+          continue;
+        }
+      }
       raster(s.screen[i0], s.screen[i1], s.screen[i2], fid, target, touched, &box);
       continue;
     }
@@ -371,18 +386,14 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     }
     for (int k = 1; k + 1 < np; ++k) raster(poly[0], poly[k], poly[k + 1], fid, target, touched, nullptr);
   }
-  for (const int32_t fid : s.deferred) {
-    const auto f = static_cast<size_t>(fid);
+  for (const Deferred& d : s.deferred) {
+    if (occluded(d, s)) continue;
+    const auto f = static_cast<size_t>(d.face);
     const auto i0 = static_cast<size_t>(faces_[3 * f]), i1 = static_cast<size_t>(faces_[3 * f + 1]),
                i2 = static_cast<size_t>(faces_[3 * f + 2]);
-    const PixelBounds &b0 = s.bounds[i0], &b1 = s.bounds[i1], &b2 = s.bounds[i2];
     Rect box;
-    box.x0 = std::max<int>(0, std::min({b0.cu, b1.cu, b2.cu}));
-    box.x1 = std::min<int>(last_x, std::max({b0.fu, b1.fu, b2.fu}));
-    box.y0 = std::max<int>(0, std::min({b0.cv, b1.cv, b2.cv}));
-    box.y1 = std::min<int>(last_y, std::max({b0.fv, b1.fv, b2.fv}));
-    if (occluded(s.screen[i0], s.screen[i1], s.screen[i2], box, s)) continue;
-    raster(s.screen[i0], s.screen[i1], s.screen[i2], fid, target, touched, &box);
+    box.x0 = d.x0; box.y0 = d.y0; box.x1 = d.x1; box.y1 = d.y1;
+    raster(s.screen[i0], s.screen[i1], s.screen[i2], d.face, target, touched, &box);
   }
 
   RenderResult r;
