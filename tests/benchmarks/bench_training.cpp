@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,26 @@ double cpu_seconds(clockid_t id) {
   clock_gettime(id, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
+// FNV-1a over every feature of every set: equal before and after a change of the
+// feature extraction means the same templates.
+unsigned long long feature_hash(const linemod::Detector& d) {
+  unsigned long long h = 1469598103934665603ull;
+  auto mix = [&](long long v) {
+    h ^= static_cast<unsigned long long>(v);
+    h *= 1099511628211ull;
+  };
+  for (const auto& set : d.template_sets())
+    for (const auto& t : set.templates)
+      for (const auto& f : t.features) {
+        mix(f.x), mix(f.y), mix(f.label), mix(f.depth_mm);
+        float a = f.angle;
+        int bits;
+        static_assert(sizeof(bits) == sizeof(a), "float is 32-bit");
+        std::memcpy(&bits, &a, sizeof(bits));
+        mix(bits);
+      }
+  return h;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -36,8 +57,8 @@ int main(int argc, char** argv) {
   spec.n = n;
   spec.radii = {0.6};
   const std::vector<Eigen::Matrix4d> views = render::sample_views(spec).T_cam_obj;
-  std::printf("%-11s %6s %-16s %10s %12s %16s %13s %16s\n", "model", "faces", "modalities", "render ms", "features ms",
-              "1 thr sets/CPU-s", "2 thr sets/s", "2 thr sets/CPU-s");
+  std::printf("%-11s %6s %-16s %10s %12s %16s %13s %16s %18s\n", "model", "faces", "modalities", "render ms",
+              "features ms", "1 thr sets/CPU-s", "2 thr sets/s", "2 thr sets/CPU-s", "feature hash");
   for (const std::string& name : models) {
     const render::Renderer renderer(
         io::load_mesh(std::string(POSEMOTION_SOURCE_DIR) + "/tests/data/lmo_sample/models/" + name + ".ply", 0.001));
@@ -61,9 +82,9 @@ int main(int argc, char** argv) {
       training::train_views(two, renderer, "x", K, views, o);
       const double two_cpu = cpu_seconds(CLOCK_PROCESS_CPUTIME_ID) - t0;
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-      std::printf("%-11s %6lld %-16s %10.2f %12.2f %16.0f %13.0f %16.0f\n", name.c_str(),
+      std::printf("%-11s %6lld %-16s %10.2f %12.2f %16.0f %13.0f %16.0f %18llx\n", name.c_str(),
                   static_cast<long long>(renderer.face_count()), normals ? "gradient+normal" : "gradient", render_ms,
-                  one_ms - render_ms, 1e3 / one_ms, n / wall, n / two_cpu);
+                  one_ms - render_ms, 1e3 / one_ms, n / wall, n / two_cpu, feature_hash(one));
     }
   }
   return 0;
