@@ -2,13 +2,11 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
+#include "geometry/parallel_for.hpp"
 #include "geometry/rigid.hpp"
 #include "render/raster.hpp"
 
@@ -435,26 +433,8 @@ std::vector<RenderResult> Renderer::render_many(const std::vector<Eigen::Matrix4
     checked[i] = geometry::validate_rigid(poses[i], "T_cam_obj[" + std::to_string(i) + "]");
   }
   std::vector<RenderResult> results(poses.size());
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, poses.size())));
-  std::atomic<size_t> next{0};
-  std::vector<std::exception_ptr> errors(static_cast<size_t>(threads));
-  auto work = [&](int t) {
-    try {
-      for (size_t i = next++; i < checked.size(); i = next++) results[i] = render(checked[i], K, opt);
-    } catch (...) {  // e.g. std::bad_alloc: rethrown on the calling thread
-      errors[static_cast<size_t>(t)] = std::current_exception();
-      next = checked.size();
-    }
-  };
-  if (threads <= 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
-    for (auto& th : pool) th.join();
-  }
-  for (const auto& e : errors) if (e) std::rethrow_exception(e);
+  geometry::parallel_for_index(checked.size(), geometry::resolve_thread_count(threads, poses.size()),
+                               [&](size_t i) { results[i] = render(checked[i], K, opt); });
   return results;
 }
 

@@ -1,12 +1,10 @@
 #include "training/train_views.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <exception>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 
+#include "geometry/parallel_for.hpp"
 #include "geometry/rigid.hpp"
 
 namespace posemotion::training {
@@ -73,32 +71,16 @@ std::vector<ViewOutcome> train_views(linemod::Detector& detector, const render::
   TrainOptions o = options;
   o.render.normals = false;  // training uses colour, depth and mask only
   o.render.color = true;
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = static_cast<int>(std::min<size_t>(static_cast<size_t>(threads), std::max<size_t>(1, poses.size())));
+  const int threads = geometry::resolve_thread_count(options.threads, poses.size());
   // Views run in parallel: feature extraction itself stays on one thread per view (the
   // result does not depend on the split; nesting pools would only oversubscribe).
   linemod::Settings settings = detector.settings();
   if (threads > 1) settings.num_threads = 1;
 
   std::vector<Slot> slots(poses.size());
-  std::atomic<size_t> next{0};
-  std::vector<std::exception_ptr> errors(static_cast<size_t>(threads));
-  auto work = [&](int t) {
-    try {
-      for (size_t i = next++; i < poses.size(); i = next++) train_one(settings, renderer, class_id, K, poses[i], o, slots[i]);
-    } catch (...) {  // e.g. std::bad_alloc: rethrown on the calling thread
-      errors[static_cast<size_t>(t)] = std::current_exception();
-      next = poses.size();
-    }
-  };
-  if (threads <= 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
-    for (auto& th : pool) th.join();
-  }
-  for (const auto& e : errors) if (e) std::rethrow_exception(e);
+  geometry::parallel_for_index(poses.size(), threads, [&](size_t i) {
+    train_one(settings, renderer, class_id, K, poses[i], o, slots[i]);
+  });
 
   // Append in view order: ids do not depend on which thread finished first.
   std::vector<ViewOutcome> out(poses.size());
