@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "icp/kdtree.hpp"
+#include "icp/point_ops.hpp"
 #include "icp/threads.hpp"
 
 namespace posemotion::icp {
@@ -50,15 +51,7 @@ Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, i
 #pragma omp for schedule(static)
     for (Eigen::Index i = 0; i < n; ++i) {
       tree.knn(points.row(i).transpose(), k, idx, d2);
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (auto j : idx) mean += points.row(j).transpose();
-      mean /= static_cast<double>(idx.size());
-      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();  // centred two-pass sum: no cancellation
-      for (auto j : idx) {
-        const Eigen::Vector3d d = points.row(j).transpose() - mean;
-        C.noalias() += d * d.transpose();
-      }
-      out[static_cast<size_t>(i)] = regularize_plane(C, epsilon);
+      out[static_cast<size_t>(i)] = regularize_plane(centred_scatter(points, idx), epsilon);
     }
   }
   return out;

@@ -64,6 +64,18 @@ Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double de
   return out;
 }
 
+Eigen::Matrix3d centred_scatter(const Points& points, const std::vector<Eigen::Index>& idx) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (auto j : idx) mean += points.row(j).transpose();
+  mean /= static_cast<double>(idx.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (auto j : idx) {
+    const Eigen::Vector3d d = points.row(j).transpose() - mean;
+    C.noalias() += d * d.transpose();
+  }
+  return C;
+}
+
 Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& viewpoint,
                             int num_threads) {
   if (k < 3) throw std::invalid_argument("k: need at least 3 neighbours for a plane, got " +
@@ -85,14 +97,7 @@ Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& 
     for (Eigen::Index i = 0; i < n; ++i) {
       const Eigen::Vector3d p = points.row(i).transpose();
       tree.knn(p, k, idx, d2);
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (auto j : idx) mean += points.row(j).transpose();
-      mean /= static_cast<double>(idx.size());
-      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-      for (auto j : idx) {
-        const Eigen::Vector3d d = points.row(j).transpose() - mean;
-        C.noalias() += d * d.transpose();
-      }
+      const Eigen::Matrix3d C = centred_scatter(points, idx);
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
       es.computeDirect(C);
       Eigen::Vector3d nrm = es.eigenvectors().col(0);  // smallest eigenvalue first

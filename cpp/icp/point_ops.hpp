@@ -5,6 +5,7 @@
 // [fx 0 cx; 0 fy cy; 0 0 1] of the depth camera.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "icp/point_types.hpp"
 
@@ -19,6 +20,11 @@ void require_intrinsics(const Eigen::Matrix3d& K, const std::string& name = "K")
 // row (row index v * W + u) and invalid ones are NaN.
 Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
                        bool organized);
+
+// Centred scatter matrix sum_j (p_j - mean)(p_j - mean)^T of the rows `idx` of points
+// (two passes: the mean first, so no cancellation). The PCA behind both the k-NN normals and
+// the GICP covariances.
+Eigen::Matrix3d centred_scatter(const Points& points, const std::vector<Eigen::Index>& idx);
 
 // Unit normals by PCA of the k nearest neighbours of every point (the eigenvector of
 // the smallest covariance eigenvalue), flipped to face `viewpoint`.
