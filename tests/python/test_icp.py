@@ -1,37 +1,9 @@
 """ICP and point-set helpers through the Python API (posemotion.icp)."""
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 import posemotion as pm
-
-DATA = Path(__file__).resolve().parents[1] / "data" / "bunny_icp"
-
-
-def quat_to_matrix(qx, qy, qz, qw):
-    w, x, y, z = np.array([qw, qx, qy, qz]) / np.linalg.norm([qw, qx, qy, qz])
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def T_common(scan):
-    # bun.conf: x_common = R^T x + t (verified in tests/cpp/icp/test_bunny_icp.cpp).
-    for line in (DATA / "bun.conf").read_text().splitlines():
-        f = line.split()
-        if len(f) == 9 and f[1] == scan:
-            T = np.eye(4)
-            T[:3, :3] = quat_to_matrix(*map(float, f[5:9])).T
-            T[:3, 3] = list(map(float, f[2:5]))
-            return T
-    raise KeyError(scan)
-
-
-def errors(T, T_gt):
-    D = T[:3, :3] @ T_gt[:3, :3].T
-    s = np.linalg.norm([D[2, 1] - D[1, 2], D[0, 2] - D[2, 0], D[1, 0] - D[0, 1]]) / 2
-    return np.degrees(np.arctan2(s, (np.trace(D) - 1) / 2)), np.linalg.norm(T[:3, 3] - T_gt[:3, 3])
+from bunny_data import DATA, T_common, errors  # tests/python/bunny_data.py
 
 
 def perturb(T_gt, source, angle, offset, rng):
