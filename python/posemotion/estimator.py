@@ -363,8 +363,8 @@ class PoseEstimator:
         within +-ALIGN_RADIUS_PX (then +-1 around the best) gets theta by a two-step fixed
         point (features of a rolled object sit at rolled positions); the corner whose
         unquantised orientations agree best (largest resultant) wins."""
-        self._scene_angles(color, np.zeros((0, 2), np.int64))  # the frame's orientation image
-        c, roll, _ = _core.align_corner_and_roll(self._angle_cache[1], g.grad_xy, g.grad_angle, g.pivot, corner,
+        A = self._scene_angle_image(color)
+        c, roll, _ = _core.align_corner_and_roll(A, g.grad_xy, g.grad_angle, g.pivot, corner,
                                                  radius, ROLL_ITERATIONS)
         return np.asarray(c, dtype=np.float64), float(roll)
 
@@ -492,15 +492,18 @@ class PoseEstimator:
         c = np.abs(np.cos(ar - asc)) ** EDGE_POWER
         return float(np.nansum(c) / n)
 
+    def _scene_angle_image(self, color: np.ndarray) -> np.ndarray:
+        cache = getattr(self, "_angle_cache", None)
+        if cache is None or cache[0] is not color:
+            cache = self._angle_cache = (color, _core.gradient_angle_image(color, 10.0))
+        return cache[1]
+
     def _scene_angles(self, color: np.ndarray, px: np.ndarray) -> np.ndarray:
         """Scene gradient orientations (``_core.gradient_angle_image``, magnitude >= 10) at
         (N, 2) integer pixels (x, y); NaN where weak or outside. The orientation image is
         computed once per frame (``estimate`` drops it, so an image changed in place between
         calls is seen anew)."""
-        cache = getattr(self, "_angle_cache", None)
-        if cache is None or cache[0] is not color:
-            cache = self._angle_cache = (color, _core.gradient_angle_image(color, 10.0))
-        A = cache[1]
+        A = self._scene_angle_image(color)
         x, y = px[:, 0], px[:, 1]
         H, W = A.shape
         inside = (x >= 0) & (x < W) & (y >= 0) & (y < H)
