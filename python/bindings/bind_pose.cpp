@@ -39,6 +39,15 @@ std::vector<cv::Point2d> to_points2d(const py::array_t<double, py::array::c_styl
 
 cv::Point2d to_point2d(const Eigen::Vector2d& v) { return cv::Point2d(v.x(), v.y()); }
 
+// An HxWx3 uint8 colour image as a C-contiguous array; any other dtype or shape is a
+// ValueError naming the argument (not pybind's TypeError about overloads).
+py::array_t<uint8_t, py::array::c_style> color_image(const py::array& a) {
+  if (!a.dtype().is(py::dtype::of<uint8_t>()) || a.ndim() != 3 || a.shape(2) != 3 || a.shape(0) == 0 || a.shape(1) == 0)
+    throw std::invalid_argument("color: expected an HxWx3 uint8 image, got dtype " +
+                                std::string(py::str(a.dtype())) + " and " + std::to_string(a.ndim()) + " dimensions");
+  return py::array_t<uint8_t, py::array::c_style>::ensure(a);
+}
+
 }  // namespace
 
 void bind_pose(py::module_& m) {
@@ -56,8 +65,8 @@ void bind_pose(py::module_& m) {
         "Residual in-plane roll from pairs of gradient orientations (radians, modulo pi).");
   m.def(
       "gradient_angles_at",
-      [](const py::array_t<uint8_t, py::array::c_style>& color, const py::array& pixels, double min_magnitude) {
-        if (color.ndim() != 3 || color.shape(2) != 3) throw std::invalid_argument("color: expected an HxWx3 uint8 image");
+      [](const py::array& color_in, const py::array& pixels, double min_magnitude) {
+        const auto color = color_image(color_in);
         const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
                           const_cast<uint8_t*>(color.data()));
         const auto px = to_pixels(pixels);
@@ -73,8 +82,8 @@ void bind_pose(py::module_& m) {
 
   m.def(
       "gradient_angle_image",
-      [](const py::array_t<uint8_t, py::array::c_style>& color, double min_magnitude) {
-        if (color.ndim() != 3 || color.shape(2) != 3) throw std::invalid_argument("color: expected an HxWx3 uint8 image");
+      [](const py::array& color_in, double min_magnitude) {
+        const auto color = color_image(color_in);
         const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
                           const_cast<uint8_t*>(color.data()));
         py::array_t<double> out({color.shape(0), color.shape(1)});

@@ -106,3 +106,13 @@ def test_align_corner_and_roll_equals_the_reference_search_on_a_real_frame():
         _core.align_corner_and_roll(A, xy, ang[:3], pivot, corner)
     with pytest.raises(ValueError, match="scene_angles"):
         _core.align_corner_and_roll(A[None], xy, ang, pivot, corner)
+
+
+def test_gradient_angles_name_a_wrong_dtype():
+    for f in (lambda img: _core.gradient_angle_image(img), lambda img: _core.gradient_angles_at(img, np.array([[5, 5]]))):
+        with pytest.raises(ValueError, match="color: expected an HxWx3 uint8 image, got dtype float32"):
+            f(np.zeros((10, 10, 3), np.float32))
+    # a non-contiguous view is accepted (copied) and gives the same angles
+    img = np.random.default_rng(0).integers(0, 256, (20, 30, 3), dtype=np.uint8)
+    np.testing.assert_array_equal(_core.gradient_angle_image(img[:, ::-1].copy()),
+                                  _core.gradient_angle_image(img[:, ::-1]))
