@@ -83,7 +83,11 @@ void prepare(Prepared& p, const Frame& frame, const Settings& s, int levels) {
       else q = quantize_color_names(rgb, inner, false, bits);
       cv::Mat& spread = p.spread[l][mi];
       spread_labels(q.bits, T, spread);
-      linearize(spread, similarity_table(mod, s.opencv_parity), T, inner.num_threads, per_modality[mi]);
+      // Levels below the coarsest are read only window by window (refinement) and by
+      // similarity(): packed two scores per byte (see LinearMemory). Parity mode keeps
+      // OpenCV's byte layout for its wrapping reads.
+      const bool packed = !s.opencv_parity && l + 1 < levels;
+      linearize(spread, similarity_table(mod, s.opencv_parity), T, inner.num_threads, per_modality[mi], packed);
     });
   }
 }
@@ -194,17 +198,22 @@ int level_needed(const Settings& s, float threshold, int mx) {
 // Cells of the band pass worth one window row (8 cells) of window_scores (see match_one).
 constexpr size_t kWindowRowCells = 16;
 
-// The level's features of every modality as pointers into the linear memories at cell (0, 0),
-// and the maxima still to come after each (for window_scores' early stop).
-void feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt, std::vector<FeatureRef>& refs,
-                  std::vector<int>& remaining_after) {
+// The level's features of every modality as pointers into its packed linear memories, those
+// with an even cell row offset first (window_scores' order; its result does not depend
+// on the order), and the maxima still to come after each (for the early stop).
+size_t feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt, std::vector<FeatureRef>& refs,
+                    std::vector<int>& remaining_after) {
   refs.clear();
-  for (size_t mi = 0; mi < lt.M; ++mi) {
-    const LinearMemory& lm = p.lm[lt.level][mi];
-    const int T = lm.T;
-    const int fmax = similarity_table(s.modalities[mi], s.opencv_parity).max_score;
-    for (const Feature& f : lt.t(mi).features)
-      refs.push_back({lm.memory(f.label, (f.y % T) * T + f.x % T) + static_cast<size_t>(f.y / T) * lm.Gw + f.x / T, fmax});
+  size_t n_even = 0;
+  for (int odd = 0; odd < 2; ++odd) {
+    for (size_t mi = 0; mi < lt.M; ++mi) {
+      const LinearMemory& lm = p.lm[lt.level][mi];
+      const int T = lm.T;
+      const int fmax = similarity_table(s.modalities[mi], s.opencv_parity).max_score;
+      for (const Feature& f : lt.t(mi).features)
+        if (((f.y / T) & 1) == odd) refs.push_back({lm.memory(f.label, (f.y % T) * T + f.x % T) + f.x / T, f.y / T, fmax});
+    }
+    if (odd == 0) n_even = refs.size();
   }
   remaining_after.resize(refs.size());
   int rest = 0;
@@ -212,6 +221,7 @@ void feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt
     remaining_after[i] = rest;
     rest += refs[i].max_score;
   }
+  return n_even;
 }
 
 // Bit q set when s[q] >= min_pass, q < 16 (SSE2: unsigned compare via the sign-bit bias).
@@ -415,26 +425,40 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
   const bool use_full = band_run > 0 && window_rows * kWindowRowCells > band_run;
   thread_local std::vector<uint16_t> full;
   thread_local std::vector<const uint8_t*> rows;
+  thread_local std::vector<uint8_t> high_nibble;
   if (use_full) {
     full.resize(band_run);
-    rows.clear();
-    for (size_t mi = 0; mi < M; ++mi) {
-      const LinearMemory& lmm = p.lm[l][mi];
-      for (const Feature& f : lt.t(mi).features)
-        rows.push_back(lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + static_cast<size_t>(f.y / Tl + ry0) * lmm.Gw +
-                       f.x / Tl);
+    // Packed memories (every level below the coarsest, default mode): one cell row at a time,
+    // since a feature's nibble alternates from row to row; only the vx valid cells of a row
+    // are used.
+    CV_Assert(lm.packed);
+    for (int cy = ry0; cy < ry1; ++cy) {
+      rows.clear();
+      high_nibble.clear();
+      for (size_t mi = 0; mi < M; ++mi) {
+        const LinearMemory& lmm = p.lm[l][mi];
+        for (const Feature& f : lt.t(mi).features) {
+          const int row = cy + f.y / Tl;
+          rows.push_back(lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + static_cast<size_t>(row / 2) * lmm.Gw +
+                         f.x / Tl);
+          high_nibble.push_back(static_cast<uint8_t>(row & 1));
+        }
+      }
+      accumulate_nibbles(full.data() + static_cast<size_t>(cy - ry0) * lm.Gw, rows.data(), high_nibble.data(),
+                         rows.size(), static_cast<size_t>(vx), max_table_score(s));
     }
-    accumulate_features(full.data(), rows.data(), rows.size(), band_run, max_table_score(s));
   }
   // Default mode, few windows: scores straight from the memories, window by window, with the
   // exact early stop (see window_scores).
   thread_local std::vector<FeatureRef> refs;
   thread_local std::vector<int> remaining_after;
-  if (!parity && !use_full) feature_refs(p, s, lt, refs, remaining_after);
+  size_t n_even = 0;
+  if (!parity && !use_full) n_even = feature_refs(p, s, lt, refs, remaining_after);
   for (const Window& w : windows) {
     const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
     if (!parity && !use_full) {
-      if (!window_scores(refs.data(), remaining_after.data(), refs.size(), lm.Gw, cx0, cy0, nx, ny, ls.needed, local))
+      if (!window_scores(refs.data(), remaining_after.data(), refs.size(), n_even, lm.Gw, cx0, cy0, nx, ny, ls.needed,
+                         local))
         continue;
     } else if (use_full) {
       local.resize(static_cast<size_t>(nx) * ny);

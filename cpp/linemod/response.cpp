@@ -9,6 +9,7 @@
 #include <emmintrin.h>
 #include <immintrin.h>
 #include <stdexcept>
+#include <string>
 
 namespace posemotion::linemod {
 namespace {
@@ -158,6 +159,73 @@ __attribute__((target("avx2"))) void accumulate_features_avx2(uint16_t* acc, con
     accumulate_features_sse2(acc + i, shifted.data(), count, n - i, group);
   }
 }
+
+// accumulate_features over packed memories: each row's bytes contribute the nibble selected by
+// high_nibble[f] (a 16-bit shift by 0 or 4, then the low nibble of every byte).
+void accumulate_nibbles_scalar(uint16_t* acc, const uint8_t* const* src, const uint8_t* high, size_t count, size_t n,
+                               size_t i) {
+  for (; i < n; ++i) {
+    unsigned sum = 0;
+    for (size_t f = 0; f < count; ++f) sum += high[f] ? src[f][i] >> 4 : src[f][i] & 15;
+    acc[i] = static_cast<uint16_t>(sum);
+  }
+}
+
+void accumulate_nibbles_sse2(uint16_t* acc, const uint8_t* const* src, const uint8_t* high, size_t count, size_t n,
+                             size_t group) {
+  const __m128i zero = _mm_setzero_si128(), nib = _mm_set1_epi8(0x0F);
+  size_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    __m128i lo = zero, hi = zero;
+    for (size_t f0 = 0; f0 < count; f0 += group) {
+      const size_t f1 = std::min(count, f0 + group);
+      __m128i b = zero;
+      for (size_t f = f0; f < f1; ++f) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[f] + i));
+        b = _mm_add_epi8(b, _mm_and_si128(_mm_srl_epi16(v, _mm_cvtsi32_si128(4 * high[f])), nib));
+      }
+      lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(b, zero));
+      hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(b, zero));
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i), lo);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i + 8), hi);
+  }
+  accumulate_nibbles_scalar(acc, src, high, count, n, i);
+}
+
+__attribute__((target("avx2"))) void accumulate_nibbles_avx2(uint16_t* acc, const uint8_t* const* src,
+                                                             const uint8_t* high, size_t count, size_t n, size_t group) {
+  const __m256i nib = _mm256_set1_epi8(0x0F);
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    __m256i a0 = _mm256_setzero_si256(), a1 = a0;
+    for (size_t f0 = 0; f0 < count; f0 += group) {
+      const size_t f1 = std::min(count, f0 + group);
+      __m256i b = _mm256_setzero_si256();
+      for (size_t f = f0; f < f1; ++f) {
+        const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src[f] + i));
+        b = _mm256_add_epi8(b, _mm256_and_si256(_mm256_srl_epi16(v, _mm_cvtsi32_si128(4 * high[f])), nib));
+      }
+      a0 = _mm256_add_epi16(a0, _mm256_cvtepu8_epi16(_mm256_castsi256_si128(b)));
+      a1 = _mm256_add_epi16(a1, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(b, 1)));
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i), a0);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 16), a1);
+  }
+  if (i < n) {
+    thread_local std::vector<const uint8_t*> shifted;
+    shifted.resize(count);
+    for (size_t f = 0; f < count; ++f) shifted[f] = src[f] + i;
+    accumulate_nibbles_sse2(acc + i, shifted.data(), high, count, n - i, group);
+  }
+}
+
+using AccumulateNibblesFn = void (*)(uint16_t*, const uint8_t* const*, const uint8_t*, size_t, size_t, size_t);
+AccumulateNibblesFn pick_accumulate_nibbles() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") ? accumulate_nibbles_avx2 : accumulate_nibbles_sse2;
+}
+const AccumulateNibblesFn g_accumulate_nibbles = pick_accumulate_nibbles();
 
 using AccumulateFeaturesFn = void (*)(uint16_t*, const uint8_t* const*, size_t, size_t, size_t);
 AccumulateFeaturesFn pick_accumulate_features() {
@@ -359,46 +427,128 @@ RespondAllFn pick_respond() {
 }
 const RespondAllFn g_respond = pick_respond();
 
+// Packed rows (LinearMemory::packed): out[l][i] = score(s0[i]) | score(s1[i]) << 4, the scores
+// of the even cell row in the low nibble and of the odd one in the high nibble.
+void respond_pair_generic(const uint16_t* s0, const uint16_t* s1, size_t n, const NibbleTables* nt, int labels,
+                          uint8_t* const* out) {
+  thread_local std::vector<uint8_t> tmp;
+  tmp.resize(2 * n * static_cast<size_t>(labels));
+  uint8_t* even[16];
+  uint8_t* odd[16];
+  for (int l = 0; l < labels; ++l) {
+    even[l] = tmp.data() + 2 * n * l;
+    odd[l] = even[l] + n;
+  }
+  g_respond(s0, n, nt, labels, even);
+  g_respond(s1, n, nt, labels, odd);
+  for (int l = 0; l < labels; ++l)
+    for (size_t i = 0; i < n; ++i) out[l][i] = static_cast<uint8_t>(even[l][i] | (odd[l][i] << 4));
+}
+
+// The three nibble indices of 32 spread pixels (AVX2), as in respond_all_avx2.
+struct NibbleIndices {
+  __m256i i0, i1, i2;
+};
+__attribute__((target("avx2"), always_inline)) inline NibbleIndices nibble_indices(const uint16_t* s) {
+  const __m256i low = _mm256_set1_epi16(0x00FF), nib = _mm256_set1_epi8(0x0F);
+  const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s));
+  const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + 16));
+  // packus works per 128-bit half: 0xD8 puts the four 8-pixel groups back in order
+  const __m256i lo = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_and_si256(a, low), _mm256_and_si256(b, low)), 0xD8);
+  const __m256i hi = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a, 8), _mm256_srli_epi16(b, 8)), 0xD8);
+  return {_mm256_and_si256(lo, nib), _mm256_and_si256(_mm256_srli_epi16(lo, 4), nib), _mm256_and_si256(hi, nib)};
+}
+
+// The AVX2 kernel of respond_all_avx2 on both rows at once; the scores are <= 15, so a 16-bit
+// shift by 4 moves each byte's score into its own high nibble without touching its neighbour.
+__attribute__((target("avx2"))) void respond_pair_avx2(const uint16_t* s0, const uint16_t* s1, size_t n,
+                                                       const NibbleTables* nt, int labels, uint8_t* const* out) {
+  __m256i tab[16][3];  // labels <= 16
+  for (int l = 0; l < labels; ++l)
+    for (int part = 0; part < 3; ++part)
+      tab[l][part] = _mm256_broadcastsi128_si256(_mm_load_si128(reinterpret_cast<const __m128i*>(nt[l].t[part])));
+  size_t i = 0;
+  for (; i + 32 <= n; i += 32) {
+    const NibbleIndices e = nibble_indices(s0 + i), o = nibble_indices(s1 + i);
+    for (int l = 0; l < labels; ++l) {
+      const __m256i re = _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], e.i0), _mm256_shuffle_epi8(tab[l][1], e.i1)),
+                                         _mm256_shuffle_epi8(tab[l][2], e.i2));
+      const __m256i ro = _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], o.i0), _mm256_shuffle_epi8(tab[l][1], o.i1)),
+                                         _mm256_shuffle_epi8(tab[l][2], o.i2));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[l] + i), _mm256_or_si256(re, _mm256_slli_epi16(ro, 4)));
+    }
+  }
+  if (i < n) {
+    uint8_t* rest[16];
+    for (int l = 0; l < labels; ++l) rest[l] = out[l] + i;
+    respond_pair_generic(s0 + i, s1 + i, n - i, nt, labels, rest);
+  }
+}
+
+using RespondPairFn = void (*)(const uint16_t*, const uint16_t*, size_t, const NibbleTables*, int, uint8_t* const*);
+RespondPairFn pick_respond_pair() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") ? respond_pair_avx2 : respond_pair_generic;
+}
+const RespondPairFn g_respond_pair = pick_respond_pair();
+
 }  // namespace
 
-LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads) {
+LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads, bool packed) {
   LinearMemory lm;
-  linearize(spread, table, T, num_threads, lm);
+  linearize(spread, table, T, num_threads, lm, packed);
   return lm;
 }
 
-void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads, LinearMemory& lm) {
+void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads, LinearMemory& lm,
+               bool packed) {
   CV_Assert(spread.type() == CV_16U && spread.cols % T == 0 && spread.rows % T == 0);
+  if (packed && table.max_score > 15)
+    throw std::invalid_argument("linearize: packed memories need scores of at most 15, the table's maximum is " +
+                                std::to_string(table.max_score));
   lm.T = T;
   lm.Gw = spread.cols / T;
   lm.Gh = spread.rows / T;
   lm.num_labels = table.num_labels;
-  const size_t cells = lm.cells();
+  lm.packed = packed;
+  const size_t stored = lm.stored_cells();
   // Every byte is written below; the 16 bytes of padding let window_scores() read 8 bytes
   // from the last cell of a memory (zeroed: those lanes are never used).
-  lm.data.resize(cells * T * T * table.num_labels + LinearMemory::kPadding);
+  lm.data.resize(stored * T * T * table.num_labels + LinearMemory::kPadding);
   std::fill(lm.data.end() - LinearMemory::kPadding, lm.data.end(), uint8_t{0});
   std::vector<NibbleTables> tables;
   for (int l = 0; l < table.num_labels; ++l) tables.push_back(nibble_tables(table, l));
-  // Per row: split the spread pixels by their column offset dx (one strided pass), then every
-  // (label, dx) row of the linear memory is a contiguous SIMD table lookup. Rows write
-  // disjoint cells, so they can be split over threads.
-  parallel_for(spread.rows, num_threads, 16, [&](int y) {
-    thread_local std::vector<uint16_t> split;
-    split.resize(static_cast<size_t>(spread.cols));
+  const size_t Gw = static_cast<size_t>(lm.Gw);
+  // Spread pixels of row y split by their column offset dx (one strided pass), so that every
+  // (label, dx) row of the linear memory is a contiguous SIMD table lookup.
+  const auto split_row = [&](int y, uint16_t* split) {
     const uint16_t* s = spread.ptr<uint16_t>(y);
     for (int dx = 0; dx < T; ++dx) {
-      uint16_t* d = split.data() + static_cast<size_t>(dx) * lm.Gw;
-      for (int cx = 0, x = dx; cx < lm.Gw; ++cx, x += T) d[cx] = s[x];
+      uint16_t* d = split + static_cast<size_t>(dx) * Gw;
+      for (size_t cx = 0, x = dx; cx < Gw; ++cx, x += T) d[cx] = s[x];
     }
-    const int dy = y % T;
-    const size_t row_cell = static_cast<size_t>(y / T) * lm.Gw;
+  };
+  // Tasks write disjoint rows of every memory, so they can be split over threads: one pixel row
+  // each, or (packed) the pixel rows of cell rows 2p and 2p + 1 with the same offset dy.
+  const int tasks = packed ? lm.stored_rows() * T : spread.rows;
+  parallel_for(tasks, num_threads, 16, [&](int task) {
+    thread_local std::vector<uint16_t> split;
+    split.resize(2 * static_cast<size_t>(spread.cols));
+    const int dy = task % T, row_of_memory = task / T;
+    const int y0 = packed ? 2 * row_of_memory * T + dy : task;
+    split_row(y0, split.data());
+    if (packed) {  // the last pair of an odd Gh has no odd row: its high nibbles are 0
+      if (y0 + T < spread.rows) split_row(y0 + T, split.data() + spread.cols);
+      else std::fill(split.begin() + spread.cols, split.end(), uint16_t{0});
+    }
+    const size_t row_cell = static_cast<size_t>(row_of_memory) * Gw;
     uint8_t* out[16];
     for (int dx = 0; dx < T; ++dx) {
       for (int l = 0; l < table.num_labels; ++l)
-        out[l] = lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * cells + row_cell;
-      g_respond(split.data() + static_cast<size_t>(dx) * lm.Gw, static_cast<size_t>(lm.Gw), tables.data(),
-                table.num_labels, out);
+        out[l] = lm.data.data() + (static_cast<size_t>(l) * T * T + dy * T + dx) * stored + row_cell;
+      const uint16_t* even = split.data() + static_cast<size_t>(dx) * Gw;
+      if (packed) g_respond_pair(even, even + spread.cols, Gw, tables.data(), table.num_labels, out);
+      else g_respond(even, Gw, tables.data(), table.num_labels, out);
     }
   });
 }
@@ -413,6 +563,16 @@ void accumulate_features(uint16_t* acc, const uint8_t* const* src, size_t count,
     return;
   }
   g_accumulate_features(acc, src, count, n, static_cast<size_t>(255 / max_value));
+}
+void accumulate_nibbles(uint16_t* acc, const uint8_t* const* src, const uint8_t* high_nibble, size_t count, size_t n,
+                        int max_value) {
+  if (max_value <= 0) max_value = 1;
+  if (max_value > 15) throw std::invalid_argument("accumulate_nibbles: max_value must be at most 15");
+  if (count == 0) {
+    std::fill(acc, acc + n, uint16_t{0});
+    return;
+  }
+  g_accumulate_nibbles(acc, src, high_nibble, count, n, static_cast<size_t>(255 / max_value));
 }
 const char* accumulate_path() { return g_accumulate == accumulate_sse2 ? "sse2" : "avx2"; }
 

@@ -40,23 +40,40 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out);
 // Response maps reordered so that every T-th pixel of a row with the same offset (dx, dy) in
 // its T x T cell is contiguous: memory(label, k = dy*T + dx)[cy*Gw + cx] is the score of `label`
 // at pixel (cx*T + dx, cy*T + dy).
+//
+// Packed layout (`packed`, scores <= 15): two cell rows per byte, memory(label, k)[(cy/2)*Gw + cx]
+// holds cell row cy in its low nibble when cy is even, in its high nibble when cy is odd (the
+// last pair's high nibble is 0 when Gh is odd). Half the bytes, and a window of 7 cell rows
+// spans 4 memory rows instead of 7: the fine-level verification, which is bound by memory
+// traffic, reads half the cache lines (see window_scores.hpp).
 struct LinearMemory {
   int T = 0, Gw = 0, Gh = 0, num_labels = 0;
+  bool packed = false;
   std::vector<uint8_t> data;  // the memories, then kPadding zero bytes
   static constexpr size_t kPadding = 16;
   size_t cells() const { return static_cast<size_t>(Gw) * Gh; }
+  // Rows of bytes per memory: Gh, or ceil(Gh / 2) when packed.
+  int stored_rows() const { return packed ? (Gh + 1) / 2 : Gh; }
+  size_t stored_cells() const { return static_cast<size_t>(Gw) * stored_rows(); }
   const uint8_t* memory(int label, int k) const {
-    return data.data() + (static_cast<size_t>(label) * T * T + k) * cells();
+    return data.data() + (static_cast<size_t>(label) * T * T + k) * stored_cells();
   }
   // Score of `label` at pixel (x, y), 0 outside.
   int at(int label, int x, int y) const {
     if (x < 0 || y < 0 || x >= Gw * T || y >= Gh * T) return 0;
-    return memory(label, (y % T) * T + x % T)[(y / T) * Gw + x / T];
+    const int cy = y / T;
+    const uint8_t* m = memory(label, (y % T) * T + x % T);
+    if (!packed) return m[static_cast<size_t>(cy) * Gw + x / T];
+    const uint8_t b = m[static_cast<size_t>(cy / 2) * Gw + x / T];
+    return (cy & 1) ? b >> 4 : b & 15;
   }
 };
-LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads = 1);
-// The same into `lm`, reusing its storage (every byte is overwritten).
-void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads, LinearMemory& lm);
+LinearMemory linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads = 1,
+                       bool packed = false);
+// The same into `lm`, reusing its storage (every byte is overwritten). `packed` requires the
+// table's scores to fit a nibble (std::invalid_argument otherwise).
+void linearize(const cv::Mat& spread, const SimilarityTable& table, int T, int num_threads, LinearMemory& lm,
+               bool packed = false);
 
 // acc[i] += src[i] for i < n (16-bit accumulation: no 63-feature cap). AVX2 when the processor
 // has it (checked at run time), SSE2 otherwise.
@@ -66,6 +83,11 @@ void accumulate(uint16_t* acc, const uint8_t* src, size_t n);
 // score): features are summed in bytes in groups of 255 / max_value, so no byte sum can wrap,
 // then widened to 16 bits. AVX2 or SSE2, chosen at run time like accumulate().
 void accumulate_features(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, int max_value);
+// The same over packed memories (LinearMemory::packed): row f is read at src[f] and each byte
+// contributes its low nibble (high_nibble[f] == 0) or its high nibble (1). Used by the band pass
+// over level-0 memories, one cell row at a time.
+void accumulate_nibbles(uint16_t* acc, const uint8_t* const* src, const uint8_t* high_nibble, size_t count, size_t n,
+                        int max_value);
 // Name of the accumulation path in use ("avx2" or "sse2"), for benchmarks.
 const char* accumulate_path();
 

@@ -53,7 +53,8 @@ TEST(FastPaths, NormalLabelsEqualThePerPixelPath) {
 TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
   std::mt19937 rng(11);
   for (const auto& [W, H, T] : {std::tuple{37, 23, 5}, std::tuple{64, 40, 8}, std::tuple{93, 51, 4}, std::tuple{8, 8, 8},
-                                 std::tuple{333, 21, 5}, std::tuple{520, 17, 8}}) {  // AVX2 blocks of 32 cells + tails
+                                 std::tuple{333, 21, 5}, std::tuple{520, 17, 8}, std::tuple{45, 30, 5},
+                                 std::tuple{70, 64, 8}}) {  // odd and even numbers of cell rows  // AVX2 blocks of 32 cells + tails
     cv::Mat bits(H, W, CV_16U);
     for (int r = 0; r < H; ++r)
       for (int c = 0; c < W; ++c) bits.at<uint16_t>(r, c) = rng() % 3 ? 0 : static_cast<uint16_t>(1u << (rng() % 11));
@@ -71,8 +72,15 @@ TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
       }
     for (lm::Modality m : {lm::Modality::ColorGradient, lm::Modality::DepthNormal, lm::Modality::ColorNames}) {
       const lm::SimilarityTable& table = lm::similarity_table(m, false);
-      for (int threads : {1, 2}) {
-        const lm::LinearMemory mem = lm::linearize(spread, table, T, threads);
+      for (const auto& [threads, packed] : {std::pair{1, false}, std::pair{2, false}, std::pair{1, true}, std::pair{2, true}}) {
+        const lm::LinearMemory mem = lm::linearize(spread, table, T, threads, packed);
+        ASSERT_EQ(mem.packed, packed);
+        ASSERT_EQ(mem.data.size(), mem.stored_cells() * T * T * table.num_labels + lm::LinearMemory::kPadding);
+        if (packed && Gh % 2 == 1)  // the last pair's high nibbles hold no row
+          for (int label = 0; label < table.num_labels; ++label)
+            for (int k = 0; k < T * T; ++k)
+              for (int cx = 0; cx < Gw; ++cx)
+                ASSERT_EQ(mem.memory(label, k)[static_cast<size_t>(Gh / 2) * Gw + cx] >> 4, 0);
         for (int label = 0; label < table.num_labels; ++label)
           for (int y = 0; y < spread.rows; ++y)
             for (int x = 0; x < spread.cols; ++x) {
@@ -80,7 +88,8 @@ TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
               int expect = 0;
               for (int b = 0; b < table.num_labels; ++b)
                 if ((v >> b) & 1) expect = std::max<int>(expect, table.score[label][b]);
-              ASSERT_EQ(mem.at(label, x, y), expect) << "label " << label << " at " << x << "," << y;
+              ASSERT_EQ(mem.at(label, x, y), expect) << "label " << label << " at " << x << "," << y << " packed " << packed
+                                                     << " threads " << threads;
             }
       }
     }
@@ -114,4 +123,45 @@ TEST(FastPaths, AccumulateFeaturesEqualsPlainSum) {
       }
     }
   }
+}
+
+// accumulate_nibbles (packed rows, the nibble chosen per row) against the plain sum, around the
+// SIMD block sizes and the group size (255 / 15 = 17 features), at the nibbles' maximum 15.
+TEST(FastPaths, AccumulateNibblesEqualsPlainSum) {
+  std::mt19937 rng(5);
+  for (size_t n : {size_t{1}, size_t{15}, size_t{16}, size_t{31}, size_t{32}, size_t{33}, size_t{127}, size_t{200}}) {
+    for (size_t count : {size_t{1}, size_t{16}, size_t{17}, size_t{18}, size_t{63}, size_t{130}}) {
+      for (int fill_max = 0; fill_max < 2; ++fill_max) {
+        std::vector<std::vector<uint8_t>> rows(count, std::vector<uint8_t>(n));
+        std::vector<const uint8_t*> ptrs;
+        std::vector<uint8_t> high;
+        for (auto& r : rows) {
+          for (uint8_t& b : r) b = fill_max ? 0xFF : static_cast<uint8_t>(rng() % 256);
+          ptrs.push_back(r.data());
+          high.push_back(static_cast<uint8_t>(rng() % 2));
+        }
+        std::vector<uint16_t> got(n + 1, 0xBEEF);
+        lm::accumulate_nibbles(got.data(), ptrs.data(), high.data(), count, n, 15);
+        for (size_t i = 0; i < n; ++i) {
+          unsigned want = 0;
+          for (size_t f = 0; f < count; ++f) want += high[f] ? rows[f][i] >> 4 : rows[f][i] & 15;
+          ASSERT_EQ(got[i], want) << "n " << n << " count " << count << " cell " << i;
+        }
+        EXPECT_EQ(got[n], 0xBEEF) << "wrote past n";
+      }
+    }
+  }
+  std::vector<uint16_t> acc(4);
+  const uint8_t row[4] = {}, high = 0;
+  const uint8_t* ptr = row;
+  EXPECT_THROW(lm::accumulate_nibbles(acc.data(), &ptr, &high, 1, 4, 16), std::invalid_argument);
+}
+
+// Packing needs scores that fit a nibble.
+TEST(FastPaths, PackedMemoriesRejectScoresAbove15) {
+  lm::SimilarityTable table = lm::similarity_table(lm::Modality::ColorGradient, false);
+  table.max_score = 16;
+  const cv::Mat spread(10, 10, CV_16U, cv::Scalar(1));
+  EXPECT_THROW(lm::linearize(spread, table, 5, 1, true), std::invalid_argument);
+  EXPECT_NO_THROW(lm::linearize(spread, table, 5, 1, false));
 }
