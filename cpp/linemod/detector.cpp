@@ -198,30 +198,13 @@ int level_needed(const Settings& s, float threshold, int mx) {
 // Cells of the band pass worth one window row (8 cells) of window_scores (see match_one).
 constexpr size_t kWindowRowCells = 16;
 
-// The level's features of every modality as pointers into its packed linear memories, those
-// with an even cell row offset first (window_scores' order; its result does not depend
-// on the order), and the maxima still to come after each (for the early stop).
-size_t feature_refs(const Prepared& p, const Settings& s, const LevelTemplates& lt, std::vector<FeatureRef>& refs,
-                    std::vector<int>& remaining_after) {
-  refs.clear();
-  size_t n_even = 0;
-  for (int odd = 0; odd < 2; ++odd) {
-    for (size_t mi = 0; mi < lt.M; ++mi) {
-      const LinearMemory& lm = p.lm[lt.level][mi];
-      const int T = lm.T;
-      const int fmax = similarity_table(s.modalities[mi], s.opencv_parity).max_score;
-      for (const Feature& f : lt.t(mi).features)
-        if (((f.y / T) & 1) == odd) refs.push_back({lm.memory(f.label, (f.y % T) * T + f.x % T) + f.x / T, f.y / T, fmax});
-    }
-    if (odd == 0) n_even = refs.size();
+// The level's features as pointers into its packed linear memories, in the layout's order.
+void feature_refs(const Prepared& p, int level, const LevelLayout& layout, std::vector<FeatureRef>& refs) {
+  refs.resize(layout.features.size());
+  for (size_t i = 0; i < refs.size(); ++i) {
+    const CellRef& c = layout.features[i];
+    refs[i] = {p.lm[level][c.modality].memory(c.memory) + c.dx, c.dy, c.max_score};
   }
-  remaining_after.resize(refs.size());
-  int rest = 0;
-  for (size_t i = refs.size(); i-- > 0;) {
-    remaining_after[i] = rest;
-    rest += refs[i].max_score;
-  }
-  return n_even;
 }
 
 // Bit q set when s[q] >= min_pass, q < 16 (SSE2: unsigned compare via the sign-bit bias).
@@ -274,8 +257,8 @@ unsigned local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, 
 
 // Candidates of one template set at the coarsest level: every valid cell is scored; default
 // mode keeps the local maxima reaching the threshold, parity mode OpenCV's remapped threshold.
-void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& set, float threshold,
-                       std::vector<Candidate>& cands, std::vector<uint16_t>& acc) {
+void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& set, const LevelLayout& layout,
+                       float threshold, std::vector<Candidate>& cands, std::vector<uint16_t>& acc) {
   cands.clear();
   const int L = static_cast<int>(s.T.size());
   const size_t M = s.modalities.size();
@@ -296,14 +279,14 @@ void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& 
   std::fill(acc.begin() + kGuard + run, acc.end(), uint16_t{0});
   uint16_t* const sc = acc.data() + kGuard;
   thread_local std::vector<const uint8_t*> rows;
-  rows.clear();
-  for (size_t mi = 0; mi < M; ++mi) {
-    const LinearMemory& lm = p.lm[L - 1][mi];
-    for (const Feature& f : top.t(mi).features)
-      rows.push_back(lm.memory(f.label, (f.y % T) * T + f.x % T) + (f.y / T) * lm.Gw + f.x / T);
+  rows.resize(layout.features.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const CellRef& c = layout.features[i];
+    const LinearMemory& lm = p.lm[L - 1][c.modality];
+    rows[i] = lm.memory(c.memory) + static_cast<size_t>(c.dy) * lm.Gw + c.dx;
   }
   accumulate_features(sc, rows.data(), rows.size(), run, max_table_score(s));
-  const int n_top = num_features(top), max_top = max_raw(s, top);
+  const int n_top = static_cast<int>(layout.features.size()), max_top = layout.max_raw;
   // Parity: OpenCV remaps the percentage to [2n, 4n] at the coarsest level (strict >).
   const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
   const long Gw = lm0.Gw;
@@ -381,15 +364,16 @@ bool best_of_window(const Settings& s, const LevelScoring& ls, const Window& w, 
 }
 
 // Refinement of one template set's candidates from level l + 1 to level l into `refined`.
-void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, int l, float threshold,
-                  const std::vector<Candidate>& cands, std::vector<Candidate>& refined, std::vector<uint16_t>& local) {
+void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, const LevelLayout& layout, int l,
+                  float threshold, const std::vector<Candidate>& cands, std::vector<Candidate>& refined,
+                  std::vector<uint16_t>& local) {
   refined.clear();
   const size_t M = s.modalities.size();
   const bool parity = s.opencv_parity;
   LevelTemplates lt{&set, l, M};
   const LinearMemory& lm = p.lm[l][0];
   const int Tl = lm.T, Tc = s.T[l + 1];
-  const int n = num_features(lt), mx = max_raw(s, lt);
+  const int n = static_cast<int>(layout.features.size()), mx = layout.max_raw;
   const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
   thread_local std::vector<Window> windows;
   windows.clear();
@@ -432,17 +416,15 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
     // since a feature's nibble alternates from row to row; only the vx valid cells of a row
     // are used.
     CV_Assert(lm.packed);
+    rows.resize(layout.features.size());
+    high_nibble.resize(layout.features.size());
     for (int cy = ry0; cy < ry1; ++cy) {
-      rows.clear();
-      high_nibble.clear();
-      for (size_t mi = 0; mi < M; ++mi) {
-        const LinearMemory& lmm = p.lm[l][mi];
-        for (const Feature& f : lt.t(mi).features) {
-          const int row = cy + f.y / Tl;
-          rows.push_back(lmm.memory(f.label, (f.y % Tl) * Tl + f.x % Tl) + static_cast<size_t>(row / 2) * lmm.Gw +
-                         f.x / Tl);
-          high_nibble.push_back(static_cast<uint8_t>(row & 1));
-        }
+      for (size_t i = 0; i < rows.size(); ++i) {
+        const CellRef& c = layout.features[i];
+        const LinearMemory& lmm = p.lm[l][c.modality];
+        const int row = cy + c.dy;
+        rows[i] = lmm.memory(c.memory) + static_cast<size_t>(row / 2) * lmm.Gw + c.dx;
+        high_nibble[i] = static_cast<uint8_t>(row & 1);
       }
       accumulate_nibbles(full.data() + static_cast<size_t>(cy - ry0) * lm.Gw, rows.data(), high_nibble.data(),
                          rows.size(), static_cast<size_t>(vx), max_table_score(s));
@@ -451,14 +433,12 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
   // Default mode, few windows: scores straight from the memories, window by window, with the
   // exact early stop (see window_scores).
   thread_local std::vector<FeatureRef> refs;
-  thread_local std::vector<int> remaining_after;
-  size_t n_even = 0;
-  if (!parity && !use_full) n_even = feature_refs(p, s, lt, refs, remaining_after);
+  if (!parity && !use_full) feature_refs(p, l, layout, refs);
   for (const Window& w : windows) {
     const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
     if (!parity && !use_full) {
-      if (!window_scores(refs.data(), remaining_after.data(), refs.size(), n_even, lm.Gw, cx0, cy0, nx, ny, ls.needed,
-                         local))
+      if (!window_scores(refs.data(), layout.remaining_after.data(), refs.size(), layout.n_even, lm.Gw, cx0, cy0, nx,
+                         ny, ls.needed, local))
         continue;
     } else if (use_full) {
       local.resize(static_cast<size_t>(nx) * ny);
@@ -473,10 +453,9 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
   }
 }
 
-void emit_hits(const Settings& s, const TemplateSet& set, int template_id, const std::vector<Candidate>& cands,
+void emit_hits(const Settings& s, const LevelLayout& finest, int template_id, const std::vector<Candidate>& cands,
                std::vector<Hit>& out) {
-  LevelTemplates finest{&set, 0, s.modalities.size()};
-  const int n0 = num_features(finest), max0 = max_raw(s, finest);
+  const int n0 = static_cast<int>(finest.features.size()), max0 = finest.max_raw;
   for (const Candidate& c : cands) {
     const float similarity = s.opencv_parity ? (c.raw * 100.f) / (4 * n0)
                                              : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
@@ -487,16 +466,17 @@ void emit_hits(const Settings& s, const TemplateSet& set, int template_id, const
 // One template set: coarse candidates, then level by level to level 0. (Verifying all sets'
 // windows sorted by position, so that windows at the same place run one after another, was
 // tried: 1.5x slower; a set's windows share its 63 memories, which is the better locality.)
-void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, int template_id, float threshold,
-               std::vector<Hit>& out, std::vector<uint16_t>& acc) {
-  std::vector<Candidate> cands, refined;
-  std::vector<uint16_t> local;
-  coarse_candidates(p, s, set, threshold, cands, acc);
-  for (int l = static_cast<int>(s.T.size()) - 2; l >= 0 && !cands.empty(); --l) {
-    refine_level(p, s, set, l, threshold, cands, refined, local);
+void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, const std::vector<LevelLayout>& layout,
+               int template_id, float threshold, std::vector<Hit>& out, std::vector<uint16_t>& acc) {
+  thread_local std::vector<Candidate> cands, refined;
+  thread_local std::vector<uint16_t> local;
+  const int L = static_cast<int>(s.T.size());
+  coarse_candidates(p, s, set, layout[L - 1], threshold, cands, acc);
+  for (int l = L - 2; l >= 0 && !cands.empty(); --l) {
+    refine_level(p, s, set, layout[l], l, threshold, cands, refined, local);
     cands.swap(refined);
   }
-  emit_hits(s, set, template_id, cands, out);
+  emit_hits(s, layout[0], template_id, cands, out);
 }
 
 // Best first: similarity, then template id, then position (a total order on distinct hits).
@@ -562,8 +542,18 @@ int Detector::add_template(const std::string& class_id, const Frame& frame, cons
     set.has_pose = true;
     set.T_cam_obj = *pose;
   }
-  sets_.push_back(std::move(set));
+  add_loaded_set(std::move(set));
   return static_cast<int>(sets_.size()) - 1;
+}
+
+void Detector::add_loaded_set(TemplateSet set) {
+  layouts_.push_back(make_layout(settings_, set));
+  try {
+    sets_.push_back(std::move(set));
+  } catch (...) {
+    layouts_.pop_back();
+    throw;
+  }
 }
 
 std::vector<Match> Detector::match(const Frame& frame, float threshold, const std::vector<std::string>& class_ids,
@@ -581,7 +571,7 @@ std::vector<Match> Detector::match(const Frame& frame, float threshold, const st
   std::vector<std::vector<Hit>> per_thread(nt);
   std::vector<std::vector<uint16_t>> acc(nt);
   parallel_for_slots(static_cast<int>(ids.size()), nt, 8, [&](int slot, int k) {
-    match_one(p, settings_, sets_[ids[k]], ids[k], threshold, per_thread[slot], acc[slot]);
+    match_one(p, settings_, sets_[ids[k]], layouts_[ids[k]], ids[k], threshold, per_thread[slot], acc[slot]);
   });
   std::vector<Hit> all;
   for (const std::vector<Hit>& v : per_thread) all.insert(all.end(), v.begin(), v.end());

@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "linemod/layout.hpp"
 #include "linemod/types.hpp"
 
 namespace posemotion::linemod {
@@ -73,12 +74,13 @@ class Detector {
   void save(const std::string& path) const;
   static Detector load(const std::string& path);
 
-  // Internal, exposed for the format reader.
-  void add_loaded_set(TemplateSet set) { sets_.push_back(std::move(set)); }
+  // Internal, exposed for the format reader and the training engine: appends a trained set.
+  void add_loaded_set(TemplateSet set);
 
  private:
   Settings settings_;
   std::vector<TemplateSet> sets_;
+  std::vector<std::vector<LevelLayout>> layouts_;  // per set: make_layout(settings_, set)
 };
 
 // Throws std::invalid_argument naming the argument when the frame does not fit the settings

@@ -55,9 +55,9 @@ struct LinearMemory {
   // Rows of bytes per memory: Gh, or ceil(Gh / 2) when packed.
   int stored_rows() const { return packed ? (Gh + 1) / 2 : Gh; }
   size_t stored_cells() const { return static_cast<size_t>(Gw) * stored_rows(); }
-  const uint8_t* memory(int label, int k) const {
-    return data.data() + (static_cast<size_t>(label) * T * T + k) * stored_cells();
-  }
+  const uint8_t* memory(int label, int k) const { return memory(static_cast<size_t>(label) * T * T + k); }
+  // Memory number `index` = label * T * T + k.
+  const uint8_t* memory(size_t index) const { return data.data() + index * stored_cells(); }
   // Score of `label` at pixel (x, y), 0 outside.
   int at(int label, int x, int y) const {
     if (x < 0 || y < 0 || x >= Gw * T || y >= Gh * T) return 0;

@@ -6,6 +6,7 @@ set(COMPONENT_SOURCES
   quantize_color_names.cpp
   response.cpp
   window_scores.cpp
+  layout.cpp
   nms.cpp
   train.cpp
   detector.cpp
