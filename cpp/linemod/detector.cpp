@@ -199,10 +199,10 @@ int level_needed(const Settings& s, float threshold, int mx) {
 constexpr size_t kWindowRowCells = 16;
 
 // The level's features as pointers into its packed linear memories, in the layout's order.
-void feature_refs(const Prepared& p, int level, const LevelLayout& layout, std::vector<FeatureRef>& refs) {
-  refs.resize(layout.features.size());
-  for (size_t i = 0; i < refs.size(); ++i) {
-    const CellRef& c = layout.features[i];
+void feature_refs(const Prepared& p, int level, const CellRef* cells, size_t n, std::vector<FeatureRef>& refs) {
+  refs.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const CellRef& c = cells[i];
     refs[i] = {p.lm[level][c.modality].memory(c.memory) + c.dx, c.dy, c.max_score};
   }
 }
@@ -257,18 +257,16 @@ unsigned local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, 
 
 // Candidates of one template set at the coarsest level: every valid cell is scored; default
 // mode keeps the local maxima reaching the threshold, parity mode OpenCV's remapped threshold.
-void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& set, const LevelLayout& layout,
+void coarse_candidates(const Prepared& p, const Settings& s, const FeatureLayouts::Level& top, const CellRef* cells,
                        float threshold, std::vector<Candidate>& cands, std::vector<uint16_t>& acc) {
   cands.clear();
   const int L = static_cast<int>(s.T.size());
-  const size_t M = s.modalities.size();
   const bool parity = s.opencv_parity;
   // Coarsest level: every valid cell.
-  LevelTemplates top{&set, L - 1, M};
   const LinearMemory& lm0 = p.lm[L - 1][0];
   const int T = lm0.T;
-  const int ncx = valid_cells(p.W[L - 1], top.width(), T, lm0.Gw);
-  const int ncy = valid_cells(p.H[L - 1], top.height(), T, lm0.Gh);
+  const int ncx = valid_cells(p.W[L - 1], top.width, T, lm0.Gw);
+  const int ncy = valid_cells(p.H[L - 1], top.height, T, lm0.Gh);
   if (ncx <= 0 || ncy <= 0) return;
   const size_t run = static_cast<size_t>(ncy - 1) * lm0.Gw + ncx;
   // The score map sc = acc + kGuard, with kGuard zero cells before and 2 * kGuard after the
@@ -279,14 +277,14 @@ void coarse_candidates(const Prepared& p, const Settings& s, const TemplateSet& 
   std::fill(acc.begin() + kGuard + run, acc.end(), uint16_t{0});
   uint16_t* const sc = acc.data() + kGuard;
   thread_local std::vector<const uint8_t*> rows;
-  rows.resize(layout.features.size());
+  rows.resize(top.count);
   for (size_t i = 0; i < rows.size(); ++i) {
-    const CellRef& c = layout.features[i];
+    const CellRef& c = cells[i];
     const LinearMemory& lm = p.lm[L - 1][c.modality];
     rows[i] = lm.memory(c.memory) + static_cast<size_t>(c.dy) * lm.Gw + c.dx;
   }
   accumulate_features(sc, rows.data(), rows.size(), run, max_table_score(s));
-  const int n_top = static_cast<int>(layout.features.size()), max_top = layout.max_raw;
+  const int n_top = static_cast<int>(top.count), max_top = top.max_raw;
   // Parity: OpenCV remaps the percentage to [2n, 4n] at the coarsest level (strict >).
   const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
   const long Gw = lm0.Gw;
@@ -364,17 +362,17 @@ bool best_of_window(const Settings& s, const LevelScoring& ls, const Window& w, 
 }
 
 // Refinement of one template set's candidates from level l + 1 to level l into `refined`.
-void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, const LevelLayout& layout, int l,
-                  float threshold, const std::vector<Candidate>& cands, std::vector<Candidate>& refined,
-                  std::vector<uint16_t>& local) {
+void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, const FeatureLayouts::Level& layout,
+                  const CellRef* cells, int l, float threshold, const std::vector<Candidate>& cands,
+                  std::vector<Candidate>& refined, std::vector<uint16_t>& local) {
   refined.clear();
   const size_t M = s.modalities.size();
   const bool parity = s.opencv_parity;
-  LevelTemplates lt{&set, l, M};
+  LevelTemplates lt{&set, l, M};  // parity mode reads the features themselves (local_scores)
   const LinearMemory& lm = p.lm[l][0];
   const int Tl = lm.T, Tc = s.T[l + 1];
-  const int n = static_cast<int>(layout.features.size()), mx = layout.max_raw;
-  const int vx = valid_cells(p.W[l], lt.width(), Tl, lm.Gw), vy = valid_cells(p.H[l], lt.height(), Tl, lm.Gh);
+  const int n = static_cast<int>(layout.count), mx = layout.max_raw;
+  const int vx = valid_cells(p.W[l], layout.width, Tl, lm.Gw), vy = valid_cells(p.H[l], layout.height, Tl, lm.Gh);
   thread_local std::vector<Window> windows;
   windows.clear();
   const int Rw = (Tc + Tl - 1) / Tl + 1;  // +-Tc/2 coarse = +-Tc pixels here, in cells, rounded up
@@ -382,8 +380,8 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
     if (parity) {  // OpenCV: 16x16 cells around the upsampled position, clamped 8 cells in
       const int border = 8 * Tl;
       int x = std::max(c.x * 2 + 1, border), y = std::max(c.y * 2 + 1, border);
-      x = std::min(x, p.W[l] - lt.width() - border);
-      y = std::min(y, p.H[l] - lt.height() - border);
+      x = std::min(x, p.W[l] - layout.width - border);
+      y = std::min(y, p.H[l] - layout.height - border);
       windows.push_back({x / Tl - 8, y / Tl - 8, 16, 16});
     } else {
       const int ccx = (2 * c.x) / Tl, ccy = (2 * c.y) / Tl;
@@ -416,11 +414,11 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
     // since a feature's nibble alternates from row to row; only the vx valid cells of a row
     // are used.
     CV_Assert(lm.packed);
-    rows.resize(layout.features.size());
-    high_nibble.resize(layout.features.size());
+    rows.resize(layout.count);
+    high_nibble.resize(layout.count);
     for (int cy = ry0; cy < ry1; ++cy) {
       for (size_t i = 0; i < rows.size(); ++i) {
-        const CellRef& c = layout.features[i];
+        const CellRef& c = cells[i];
         const LinearMemory& lmm = p.lm[l][c.modality];
         const int row = cy + c.dy;
         rows[i] = lmm.memory(c.memory) + static_cast<size_t>(row / 2) * lmm.Gw + c.dx;
@@ -433,12 +431,12 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
   // Default mode, few windows: scores straight from the memories, window by window, with the
   // exact early stop (see window_scores).
   thread_local std::vector<FeatureRef> refs;
-  if (!parity && !use_full) feature_refs(p, l, layout, refs);
+  if (!parity && !use_full) feature_refs(p, l, cells, layout.count, refs);
   for (const Window& w : windows) {
     const int cx0 = w.cx0, cy0 = w.cy0, nx = w.nx, ny = w.ny;
     if (!parity && !use_full) {
-      if (!window_scores(refs.data(), layout.remaining_after.data(), refs.size(), layout.n_even, lm.Gw, cx0, cy0, nx,
-                         ny, ls.needed, local))
+      if (!window_scores(refs.data(), refs.size(), layout.n_even, layout.max_raw, lm.Gw, cx0, cy0, nx, ny, ls.needed,
+                         local))
         continue;
     } else if (use_full) {
       local.resize(static_cast<size_t>(nx) * ny);
@@ -453,9 +451,9 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
   }
 }
 
-void emit_hits(const Settings& s, const LevelLayout& finest, int template_id, const std::vector<Candidate>& cands,
-               std::vector<Hit>& out) {
-  const int n0 = static_cast<int>(finest.features.size()), max0 = finest.max_raw;
+void emit_hits(const Settings& s, const FeatureLayouts::Level& finest, int template_id,
+               const std::vector<Candidate>& cands, std::vector<Hit>& out) {
+  const int n0 = static_cast<int>(finest.count), max0 = finest.max_raw;
   for (const Candidate& c : cands) {
     const float similarity = s.opencv_parity ? (c.raw * 100.f) / (4 * n0)
                                              : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
@@ -466,17 +464,19 @@ void emit_hits(const Settings& s, const LevelLayout& finest, int template_id, co
 // One template set: coarse candidates, then level by level to level 0. (Verifying all sets'
 // windows sorted by position, so that windows at the same place run one after another, was
 // tried: 1.5x slower; a set's windows share its 63 memories, which is the better locality.)
-void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, const std::vector<LevelLayout>& layout,
+void match_one(const Prepared& p, const Settings& s, const TemplateSet& set, const FeatureLayouts& layouts,
                int template_id, float threshold, std::vector<Hit>& out, std::vector<uint16_t>& acc) {
   thread_local std::vector<Candidate> cands, refined;
   thread_local std::vector<uint16_t> local;
   const int L = static_cast<int>(s.T.size());
-  coarse_candidates(p, s, set, layout[L - 1], threshold, cands, acc);
+  const FeatureLayouts::Level& top = layouts.level(template_id, L - 1);
+  coarse_candidates(p, s, top, layouts.features(top), threshold, cands, acc);
   for (int l = L - 2; l >= 0 && !cands.empty(); --l) {
-    refine_level(p, s, set, layout[l], l, threshold, cands, refined, local);
+    const FeatureLayouts::Level& lv = layouts.level(template_id, l);
+    refine_level(p, s, set, lv, layouts.features(lv), l, threshold, cands, refined, local);
     cands.swap(refined);
   }
-  emit_hits(s, layout[0], template_id, cands, out);
+  emit_hits(s, layouts.level(template_id, 0), template_id, cands, out);
 }
 
 // Best first: similarity, then template id, then position (a total order on distinct hits).
@@ -547,11 +547,13 @@ int Detector::add_template(const std::string& class_id, const Frame& frame, cons
 }
 
 void Detector::add_loaded_set(TemplateSet set) {
-  layouts_.push_back(make_layout(settings_, set));
+  // Both or neither: layouts_.add changes nothing when it throws, and the set is appended
+  // first (an append that throws has no effect either).
+  sets_.push_back(std::move(set));
   try {
-    sets_.push_back(std::move(set));
+    layouts_.add(settings_, sets_.back());
   } catch (...) {
-    layouts_.pop_back();
+    sets_.pop_back();
     throw;
   }
 }
@@ -571,7 +573,7 @@ std::vector<Match> Detector::match(const Frame& frame, float threshold, const st
   std::vector<std::vector<Hit>> per_thread(nt);
   std::vector<std::vector<uint16_t>> acc(nt);
   parallel_for_slots(static_cast<int>(ids.size()), nt, 8, [&](int slot, int k) {
-    match_one(p, settings_, sets_[ids[k]], layouts_[ids[k]], ids[k], threshold, per_thread[slot], acc[slot]);
+    match_one(p, settings_, sets_[ids[k]], layouts_, ids[k], threshold, per_thread[slot], acc[slot]);
   });
   std::vector<Hit> all;
   for (const std::vector<Hit>& v : per_thread) all.insert(all.end(), v.begin(), v.end());

@@ -80,7 +80,7 @@ class Detector {
  private:
   Settings settings_;
   std::vector<TemplateSet> sets_;
-  std::vector<std::vector<LevelLayout>> layouts_;  // per set: make_layout(settings_, set)
+  FeatureLayouts layouts_;  // of every set, in the order of sets_
 };
 
 // Throws std::invalid_argument naming the argument when the frame does not fit the settings

@@ -9,11 +9,13 @@ namespace {
 
 // Packed memories, any window: one cell at a time (the path for wide windows and for
 // processors without AVX2).
-bool window_scores_plain(const FeatureRef* features, const int* remaining_after, size_t n, long Gw,
-                                int cx0, int cy0, int nx, int ny, int needed, std::vector<uint16_t>& scores) {
+bool window_scores_plain(const FeatureRef* features, size_t n, int max_total, long Gw, int cx0, int cy0, int nx,
+                         int ny, int needed, std::vector<uint16_t>& scores) {
   scores.assign(static_cast<size_t>(nx) * ny, 0);
+  int remaining = max_total;
   for (size_t i = 0; i < n; ++i) {
     const FeatureRef& f = features[i];
+    remaining -= f.max_score;
     for (int r = 0; r < ny; ++r) {
       const int row = cy0 + f.dy + r;
       const uint8_t* src = f.src + static_cast<long>(row >> 1) * Gw + cx0;
@@ -22,7 +24,7 @@ bool window_scores_plain(const FeatureRef* features, const int* remaining_after,
       for (int c = 0; c < nx; ++c) a[c] = static_cast<uint16_t>(a[c] + ((src[c] >> shift) & 15));
     }
     if (needed >= 0 && (i & 7) == 7 && i + 1 < n &&
-        *std::max_element(scores.begin(), scores.end()) + remaining_after[i] < needed)
+        *std::max_element(scores.begin(), scores.end()) + remaining < needed)
       return false;
   }
   return true;
@@ -76,10 +78,9 @@ __attribute__((target("avx2"), always_inline)) inline int best_packed(const __m2
 // Every 8 features (at most 8 x 15 = 120 per byte) the bytes are widened into 16-bit sums
 // (one 256-bit register per E and O), where the early stop looks.
 template <int NY>
-__attribute__((target("avx2"))) bool window_scores_avx2(const FeatureRef* features,
-                                                               const int* remaining_after, size_t n, size_t n_even,
-                                                               long Gw, int cx0, int cy0, int nx, int needed,
-                                                               std::vector<uint16_t>& scores) {
+__attribute__((target("avx2"))) bool window_scores_avx2(const FeatureRef* features, size_t n, size_t n_even,
+                                                        int max_total, long Gw, int cx0, int cy0, int nx, int needed,
+                                                        std::vector<uint16_t>& scores) {
   constexpr int NA = (NY + 1) / 2;  // memory rows an aligned feature needs
   constexpr int NB = NY / 2 + 1;    // and a shifted one
   constexpr int RA = (NA + 1) / 2, RB = (NB + 1) / 2;
@@ -105,11 +106,13 @@ __attribute__((target("avx2"))) bool window_scores_avx2(const FeatureRef* featur
       maskO[r] = _mm256_load_si256(reinterpret_cast<const __m256i*>(m));
     }
   }
+  int remaining = max_total;
   for (int group = 0; group < 2; ++group) {
     const size_t i0 = group == 0 ? 0 : n_even, i1 = group == 0 ? n_even : n;
     const bool shifted = ((cy0 + group) & 1) != 0;  // group 0: even dy, group 1: odd dy
     for (size_t i = i0; i < i1; ++i) {
       const FeatureRef& f = features[i];
+      remaining -= f.max_score;
       const uint8_t* p = f.src + static_cast<long>((cy0 + f.dy) >> 1) * Gw + cx0;
       if (!shifted) {
         for (int m = 0; m < RA; ++m) {
@@ -126,7 +129,7 @@ __attribute__((target("avx2"))) bool window_scores_avx2(const FeatureRef* featur
       }
       if ((i & 7) == 7) {
         widen_packed<R>(E, O, P, E16, O16);
-        if (needed >= 0 && i + 1 < n && best_packed<R>(E16, O16, maskE, maskO) + remaining_after[i] < needed)
+        if (needed >= 0 && i + 1 < n && best_packed<R>(E16, O16, maskE, maskO) + remaining < needed)
           return false;
       }
     }
@@ -152,20 +155,20 @@ bool has_avx2() {
 
 }  // namespace
 
-bool window_scores(const FeatureRef* features, const int* remaining_after, size_t n, size_t n_even,
-                          long Gw, int cx0, int cy0, int nx, int ny, int needed, std::vector<uint16_t>& scores) {
+bool window_scores(const FeatureRef* features, size_t n, size_t n_even, int max_total, long Gw, int cx0, int cy0,
+                   int nx, int ny, int needed, std::vector<uint16_t>& scores) {
   if (nx <= 8 && has_avx2()) switch (ny) {
-      case 1: return window_scores_avx2<1>(features, remaining_after, n, n_even, Gw, cx0, cy0, nx, needed, scores);
-      case 2: return window_scores_avx2<2>(features, remaining_after, n, n_even, Gw, cx0, cy0, nx, needed, scores);
-      case 3: return window_scores_avx2<3>(features, remaining_after, n, n_even, Gw, cx0, cy0, nx, needed, scores);
-      case 4: return window_scores_avx2<4>(features, remaining_after, n, n_even, Gw, cx0, cy0, nx, needed, scores);
-      case 5: return window_scores_avx2<5>(features, remaining_after, n, n_even, Gw, cx0, cy0, nx, needed, scores);
-      case 6: return window_scores_avx2<6>(features, remaining_after, n, n_even, Gw, cx0, cy0, nx, needed, scores);
-      case 7: return window_scores_avx2<7>(features, remaining_after, n, n_even, Gw, cx0, cy0, nx, needed, scores);
-      case 8: return window_scores_avx2<8>(features, remaining_after, n, n_even, Gw, cx0, cy0, nx, needed, scores);
+      case 1: return window_scores_avx2<1>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
+      case 2: return window_scores_avx2<2>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
+      case 3: return window_scores_avx2<3>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
+      case 4: return window_scores_avx2<4>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
+      case 5: return window_scores_avx2<5>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
+      case 6: return window_scores_avx2<6>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
+      case 7: return window_scores_avx2<7>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
+      case 8: return window_scores_avx2<8>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
       default: break;
     }
-  return window_scores_plain(features, remaining_after, n, Gw, cx0, cy0, nx, ny, needed, scores);
+  return window_scores_plain(features, n, max_total, Gw, cx0, cy0, nx, ny, needed, scores);
 }
 
 }  // namespace posemotion::linemod

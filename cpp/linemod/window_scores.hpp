@@ -24,13 +24,13 @@ struct FeatureRef {
 // `scores` (ny * nx, row-major). The features with an even `dy` come first (`n_even` of them),
 // then those with an odd one: in a window the first group then starts on one nibble and the
 // second on the other. Every 8 features the best cell so far plus the maxima of the features
-// still to come (`remaining_after[i]` = sum of max_score of features i+1..end) is compared
+// still to come (`max_total` = sum of every feature's max_score, minus those added) is compared
 // with `needed`: below it no cell can reach `needed`, the scan stops and returns false (the
 // result of such a window is never used; the scores of a window that passes do not depend on
 // the order of the features). needed < 0: no early stop.
 // Windows of at most 8 x 8 cells take an AVX2 path when the processor has it, others a plain
 // loop. Memories must be readable 8 bytes past every window row (LinearMemory pads its storage).
-bool window_scores(const FeatureRef* features, const int* remaining_after, size_t n, size_t n_even, long Gw, int cx0,
-                   int cy0, int nx, int ny, int needed, std::vector<uint16_t>& scores);
+bool window_scores(const FeatureRef* features, size_t n, size_t n_even, int max_total, long Gw, int cx0, int cy0,
+                   int nx, int ny, int needed, std::vector<uint16_t>& scores);
 
 }  // namespace posemotion::linemod

@@ -45,8 +45,7 @@ TEST(WindowScores, MatchesThePlainSumForEveryShape) {
               n_even += f.dy % 2 == 0;
               refs.push_back({mem.memory(f.label, 0) + f.dx, f.dy, 8});
             }
-            std::vector<int> remaining(refs.size());
-            for (size_t i = 0; i < refs.size(); ++i) remaining[i] = 8 * static_cast<int>(refs.size() - 1 - i);
+            const int max_total = 8 * n_features;
             // the window's last cell plus the largest offset (4, 4) is the last cell of the memory
             const int cx0 = Gw - 5 - nx;
             int cy0 = Gh - 5 - ny;
@@ -65,14 +64,14 @@ TEST(WindowScores, MatchesThePlainSumForEveryShape) {
                      std::to_string(n_features) + " features, Gh " + std::to_string(Gh);
             };
             std::vector<uint16_t> got;
-            ASSERT_TRUE(lm::window_scores(refs.data(), remaining.data(), refs.size(), n_even, Gw, cx0, cy0, nx, ny, -1, got));
+            ASSERT_TRUE(lm::window_scores(refs.data(), refs.size(), n_even, max_total, Gw, cx0, cy0, nx, ny, -1, got));
             EXPECT_EQ(got, expect) << label();
             // Early stop: a reachable threshold gives the same scores, an unreachable one stops
             // (once at least 8 features were added and more remain).
-            ASSERT_TRUE(lm::window_scores(refs.data(), remaining.data(), refs.size(), n_even, Gw, cx0, cy0, nx, ny, best, got));
+            ASSERT_TRUE(lm::window_scores(refs.data(), refs.size(), n_even, max_total, Gw, cx0, cy0, nx, ny, best, got));
             EXPECT_EQ(got, expect) << label();
             if (n_features > 8)
-              EXPECT_FALSE(lm::window_scores(refs.data(), remaining.data(), refs.size(), n_even, Gw, cx0, cy0, nx, ny,
+              EXPECT_FALSE(lm::window_scores(refs.data(), refs.size(), n_even, max_total, Gw, cx0, cy0, nx, ny,
                                              8 * n_features + 1, got))
                   << label();
           }
