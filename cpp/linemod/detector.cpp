@@ -203,7 +203,8 @@ void feature_refs(const Prepared& p, int level, const CellRef* cells, size_t n, 
   refs.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const CellRef& c = cells[i];
-    refs[i] = {p.lm[level][c.modality].memory(c.memory) + c.dx, c.dy, c.max_score};
+    const LinearMemory& lm = p.lm[level][c.modality];
+    refs[i] = {lm.memory(c.memory) + static_cast<size_t>(c.dy / 2) * lm.Gw + c.dx, c.max_score};
   }
 }
 

@@ -9,15 +9,16 @@ namespace {
 
 // Packed memories, any window: one cell at a time (the path for wide windows and for
 // processors without AVX2).
-bool window_scores_plain(const FeatureRef* features, size_t n, int max_total, long Gw, int cx0, int cy0, int nx,
-                         int ny, int needed, std::vector<uint16_t>& scores) {
+bool window_scores_plain(const FeatureRef* features, size_t n, size_t n_even, int max_total, long Gw, int cx0,
+                         int cy0, int nx, int ny, int needed, std::vector<uint16_t>& scores) {
   scores.assign(static_cast<size_t>(nx) * ny, 0);
   int remaining = max_total;
   for (size_t i = 0; i < n; ++i) {
     const FeatureRef& f = features[i];
     remaining -= f.max_score;
+    const int odd = i < n_even ? 0 : 1;  // the parity of the feature's dy
     for (int r = 0; r < ny; ++r) {
-      const int row = cy0 + f.dy + r;
+      const int row = cy0 + odd + r;  // memory row 2 * (dy / 2) + row, already in f.src
       const uint8_t* src = f.src + static_cast<long>(row >> 1) * Gw + cx0;
       const int shift = (row & 1) * 4;
       uint16_t* a = scores.data() + static_cast<size_t>(r) * nx;
@@ -67,25 +68,50 @@ __attribute__((target("avx2"), always_inline)) inline int best_packed(const __m2
   return 0xFFFF - (_mm_cvtsi128_si32(x) & 0xFFFF);
 }
 
-// Packed memories, windows of at most 8 x NY cells, AVX2. A feature whose first window row is
-// even ("aligned") finds window rows 2j and 2j + 1 in the low and high nibbles of memory row
-// q0 + j; one whose first row is odd ("shifted") finds rows 2j - 1 and 2j there. Two memory
-// rows are loaded into one 16-byte register (pairs 2m and 2m + 1), so the nibbles land in byte
-// accumulators holding two window rows each:
+// The byte sums of features [i0, i1) whose first window row is even ("aligned": window rows
+// 2j and 2j + 1 in the low and high nibbles of memory row j from p) or odd ("shifted": window
+// rows 2j - 1 and 2j there). Two memory rows go into one 16-byte register (rows 2m and 2m + 1),
+// so the nibbles land in byte accumulators holding two window rows each:
 //   E[m] rows 4m, 4m+2 (aligned low nibbles, shifted high nibbles),
 //   O[m] rows 4m+1, 4m+3 (aligned high nibbles),
-//   P[m] rows 4m-1, 4m+1 (shifted low nibbles; folded into O by a byte shift every 8 features).
-// Every 8 features (at most 8 x 15 = 120 per byte) the bytes are widened into 16-bit sums
-// (one 256-bit register per E and O), where the early stop looks.
+//   P[m] rows 4m-1, 4m+1 (shifted low nibbles; folded into O by widen_packed).
+// `offset` = the window's memory row (cy0 + parity) / 2 times Gw, plus cx0. Returns the sum of
+// the features' max_score.
+template <int NY, bool Shifted, int R>
+__attribute__((target("avx2"), always_inline)) inline int add_features(const FeatureRef* f, size_t i0, size_t i1,
+                                                                       long offset, long Gw, __m128i (&E)[R],
+                                                                       __m128i (&O)[R], __m128i (&P)[R + 1]) {
+  constexpr int rows = Shifted ? NY / 2 + 1 : (NY + 1) / 2;  // memory rows a feature needs
+  constexpr int regs = (rows + 1) / 2;
+  const __m128i nib = _mm_set1_epi8(0x0F);
+  int spent = 0;
+  for (size_t i = i0; i < i1; ++i) {
+    const uint8_t* p = f[i].src + offset;
+    spent += f[i].max_score;
+    for (int m = 0; m < regs; ++m) {
+      const __m128i v = load_pairs(p, Gw, m, rows);
+      const __m128i lo = _mm_and_si128(v, nib), hi = _mm_and_si128(_mm_srli_epi16(v, 4), nib);
+      if (Shifted) {
+        P[m] = _mm_add_epi8(P[m], lo);
+        E[m] = _mm_add_epi8(E[m], hi);
+      } else {
+        E[m] = _mm_add_epi8(E[m], lo);
+        O[m] = _mm_add_epi8(O[m], hi);
+      }
+    }
+  }
+  return spent;
+}
+
+// Packed memories, windows of at most 8 x NY cells, AVX2: features in chunks of 8 (at most
+// 8 x 15 = 120 per byte), after each chunk the bytes are widened into 16-bit sums (one 256-bit
+// register per E and O), where the early stop looks.
 template <int NY>
 __attribute__((target("avx2"))) bool window_scores_avx2(const FeatureRef* features, size_t n, size_t n_even,
                                                         int max_total, long Gw, int cx0, int cy0, int nx, int needed,
                                                         std::vector<uint16_t>& scores) {
-  constexpr int NA = (NY + 1) / 2;  // memory rows an aligned feature needs
-  constexpr int NB = NY / 2 + 1;    // and a shifted one
-  constexpr int RA = (NA + 1) / 2, RB = (NB + 1) / 2;
+  constexpr int RA = ((NY + 1) / 2 + 1) / 2, RB = (NY / 2 + 2) / 2;
   constexpr int R = RA > RB ? RA : RB;
-  const __m128i nib = _mm_set1_epi8(0x0F);
   __m128i E[R], O[R], P[R + 1];
   __m256i E16[R], O16[R];
   for (int m = 0; m < R; ++m) {
@@ -106,35 +132,24 @@ __attribute__((target("avx2"))) bool window_scores_avx2(const FeatureRef* featur
       maskO[r] = _mm256_load_si256(reinterpret_cast<const __m256i*>(m));
     }
   }
+  // Group g (dy of parity g) starts its window on memory row (cy0 + dy) / 2 = dy / 2 (in f.src)
+  // + (cy0 + g) / 2, on the nibble of (cy0 + g) & 1.
+  const long offset[2] = {static_cast<long>(cy0 >> 1) * Gw + cx0, static_cast<long>((cy0 + 1) >> 1) * Gw + cx0};
+  const bool shifted[2] = {(cy0 & 1) != 0, (cy0 & 1) == 0};
   int remaining = max_total;
-  for (int group = 0; group < 2; ++group) {
-    const size_t i0 = group == 0 ? 0 : n_even, i1 = group == 0 ? n_even : n;
-    const bool shifted = ((cy0 + group) & 1) != 0;  // group 0: even dy, group 1: odd dy
-    for (size_t i = i0; i < i1; ++i) {
-      const FeatureRef& f = features[i];
-      remaining -= f.max_score;
-      const uint8_t* p = f.src + static_cast<long>((cy0 + f.dy) >> 1) * Gw + cx0;
-      if (!shifted) {
-        for (int m = 0; m < RA; ++m) {
-          const __m128i v = load_pairs(p, Gw, m, NA);
-          E[m] = _mm_add_epi8(E[m], _mm_and_si128(v, nib));
-          O[m] = _mm_add_epi8(O[m], _mm_and_si128(_mm_srli_epi16(v, 4), nib));
-        }
-      } else {
-        for (int m = 0; m < RB; ++m) {
-          const __m128i v = load_pairs(p, Gw, m, NB);
-          P[m] = _mm_add_epi8(P[m], _mm_and_si128(v, nib));
-          E[m] = _mm_add_epi8(E[m], _mm_and_si128(_mm_srli_epi16(v, 4), nib));
-        }
-      }
-      if ((i & 7) == 7) {
-        widen_packed<R>(E, O, P, E16, O16);
-        if (needed >= 0 && i + 1 < n && best_packed<R>(E16, O16, maskE, maskO) + remaining < needed)
-          return false;
-      }
+  for (size_t i = 0; i < n;) {
+    const size_t end = std::min(n, (i | 7) + 1);  // the chunk ends at the next multiple of 8
+    while (i < end) {
+      const int g = i < n_even ? 0 : 1;
+      const size_t stop = g == 0 ? std::min(end, n_even) : end;
+      remaining -= shifted[g] ? add_features<NY, true, R>(features, i, stop, offset[g], Gw, E, O, P)
+                              : add_features<NY, false, R>(features, i, stop, offset[g], Gw, E, O, P);
+      i = stop;
     }
+    widen_packed<R>(E, O, P, E16, O16);
+    if (needed >= 0 && (end & 7) == 0 && end < n && best_packed<R>(E16, O16, maskE, maskO) + remaining < needed)
+      return false;
   }
-  widen_packed<R>(E, O, P, E16, O16);
   scores.resize(static_cast<size_t>(nx) * NY);
   alignas(32) uint16_t lanes[16];
   for (int r = 0; r < NY; ++r) {
@@ -168,7 +183,7 @@ bool window_scores(const FeatureRef* features, size_t n, size_t n_even, int max_
       case 8: return window_scores_avx2<8>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
       default: break;
     }
-  return window_scores_plain(features, n, max_total, Gw, cx0, cy0, nx, ny, needed, scores);
+  return window_scores_plain(features, n, n_even, max_total, Gw, cx0, cy0, nx, ny, needed, scores);
 }
 
 }  // namespace posemotion::linemod

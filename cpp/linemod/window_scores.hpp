@@ -11,12 +11,11 @@
 
 namespace posemotion::linemod {
 
-// One feature of a template at one level: `src` points at the feature's cell column in row 0 of
-// its packed memory (memory(label, k) + f.x / T), `dy` = f.y / T is its cell row offset,
-// `max_score` its table maximum.
+// One feature of a template at one level: `src` points at the feature's cell column in the
+// memory row holding its cell row offset dy (memory(label, k) + (dy / 2) * Gw + f.x / T);
+// whether dy is odd is told by the feature's place (see n_even). `max_score` is its table maximum.
 struct FeatureRef {
   const uint8_t* src;
-  int dy;
   int max_score;
 };
 

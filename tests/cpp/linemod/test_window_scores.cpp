@@ -43,7 +43,7 @@ TEST(WindowScores, MatchesThePlainSumForEveryShape) {
             std::vector<lm::FeatureRef> refs;
             for (const TestFeature& f : feats) {
               n_even += f.dy % 2 == 0;
-              refs.push_back({mem.memory(f.label, 0) + f.dx, f.dy, 8});
+              refs.push_back({mem.memory(f.label, 0) + (f.dy / 2) * Gw + f.dx, 8});
             }
             const int max_total = 8 * n_features;
             // the window's last cell plus the largest offset (4, 4) is the last cell of the memory
