@@ -98,38 +98,66 @@ __attribute__((target("avx2"))) void accumulate_avx2(uint16_t* acc, const uint8_
   for (; i < n; ++i) acc[i] = static_cast<uint16_t>(acc[i] + src[i]);
 }
 
-// Sums of `count` byte rows into 16-bit lanes: within a group of features whose largest
+// Sums of `count` rows of scores into 16-bit lanes: within a group of features whose largest
 // possible total fits a byte (`group` = 255 / max_value features) the sum is taken in bytes
 // (one load and one byte add per 32 cells and feature), then the group's sum is widened into
-// 16-bit accumulators kept in registers; exact, since no byte sum can exceed 255.
-void accumulate_features_scalar(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, size_t i) {
+// 16-bit accumulators kept in registers; exact, since no byte sum can exceed 255. The rows are
+// read through a policy: Bytes (one score per byte) or Nibbles (packed memories: the low or
+// the high nibble of every byte, chosen per row by a 16-bit shift by 0 or 4).
+struct Bytes {
+  const uint8_t* const* src;
+  unsigned at(size_t f, size_t i) const { return src[f][i]; }
+  __m128i sse2(size_t f, size_t i) const { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[f] + i)); }
+  __attribute__((target("avx2"), always_inline)) __m256i avx2(size_t f, size_t i) const {
+    return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src[f] + i));
+  }
+};
+
+struct Nibbles {
+  const uint8_t* const* src;
+  const uint8_t* high;  // 0 or 1 per row
+  unsigned at(size_t f, size_t i) const { return high[f] ? src[f][i] >> 4 : src[f][i] & 15u; }
+  __m128i sse2(size_t f, size_t i) const {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[f] + i));
+    return _mm_and_si128(_mm_srl_epi16(v, _mm_cvtsi32_si128(4 * high[f])), _mm_set1_epi8(0x0F));
+  }
+  __attribute__((target("avx2"), always_inline)) __m256i avx2(size_t f, size_t i) const {
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src[f] + i));
+    return _mm256_and_si256(_mm256_srl_epi16(v, _mm_cvtsi32_si128(4 * high[f])), _mm256_set1_epi8(0x0F));
+  }
+};
+
+template <class Rows>
+void accumulate_rows_scalar(uint16_t* acc, const Rows& rows, size_t count, size_t n, size_t i) {
   for (; i < n; ++i) {
     unsigned sum = 0;
-    for (size_t f = 0; f < count; ++f) sum += src[f][i];
+    for (size_t f = 0; f < count; ++f) sum += rows.at(f, i);
     acc[i] = static_cast<uint16_t>(sum);
   }
 }
 
-void accumulate_features_sse2(uint16_t* acc, const uint8_t* const* src, size_t count, size_t n, size_t group) {
+// Cells [i, n) (the AVX2 path hands over its last < 64 cells here).
+template <class Rows>
+void accumulate_rows_sse2(uint16_t* acc, const Rows& rows, size_t count, size_t n, size_t group, size_t i = 0) {
   const __m128i zero = _mm_setzero_si128();
-  size_t i = 0;
   for (; i + 16 <= n; i += 16) {
     __m128i lo = zero, hi = zero;
     for (size_t f0 = 0; f0 < count; f0 += group) {
       const size_t f1 = std::min(count, f0 + group);
       __m128i b = zero;
-      for (size_t f = f0; f < f1; ++f) b = _mm_add_epi8(b, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[f] + i)));
+      for (size_t f = f0; f < f1; ++f) b = _mm_add_epi8(b, rows.sse2(f, i));
       lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(b, zero));
       hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(b, zero));
     }
     _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i), lo);
     _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i + 8), hi);
   }
-  accumulate_features_scalar(acc, src, count, n, i);
+  accumulate_rows_scalar(acc, rows, count, n, i);
 }
 
-__attribute__((target("avx2"))) void accumulate_features_avx2(uint16_t* acc, const uint8_t* const* src, size_t count,
-                                                              size_t n, size_t group) {
+template <class Rows>
+__attribute__((target("avx2"))) void accumulate_rows_avx2(uint16_t* acc, const Rows& rows, size_t count, size_t n,
+                                                          size_t group) {
   size_t i = 0;
   for (; i + 64 <= n; i += 64) {  // two 32-cell blocks per pass over the features
     __m256i a0 = _mm256_setzero_si256(), a1 = a0, a2 = a0, a3 = a0;
@@ -137,9 +165,8 @@ __attribute__((target("avx2"))) void accumulate_features_avx2(uint16_t* acc, con
       const size_t f1 = std::min(count, f0 + group);
       __m256i b0 = _mm256_setzero_si256(), b1 = b0;
       for (size_t f = f0; f < f1; ++f) {
-        const uint8_t* p = src[f] + i;
-        b0 = _mm256_add_epi8(b0, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
-        b1 = _mm256_add_epi8(b1, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 32)));
+        b0 = _mm256_add_epi8(b0, rows.avx2(f, i));
+        b1 = _mm256_add_epi8(b1, rows.avx2(f, i + 32));
       }
       a0 = _mm256_add_epi16(a0, _mm256_cvtepu8_epi16(_mm256_castsi256_si128(b0)));
       a1 = _mm256_add_epi16(a1, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(b0, 1)));
@@ -151,88 +178,18 @@ __attribute__((target("avx2"))) void accumulate_features_avx2(uint16_t* acc, con
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 32), a2);
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 48), a3);
   }
-  if (i < n) {
-    // The rest (< 64 cells) by the SSE2 path on the shifted arrays.
-    thread_local std::vector<const uint8_t*> shifted;
-    shifted.resize(count);
-    for (size_t f = 0; f < count; ++f) shifted[f] = src[f] + i;
-    accumulate_features_sse2(acc + i, shifted.data(), count, n - i, group);
-  }
+  accumulate_rows_sse2(acc, rows, count, n, group, i);
 }
 
-// accumulate_features over packed memories: each row's bytes contribute the nibble selected by
-// high_nibble[f] (a 16-bit shift by 0 or 4, then the low nibble of every byte).
-void accumulate_nibbles_scalar(uint16_t* acc, const uint8_t* const* src, const uint8_t* high, size_t count, size_t n,
-                               size_t i) {
-  for (; i < n; ++i) {
-    unsigned sum = 0;
-    for (size_t f = 0; f < count; ++f) sum += high[f] ? src[f][i] >> 4 : src[f][i] & 15;
-    acc[i] = static_cast<uint16_t>(sum);
-  }
+template <class Rows>
+void accumulate_rows(uint16_t* acc, const Rows& rows, size_t count, size_t n, size_t group) {
+  static const bool avx2 = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  if (avx2) accumulate_rows_avx2(acc, rows, count, n, group);
+  else accumulate_rows_sse2(acc, rows, count, n, group);
 }
-
-void accumulate_nibbles_sse2(uint16_t* acc, const uint8_t* const* src, const uint8_t* high, size_t count, size_t n,
-                             size_t group) {
-  const __m128i zero = _mm_setzero_si128(), nib = _mm_set1_epi8(0x0F);
-  size_t i = 0;
-  for (; i + 16 <= n; i += 16) {
-    __m128i lo = zero, hi = zero;
-    for (size_t f0 = 0; f0 < count; f0 += group) {
-      const size_t f1 = std::min(count, f0 + group);
-      __m128i b = zero;
-      for (size_t f = f0; f < f1; ++f) {
-        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[f] + i));
-        b = _mm_add_epi8(b, _mm_and_si128(_mm_srl_epi16(v, _mm_cvtsi32_si128(4 * high[f])), nib));
-      }
-      lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(b, zero));
-      hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(b, zero));
-    }
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i), lo);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc + i + 8), hi);
-  }
-  accumulate_nibbles_scalar(acc, src, high, count, n, i);
-}
-
-__attribute__((target("avx2"))) void accumulate_nibbles_avx2(uint16_t* acc, const uint8_t* const* src,
-                                                             const uint8_t* high, size_t count, size_t n, size_t group) {
-  const __m256i nib = _mm256_set1_epi8(0x0F);
-  size_t i = 0;
-  for (; i + 32 <= n; i += 32) {
-    __m256i a0 = _mm256_setzero_si256(), a1 = a0;
-    for (size_t f0 = 0; f0 < count; f0 += group) {
-      const size_t f1 = std::min(count, f0 + group);
-      __m256i b = _mm256_setzero_si256();
-      for (size_t f = f0; f < f1; ++f) {
-        const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(src[f] + i));
-        b = _mm256_add_epi8(b, _mm256_and_si256(_mm256_srl_epi16(v, _mm_cvtsi32_si128(4 * high[f])), nib));
-      }
-      a0 = _mm256_add_epi16(a0, _mm256_cvtepu8_epi16(_mm256_castsi256_si128(b)));
-      a1 = _mm256_add_epi16(a1, _mm256_cvtepu8_epi16(_mm256_extracti128_si256(b, 1)));
-    }
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i), a0);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc + i + 16), a1);
-  }
-  if (i < n) {
-    thread_local std::vector<const uint8_t*> shifted;
-    shifted.resize(count);
-    for (size_t f = 0; f < count; ++f) shifted[f] = src[f] + i;
-    accumulate_nibbles_sse2(acc + i, shifted.data(), high, count, n - i, group);
-  }
-}
-
-using AccumulateNibblesFn = void (*)(uint16_t*, const uint8_t* const*, const uint8_t*, size_t, size_t, size_t);
-AccumulateNibblesFn pick_accumulate_nibbles() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") ? accumulate_nibbles_avx2 : accumulate_nibbles_sse2;
-}
-const AccumulateNibblesFn g_accumulate_nibbles = pick_accumulate_nibbles();
-
-using AccumulateFeaturesFn = void (*)(uint16_t*, const uint8_t* const*, size_t, size_t, size_t);
-AccumulateFeaturesFn pick_accumulate_features() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") ? accumulate_features_avx2 : accumulate_features_sse2;
-}
-const AccumulateFeaturesFn g_accumulate_features = pick_accumulate_features();
 
 using AccumulateFn = void (*)(uint16_t*, const uint8_t*, size_t);
 AccumulateFn pick_accumulate() {
@@ -562,7 +519,7 @@ void accumulate_features(uint16_t* acc, const uint8_t* const* src, size_t count,
     std::fill(acc, acc + n, uint16_t{0});
     return;
   }
-  g_accumulate_features(acc, src, count, n, static_cast<size_t>(255 / max_value));
+  accumulate_rows(acc, Bytes{src}, count, n, static_cast<size_t>(255 / max_value));
 }
 void accumulate_nibbles(uint16_t* acc, const uint8_t* const* src, const uint8_t* high_nibble, size_t count, size_t n,
                         int max_value) {
@@ -572,7 +529,7 @@ void accumulate_nibbles(uint16_t* acc, const uint8_t* const* src, const uint8_t*
     std::fill(acc, acc + n, uint16_t{0});
     return;
   }
-  g_accumulate_nibbles(acc, src, high_nibble, count, n, static_cast<size_t>(255 / max_value));
+  accumulate_rows(acc, Nibbles{src, high_nibble}, count, n, static_cast<size_t>(255 / max_value));
 }
 const char* accumulate_path() { return g_accumulate == accumulate_sse2 ? "sse2" : "avx2"; }
 
