@@ -1,4 +1,6 @@
 // Matching on real frames: any image size, borders, threads, NMS, score definition.
+#include <algorithm>
+#include <random>
 #include <set>
 
 #include "lm_test_util.hpp"
@@ -166,4 +168,48 @@ TEST(LinemodMatching, TooFewFeaturesIsAClearError) {
   EXPECT_TRUE(short_template);
   EXPECT_THROW(det.add_template("x", Frame{rgb, {}, std::nullopt}, cv::Mat::zeros(rgb.size(), CV_8U)),
                std::invalid_argument);
+}
+
+TEST(LinemodMatching, ManyCopiesScoreConsistently) {
+  // 150 copies of one textured patch on a black background: hundreds of coarse candidates, so
+  // the finer level scores them in one pass over the rows they cover (the band pass over the
+  // packed memories) instead of window by window. Every copy must be found, and every score
+  // must equal the definition (similarity at the match).
+  cv::Mat patch(28, 28, CV_8UC3);
+  std::mt19937 rng(9);
+  for (int r = 0; r < patch.rows; r += 7)
+    for (int c = 0; c < patch.cols; c += 7)
+      patch(cv::Rect(c, r, 7, 7)).setTo(cv::Scalar(rng() % 256, rng() % 256, rng() % 256));
+  cv::Mat rgb(480, 640, CV_8UC3, cv::Scalar(0, 0, 0));
+  std::vector<cv::Point> corners;
+  for (int y = 10; y + 28 < 470; y += 46)
+    for (int x = 10; x + 28 < 630; x += 42) {
+      patch.copyTo(rgb(cv::Rect(x, y, 28, 28)));
+      corners.push_back({x, y});
+    }
+  ASSERT_EQ(corners.size(), 150u);
+  cv::Mat mask(rgb.size(), CV_8U, cv::Scalar(0));
+  mask(cv::Rect(corners[0].x, corners[0].y, 28, 28)).setTo(255);
+  Detector det;
+  const int id = det.add_template("patch", Frame{rgb, {}, std::nullopt}, mask);
+  const TemplateSet& ts = det.template_set(id);
+  const Frame f{rgb, {}, std::nullopt};
+  const std::vector<Match> ms = det.match(f, 90.0f, {}, false);
+  for (const Match& m : ms) {
+    const Match s = det.similarity(m.template_id, f, m.x, m.y);
+    ASSERT_EQ(s.raw, m.raw) << "at " << m.x << "," << m.y;
+  }
+  const std::vector<Match> kept = det.match(f, 90.0f);
+  int found = 0;
+  for (const cv::Point& p : corners) {
+    const int ex = p.x + ts.offset_x - corners[0].x, ey = p.y + ts.offset_y - corners[0].y;
+    found += std::any_of(kept.begin(), kept.end(), [&](const Match& m) {
+      return std::abs(m.x - ex) <= 2 && std::abs(m.y - ey) <= 2 && m.similarity > 99.0f;
+    });
+  }
+  EXPECT_EQ(found, 150);
+  det.set_num_threads(2);
+  const std::vector<Match> ms2 = det.match(f, 90.0f, {}, false);
+  ASSERT_EQ(ms2.size(), ms.size());
+  for (size_t i = 0; i < ms.size(); ++i) EXPECT_TRUE(ms2[i].x == ms[i].x && ms2[i].y == ms[i].y && ms2[i].raw == ms[i].raw);
 }
