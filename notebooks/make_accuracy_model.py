@@ -33,7 +33,7 @@ cells = [
         "import matplotlib.pyplot as plt\n"
         "import posemotion as pm\n"
         "from posemotion import experiments as ex\n"
-        "FIG = Path('figures'); FIG.mkdir(exist_ok=True)\n"
+        "FIG = Path(os.environ.get('POSEMOTION_FIGURES_DIR', 'figures')); FIG.mkdir(exist_ok=True)\n"
         "ROOT = Path('..').resolve()\n"
         "N_TEST = int(os.environ.get('POSEMOTION_ACCURACY_TEST_VIEWS', '40'))\n"
         "mesh = pm.Mesh.load(ROOT / 'tests/data/lmo_sample/models/obj_000001.ply', scale=0.001)  # ape"),

@@ -24,7 +24,8 @@ cells = [
         "import matplotlib.pyplot as plt\n"
         "import posemotion as pm\n"
         "from posemotion.report_example import BOTTLE_POSES as P\n"
-        "FIG = Path('figures'); FIG.mkdir(exist_ok=True)\n"
+        "import os\n"
+        "FIG = Path(os.environ.get('POSEMOTION_FIGURES_DIR', 'figures')); FIG.mkdir(exist_ok=True)\n"
         "def limits(v=0.2, w=1.0, a=0.5, j=2.0, aw=2.0, jw=10.0):\n"
         "    return pm.MotionLimits(linear_velocity=v, linear_acceleration=a, linear_jerk=j,\n"
         "                           angular_velocity=w, angular_acceleration=aw, angular_jerk=jw)"),

@@ -38,7 +38,7 @@ cells = [
         "import matplotlib.pyplot as plt\n"
         "import posemotion as pm\n"
         "from posemotion import experiments as ex\n"
-        "FIG = Path('figures'); FIG.mkdir(exist_ok=True)\n"
+        "FIG = Path(os.environ.get('POSEMOTION_FIGURES_DIR', 'figures')); FIG.mkdir(exist_ok=True)\n"
         "ROOT = Path('..').resolve()\n"
         "OBS = int(os.environ.get('POSEMOTION_SIMILARITY_OBSERVATIONS', '100'))\n"
         "OBS_SMALL = max(5, OBS // 4)\n"
