@@ -219,13 +219,17 @@ unsigned cells_reaching(const uint16_t* s, int min_pass) {
   return static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(_mm_cmpgt_epi16(a, t), _mm_cmpgt_epi16(b, t))));
 }
 
-// Bit q set when cell q of the 16 cells c[0..15] (cells bx .. bx+15 of a row of the coarse
-// score map, row stride Gw, ncx valid cells per row) is a local maximum of its 3 x 3
-// neighbourhood: greater than the neighbours before it in raster order, at least equal to the
-// ones after it; neighbours outside the valid cells (left of 0, from ncx on, the rows above
-// the first and below the last: has_up, has_down) do not count. SSE2, unsigned 16-bit compares
-// via the sign-bit bias. c[-Gw-1 .. Gw+16] must be readable.
-unsigned local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, int bx, int ncx) {
+// Local maxima among the 16 cells c[0..15] (cells bx .. bx+15 of a row of the coarse score
+// map, row stride Gw, ncx valid cells per row), as bit masks: `strict` has bit q when cell q is
+// greater than its 3 x 3 neighbours before it in raster order and at least equal to the ones
+// after it; `plateau` when it is at least equal to all of them. Neighbours outside the valid
+// cells (left of 0, from ncx on, the rows above the first and below the last: has_up,
+// has_down) do not count. SSE2, unsigned 16-bit compares via the sign-bit bias.
+// c[-Gw-1 .. Gw+16] must be readable.
+struct MaxBits {
+  unsigned strict, plateau;
+};
+MaxBits local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, int bx, int ncx) {
   const __m128i bias = _mm_set1_epi16(static_cast<short>(0x8000));
   const __m128i ones = _mm_set1_epi16(-1);
   const auto at = [&](long offset) {
@@ -233,27 +237,34 @@ unsigned local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, 
   };
   const auto gt = [](__m128i a, __m128i b) { return _mm_cmpgt_epi16(a, b); };
   const auto ge = [&](__m128i a, __m128i b) { return _mm_xor_si128(_mm_cmpgt_epi16(b, a), ones); };
-  __m128i half[2];
+  __m128i strict[2], plateau[2];
   for (int h = 0; h < 2; ++h) {
     const long o = 8 * h;
     const __m128i cx = _mm_add_epi16(_mm_set1_epi16(static_cast<short>(bx + o)), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
     const __m128i no_left = _mm_cmpeq_epi16(cx, _mm_setzero_si128());                             // cx == 0
     const __m128i no_right = _mm_xor_si128(_mm_cmpgt_epi16(_mm_set1_epi16(static_cast<short>(ncx - 1)), cx), ones);  // cx + 1 >= ncx
     const __m128i v = at(o);
-    __m128i ok = _mm_and_si128(_mm_or_si128(gt(v, at(o - 1)), no_left), _mm_or_si128(ge(v, at(o + 1)), no_right));
+    // after: at least equal for both masks; before: greater (strict) or at least equal (plateau)
+    __m128i after = _mm_or_si128(ge(v, at(o + 1)), no_right);
+    __m128i before_gt = _mm_or_si128(gt(v, at(o - 1)), no_left);
+    __m128i before_ge = _mm_or_si128(ge(v, at(o - 1)), no_left);
     if (has_up) {
-      ok = _mm_and_si128(ok, _mm_or_si128(gt(v, at(o - Gw - 1)), no_left));
-      ok = _mm_and_si128(ok, gt(v, at(o - Gw)));
-      ok = _mm_and_si128(ok, _mm_or_si128(gt(v, at(o - Gw + 1)), no_right));
+      const __m128i ul = at(o - Gw - 1), u = at(o - Gw), ur = at(o - Gw + 1);
+      before_gt = _mm_and_si128(before_gt, _mm_and_si128(_mm_or_si128(gt(v, ul), no_left),
+                                                         _mm_and_si128(gt(v, u), _mm_or_si128(gt(v, ur), no_right))));
+      before_ge = _mm_and_si128(before_ge, _mm_and_si128(_mm_or_si128(ge(v, ul), no_left),
+                                                         _mm_and_si128(ge(v, u), _mm_or_si128(ge(v, ur), no_right))));
     }
     if (has_down) {
-      ok = _mm_and_si128(ok, _mm_or_si128(ge(v, at(o + Gw - 1)), no_left));
-      ok = _mm_and_si128(ok, ge(v, at(o + Gw)));
-      ok = _mm_and_si128(ok, _mm_or_si128(ge(v, at(o + Gw + 1)), no_right));
+      after = _mm_and_si128(after, _mm_or_si128(ge(v, at(o + Gw - 1)), no_left));
+      after = _mm_and_si128(after, ge(v, at(o + Gw)));
+      after = _mm_and_si128(after, _mm_or_si128(ge(v, at(o + Gw + 1)), no_right));
     }
-    half[h] = ok;
+    strict[h] = _mm_and_si128(after, before_gt);
+    plateau[h] = _mm_and_si128(after, before_ge);
   }
-  return static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(half[0], half[1])));
+  return {static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(strict[0], strict[1]))),
+          static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(plateau[0], plateau[1])))};
 }
 
 // Candidates of one template set at the coarsest level: every valid cell is scored; default
@@ -309,18 +320,39 @@ void coarse_candidates(const Prepared& p, const Settings& s, const FeatureLayout
   } else {
     // Cells reaching min_pass found 16 at a time (a bit mask per block), and of those the local
     // maxima of the coarse score map (also 16 at a time, local_max_bits): the refinement window
-    // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway. Ties: the
-    // first cell in raster order wins.
+    // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway. On a
+    // plateau (a maximum equal to a neighbour before it in raster order) a cell is kept unless
+    // an equal neighbour before it was kept: a plateau of any size (a periodic texture, a flat
+    // score over a uniform region) yields candidates at most 2 cells apart, so no part of it is
+    // lost, where keeping only its first cell would drop every match beyond that cell's window.
+    thread_local std::vector<uint8_t> kept;  // per cell of this row and the previous one
+    kept.assign(2 * static_cast<size_t>(ncx), 0);
     for (int cy = 0; cy < ncy; ++cy) {
       const uint16_t* row = sc + static_cast<size_t>(cy) * Gw;
+      uint8_t* kept_here = kept.data() + static_cast<size_t>(cy & 1) * ncx;
+      const uint8_t* kept_above = kept.data() + static_cast<size_t>((cy + 1) & 1) * ncx;
+      std::fill(kept_here, kept_here + ncx, uint8_t{0});
       for (int bx = 0; bx < ncx; bx += 16) {
-        unsigned bits = cells_reaching(row + bx, min_pass);
-        if (ncx - bx < 16) bits &= (1u << (ncx - bx)) - 1;
-        if (!bits) continue;
-        bits &= local_max_bits(row + bx, Gw, cy > 0, cy + 1 < ncy, bx, ncx);
+        unsigned reach = cells_reaching(row + bx, min_pass);
+        if (ncx - bx < 16) reach &= (1u << (ncx - bx)) - 1;
+        if (!reach) continue;
+        const MaxBits mb = local_max_bits(row + bx, Gw, cy > 0, cy + 1 < ncy, bx, ncx);
+        const unsigned strict = reach & mb.strict;
+        unsigned bits = reach & mb.plateau;  // strict maxima are plateau maxima too
         while (bits) {
-          const int cx = bx + __builtin_ctz(bits);
+          const int q = __builtin_ctz(bits);
           bits &= bits - 1;
+          const int cx = bx + q;
+          if (!((strict >> q) & 1)) {
+            // an equal neighbour before it (left, or the row above) that was kept covers it
+            const uint16_t v = row[cx];
+            bool covered = cx > 0 && kept_here[cx - 1] && row[cx - 1] == v;
+            if (cy > 0)
+              for (int dx = -1; dx <= 1 && !covered; ++dx)
+                covered = cx + dx >= 0 && cx + dx < ncx && kept_above[cx + dx] && row[cx + dx - Gw] == v;
+            if (covered) continue;
+          }
+          kept_here[cx] = 1;
           cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), row[cx]});
         }
       }

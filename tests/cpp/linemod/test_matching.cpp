@@ -213,3 +213,28 @@ TEST(LinemodMatching, ManyCopiesScoreConsistently) {
   ASSERT_EQ(ms2.size(), ms.size());
   for (size_t i = 0; i < ms.size(); ++i) EXPECT_TRUE(ms2[i].x == ms[i].x && ms2[i].y == ms[i].y && ms2[i].raw == ms[i].raw);
 }
+
+TEST(LinemodMatching, PeriodicTextureIsFoundEverywhere) {
+  // On a checkerboard the coarse score is one plateau over the whole image. Keeping only the
+  // first cell of a plateau (the plain local-maximum rule) found one match; every place of the
+  // pattern must be found, each scoring like similarity() there.
+  cv::Mat rgb(240, 320, CV_8UC3);
+  for (int r = 0; r < rgb.rows; ++r)
+    for (int c = 0; c < rgb.cols; ++c) {
+      const uint8_t v = static_cast<uint8_t>(((c / 12) + (r / 12)) % 2 == 0 ? 200 : 40);
+      rgb.at<cv::Vec3b>(r, c) = cv::Vec3b(v, static_cast<uint8_t>(255 - v), 90);
+    }
+  Detector det;
+  det.add_template("checker", Frame{rgb, {}, std::nullopt}, lmtest::ellipse_mask(rgb.size(), 150, 110, 30, 26));
+  const Frame f{rgb, {}, std::nullopt};
+  const std::vector<Match> ms = det.match(f, 90.0f);
+  ASSERT_FALSE(ms.empty());
+  const int w = ms[0].width, h = ms[0].height;
+  // the non-overlapping boxes that fit: NMS keeps about one per box area
+  const int expect = ((rgb.cols - 1) / w) * ((rgb.rows - 1) / h);
+  EXPECT_GE(static_cast<int>(ms.size()), expect) << "boxes of " << w << "x" << h;
+  for (const Match& m : ms) {
+    EXPECT_GE(m.similarity, 90.0f);
+    EXPECT_EQ(det.similarity(m.template_id, f, m.x, m.y).raw, m.raw) << "at " << m.x << "," << m.y;
+  }
+}
