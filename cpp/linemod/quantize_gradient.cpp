@@ -6,6 +6,7 @@
 #include <immintrin.h>
 #include <opencv2/imgproc.hpp>
 
+#include "geometry/cpu_features.hpp"
 #include "linemod/parallel.hpp"
 #include "linemod/quantize.hpp"
 #include "linemod/scratch.hpp"
@@ -117,11 +118,7 @@ __attribute__((target("avx2"))) void vote_row_avx2(const uint8_t* a, const uint8
   }
 }
 
-bool have_avx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-}
-const bool g_have_avx2 = have_avx2();
+const bool g_have_avx2 = geometry::cpu_has_avx2();
 
 }  // namespace
 

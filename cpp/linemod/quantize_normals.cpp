@@ -9,6 +9,7 @@
 #include <immintrin.h>
 #include <vector>
 
+#include "geometry/cpu_features.hpp"
 #include "linemod/quantize.hpp"
 
 namespace posemotion::linemod {
@@ -131,8 +132,7 @@ __attribute__((target("avx2"))) void label_row_avx2(const LabelRowArgs& a) {
 
 using LabelRowFn = void (*)(const LabelRowArgs&);
 LabelRowFn pick_label_row() {
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx2")) return label_row_avx2;
+  if (geometry::cpu_has_avx2()) return label_row_avx2;
   return [](const LabelRowArgs& a) { label_row_scalar(a, a.step); };
 }
 const LabelRowFn g_label_row = pick_label_row();

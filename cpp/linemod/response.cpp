@@ -1,5 +1,6 @@
 #include "linemod/response.hpp"
 
+#include "geometry/cpu_features.hpp"
 #include "linemod/parallel.hpp"
 #include "linemod/scratch.hpp"
 
@@ -183,18 +184,13 @@ __attribute__((target("avx2"))) void accumulate_rows_avx2(uint16_t* acc, const R
 
 template <class Rows>
 void accumulate_rows(uint16_t* acc, const Rows& rows, size_t count, size_t n, size_t group) {
-  static const bool avx2 = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
-  }();
-  if (avx2) accumulate_rows_avx2(acc, rows, count, n, group);
+  if (geometry::cpu_has_avx2()) accumulate_rows_avx2(acc, rows, count, n, group);
   else accumulate_rows_sse2(acc, rows, count, n, group);
 }
 
 using AccumulateFn = void (*)(uint16_t*, const uint8_t*, size_t);
 AccumulateFn pick_accumulate() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") ? accumulate_avx2 : accumulate_sse2;
+  return geometry::cpu_has_avx2() ? accumulate_avx2 : accumulate_sse2;
 }
 const AccumulateFn g_accumulate = pick_accumulate();
 
@@ -378,9 +374,8 @@ void respond_all_scalar(const uint16_t* s, size_t n, const NibbleTables* nt, int
 
 using RespondAllFn = void (*)(const uint16_t*, size_t, const NibbleTables*, int, uint8_t* const*);
 RespondAllFn pick_respond() {
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx2")) return respond_all_avx2;
-  return __builtin_cpu_supports("ssse3") ? respond_all_ssse3 : respond_all_scalar;
+  if (geometry::cpu_has_avx2()) return respond_all_avx2;
+  return geometry::cpu_has_ssse3() ? respond_all_ssse3 : respond_all_scalar;
 }
 const RespondAllFn g_respond = pick_respond();
 
@@ -444,8 +439,7 @@ __attribute__((target("avx2"))) void respond_pair_avx2(const uint16_t* s0, const
 
 using RespondPairFn = void (*)(const uint16_t*, const uint16_t*, size_t, const NibbleTables*, int, uint8_t* const*);
 RespondPairFn pick_respond_pair() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") ? respond_pair_avx2 : respond_pair_generic;
+  return geometry::cpu_has_avx2() ? respond_pair_avx2 : respond_pair_generic;
 }
 const RespondPairFn g_respond_pair = pick_respond_pair();
 

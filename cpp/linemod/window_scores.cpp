@@ -1,5 +1,6 @@
 #include "linemod/window_scores.hpp"
 
+#include "geometry/cpu_features.hpp"
 #include <algorithm>
 #include <emmintrin.h>
 #include <immintrin.h>
@@ -160,19 +161,11 @@ __attribute__((target("avx2"))) bool window_scores_avx2(const FeatureRef* featur
   return true;
 }
 
-bool has_avx2() {
-  static const bool yes = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
-  }();
-  return yes;
-}
-
 }  // namespace
 
 bool window_scores(const FeatureRef* features, size_t n, size_t n_even, int max_total, long Gw, int cx0, int cy0,
                    int nx, int ny, int needed, std::vector<uint16_t>& scores) {
-  if (nx <= 8 && has_avx2()) switch (ny) {
+  if (nx <= 8 && geometry::cpu_has_avx2()) switch (ny) {
       case 1: return window_scores_avx2<1>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
       case 2: return window_scores_avx2<2>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);
       case 3: return window_scores_avx2<3>(features, n, n_even, max_total, Gw, cx0, cy0, nx, needed, scores);

@@ -1,5 +1,7 @@
 #include "render/raster.hpp"
 
+#include "geometry/cpu_features.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -235,7 +237,7 @@ void raster_triangle_scalar(const ScreenVertex& A, const ScreenVertex& B, const 
 
 RasterFn raster_triangle_avx2() {
 #ifdef POSEMOTION_RASTER_X86
-  if (__builtin_cpu_supports("avx2")) return raster_avx2_impl;
+  if (geometry::cpu_has_avx2()) return raster_avx2_impl;
 #endif
   return nullptr;
 }
