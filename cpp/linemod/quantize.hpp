@@ -39,6 +39,21 @@ Quantized quantize_normals(const cv::Mat& depth_mm, double fx, double fy, double
 // black, gray, white by lightness. The mapping is tabulated once over RGB at 5 bits/channel.
 Quantized quantize_color_names(const cv::Mat& rgb, const Settings& s, bool training, cv::Mat* bits = nullptr);
 
+// Internal to the quantizers: the H x W CV_16U label image, written into *reuse (its buffer kept
+// when the size matches) when given, else newly allocated; all zero when `zero` (the
+// quantizers that label only some pixels).
+inline cv::Mat label_image(int H, int W, cv::Mat* reuse, bool zero) {
+  cv::Mat m;
+  if (reuse) {
+    reuse->create(H, W, CV_16U);
+    m = *reuse;
+  } else {
+    m.create(H, W, CV_16U);
+  }
+  if (zero) m.setTo(0);
+  return m;
+}
+
 // Names of the colour-name labels, index = label.
 const char* color_name(int label);
 

@@ -72,12 +72,7 @@ Quantized quantize_color_names(const cv::Mat& rgb, const Settings& s, bool train
   cv::Mat smoothed;
   cv::blur(rgb, smoothed, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);  // denoise
   Quantized out;
-  if (bits) {
-    bits->create(H, W, CV_16U);  // every pixel is written below
-    out.bits = *bits;
-  } else {
-    out.bits = cv::Mat(H, W, CV_16U);
-  }
+  out.bits = label_image(H, W, bits, false);  // every pixel is written below
   if (training) {
     out.strength = cv::Mat(H, W, CV_32F);
     out.angle = cv::Mat(H, W, CV_32F, cv::Scalar(0));

@@ -188,13 +188,7 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
   }
 
   Quantized out;
-  if (bits) {
-    bits->create(H, W, CV_16U);
-    bits->setTo(0);
-    out.bits = *bits;
-  } else {
-    out.bits = cv::Mat(H, W, CV_16U, cv::Scalar(0));
-  }
+  out.bits = label_image(H, W, bits, true);
   if (training) {
     out.strength = cv::Mat(H, W, CV_32F, cv::Scalar(0));
     out.angle = cv::Mat(H, W, CV_32F, cv::Scalar(0));

@@ -209,13 +209,7 @@ Quantized quantize_normals(const cv::Mat& depth, double fx, double fy, double cx
   const int H = depth.rows, W = depth.cols;
   constexpr int step = 2;
   Quantized out;
-  if (bits) {
-    bits->create(H, W, CV_16U);
-    bits->setTo(0);
-    out.bits = *bits;
-  } else {
-    out.bits = cv::Mat(H, W, CV_16U, cv::Scalar(0));
-  }
+  out.bits = label_image(H, W, bits, true);
   if (H <= 2 * step || W <= 2 * step) return out;
   const float cos_frontal = std::cos(20.0f * static_cast<float>(M_PI) / 180.0f);
   thread_local std::vector<double> u_minus_cx;
