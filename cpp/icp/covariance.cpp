@@ -6,7 +6,6 @@
 
 #include "icp/kdtree.hpp"
 #include "icp/point_ops.hpp"
-#include "icp/threads.hpp"
 
 namespace posemotion::icp {
 
@@ -41,19 +40,10 @@ Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, i
                                 std::to_string(points.rows()));
   if (tree.size() != points.rows())
     throw std::invalid_argument("tree: not built over these points");
-  const Eigen::Index n = points.rows();
-  Covariances out(static_cast<size_t>(n));
-  const int threads = resolve_threads(num_threads);
-#pragma omp parallel num_threads(threads)
-  {
-    std::vector<Eigen::Index> idx;
-    std::vector<double> d2;
-#pragma omp for schedule(static)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      tree.knn(points.row(i).transpose(), k, idx, d2);
-      out[static_cast<size_t>(i)] = regularize_plane(centred_scatter(points, idx), epsilon);
-    }
-  }
+  Covariances out(static_cast<size_t>(points.rows()));
+  for_each_neighbourhood_scatter(points, tree, k, num_threads, [&](Eigen::Index i, const Eigen::Matrix3d& C) {
+    out[static_cast<size_t>(i)] = regularize_plane(C, epsilon);
+  });
   return out;
 }
 

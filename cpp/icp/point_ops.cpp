@@ -76,6 +76,22 @@ Eigen::Matrix3d centred_scatter(const Points& points, const std::vector<Eigen::I
   return C;
 }
 
+void for_each_neighbourhood_scatter(const Points& points, const KdTree& tree, int k, int num_threads,
+                                    const std::function<void(Eigen::Index, const Eigen::Matrix3d&)>& fn) {
+  const Eigen::Index n = points.rows();
+  const int threads = resolve_threads(num_threads);
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<Eigen::Index> idx;
+    std::vector<double> d2;
+#pragma omp for schedule(static)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      tree.knn(points.row(i).transpose(), k, idx, d2);
+      fn(i, centred_scatter(points, idx));
+    }
+  }
+}
+
 Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& viewpoint,
                             int num_threads) {
   if (k < 3) throw std::invalid_argument("k: need at least 3 neighbours for a plane, got " +
@@ -87,29 +103,18 @@ Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& 
   if (!viewpoint.allFinite()) throw std::invalid_argument("viewpoint: must be finite");
   const KdTree tree(points);
   Points normals(points.rows(), 3);
-  const Eigen::Index n = points.rows();
-  const int threads = resolve_threads(num_threads);
-#pragma omp parallel num_threads(threads)
-  {
-    std::vector<Eigen::Index> idx;
-    std::vector<double> d2;
-#pragma omp for schedule(static)
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const Eigen::Vector3d p = points.row(i).transpose();
-      tree.knn(p, k, idx, d2);
-      const Eigen::Matrix3d C = centred_scatter(points, idx);
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-      es.computeDirect(C);
-      Eigen::Vector3d nrm = es.eigenvectors().col(0);  // smallest eigenvalue first
-      if (!nrm.allFinite() || nrm.norm() < 0.5) {
-        nrm = Eigen::Vector3d(kNaN, kNaN, kNaN);
-      } else {
-        nrm.normalize();
-        orient_towards(nrm, p, viewpoint);
-      }
-      normals.row(i) = nrm.transpose();
+  for_each_neighbourhood_scatter(points, tree, k, num_threads, [&](Eigen::Index i, const Eigen::Matrix3d& C) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+    es.computeDirect(C);
+    Eigen::Vector3d nrm = es.eigenvectors().col(0);  // smallest eigenvalue first
+    if (!nrm.allFinite() || nrm.norm() < 0.5) {
+      nrm = Eigen::Vector3d(kNaN, kNaN, kNaN);
+    } else {
+      nrm.normalize();
+      orient_towards(nrm, points.row(i).transpose(), viewpoint);
     }
-  }
+    normals.row(i) = nrm.transpose();
+  });
   return normals;
 }
 

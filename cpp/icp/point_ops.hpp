@@ -4,6 +4,7 @@
 // downsampling. All distances in metres; K is the 3x3 pinhole matrix
 // [fx 0 cx; 0 fy cy; 0 0 1] of the depth camera.
 #include <Eigen/Core>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -25,6 +26,13 @@ Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double de
 // (two passes: the mean first, so no cancellation). The PCA behind both the k-NN normals and
 // the GICP covariances.
 Eigen::Matrix3d centred_scatter(const Points& points, const std::vector<Eigen::Index>& idx);
+
+class KdTree;
+// fn(i, centred scatter of the k nearest neighbours of point i) for every point, the points
+// split over num_threads threads (OpenMP, 0 = all); `tree` is built over `points`. The loop
+// shared by the k-NN normals and the GICP covariances.
+void for_each_neighbourhood_scatter(const Points& points, const KdTree& tree, int k, int num_threads,
+                                    const std::function<void(Eigen::Index, const Eigen::Matrix3d&)>& fn);
 
 // Unit normals by PCA of the k nearest neighbours of every point (the eigenvector of
 // the smallest covariance eigenvalue), flipped to face `viewpoint`.
