@@ -432,9 +432,11 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
     ry1 = std::max(ry1, w.cy0 + w.ny);
   }
   const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
-  // Cost model (measured with callgrind on the benchmark's templates): a window row costs one
-  // 8-byte load and add per feature, the band one 32-cell AVX2 step per feature but it streams
-  // whole memories through the cache, so a window row is worth about kWindowRowCells band cells.
+  // Cost model (measured with callgrind on the benchmark's templates, with the unpacked
+  // memories of the second round; not re-measured since packing, which halved the window
+  // loads): a window row costs one 8-byte load and add per feature, the band one 32-cell AVX2
+  // step per feature but it streams whole memories through the cache, so a window row is worth
+  // about kWindowRowCells band cells. Either way the scores are the same.
   size_t window_rows = 0;
   for (const Window& w : windows) window_rows += static_cast<size_t>(w.ny) * ((w.nx + 7) / 8);
   const bool use_full = band_run > 0 && window_rows * kWindowRowCells > band_run;
