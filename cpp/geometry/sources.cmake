@@ -1,5 +1,6 @@
 # Sources of the geometry component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
+  camera.cpp
   rigid.cpp
   se3.cpp
 )

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "geometry/camera.hpp"
 #include "icp/kdtree.hpp"
 #include "icp/threads.hpp"
 
@@ -18,14 +19,6 @@ void orient_towards(Eigen::Vector3d& n, const Eigen::Vector3d& p, const Eigen::V
 }
 }  // namespace
 
-void require_intrinsics(const Eigen::Matrix3d& K, const std::string& name) {
-  if (!K.allFinite()) throw std::invalid_argument(name + ": entries must be finite");
-  if (!(K(0, 0) > 0.0) || !(K(1, 1) > 0.0))
-    throw std::invalid_argument(name + ": focal lengths K[0,0] and K[1,1] must be positive");
-  if (K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0)
-    throw std::invalid_argument(name + ": expected [[fx, s, cx], [0, fy, cy], [0, 0, 1]]");
-}
-
 Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
                        bool organized) {
   if (depth.empty() || depth.dims != 2 || depth.channels() != 1 ||
@@ -33,7 +26,7 @@ Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double de
     throw std::invalid_argument("depth: expected a non-empty HxW uint16 (scaled by depth_scale) or "
                                 "float32 (metres) image");
   }
-  require_intrinsics(K);
+  geometry::validate_intrinsics(K, "K");
   if (!std::isfinite(depth_scale) || depth_scale <= 0.0)
     throw std::invalid_argument("depth_scale: must be a positive finite number of metres per unit");
   const int H = depth.rows, W = depth.cols;

@@ -12,9 +12,6 @@
 
 namespace posemotion::icp {
 
-// Checks K (finite, fx, fy > 0, zero skew entries below the diagonal, last row 0 0 1).
-void require_intrinsics(const Eigen::Matrix3d& K, const std::string& name = "K");
-
 // Back-projects depth (CV_16U scaled by depth_scale to metres, or CV_32F already in
 // metres, depth_scale ignored) through K: x = (u - cx) z / fx, y = (v - cy) z / fy.
 // Invalid depth (0 or NaN/inf) is dropped; with organized = true every pixel gives a

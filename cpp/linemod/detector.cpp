@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "geometry/camera.hpp"
 #include "geometry/rigid.hpp"
 #include "linemod/nms.hpp"
 #include "linemod/parallel.hpp"
@@ -542,12 +543,7 @@ void validate_frame(const Frame& f, const Settings& s, const cv::Mat* mask) {
     if (f.depth.empty()) throw std::invalid_argument("depth: required by the depth_normal modality");
     if (!f.K) throw std::invalid_argument("K: required by the depth_normal modality");
   }
-  if (f.K) {
-    const Eigen::Matrix3d& K = *f.K;
-    if (!K.allFinite()) throw std::invalid_argument("K: non-finite entries");
-    if (!(K(0, 0) > 0.0) || !(K(1, 1) > 0.0)) throw std::invalid_argument("K: focal lengths must be positive");
-    if (K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) throw std::invalid_argument("K: last row must be [0 0 1]");
-  }
+  if (f.K) geometry::validate_intrinsics(*f.K, "K");
   if (mask) {
     if (mask->empty() || mask->type() != CV_8UC1)
       throw std::invalid_argument("mask: expected an HxW uint8 or bool image, got " + shape_of(*mask));

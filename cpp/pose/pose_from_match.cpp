@@ -6,19 +6,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/camera.hpp"
 #include "geometry/rigid.hpp"
 
 namespace posemotion::pose {
-
-void validate_intrinsics(const Eigen::Matrix3d& K, const char* name) {
-  if (!K.allFinite()) throw std::invalid_argument(std::string(name) + ": intrinsics contain NaN or infinity");
-  if (!(K(0, 0) > 0.0 && K(1, 1) > 0.0)) {
-    throw std::invalid_argument(std::string(name) + ": focal lengths fx, fy must be positive");
-  }
-  if (K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || K(2, 2) != 1.0) {
-    throw std::invalid_argument(std::string(name) + ": expected an upper-triangular camera matrix with K[2,2] = 1");
-  }
-}
 
 OriginDepth depth_from_features(const std::vector<double>& scene_depth_mm,
                                 const std::vector<double>& template_feature_depth_mm,
@@ -81,8 +72,8 @@ Eigen::Vector2d origin_pixel_from_match(const TemplateView& view, double x, doub
 
 Eigen::Matrix4d pose_from_match(const TemplateView& view, double x, double y, const Eigen::Matrix3d& K_scene,
                                 double roll, const Eigen::Vector2d& pivot_px, double z_origin) {
-  validate_intrinsics(view.K, "template K");
-  validate_intrinsics(K_scene, "K");
+  geometry::validate_intrinsics(view.K, "template K");
+  geometry::validate_intrinsics(K_scene, "K");
   const Eigen::Matrix4d T_t = geometry::validate_rigid(view.T_cam_obj, "T_cam_obj");
   if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(roll)) {
     throw std::invalid_argument("match: x, y and roll must be finite");

@@ -54,7 +54,4 @@ Eigen::Vector2d origin_pixel_from_match(const TemplateView& view, double x, doub
 // Minimal rotation turning direction a onto direction b (both non-zero).
 Eigen::Matrix3d rotation_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
-// Checks K: finite, fx, fy > 0, last row [0 0 1]. Throws std::invalid_argument("<name>: ...").
-void validate_intrinsics(const Eigen::Matrix3d& K, const char* name = "K");
-
 }  // namespace posemotion::pose

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "geometry/camera.hpp"
 #include "geometry/parallel_for.hpp"
 #include "geometry/rigid.hpp"
 #include "render/raster.hpp"
@@ -245,10 +246,9 @@ void validate_options(const RenderOptions& o) {
 }
 
 void validate_intrinsics(const Intrinsics& K) {
-  if (!(K.fx > 0.0) || !(K.fy > 0.0) || !std::isfinite(K.fx) || !std::isfinite(K.fy) ||
-      !std::isfinite(K.cx) || !std::isfinite(K.cy) || !std::isfinite(K.skew)) {
-    throw std::invalid_argument("K: focal lengths must be positive and all entries finite");
-  }
+  Eigen::Matrix3d M;
+  M << K.fx, K.skew, K.cx, 0.0, K.fy, K.cy, 0.0, 0.0, 1.0;
+  geometry::validate_intrinsics(M, "K");
 }
 
 int64_t RenderResult::pixel_count() const {

@@ -51,7 +51,8 @@ struct RenderOptions {
 
 // Throws std::invalid_argument("size: ..." / "znear: ...") for bad options.
 void validate_options(const RenderOptions& options);
-// Throws std::invalid_argument("K: ...") for non-positive focal lengths or non-finite entries.
+// Throws std::invalid_argument("K: ...") for non-positive focal lengths or non-finite entries
+// (geometry::validate_intrinsics on the matrix of K).
 void validate_intrinsics(const Intrinsics& K);
 
 struct RenderResult {
