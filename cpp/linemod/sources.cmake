@@ -9,6 +9,7 @@ set(COMPONENT_SOURCES
   layout.cpp
   nms.cpp
   train.cpp
+  search.cpp
   detector.cpp
   serialize.cpp
 )
