@@ -13,6 +13,18 @@
 #include <fstream>
 
 namespace posemotion::io {
+#ifdef POSEMOTION_WITH_PCL
+namespace {
+// The fields of PointT in blob (pcl::fromPCLPointCloud2), one row of `out` per point.
+template <typename PointT, typename Matrix, typename Row>
+void copy_rows(const pcl::PCLPointCloud2& blob, Matrix& out, Row row) {
+  pcl::PointCloud<PointT> cloud;
+  pcl::fromPCLPointCloud2(blob, cloud);
+  out.resize(static_cast<Eigen::Index>(cloud.size()), 3);
+  for (size_t i = 0; i < cloud.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = row(cloud[i]);
+}
+}  // namespace
+#endif
 
 PointCloudData read_pcd_points(const std::string& path) {
   if (!std::ifstream(path).good()) throw std::invalid_argument(path + ": cannot open file");
@@ -37,31 +49,17 @@ PointCloudData read_pcd_points(const std::string& path) {
   if (!has("x") || !has("y") || !has("z"))
     throw std::invalid_argument(path + ": PCD file lacks x, y or z fields");
   PointCloudData out;
-  pcl::PointCloud<pcl::PointXYZ> xyz;
-  pcl::fromPCLPointCloud2(blob, xyz);
-  const auto n = static_cast<Eigen::Index>(xyz.size());
-  out.points.resize(n, 3);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const auto& p = xyz[static_cast<size_t>(i)];
-    out.points.row(i) << p.x, p.y, p.z;
-  }
+  // x, y, z always; normals and colours when the file has those fields.
+  copy_rows<pcl::PointXYZ>(blob, out.points, [](const pcl::PointXYZ& p) { return Eigen::RowVector3d(p.x, p.y, p.z); });
   if (has("normal_x") && has("normal_y") && has("normal_z")) {
-    pcl::PointCloud<pcl::Normal> nrm;
-    pcl::fromPCLPointCloud2(blob, nrm);
-    out.normals.resize(n, 3);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto& q = nrm[static_cast<size_t>(i)];
-      out.normals.row(i) << q.normal_x, q.normal_y, q.normal_z;
-    }
+    copy_rows<pcl::Normal>(blob, out.normals, [](const pcl::Normal& q) {
+      return Eigen::RowVector3d(q.normal_x, q.normal_y, q.normal_z);
+    });
   }
   if (has("rgb") || has("rgba")) {
-    pcl::PointCloud<pcl::PointXYZRGB> col;
-    pcl::fromPCLPointCloud2(blob, col);
-    out.colors.resize(n, 3);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto& c = col[static_cast<size_t>(i)];
-      out.colors.row(i) << c.r, c.g, c.b;
-    }
+    copy_rows<pcl::PointXYZRGB>(blob, out.colors, [](const pcl::PointXYZRGB& c) {
+      return Eigen::Matrix<uint8_t, 1, 3>(c.r, c.g, c.b);
+    });
   }
   out.width = static_cast<int>(blob.width);
   out.height = static_cast<int>(blob.height);
