@@ -1,6 +1,5 @@
-// Bindings of the icp component (cpp/icp) and of the point-set readers of cpp/io
-// (io/point_cloud.hpp; bound here so bind_io.cpp stays with the mesh readers).
-// Thin: convert and validate arrays, release the GIL, call the core.
+// Bindings of the icp component (cpp/icp). Thin: convert and validate arrays, release the
+// GIL, call the core.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -13,7 +12,6 @@
 #include "icp/covariance.hpp"
 #include "icp/icp.hpp"
 #include "icp/point_ops.hpp"
-#include "io/point_cloud.hpp"
 
 namespace py = pybind11;
 
@@ -23,52 +21,11 @@ namespace {
 using icp::Points;
 using RowMatrix4d = Eigen::Matrix<double, 4, 4, Eigen::RowMajor>;
 
-std::string shape_of(const py::array& a) {
-  std::ostringstream s;
-  s << "(";
-  for (py::ssize_t d = 0; d < a.ndim(); ++d) s << (d ? ", " : "") << a.shape(d);
-  s << (a.ndim() == 1 ? ",)" : ")") << " " << py::str(a.dtype()).cast<std::string>();
-  return s.str();
-}
-
-py::array as_numeric_array(const py::object& obj, const std::string& name) {
-  py::array a = py::array::ensure(obj);
-  if (!a) throw std::invalid_argument(name + ": expected an array-like of numbers");
-  const char kind = a.dtype().kind();
-  if (kind != 'f' && kind != 'i' && kind != 'u')
-    throw std::invalid_argument(name + ": expected a numeric array, got dtype " +
-                                py::str(a.dtype()).cast<std::string>());
-  return a;
-}
-
-Points to_points(const py::object& obj, const std::string& name) {
-  py::array a = as_numeric_array(obj, name);
-  if (a.ndim() != 2 || a.shape(1) != 3)
-    throw std::invalid_argument(name + ": expected an (N, 3) array, got " + shape_of(a));
-  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  Points P(static_cast<Eigen::Index>(d.shape(0)), 3);
-  if (P.rows() > 0) std::memcpy(P.data(), d.data(), sizeof(double) * static_cast<size_t>(P.size()));
-  return P;
-}
-
-template <int R, int C>
-Eigen::Matrix<double, R, C> to_matrix(const py::object& obj, const std::string& name) {
-  py::array a = as_numeric_array(obj, name);
-  if (a.ndim() != 2 || a.shape(0) != R || a.shape(1) != C)
-    throw std::invalid_argument(name + ": expected a " + std::to_string(R) + "x" +
-                                std::to_string(C) + " matrix, got " + shape_of(a));
-  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  Eigen::Matrix<double, R, C> M;
-  for (int r = 0; r < R; ++r)
-    for (int c = 0; c < C; ++c) M(r, c) = d.at(r, c);
-  return M;
-}
-
 // HxW uint16 (scaled by depth_scale) or float32 (metres) depth image, copied into a cv::Mat.
 cv::Mat to_depth(const py::object& obj) {
   py::array a = as_numeric_array(obj, "depth");
   if (a.ndim() != 2 || a.shape(0) == 0 || a.shape(1) == 0)
-    throw std::invalid_argument("depth: expected a non-empty HxW image, got " + shape_of(a));
+    throw std::invalid_argument("depth: expected a non-empty HxW image, got " + describe(a));
   const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
   if (a.dtype().is(py::dtype::of<uint16_t>())) {
     auto d = py::array_t<uint16_t, py::array::c_style>::ensure(a);
@@ -79,29 +36,30 @@ cv::Mat to_depth(const py::object& obj) {
     return cv::Mat(H, W, CV_32F, const_cast<float*>(d.data())).clone();
   }
   throw std::invalid_argument("depth: expected dtype uint16 (millimetres, scaled by depth_scale) "
-                              "or float32 (metres), got " + shape_of(a));
+                              "or float32 (metres), got " + describe(a));
 }
 
 std::optional<Points> optional_normals(const py::object& obj, const std::string& name) {
   if (obj.is_none()) return std::nullopt;
-  return to_points(obj, name);
+  return rows_of<3>(obj, name);
 }
 
 icp::IcpMethod parse_method(const std::string& m) {
-  if (m == "point_to_point") return icp::IcpMethod::kPointToPoint;
-  if (m == "point_to_plane") return icp::IcpMethod::kPointToPlane;
-  if (m == "symmetric") return icp::IcpMethod::kSymmetric;
-  if (m == "gicp") return icp::IcpMethod::kGicp;
-  throw std::invalid_argument("method: expected 'point_to_point', 'point_to_plane', "
-                              "'symmetric' or 'gicp', got '" + m + "'");
+  using icp::IcpMethod;
+  return parse_choice<IcpMethod>(m, "method",
+                                 {{"point_to_point", IcpMethod::kPointToPoint},
+                                  {"point_to_plane", IcpMethod::kPointToPlane},
+                                  {"symmetric", IcpMethod::kSymmetric},
+                                  {"gicp", IcpMethod::kGicp}});
 }
 
 icp::RobustKernel parse_kernel(const std::string& k) {
-  if (k == "none") return icp::RobustKernel::kNone;
-  if (k == "huber") return icp::RobustKernel::kHuber;
-  if (k == "tukey") return icp::RobustKernel::kTukey;
-  if (k == "cauchy") return icp::RobustKernel::kCauchy;
-  throw std::invalid_argument("kernel: expected 'none', 'huber', 'tukey' or 'cauchy', got '" + k + "'");
+  using icp::RobustKernel;
+  return parse_choice<RobustKernel>(k, "kernel",
+                                    {{"none", RobustKernel::kNone},
+                                     {"huber", RobustKernel::kHuber},
+                                     {"tukey", RobustKernel::kTukey},
+                                     {"cauchy", RobustKernel::kCauchy}});
 }
 
 icp::IcpOptions make_options(const std::string& method, int max_iterations, double max_distance,
@@ -132,7 +90,7 @@ icp::IcpOptions make_options(const std::string& method, int max_iterations, doub
 icp::Covariances to_covariances(const py::object& obj, const std::string& name) {
   py::array a = as_numeric_array(obj, name);
   if (a.ndim() != 3 || a.shape(1) != 3 || a.shape(2) != 3)
-    throw std::invalid_argument(name + ": expected an (N, 3, 3) array, got " + shape_of(a));
+    throw std::invalid_argument(name + ": expected an (N, 3, 3) array, got " + describe(a));
   auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
   icp::Covariances C(static_cast<size_t>(d.shape(0)));
   const double* p = d.data();
@@ -154,11 +112,6 @@ py::array_t<double> covariances_to_array(const icp::Covariances& C) {
     out_i = C[i];
   }
   return out;
-}
-
-py::object matrix_or_none(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& M) {
-  if (M.rows() == 0) return py::none();
-  return py::cast(M);
 }
 
 constexpr double kPi = 3.14159265358979323846;
@@ -197,9 +150,9 @@ void bind_icp(py::module_& m) {
                                                kernel_scale, min_correspondences, num_threads,
                                                normal_neighbours, covariance_neighbours,
                                                covariance_epsilon);
-        const Points src = to_points(source, "source"), tgt = to_points(target, "target");
+        const Points src = rows_of<3>(source, "source"), tgt = rows_of<3>(target, "target");
         const Eigen::Matrix4d T0 = T_init.is_none() ? Eigen::Matrix4d::Identity().eval()
-                                                    : to_matrix<4, 4>(T_init, "T_init");
+                                                    : matrix_of<4, 4>(T_init, "T_init");
         const auto sn = optional_normals(source_normals, "source_normals");
         const auto tn = optional_normals(target_normals, "target_normals");
         const auto sc = optional_covariances(source_covariances, "source_covariances");
@@ -224,7 +177,7 @@ void bind_icp(py::module_& m) {
   m.def(
       "estimate_covariances",
       [](const py::object& points, int k, double epsilon, int num_threads) {
-        const Points P = to_points(points, "points");
+        const Points P = rows_of<3>(points, "points");
         icp::Covariances C;
         {
           py::gil_scoped_release release;
@@ -245,10 +198,10 @@ void bind_icp(py::module_& m) {
         const icp::IcpOptions o = make_options(method, max_iterations, max_distance, max_normal_angle,
                                                rotation_tolerance, translation_tolerance, kernel,
                                                kernel_scale, min_correspondences, num_threads, 20);
-        const Points src = to_points(source, "source");
+        const Points src = rows_of<3>(source, "source");
         const cv::Mat d = to_depth(depth);
-        const Eigen::Matrix3d Km = to_matrix<3, 3>(K, "K");
-        const Eigen::Matrix4d T0 = to_matrix<4, 4>(T_init, "T_init");
+        const Eigen::Matrix3d Km = matrix_of<3, 3>(K, "K");
+        const Eigen::Matrix4d T0 = matrix_of<4, 4>(T_init, "T_init");
         const auto sn = optional_normals(source_normals, "source_normals");
         py::gil_scoped_release release;
         return icp::icp_projective(src, d, Km, depth_scale, T0, o, window, sn ? &*sn : nullptr);
@@ -266,7 +219,7 @@ void bind_icp(py::module_& m) {
       "depth_to_points",
       [](const py::object& depth, const py::object& K, double depth_scale, bool organized) {
         const cv::Mat d = to_depth(depth);
-        const Eigen::Matrix3d Km = to_matrix<3, 3>(K, "K");
+        const Eigen::Matrix3d Km = matrix_of<3, 3>(K, "K");
         Points P;
         {
           py::gil_scoped_release release;
@@ -282,8 +235,8 @@ void bind_icp(py::module_& m) {
   m.def(
       "estimate_normals_knn",
       [](const py::object& points, int k, const py::object& viewpoint, int num_threads) {
-        const Points P = to_points(points, "points");
-        const Eigen::Vector3d vp = to_matrix<3, 1>(
+        const Points P = rows_of<3>(points, "points");
+        const Eigen::Vector3d vp = matrix_of<3, 1>(
             py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
         py::gil_scoped_release release;
         return icp::estimate_normals_knn(P, k, vp, num_threads);
@@ -295,10 +248,10 @@ void bind_icp(py::module_& m) {
       [](const py::object& points, const py::object& viewpoint, double max_depth_jump) {
         py::array a = as_numeric_array(points, "points");
         if (a.ndim() != 3 || a.shape(2) != 3)
-          throw std::invalid_argument("points: expected an organized (H, W, 3) array, got " + shape_of(a));
+          throw std::invalid_argument("points: expected an organized (H, W, 3) array, got " + describe(a));
         const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
-        const Points P = to_points(a.attr("reshape")(-1, 3), "points");
-        const Eigen::Vector3d vp = to_matrix<3, 1>(
+        const Points P = rows_of<3>(a.attr("reshape")(-1, 3), "points");
+        const Eigen::Vector3d vp = matrix_of<3, 1>(
             py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
         Points N;
         {
@@ -312,7 +265,7 @@ void bind_icp(py::module_& m) {
   m.def(
       "voxel_downsample",
       [](const py::object& points, double voxel_size, const py::object& normals) -> py::object {
-        const Points P = to_points(points, "points");
+        const Points P = rows_of<3>(points, "points");
         const auto n = optional_normals(normals, "normals");
         Points out, out_n;
         {
@@ -323,30 +276,6 @@ void bind_icp(py::module_& m) {
         return py::cast(out);
       },
       py::arg("points"), py::arg("voxel_size"), py::arg("normals") = py::none());
-
-  py::class_<io::PointCloudData>(m, "PointCloudData", "Point set read from a PCD or PLY file.")
-      .def_property_readonly("points", [](const io::PointCloudData& d) { return d.points; },
-                             "(N, 3) float64 coordinates as stored in the file.")
-      .def_property_readonly("normals", [](const io::PointCloudData& d) { return matrix_or_none(d.normals); },
-                             "(N, 3) float64 normals, or None.")
-      .def_property_readonly("colors",
-                             [](const io::PointCloudData& d) -> py::object {
-                               if (d.colors.rows() == 0) return py::none();
-                               return py::cast(d.colors);
-                             },
-                             "(N, 3) uint8 RGB, or None.")
-      .def_readonly("organized", &io::PointCloudData::organized)
-      .def_readonly("width", &io::PointCloudData::width)
-      .def_readonly("height", &io::PointCloudData::height)
-      .def("__len__", [](const io::PointCloudData& d) { return d.points.rows(); });
-
-  m.def(
-      "read_point_cloud",
-      [](const std::string& path) {
-        py::gil_scoped_release release;
-        return io::read_point_cloud(path);
-      },
-      py::arg("path"), "Read a PCD (PCL io) or PLY point set.");
 }
 
 }  // namespace posemotion::bindings

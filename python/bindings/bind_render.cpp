@@ -62,18 +62,6 @@ RenderOptions options(std::pair<int, int> size, double znear, bool cull_back, bo
   return o;
 }
 
-std::vector<Eigen::Matrix4d> poses_from(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
-  if (a.ndim() != 3 || a.shape(1) != 4 || a.shape(2) != 4) {
-    std::ostringstream msg;
-    msg << "T_cam_obj: expected an (N, 4, 4) array of poses, got ndim " << a.ndim();
-    throw std::invalid_argument(msg.str());
-  }
-  std::vector<Eigen::Matrix4d> poses(static_cast<size_t>(a.shape(0)));
-  for (size_t i = 0; i < poses.size(); ++i) {
-    poses[i] = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(a.data() + 16 * i);
-  }
-  return poses;
-}
 }  // namespace
 
 void bind_render(py::module_& m) {
@@ -109,7 +97,7 @@ void bind_render(py::module_& m) {
              bool shade, bool normals, bool color, int threads) {
             const RenderOptions o = options(size, znear, cull_back, auto_cull, shade, normals, color);
             const Intrinsics k = intrinsics_from_matrix(K);
-            const std::vector<Eigen::Matrix4d> poses = poses_from(T);
+            const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
             std::vector<RenderResult> results;
             {
               py::gil_scoped_release release;

@@ -24,15 +24,7 @@ void bind_training(py::module_& m) {
          const Eigen::Matrix3d& K, std::pair<int, int> size,
          const py::array_t<double, py::array::c_style | py::array::forcecast>& views, int threads, int pad_px,
          bool cull_back, bool auto_cull, bool shade) {
-        if (views.ndim() != 3 || views.shape(1) != 4 || views.shape(2) != 4) {
-          std::ostringstream msg;
-          msg << "views: expected an (N, 4, 4) array of T_cam_obj, got ndim " << views.ndim();
-          throw std::invalid_argument(msg.str());
-        }
-        std::vector<Eigen::Matrix4d> poses(static_cast<size_t>(views.shape(0)));
-        for (size_t i = 0; i < poses.size(); ++i) {
-          poses[i] = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(views.data() + 16 * i);
-        }
+        const std::vector<Eigen::Matrix4d> poses = pose_stack(views, "views", "T_cam_obj");
         training::TrainOptions o;
         o.render.width = size.first;
         o.render.height = size.second;

@@ -15,6 +15,5 @@ PYBIND11_MODULE(_core, m) {
   posemotion::bindings::bind_icp(m);
   posemotion::bindings::bind_pose(m);
   posemotion::bindings::bind_io(m);
-  posemotion::bindings::bind_image_io(m);
   posemotion::bindings::bind_training(m);
 }
