@@ -1,11 +1,15 @@
-// Bindings of the geometry component (cpp/geometry).
+// Bindings of the geometry component (cpp/geometry), and two thin OpenCV image helpers
+// (colour space, mask dilation) of the Python package.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
 
 #include "bindings.hpp"
+#include "geometry/camera.hpp"
 #include "geometry/rigid.hpp"
 #include "geometry/se3.hpp"
 
@@ -39,6 +43,45 @@ Eigen::Matrix<double, Rows, Cols> fixed_array(const py::handle& obj, const char*
   for (int r = 0; r < Rows; ++r)
     for (int c = 0; c < Cols; ++c) M(r, c) = p[r * Cols + c];
   return M;
+}
+
+// The rotation block of a 3x3 rotation or a 4x4 rigid pose, validated (validate_rigid).
+Eigen::Matrix3d rotation_of(const py::object& obj, const std::string& name) {
+  const py::array a = as_numeric_array(obj, name);
+  Eigen::Matrix4d H = Eigen::Matrix4d::Identity();
+  if (a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 3)
+    H.topLeftCorner<3, 3>() = matrix_of<3, 3>(a, name);
+  else if (a.ndim() == 2 && a.shape(0) == 4 && a.shape(1) == 4)
+    H = matrix_of<4, 4>(a, name);
+  else
+    throw std::invalid_argument(name + ": expected a 3x3 rotation or a 4x4 pose, got " + describe(a));
+  return geometry::validate_rigid(H, name).topLeftCorner<3, 3>();
+}
+
+// (N, 3, 3) rotations (or one 3x3 when allow_single), C-contiguous float64.
+DoubleArray rotation_stack(const py::object& obj, const std::string& name, bool allow_single) {
+  const py::array a = as_numeric_array(obj, name);
+  const bool stack = a.ndim() == 3 && a.shape(1) == 3 && a.shape(2) == 3;
+  const bool single = allow_single && a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 3;
+  if (!stack && !single)
+    throw std::invalid_argument(name + (allow_single ? ": expected an (N, 3, 3) array or one 3x3 rotation, got "
+                                                     : ": expected an (N, 3, 3) array of rotations, got ") +
+                                describe(a));
+  return DoubleArray::ensure(a);
+}
+
+// Index of the first matrix of p[0..n) (row-major 3x3) that is not a rotation (non-finite,
+// |R^T R - I| > ORTHONORMAL_TOLERANCE or det <= 0), or -1. Cheaper than validate_rigid's
+// projection, for batches.
+py::ssize_t first_non_rotation(const double* p, py::ssize_t n) {
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(p + 9 * i);
+    if (!R.allFinite() ||
+        (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > geometry::kOrthonormalTolerance ||
+        !(R.determinant() > 0.0))
+      return i;
+  }
+  return -1;
 }
 }  // namespace
 
@@ -91,5 +134,143 @@ void bind_geometry(py::module_& m) {
       py::arg("H"),
       "log of a rigid transform -> twist [w; v], |w| in [0, pi]. H is validated (a nearly "
       "orthonormal rotation is projected onto SO(3)).");
+  m.def(
+      "project_points",
+      [](const py::object& points, const py::object& T_cam_obj, const py::object& K) {
+        const Points3 P = rows_of<3>(points, "points", true);
+        const Eigen::Matrix4d T = validate_rigid(matrix_of<4, 4>(T_cam_obj, "T_cam_obj"), "T_cam_obj");
+        const Eigen::Matrix3d Km = matrix_of<3, 3>(K, "K");
+        validate_intrinsics(Km, "K");
+        py::gil_scoped_release release;
+        return project(P, T, Km);
+      },
+      py::arg("points"), py::arg("T_cam_obj"), py::arg("K"),
+      "(N, 2) float64 pixels (u, v) of (N, 3) object-frame points seen from T_cam_obj through K; "
+      "NaN for points at or behind the camera (camera z <= 0).");
+  m.def(
+      "backproject_pixels",
+      [](const py::object& pixels, const py::object& z, const py::object& K) {
+        const Pixels2 uv = rows_of<2>(pixels, "pixels", true);
+        const py::array za = as_numeric_array(z, "z");
+        if (za.ndim() != 1 || za.shape(0) != uv.rows())
+          throw std::invalid_argument("z: expected an (N,) array with N = " + std::to_string(uv.rows()) +
+                                      " (one depth per pixel), got " + describe(za));
+        const auto zd = DoubleArray::ensure(za);
+        const Eigen::VectorXd depth = Eigen::Map<const Eigen::VectorXd>(zd.data(), uv.rows());
+        require_finite(depth.data(), static_cast<size_t>(depth.size()), "z");
+        const Eigen::Matrix3d Km = matrix_of<3, 3>(K, "K");
+        validate_intrinsics(Km, "K");
+        py::gil_scoped_release release;
+        return backproject(uv, depth, Km);
+      },
+      py::arg("pixels"), py::arg("z"), py::arg("K"),
+      "(N, 3) float64 camera-frame points of (N, 2) pixels (u, v) at depths z (N,) in metres.");
+  m.def(
+      "rotation_angle",
+      [](const py::object& R_a, const py::object& R_b) {
+        return rotation_angle(rotation_of(R_a, "R_a"), rotation_of(R_b, "R_b"));
+      },
+      py::arg("R_a"), py::arg("R_b"),
+      "Angle (rad, [0, pi]) of R_a^T R_b, by atan2 of its sine and cosine (accurate near 0 and pi). "
+      "Each argument is a 3x3 rotation or a 4x4 pose (its rotation block).");
+  m.def(
+      "rotation_angles",
+      [](const py::object& R_a, const py::object& R_b) {
+        const DoubleArray a = rotation_stack(R_a, "R_a", false), b = rotation_stack(R_b, "R_b", true);
+        const py::ssize_t n = a.shape(0);
+        const bool one_b = b.ndim() == 2;
+        if (!one_b && b.shape(0) != n)
+          throw std::invalid_argument("R_b: expected " + std::to_string(n) + " rotations (as many as R_a), got " +
+                                      std::to_string(b.shape(0)));
+        py::array_t<double> out(n);
+        double* o = out.mutable_data();
+        const double *pa = a.data(), *pb = b.data();
+        py::ssize_t bad_a, bad_b;
+        {
+          py::gil_scoped_release release;
+          bad_a = first_non_rotation(pa, n);
+          bad_b = first_non_rotation(pb, one_b ? 1 : n);
+          if (bad_a < 0 && bad_b < 0) {
+            using RowMap = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
+            for (py::ssize_t i = 0; i < n; ++i)
+              o[i] = rotation_angle(RowMap(pa + 9 * i), RowMap(pb + (one_b ? 0 : 9 * i)));
+          }
+        }
+        if (bad_a >= 0) throw std::invalid_argument("R_a[" + std::to_string(bad_a) + "]: not a rotation matrix");
+        if (bad_b >= 0)
+          throw std::invalid_argument((one_b ? std::string("R_b") : "R_b[" + std::to_string(bad_b) + "]") +
+                                      ": not a rotation matrix");
+        return out;
+      },
+      py::arg("R_a"), py::arg("R_b"),
+      "(N,) angles (rad) of R_a[i]^T R_b[i] for (N, 3, 3) rotations; R_b may be one 3x3 rotation.");
+
+  m.def(
+      "rgb_to_hue_saturation",
+      [](const py::array& rgb) {
+        if (!rgb.dtype().is(py::dtype::of<uint8_t>()) || rgb.ndim() != 2 || rgb.shape(1) != 3)
+          throw std::invalid_argument("rgb: expected an (N, 3) uint8 array, got " + describe(rgb));
+        if (rgb.shape(0) > INT32_MAX) throw std::invalid_argument("rgb: too many colours");
+        const auto c = py::array_t<uint8_t, py::array::c_style>::ensure(rgb);
+        const int n = static_cast<int>(c.shape(0));
+        py::array_t<double> hue(n), sat(n);
+        if (n == 0) return py::make_tuple(hue, sat);
+        const uint8_t* in = c.data();
+        double *h = hue.mutable_data(), *s = sat.mutable_data();
+        {
+          py::gil_scoped_release release;
+          // Float input: OpenCV gives H in [0, 360) degrees, S = (max - min) / max (0 where
+          // max = 0) and H = 0 where max = min. H and S do not depend on the scale of the input
+          // (only V, unused, does), so the colours go in as 0..255 rather than 0..1: OpenCV adds
+          // FLT_EPSILON to max - min and to max, which at 0..1 shifts hue by up to 1.2e-4 degrees
+          // (min - max = 17/255 on the 16^3 grid) and at 0..255 by 255 times less.
+          cv::Mat f(n, 1, CV_32FC3), hsv;
+          for (int i = 0; i < n; ++i) {
+            cv::Vec3f& v = f.at<cv::Vec3f>(i);
+            for (int k = 0; k < 3; ++k) v[k] = static_cast<float>(in[3 * i + k]);
+          }
+          cv::cvtColor(f, hsv, cv::COLOR_RGB2HSV);
+          for (int i = 0; i < n; ++i) {
+            const cv::Vec3f& v = hsv.at<cv::Vec3f>(i);
+            h[i] = v[0] >= 360.0f ? static_cast<double>(v[0]) - 360.0 : static_cast<double>(v[0]);
+            s[i] = static_cast<double>(v[1]);
+          }
+        }
+        return py::make_tuple(hue, sat);
+      },
+      py::arg("rgb"),
+      "(hue (N,) degrees in [0, 360), saturation (N,) in [0, 1]) of (N, 3) uint8 RGB colours "
+      "(cv::cvtColor, COLOR_RGB2HSV on float input); hue 0 for greys.");
+  m.def(
+      "dilate_mask",
+      [](const py::array& mask, int radius) {
+        const bool is_bool = mask.dtype().is(py::dtype::of<bool>());
+        if ((!is_bool && !mask.dtype().is(py::dtype::of<uint8_t>())) || mask.ndim() != 2)
+          throw std::invalid_argument("mask: expected an HxW bool or uint8 array, got " + describe(mask));
+        if (radius < 0) throw std::invalid_argument("radius: must be >= 0, got " + std::to_string(radius));
+        if (mask.shape(0) > INT32_MAX || mask.shape(1) > INT32_MAX) throw std::invalid_argument("mask: too large");
+        const int H = static_cast<int>(mask.shape(0)), W = static_cast<int>(mask.shape(1));
+        const auto m8 = py::array_t<uint8_t, py::array::c_style>::ensure(mask);  // bool is one byte 0/1
+        py::array_t<bool> out({static_cast<py::ssize_t>(H), static_cast<py::ssize_t>(W)});
+        if (H == 0 || W == 0) return out;
+        const cv::Mat src(H, W, CV_8U, const_cast<uint8_t*>(m8.data()));
+        cv::Mat dst(H, W, CV_8U, out.mutable_data());
+        {
+          py::gil_scoped_release release;
+          cv::Mat binary;
+          cv::compare(src, 0, binary, cv::CMP_NE);  // 255 where set (a uint8 mask may hold any non-zero value)
+          // A kernel larger than the image changes nothing more: clamp it.
+          const int r = std::min(radius, std::max(H, W));
+          if (r > 0) {
+            const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
+            cv::dilate(binary, binary, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+          }
+          binary.convertTo(dst, CV_8U, 1.0 / 255.0);  // the 0/1 bytes of the bool array
+        }
+        return out;
+      },
+      py::arg("mask"), py::arg("radius"),
+      "HxW bool: mask dilated by a (2 radius + 1)^2 square (cv::dilate; pixels outside the image "
+      "count as false). radius 0 returns a copy.");
 }
 }  // namespace posemotion::bindings
