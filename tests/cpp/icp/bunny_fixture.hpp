@@ -41,6 +41,11 @@ inline Eigen::Matrix4d T_common_scan(const std::string& scan) {
   throw std::runtime_error("bun.conf has no entry for " + scan);
 }
 
+// The bun.conf poses between the two scans the suites register: T_bun000_bun045 maps bun045
+// points into the bun000 frame, T_bun045_bun000 is its inverse (both from T_common_scan).
+inline Eigen::Matrix4d T_bun000_bun045() { return T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply"); }
+inline Eigen::Matrix4d T_bun045_bun000() { return T_common_scan("bun045.ply").inverse() * T_common_scan("bun000.ply"); }
+
 inline icp::Points load_points(const std::string& file) {
   return io::read_point_cloud(bunny_dir() + file).points;
 }

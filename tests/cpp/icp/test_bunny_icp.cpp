@@ -36,7 +36,7 @@ TEST(BunnyGroundTruth, ConfConventionAlignsScans) {
     }
     return static_cast<double>(close) / moved.rows();
   };
-  const Eigen::Matrix4d T_gt = T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply");
+  const Eigen::Matrix4d T_gt = T_bun000_bun045();
   EXPECT_GT(fraction_within(T_gt), 0.9);
   Eigen::Matrix4d T_other = T_gt;
   T_other.topLeftCorner<3, 3>().transposeInPlace();
@@ -70,7 +70,7 @@ TEST(BunnyGroundTruth, PclPairFileMatrixIsARoundedApproximationOfTheConfPose) {
   const icp::Points full0 = load_points("bun000.ply");
   const icp::Points full45 = load_points("bun045.ply");
   const Eigen::Matrix4d T_file = read_matrix4("bun0_to_bun4_groundtruth.txt");
-  const Eigen::Matrix4d T_conf = T_common_scan("bun045.ply").inverse() * T_common_scan("bun000.ply");
+  const Eigen::Matrix4d T_conf = T_bun045_bun000();
   const icp::KdTree tree(full45);
   const auto [median_file, within_file] = residuals(full0, tree, T_file, 0.0005);
   const auto [median_conf, within_conf] = residuals(full0, tree, T_conf, 0.0005);
@@ -88,7 +88,7 @@ TEST(BunnyGroundTruth, PclPairFileMatrixIsARoundedApproximationOfTheConfPose) {
 TEST(BunnyIcp, Bun045OntoBun000FromTenDegreesAndOneCentimetre) {
   const icp::Points target = load_points("bun000.ply");
   const icp::Points source = load_points("bun045.ply");
-  const Eigen::Matrix4d T_gt = T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply");
+  const Eigen::Matrix4d T_gt = T_bun000_bun045();
   const Eigen::Vector3d c = transform(source, T_gt).colwise().mean().transpose();
   const icp::Points target_normals =
       icp::estimate_normals_knn(target, 20, Eigen::Vector3d::Zero());
@@ -121,19 +121,9 @@ TEST(BunnyIcp, PclPairBun0ToBun4) {
   const icp::Points bun0 = load_points("bun0.pcd");
   const icp::Points bun4 = load_points("bun4.pcd");
   const Eigen::Matrix4d T_file = read_matrix4("bun0_to_bun4_groundtruth.txt");
-  const Eigen::Matrix4d T_conf = T_common_scan("bun045.ply").inverse() * T_common_scan("bun000.ply");
+  const Eigen::Matrix4d T_conf = T_bun045_bun000();
   const icp::KdTree tree(bun4);
-  auto median_distance = [&](const Eigen::Matrix4d& T) {
-    const icp::Points moved = transform(bun0, T);
-    std::vector<double> d;
-    for (Eigen::Index i = 0; i < moved.rows(); ++i) {
-      double d2 = 0.0;
-      tree.nearest(moved.row(i).transpose(), 1.0, &d2);
-      d.push_back(std::sqrt(d2));
-    }
-    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-    return d[d.size() / 2];
-  };
+  auto median_distance = [&](const Eigen::Matrix4d& T) { return residuals(bun0, tree, T, 0.0).first; };
   EXPECT_LT(median_distance(T_file), 0.004);
   EXPECT_GT(median_distance(T_file.inverse()), 0.02);
   EXPECT_LT(rotation_error_deg(T_file, T_conf), 1.0);
@@ -176,7 +166,7 @@ TEST(BunnyIcp, PclPairBun0ToBun4GicpWithinQuarterDegreeOfBunConf) {
   const icp::Points bun0 = load_points("bun0.pcd");
   const icp::Points bun4 = load_points("bun4.pcd");
   const Eigen::Matrix4d T_file = read_matrix4("bun0_to_bun4_groundtruth.txt");
-  const Eigen::Matrix4d T_conf = T_common_scan("bun045.ply").inverse() * T_common_scan("bun000.ply");
+  const Eigen::Matrix4d T_conf = T_bun045_bun000();
   const Eigen::Vector3d c = transform(bun0, T_file).colwise().mean().transpose();
   icp::IcpOptions options;
   options.method = icp::IcpMethod::kGicp;
@@ -202,7 +192,7 @@ TEST(BunnyIcp, PclPairBun0ToBun4GicpWithinQuarterDegreeOfBunConf) {
 TEST(BunnyIcp, Bun045OntoBun000GicpFromTenDegreesAndOneCentimetre) {
   const icp::Points target = load_points("bun000.ply");
   const icp::Points source = load_points("bun045.ply");
-  const Eigen::Matrix4d T_gt = T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply");
+  const Eigen::Matrix4d T_gt = T_bun000_bun045();
   const Eigen::Vector3d c = transform(source, T_gt).colwise().mean().transpose();
   icp::IcpOptions options;
   options.method = icp::IcpMethod::kGicp;

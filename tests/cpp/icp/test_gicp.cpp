@@ -180,7 +180,7 @@ TEST(Gicp, RecoversAnExactTransformOnSyntheticData) {
 TEST(Gicp, GivenCovariancesAndThreadCountsGiveTheSameResult) {
   const icp::Points target = bunny_3mm();
   const icp::Points source = icp::voxel_downsample(load_points("bun045.ply"), 0.003);
-  const Eigen::Matrix4d T_gt = T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply");
+  const Eigen::Matrix4d T_gt = T_bun000_bun045();
   icp::IcpOptions o;
   o.method = icp::IcpMethod::kGicp;
   o.max_distance = 0.01;
@@ -211,7 +211,7 @@ TEST(Gicp, APeriodTwoCycleStopsEarlyAndIsNotCalledConverged) {
   // updates earlier.
   const icp::Points target = icp::voxel_downsample(load_points("bun000.ply"), 0.0025);
   const icp::Points source = icp::voxel_downsample(load_points("bun045.ply"), 0.0025);
-  const Eigen::Matrix4d T_gt = T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply");
+  const Eigen::Matrix4d T_gt = T_bun000_bun045();
   icp::IcpOptions o;
   o.method = icp::IcpMethod::kGicp;
   o.max_iterations = 100;

@@ -141,7 +141,7 @@ TEST(Icp, TooFewCorrespondencesIsReportedNotThrown) {
 TEST(Icp, ResultDoesNotDependOnThreadCount) {
   const icp::Points target = bunny_small();
   const icp::Points source = icp::voxel_downsample(load_points("bun045.ply"), 0.003);
-  const Eigen::Matrix4d T_gt = T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply");
+  const Eigen::Matrix4d T_gt = T_bun000_bun045();
   icp::IcpOptions o;
   o.max_distance = 0.01;
   o.num_threads = 1;
