@@ -17,8 +17,8 @@ void validate_intrinsics(const Eigen::Matrix3d& K, const std::string& name) {
   }
   if (K(1, 0) != 0.0 || K(2, 0) != 0.0 || K(2, 1) != 0.0 || std::abs(K(2, 2) - 1.0) > 1e-12) {
     std::ostringstream msg;
-    msg << name << ": expected [[fx, s, cx], [0, fy, cy], [0, 0, 1]], got [" << K.row(0) << "; " << K.row(1)
-        << "; " << K.row(2) << "]";
+    msg << name << ": expected [[fx, s, cx], [0, fy, cy], [0, 0, 1]], got [" << K.row(0) << "; " << K.row(1) << "; "
+        << K.row(2) << "]";
     throw std::invalid_argument(msg.str());
   }
 }

@@ -10,9 +10,12 @@ namespace posemotion::geometry {
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
   Eigen::Matrix3d S;
+  // One matrix row per line:
+  // clang-format off
   S << 0.0, -w.z(), w.y(),
        w.z(), 0.0, -w.x(),
        -w.y(), w.x(), 0.0;
+  // clang-format on
   return S;
 }
 
@@ -43,8 +46,8 @@ Eigen::Matrix4d validate_rigid(const Eigen::Matrix4d& H, const std::string& name
   const double ortho_error = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (ortho_error > kOrthonormalTolerance) {
     std::ostringstream msg;
-    msg << name << ": rotation block is not orthonormal (max |R^T R - I| = " << ortho_error
-        << " > tolerance " << kOrthonormalTolerance << ")";
+    msg << name << ": rotation block is not orthonormal (max |R^T R - I| = " << ortho_error << " > tolerance "
+        << kOrthonormalTolerance << ")";
     throw std::invalid_argument(msg.str());
   }
   if (R.determinant() < 0.0) {

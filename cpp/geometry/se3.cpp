@@ -104,8 +104,8 @@ Vector6d se3_log(const Eigen::Matrix4d& H) {
   const Eigen::Vector3d w = aa.angle * aa.axis;
   const Eigen::Matrix3d W = skew(w);
   // V^-1 = I - W/2 + D W^2 with D = (1 - (t/2) cot(t/2)) / t^2; finite up to and at pi.
-  const Eigen::Matrix3d Vinv = Eigen::Matrix3d::Identity() - 0.5 * W +
-                               left_jacobian_inverse_coefficient(aa.angle) * (W * W);
+  const Eigen::Matrix3d Vinv =
+      Eigen::Matrix3d::Identity() - 0.5 * W + left_jacobian_inverse_coefficient(aa.angle) * (W * W);
   Vector6d xi;
   xi.head<3>() = w;
   xi.tail<3>() = Vinv * H.topRightCorner<3, 1>();

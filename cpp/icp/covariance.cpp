@@ -28,18 +28,15 @@ Covariances estimate_covariances_knn(const Points& points, int k, double epsilon
   return estimate_covariances_knn(points, tree, k, epsilon, num_threads);
 }
 
-Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, int k,
-                                     double epsilon, int num_threads) {
+Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, int k, double epsilon, int num_threads) {
   if (k < 3)
     throw std::invalid_argument("covariance_neighbours: need at least 3 neighbours for a plane, got " +
                                 std::to_string(k));
-  if (!(epsilon > 0.0 && epsilon <= 1.0))
-    throw std::invalid_argument("covariance_epsilon: must be in (0, 1]");
+  if (!(epsilon > 0.0 && epsilon <= 1.0)) throw std::invalid_argument("covariance_epsilon: must be in (0, 1]");
   if (points.rows() < 3)
     throw std::invalid_argument("points: need at least 3 points to estimate covariances, got " +
                                 std::to_string(points.rows()));
-  if (tree.size() != points.rows())
-    throw std::invalid_argument("tree: not built over these points");
+  if (tree.size() != points.rows()) throw std::invalid_argument("tree: not built over these points");
   Covariances out(static_cast<size_t>(points.rows()));
   for_each_neighbourhood_scatter(points, tree, k, num_threads, [&](Eigen::Index i, const Eigen::Matrix3d& C) {
     out[static_cast<size_t>(i)] = regularize_plane(C, epsilon);
@@ -47,12 +44,10 @@ Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, i
   return out;
 }
 
-void require_covariances(const Covariances& covariances, Eigen::Index num_points,
-                         const std::string& name) {
+void require_covariances(const Covariances& covariances, Eigen::Index num_points, const std::string& name) {
   if (static_cast<Eigen::Index>(covariances.size()) != num_points)
     throw std::invalid_argument(name + ": expected " + std::to_string(num_points) +
-                                " 3x3 covariances (one per point), got " +
-                                std::to_string(covariances.size()));
+                                " 3x3 covariances (one per point), got " + std::to_string(covariances.size()));
   for (size_t i = 0; i < covariances.size(); ++i) {
     const Eigen::Matrix3d& C = covariances[i];
     const std::string which = name + ": covariance " + std::to_string(i);

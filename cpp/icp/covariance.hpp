@@ -26,12 +26,10 @@ using Covariances = std::vector<Eigen::Matrix3d>;
 
 // Plane-regularised covariance of each point from its k (>= 3) nearest neighbours;
 // epsilon in (0, 1]. Throws std::invalid_argument for bad k, epsilon or points.
-Covariances estimate_covariances_knn(const Points& points, int k, double epsilon = 1e-3,
-                                     int num_threads = 0);
+Covariances estimate_covariances_knn(const Points& points, int k, double epsilon = 1e-3, int num_threads = 0);
 // The same with a KD-tree already built over `points` (ICP reuses the target's).
 class KdTree;
-Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, int k,
-                                     double epsilon, int num_threads);
+Covariances estimate_covariances_knn(const Points& points, const KdTree& tree, int k, double epsilon, int num_threads);
 
 // U diag(epsilon, 1, 1) U^T for the eigenvectors U of the symmetric matrix C (the
 // identity when C has no plane, see above).
@@ -39,7 +37,6 @@ Eigen::Matrix3d regularize_plane(const Eigen::Matrix3d& C, double epsilon);
 
 // Throws std::invalid_argument("<name>: ...") unless there is one finite, symmetric,
 // positive definite 3x3 matrix per point.
-void require_covariances(const Covariances& covariances, Eigen::Index num_points,
-                         const std::string& name);
+void require_covariances(const Covariances& covariances, Eigen::Index num_points, const std::string& name);
 
 }  // namespace posemotion::icp

@@ -23,16 +23,15 @@
 namespace posemotion::icp {
 
 struct GicpTerm {
-  Eigen::Vector3d e;                // p - q (m)
-  Eigen::Matrix3d M;                // scaled information 2 epsilon (C_t + R C_s R^T)^-1
-  Eigen::Matrix<double, 3, 6> J;    // de/d(w, v) for a left twist about the pivot
-  double r = 0.0;                   // sqrt(e^T M e), metres (see above)
+  Eigen::Vector3d e;              // p - q (m)
+  Eigen::Matrix3d M;              // scaled information 2 epsilon (C_t + R C_s R^T)^-1
+  Eigen::Matrix<double, 3, 6> J;  // de/d(w, v) for a left twist about the pivot
+  double r = 0.0;                 // sqrt(e^T M e), metres (see above)
 };
 
 // p: transformed source point; q: its target match; C_source_rotated = R C_s R^T.
-inline GicpTerm gicp_term(const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                          const Eigen::Matrix3d& C_target, const Eigen::Matrix3d& C_source_rotated,
-                          const Eigen::Vector3d& pivot, double info_scale) {
+inline GicpTerm gicp_term(const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Matrix3d& C_target,
+                          const Eigen::Matrix3d& C_source_rotated, const Eigen::Vector3d& pivot, double info_scale) {
   GicpTerm t;
   t.e = p - q;
   t.M = info_scale * (C_target + C_source_rotated).inverse();  // closed-form 3x3 inverse
@@ -52,8 +51,8 @@ inline void gicp_accumulate(const GicpTerm& t, double w, Eigen::Matrix<double, 6
   const Eigen::Matrix3d wMS = wM * S;
   const Eigen::Vector3d wMe = wM * t.e;
   H.topLeftCorner<3, 3>().noalias() += S.transpose() * wMS;
-  H.topRightCorner<3, 3>() += wMS.transpose();   // (S^T M)
-  H.bottomLeftCorner<3, 3>() += wMS;             // (M S)
+  H.topRightCorner<3, 3>() += wMS.transpose();  // (S^T M)
+  H.bottomLeftCorner<3, 3>() += wMS;            // (M S)
   H.bottomRightCorner<3, 3>() += wM;
   g.head<3>().noalias() += S.transpose() * wMe;
   g.tail<3>() += wMe;

@@ -35,8 +35,14 @@ struct Partial {
   double sum_d2 = 0.0;
   long count = 0;
   void add(const Partial& o) {
-    H += o.H; g += o.g; w += o.w; sp += o.sp; sq += o.sq; spq += o.spq;
-    sum_d2 += o.sum_d2; count += o.count;
+    H += o.H;
+    g += o.g;
+    w += o.w;
+    sp += o.sp;
+    sq += o.sq;
+    spq += o.spq;
+    sum_d2 += o.sum_d2;
+    count += o.count;
   }
 };
 
@@ -114,7 +120,7 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
   const bool gicp = o.method == IcpMethod::kGicp;
   if (gicp && !(source_cov && target_cov))
     throw std::logic_error("run_icp: gicp without covariances");  // icp() always supplies them
-  const double info_scale = 2.0 * o.covariance_epsilon;  // residual in metres, gicp_terms.hpp
+  const double info_scale = 2.0 * o.covariance_epsilon;           // residual in metres, gicp_terms.hpp
   std::vector<Partial> partials(static_cast<size_t>(num_chunks));
   // Exact reuse of nearest neighbours (the KD-tree path): a fresh search at the anchor
   // position a of a source point gives its nearest target point q at distance d1 and a
@@ -180,8 +186,8 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
         const Eigen::Vector3d pc = p - c, qc = q - c;
         if (gicp) {
           const Eigen::Matrix3d& Cs = (*source_cov)[static_cast<size_t>(i)];
-          const GicpTerm term = gicp_term(p, q, (*target_cov)[static_cast<size_t>(j)],
-                                          R * Cs * R.transpose(), c, info_scale);
+          const GicpTerm term =
+              gicp_term(p, q, (*target_cov)[static_cast<size_t>(j)], R * Cs * R.transpose(), c, info_scale);
           gicp_accumulate(term, robust_weight(o.kernel, term.r, o.kernel_scale), part.H, part.g);
           continue;
         }
@@ -225,8 +231,8 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
     const Eigen::Vector3d c = T.topLeftCorner<3, 3>() * c_source + T.topRightCorner<3, 1>();
     const Partial s = pass(T, c, true);
     if (s.count < o.min_correspondences) {
-      result.reason = "too few correspondences (" + std::to_string(s.count) + " < " +
-                      std::to_string(o.min_correspondences) + ")";
+      result.reason =
+          "too few correspondences (" + std::to_string(s.count) + " < " + std::to_string(o.min_correspondences) + ")";
       break;
     }
     Eigen::Matrix4d dT_c;  // update about the pivot c
@@ -277,9 +283,10 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
       if (rotation_angle(back.topLeftCorner<3, 3>()) < o.rotation_tolerance &&
           back.topRightCorner<3, 1>().norm() < o.translation_tolerance) {
         ++iter;
-        result.reason = "cycling: the pose returned within the tolerances to where it was two "
-                        "updates earlier (two correspondence sets alternate; last update " +
-                        std::to_string(d_rot) + " rad, " + std::to_string(d_trans) + " m)";
+        result.reason =
+            "cycling: the pose returned within the tolerances to where it was two "
+            "updates earlier (two correspondence sets alternate; last update " +
+            std::to_string(d_rot) + " rad, " + std::to_string(d_trans) + " m)";
         break;
       }
     }
@@ -319,8 +326,7 @@ void validate_options(const IcpOptions& o) {
     throw std::invalid_argument("kernel_scale: must be positive and finite (m)");
   const int min_needed = o.method == IcpMethod::kPointToPoint ? 3 : 6;
   if (o.min_correspondences < min_needed)
-    throw std::invalid_argument("min_correspondences: must be >= " + std::to_string(min_needed) +
-                                " for this method");
+    throw std::invalid_argument("min_correspondences: must be >= " + std::to_string(min_needed) + " for this method");
   if (o.num_threads < 0) throw std::invalid_argument("num_threads: must be >= 0 (0 = all)");
   if (o.normal_neighbours < 3) throw std::invalid_argument("normal_neighbours: must be >= 3");
   if (o.covariance_neighbours < 3) throw std::invalid_argument("covariance_neighbours: must be >= 3");
@@ -328,9 +334,8 @@ void validate_options(const IcpOptions& o) {
     throw std::invalid_argument("covariance_epsilon: must be in (0, 1]");
 }
 
-IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d& T_init,
-              const IcpOptions& options, const Points* source_normals,
-              const Points* target_normals, const Covariances* source_covariances,
+IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d& T_init, const IcpOptions& options,
+              const Points* source_normals, const Points* target_normals, const Covariances* source_covariances,
               const Covariances* target_covariances) {
   validate_options(options);
   require_cloud(source, "source");
@@ -343,15 +348,13 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
   Covariances estimated_source_cov, estimated_target_cov;
   if (gicp && !source_covariances) {
     if (source.rows() < 3) throw std::invalid_argument("source: need >= 3 points for covariances");
-    estimated_source_cov = estimate_covariances_knn(source, options.covariance_neighbours,
-                                                    options.covariance_epsilon, options.num_threads);
+    estimated_source_cov = estimate_covariances_knn(source, options.covariance_neighbours, options.covariance_epsilon,
+                                                    options.num_threads);
     source_covariances = &estimated_source_cov;
   }
   const bool needs_target_normals = options.method == IcpMethod::kPointToPlane ||
-                                    options.method == IcpMethod::kSymmetric ||
-                                    options.max_normal_angle < kPi;
-  const bool needs_source_normals = options.method == IcpMethod::kSymmetric ||
-                                    options.max_normal_angle < kPi;
+                                    options.method == IcpMethod::kSymmetric || options.max_normal_angle < kPi;
+  const bool needs_source_normals = options.method == IcpMethod::kSymmetric || options.max_normal_angle < kPi;
   const Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   Points estimated_source, estimated_target;
   if (needs_target_normals && !target_normals) {
@@ -382,25 +385,25 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
                  gicp ? source_covariances : nullptr, gicp ? target_covariances : nullptr);
 }
 
-IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K,
-                         double depth_scale, const Eigen::Matrix4d& T_init,
-                         const IcpOptions& options, int window, const Points* source_normals) {
+IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
+                         const Eigen::Matrix4d& T_init, const IcpOptions& options, int window,
+                         const Points* source_normals) {
   validate_options(options);
   if (options.method == IcpMethod::kGicp)
-    throw std::invalid_argument("method: 'gicp' is not available for projective ICP (it needs "
-                                "target covariances); use point_to_plane or icp() on the points");
+    throw std::invalid_argument(
+        "method: 'gicp' is not available for projective ICP (it needs "
+        "target covariances); use point_to_plane or icp() on the points");
   require_cloud(source, "source");
   if (window < 0 || window > 10) throw std::invalid_argument("window: must be in [0, 10] pixels");
   if (source_normals) require_normals(*source_normals, source.rows(), "source_normals", true);
   const Points organized = depth_to_points(depth, K, depth_scale, true);
   const int H = depth.rows, W = depth.cols;
-  const bool needs_target_normals = options.method != IcpMethod::kPointToPoint ||
-                                    options.max_normal_angle < kPi;
-  const bool needs_source_normals = options.method == IcpMethod::kSymmetric ||
-                                    options.max_normal_angle < kPi;
+  const bool needs_target_normals = options.method != IcpMethod::kPointToPoint || options.max_normal_angle < kPi;
+  const bool needs_source_normals = options.method == IcpMethod::kSymmetric || options.max_normal_angle < kPi;
   if (needs_source_normals && !source_normals)
-    throw std::invalid_argument("source_normals: required by the symmetric objective and by "
-                                "max_normal_angle < pi");
+    throw std::invalid_argument(
+        "source_normals: required by the symmetric objective and by "
+        "max_normal_angle < pi");
   if (!needs_source_normals) source_normals = nullptr;
   Points normals;
   if (needs_target_normals)
@@ -411,8 +414,7 @@ IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen
     if (!(p.z() > 0.0)) return false;
     const double u = fx * p.x() / p.z() + s * p.y() / p.z() + cx;
     const double v = fy * p.y() / p.z() + cy;
-    if (!(u > -0.5 - window && u < W - 0.5 + window && v > -0.5 - window && v < H - 0.5 + window))
-      return false;
+    if (!(u > -0.5 - window && u < W - 0.5 + window && v > -0.5 - window && v < H - 0.5 + window)) return false;
     const int ui = static_cast<int>(std::lround(u)), vi = static_cast<int>(std::lround(v));
     double best = max_d2;
     Eigen::Index best_j = -1;
@@ -435,8 +437,8 @@ IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen
     *d2 = best;
     return true;
   };
-  return run_icp(source, source_normals, organized, needs_target_normals ? &normals : nullptr,
-                 associate, T_init, options, nullptr);  // window search: no caching
+  return run_icp(source, source_normals, organized, needs_target_normals ? &normals : nullptr, associate, T_init,
+                 options, nullptr);  // window search: no caching
 }
 
 }  // namespace posemotion::icp

@@ -41,27 +41,27 @@ enum class RobustKernel { kNone, kHuber, kTukey, kCauchy };
 struct IcpOptions {
   IcpMethod method = IcpMethod::kPointToPlane;
   int max_iterations = 50;
-  double max_distance = 0.02;            // correspondence cut (m)
+  double max_distance = 0.02;                        // correspondence cut (m)
   double max_normal_angle = 3.14159265358979323846;  // rad; < pi needs normals on both sides
-  double rotation_tolerance = 1e-6;      // rad, of one update
-  double translation_tolerance = 1e-6;   // m, of one update
+  double rotation_tolerance = 1e-6;                  // rad, of one update
+  double translation_tolerance = 1e-6;               // m, of one update
   RobustKernel kernel = RobustKernel::kNone;
-  double kernel_scale = 0.01;            // m, residual scale of the robust kernel
+  double kernel_scale = 0.01;  // m, residual scale of the robust kernel
   int min_correspondences = 10;
-  int num_threads = 0;                   // <= 0: all OpenMP threads; results do not depend on it
-  int normal_neighbours = 20;            // k for normals estimated when none are given
-  int covariance_neighbours = 20;        // gicp: k for covariances estimated when none are given
-  double covariance_epsilon = 1e-3;      // gicp: plane regularisation (epsilon, 1, 1), in (0, 1]
+  int num_threads = 0;               // <= 0: all OpenMP threads; results do not depend on it
+  int normal_neighbours = 20;        // k for normals estimated when none are given
+  int covariance_neighbours = 20;    // gicp: k for covariances estimated when none are given
+  double covariance_epsilon = 1e-3;  // gicp: plane regularisation (epsilon, 1, 1), in (0, 1]
 };
 
 struct IcpResult {
   Eigen::Matrix4d T_target_source = Eigen::Matrix4d::Identity();
   bool converged = false;
-  int iterations = 0;             // updates applied
-  double rmse = 0.0;              // m, sqrt(mean ||T p - q||^2) over inliers at the returned T
-  double fitness = 0.0;           // inliers / source points at the returned T
-  int num_correspondences = 0;    // inliers at the returned T
-  std::string reason;             // why it stopped
+  int iterations = 0;           // updates applied
+  double rmse = 0.0;            // m, sqrt(mean ||T p - q||^2) over inliers at the returned T
+  double fitness = 0.0;         // inliers / source points at the returned T
+  int num_correspondences = 0;  // inliers at the returned T
+  std::string reason;           // why it stopped
 };
 
 // Checks the options; throws std::invalid_argument naming the bad field.
@@ -72,11 +72,9 @@ void validate_options(const IcpOptions& options);
 // gicp uses the given covariances as they are (one symmetric positive definite 3x3 per
 // point, e.g. from estimate_covariances_knn) or estimates them from
 // options.covariance_neighbours neighbours with options.covariance_epsilon.
-IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d& T_init,
-              const IcpOptions& options, const Points* source_normals = nullptr,
-              const Points* target_normals = nullptr,
-              const Covariances* source_covariances = nullptr,
-              const Covariances* target_covariances = nullptr);
+IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d& T_init, const IcpOptions& options,
+              const Points* source_normals = nullptr, const Points* target_normals = nullptr,
+              const Covariances* source_covariances = nullptr, const Covariances* target_covariances = nullptr);
 
 // Projective ICP against an organized target: a depth image (CV_16U * depth_scale or
 // CV_32F metres) seen through K. The target frame is the camera frame, so the result is
@@ -84,9 +82,8 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
 // to the closest valid pixel point in the (2 window + 1)^2 neighbourhood of its pixel.
 // Target normals come from the depth image (cross products, estimate_normals_organized).
 // The gicp method is not offered here (it needs target covariances): std::invalid_argument.
-IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K,
-                         double depth_scale, const Eigen::Matrix4d& T_init,
-                         const IcpOptions& options, int window = 1,
+IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
+                         const Eigen::Matrix4d& T_init, const IcpOptions& options, int window = 1,
                          const Points* source_normals = nullptr);
 
 }  // namespace posemotion::icp

@@ -13,7 +13,9 @@ struct PointsAdaptor {
     return points(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(dim));
   }
   template <class BBox>
-  bool kdtree_get_bbox(BBox&) const { return false; }
+  bool kdtree_get_bbox(BBox&) const {
+    return false;
+  }
 };
 
 // Result set keeping only the nearest point, with the correspondence cut as its
@@ -52,26 +54,23 @@ struct BoundedTwoNearest {
   double worstDist() const { return second; }
 };
 
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>,
-                                                 PointsAdaptor, 3, size_t>;
+using Tree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>, PointsAdaptor, 3, size_t>;
 }  // namespace
 
 struct KdTree::Impl {
   PointsAdaptor adaptor;
   Tree tree;
   Impl(const Points& points, int leaf_size)
-      : adaptor{points},
-        tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<size_t>(leaf_size))) {}
+      : adaptor{points}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<size_t>(leaf_size))) {}
 };
 
-KdTree::KdTree(const Points& points, int leaf_size)
-    : impl_(std::make_unique<Impl>(points, leaf_size)) {}
+KdTree::KdTree(const Points& points, int leaf_size) : impl_(std::make_unique<Impl>(points, leaf_size)) {}
 KdTree::~KdTree() = default;
 
 Eigen::Index KdTree::size() const { return impl_->adaptor.points.rows(); }
 
-Eigen::Index KdTree::nearest(const Eigen::Vector3d& q, double max_distance_sq,
-                             double* distance_sq) const {
+Eigen::Index KdTree::nearest(const Eigen::Vector3d& q, double max_distance_sq, double* distance_sq) const {
   if (size() == 0) return -1;
   BoundedNearest result(max_distance_sq);
   impl_->tree.findNeighbors(result, q.data(), nanoflann::SearchParams());

@@ -34,8 +34,7 @@ class KdTree {
   // Nearest point within the cut (index, or -1) and the squared distances of the nearest
   // and the second nearest; *second_sq = max_distance_sq when no second point is within
   // the cut (so it is always a lower bound of the second-nearest distance).
-  Eigen::Index nearest_two(const Eigen::Vector3d& q, double max_distance_sq, double* first_sq,
-                           double* second_sq) const;
+  Eigen::Index nearest_two(const Eigen::Vector3d& q, double max_distance_sq, double* first_sq, double* second_sq) const;
 
   // The k nearest points (fewer when the set is smaller), nearest first.
   void knn(const Eigen::Vector3d& q, int k, std::vector<Eigen::Index>& indices,

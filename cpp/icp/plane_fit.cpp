@@ -15,7 +15,8 @@
 namespace posemotion::icp {
 namespace {
 
-std::vector<uint8_t> within(const Points& P, const Eigen::Vector3d& n, double d, double threshold, Eigen::Index* count) {
+std::vector<uint8_t> within(const Points& P, const Eigen::Vector3d& n, double d, double threshold,
+                            Eigen::Index* count) {
   std::vector<uint8_t> in(static_cast<size_t>(P.rows()));
   Eigen::Index k = 0;
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
@@ -67,7 +68,7 @@ std::optional<PlaneFit> fit_plane(const Points& points, double threshold, int it
       if (in[static_cast<size_t>(i)]) A.row(k++) = points.row(i);
     const Eigen::RowVector3d c = A.colwise().mean();
     A.rowwise() -= c;
-    const Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 3>> svd(A, Eigen::ComputeFullV);
+    const Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 3> > svd(A, Eigen::ComputeFullV);
     n = svd.matrixV().col(2);
     d = -c.dot(n);
   }

@@ -19,12 +19,12 @@ void orient_towards(Eigen::Vector3d& n, const Eigen::Vector3d& p, const Eigen::V
 }
 }  // namespace
 
-Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
-                       bool organized) {
+Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale, bool organized) {
   if (depth.empty() || depth.dims != 2 || depth.channels() != 1 ||
       (depth.depth() != CV_16U && depth.depth() != CV_32F)) {
-    throw std::invalid_argument("depth: expected a non-empty HxW uint16 (scaled by depth_scale) or "
-                                "float32 (metres) image");
+    throw std::invalid_argument(
+        "depth: expected a non-empty HxW uint16 (scaled by depth_scale) or "
+        "float32 (metres) image");
   }
   geometry::validate_intrinsics(K, "K");
   if (!std::isfinite(depth_scale) || depth_scale <= 0.0)
@@ -36,18 +36,16 @@ Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double de
   if (!organized) valid.reserve(static_cast<size_t>(H) * W);
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
-      double z = depth.depth() == CV_16U ? depth.at<uint16_t>(v, u) * depth_scale
-                                         : static_cast<double>(depth.at<float>(v, u));
+      double z =
+          depth.depth() == CV_16U ? depth.at<uint16_t>(v, u) * depth_scale : static_cast<double>(depth.at<float>(v, u));
       const bool ok = std::isfinite(z) && z > 0.0;
       Eigen::Vector3d p(kNaN, kNaN, kNaN);
       if (ok) {
         const double y = (v - cy) * z / fy;
         p = Eigen::Vector3d((u - cx - s * (v - cy) / fy) * z / fx, y, z);
       }
-      if (organized)
-        out.row(static_cast<Eigen::Index>(v) * W + u) = p.transpose();
-      else if (ok)
-        valid.push_back(p);
+      if (organized) out.row(static_cast<Eigen::Index>(v) * W + u) = p.transpose();
+      else if (ok) valid.push_back(p);
     }
   }
   if (!organized) {
@@ -85,10 +83,8 @@ void for_each_neighbourhood_scatter(const Points& points, const KdTree& tree, in
   }
 }
 
-Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& viewpoint,
-                            int num_threads) {
-  if (k < 3) throw std::invalid_argument("k: need at least 3 neighbours for a plane, got " +
-                                         std::to_string(k));
+Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& viewpoint, int num_threads) {
+  if (k < 3) throw std::invalid_argument("k: need at least 3 neighbours for a plane, got " + std::to_string(k));
   if (points.rows() < 3)
     throw std::invalid_argument("points: need at least 3 points to estimate normals, got " +
                                 std::to_string(points.rows()));
@@ -111,26 +107,21 @@ Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& 
   return normals;
 }
 
-Points estimate_normals_organized(const Points& organized, int height, int width,
-                                  const Eigen::Vector3d& viewpoint, double max_depth_jump) {
-  if (height <= 0 || width <= 0 ||
-      organized.rows() != static_cast<Eigen::Index>(height) * width) {
+Points estimate_normals_organized(const Points& organized, int height, int width, const Eigen::Vector3d& viewpoint,
+                                  double max_depth_jump) {
+  if (height <= 0 || width <= 0 || organized.rows() != static_cast<Eigen::Index>(height) * width) {
     throw std::invalid_argument("points: organized cloud must have height * width rows");
   }
-  if (!(max_depth_jump > 0.0))
-    throw std::invalid_argument("max_depth_jump: must be positive (metres)");
+  if (!(max_depth_jump > 0.0)) throw std::invalid_argument("max_depth_jump: must be positive (metres)");
   Points normals = Points::Constant(organized.rows(), 3, kNaN);
   auto at = [&](int v, int u) -> Eigen::Vector3d {
     return organized.row(static_cast<Eigen::Index>(v) * width + u).transpose();
   };
   for (int v = 1; v + 1 < height; ++v) {
     for (int u = 1; u + 1 < width; ++u) {
-      const Eigen::Vector3d c = at(v, u), l = at(v, u - 1), r = at(v, u + 1), t = at(v - 1, u),
-                            b = at(v + 1, u);
-      if (!c.allFinite() || !l.allFinite() || !r.allFinite() || !t.allFinite() || !b.allFinite())
-        continue;
-      if (std::abs(r.z() - l.z()) > max_depth_jump || std::abs(b.z() - t.z()) > max_depth_jump)
-        continue;
+      const Eigen::Vector3d c = at(v, u), l = at(v, u - 1), r = at(v, u + 1), t = at(v - 1, u), b = at(v + 1, u);
+      if (!c.allFinite() || !l.allFinite() || !r.allFinite() || !t.allFinite() || !b.allFinite()) continue;
+      if (std::abs(r.z() - l.z()) > max_depth_jump || std::abs(b.z() - t.z()) > max_depth_jump) continue;
       Eigen::Vector3d nrm = (r - l).cross(b - t);
       const double len = nrm.norm();
       if (!(len > 0.0)) continue;
@@ -142,8 +133,7 @@ Points estimate_normals_organized(const Points& organized, int height, int width
   return normals;
 }
 
-Points voxel_downsample(const Points& points, double voxel_size, const Points* normals,
-                        Points* out_normals) {
+Points voxel_downsample(const Points& points, double voxel_size, const Points* normals, Points* out_normals) {
   if (!std::isfinite(voxel_size) || voxel_size <= 0.0)
     throw std::invalid_argument("voxel_size: must be a positive finite length (metres)");
   require_finite(points, "points");
@@ -160,8 +150,7 @@ Points voxel_downsample(const Points& points, double voxel_size, const Points* n
     uint64_t key = 0;
     for (int a = 0; a < 3; ++a) {
       const double c = std::floor(p[a] / voxel_size);
-      if (std::abs(c) >= (1 << 20))
-        throw std::invalid_argument("voxel_size: too small for the extent of the points");
+      if (std::abs(c) >= (1 << 20)) throw std::invalid_argument("voxel_size: too small for the extent of the points");
       key = (key << 21) | (static_cast<uint64_t>(static_cast<int64_t>(c) + (1 << 20)) & 0x1FFFFF);
     }
     return key;
@@ -185,8 +174,7 @@ Points voxel_downsample(const Points& points, double voxel_size, const Points* n
     out.row(r) = (cells[c].sum / cells[c].count).transpose();
     if (with_normals) {
       const double len = cells[c].nsum.norm();
-      out_normals->row(r) = len > 0.0 ? (cells[c].nsum / len).transpose()
-                                      : Eigen::RowVector3d(kNaN, kNaN, kNaN);
+      out_normals->row(r) = len > 0.0 ? (cells[c].nsum / len).transpose() : Eigen::RowVector3d(kNaN, kNaN, kNaN);
     }
   }
   return out;

@@ -16,8 +16,7 @@ namespace posemotion::icp {
 // metres, depth_scale ignored) through K: x = (u - cx) z / fx, y = (v - cy) z / fy.
 // Invalid depth (0 or NaN/inf) is dropped; with organized = true every pixel gives a
 // row (row index v * W + u) and invalid ones are NaN.
-Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
-                       bool organized);
+Points depth_to_points(const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale, bool organized);
 
 // Centred scatter matrix sum_j (p_j - mean)(p_j - mean)^T of the rows `idx` of points
 // (two passes: the mean first, so no cancellation). The PCA behind both the k-NN normals and
@@ -33,15 +32,14 @@ void for_each_neighbourhood_scatter(const Points& points, const KdTree& tree, in
 
 // Unit normals by PCA of the k nearest neighbours of every point (the eigenvector of
 // the smallest covariance eigenvalue), flipped to face `viewpoint`.
-Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& viewpoint,
-                            int num_threads = 0);
+Points estimate_normals_knn(const Points& points, int k, const Eigen::Vector3d& viewpoint, int num_threads = 0);
 
 // Normals of an organized cloud (rows v * width + u, NaN rows invalid) from the cross
 // product of central differences (u+1 - u-1) x (v+1 - v-1), facing `viewpoint`;
 // NaN where a neighbour is invalid or the neighbours jump by more than
 // max_depth_jump (metres, a depth discontinuity, not a surface).
-Points estimate_normals_organized(const Points& organized, int height, int width,
-                                  const Eigen::Vector3d& viewpoint, double max_depth_jump);
+Points estimate_normals_organized(const Points& organized, int height, int width, const Eigen::Vector3d& viewpoint,
+                                  double max_depth_jump);
 
 // Mean of the points in each occupied voxel of edge voxel_size (> 0), in order of the
 // voxels' first point. When normals has as many rows as points, *out_normals gets the

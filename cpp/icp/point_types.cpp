@@ -14,18 +14,17 @@ void require_finite(const Points& points, const std::string& name) {
   }
 }
 
-void require_normals(const Points& normals, Eigen::Index num_points, const std::string& name,
-                     bool allow_nan) {
+void require_normals(const Points& normals, Eigen::Index num_points, const std::string& name, bool allow_nan) {
   if (normals.rows() != num_points) {
-    throw std::invalid_argument(name + ": expected " + std::to_string(num_points) +
-                                " normals (one per point), got " + std::to_string(normals.rows()));
+    throw std::invalid_argument(name + ": expected " + std::to_string(num_points) + " normals (one per point), got " +
+                                std::to_string(normals.rows()));
   }
   for (Eigen::Index i = 0; i < normals.rows(); ++i) {
     const double n = normals.row(i).norm();
     if (std::isnan(n) && allow_nan) continue;
     if (!std::isfinite(n) || std::abs(n - 1.0) > 1e-3) {
-      throw std::invalid_argument(name + ": normal " + std::to_string(i) +
-                                  " is not a finite unit vector (norm " + std::to_string(n) + ")");
+      throw std::invalid_argument(name + ": normal " + std::to_string(i) + " is not a finite unit vector (norm " +
+                                  std::to_string(n) + ")");
     }
   }
 }

@@ -14,7 +14,6 @@ void require_finite(const Points& points, const std::string& name);
 
 // Throws when the normals do not match the points row for row or are not unit length
 // (NaN rows are allowed only when allow_nan is true).
-void require_normals(const Points& normals, Eigen::Index num_points, const std::string& name,
-                     bool allow_nan = false);
+void require_normals(const Points& normals, Eigen::Index num_points, const std::string& name, bool allow_nan = false);
 
 }  // namespace posemotion::icp

@@ -80,8 +80,7 @@ void write_png(const std::string& path, const cv::Mat& image) {
   } else if (image.type() == CV_8UC1 || image.type() == CV_16UC1) {
     to_encode = image;
   } else {
-    throw std::invalid_argument("image: expected HxWx3 uint8 (RGB), HxW uint8 or HxW uint16, got " +
-                                describe(image));
+    throw std::invalid_argument("image: expected HxWx3 uint8 (RGB), HxW uint8 or HxW uint16, got " + describe(image));
   }
   std::vector<unsigned char> bytes;
   bool encoded = false;

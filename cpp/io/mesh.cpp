@@ -55,14 +55,14 @@ void validate_mesh(Mesh& mesh) {
 double mesh_diameter(const Vertices& vertices) {
   const Eigen::Index n = vertices.rows();
   if (n < 2) return 0.0;
-  const Eigen::RowVector3d centre =
-      0.5 * (vertices.colwise().minCoeff() + vertices.colwise().maxCoeff());
+  const Eigen::RowVector3d centre = 0.5 * (vertices.colwise().minCoeff() + vertices.colwise().maxCoeff());
   std::vector<double> radius(static_cast<size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) radius[static_cast<size_t>(i)] = (vertices.row(i) - centre).norm();
   std::vector<Eigen::Index> order(static_cast<size_t>(n));
   std::iota(order.begin(), order.end(), Eigen::Index{0});
   std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
-    return radius[static_cast<size_t>(a)] > radius[static_cast<size_t>(b)] || (radius[static_cast<size_t>(a)] == radius[static_cast<size_t>(b)] && a < b);
+    return radius[static_cast<size_t>(a)] > radius[static_cast<size_t>(b)] ||
+           (radius[static_cast<size_t>(a)] == radius[static_cast<size_t>(b)] && a < b);
   });
   // Lower bound from two farthest-point sweeps, so that pruning starts tight.
   auto farthest = [&](Eigen::Index from, double& dist2) {
@@ -70,7 +70,10 @@ double mesh_diameter(const Vertices& vertices) {
     dist2 = 0.0;
     for (Eigen::Index i = 0; i < n; ++i) {
       const double d2 = (vertices.row(i) - vertices.row(from)).squaredNorm();
-      if (d2 > dist2) { dist2 = d2; best = i; }
+      if (d2 > dist2) {
+        dist2 = d2;
+        best = i;
+      }
     }
     return best;
   };
@@ -87,7 +90,10 @@ double mesh_diameter(const Vertices& vertices) {
     for (size_t j = i + 1; j < order.size(); ++j) {
       if (ri + radius[order[j]] <= best) break;
       const double dd = (vertices.row(order[j]) - pi).squaredNorm();
-      if (dd > best2) { best2 = dd; best = std::sqrt(dd); }
+      if (dd > best2) {
+        best2 = dd;
+        best = std::sqrt(dd);
+      }
     }
   }
   return best;
@@ -108,7 +114,8 @@ bool is_closed_oriented(const Mesh& mesh) {
   std::sort(order.begin(), order.end(), less);
   std::vector<int32_t> weld(static_cast<size_t>(n));
   for (size_t i = 0; i < order.size(); ++i) {
-    weld[static_cast<size_t>(order[i])] = (i > 0 && !less(order[i - 1], order[i])) ? weld[static_cast<size_t>(order[i - 1])] : order[i];
+    weld[static_cast<size_t>(order[i])] =
+        (i > 0 && !less(order[i - 1], order[i])) ? weld[static_cast<size_t>(order[i - 1])] : order[i];
   }
   std::vector<uint64_t> edges;
   edges.reserve(static_cast<size_t>(3 * mesh.faces.rows()));

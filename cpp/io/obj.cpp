@@ -41,8 +41,8 @@ double to_double(const std::pair<const char*, const char*>& tok, const std::stri
 }
 
 // Resolves a 1-based or negative (relative to the current count) OBJ index to 0-based.
-int64_t resolve(const char* first, const char* last, size_t count, const std::string& what,
-                const std::string& name, size_t line_no) {
+int64_t resolve(const char* first, const char* last, size_t count, const std::string& what, const std::string& name,
+                size_t line_no) {
   int64_t v = 0;
   const auto r = std::from_chars(first, last, v);
   if (r.ec != std::errc() || r.ptr != last) {
@@ -51,8 +51,8 @@ int64_t resolve(const char* first, const char* last, size_t count, const std::st
   const int64_t n = static_cast<int64_t>(count);
   const int64_t index = v > 0 ? v - 1 : n + v;
   if (v == 0 || index < 0 || index >= n) {
-    fail_line(name, line_no, what + " index " + std::to_string(v) + " out of range (" +
-                                 std::to_string(n) + " defined so far)");
+    fail_line(name, line_no,
+              what + " index " + std::to_string(v) + " out of range (" + std::to_string(n) + " defined so far)");
   }
   return index;
 }
@@ -138,11 +138,13 @@ Mesh parse_obj(const std::string& text, const std::string& name, double scale) {
     mesh.vertices = Eigen::Map<const Vertices>(positions.data(), static_cast<Eigen::Index>(nv), 3);
     if (have_colors) {
       mesh.colors.resize(static_cast<Eigen::Index>(nv), 3);
-      for (size_t v = 0; v < nv; ++v) for (int k = 0; k < 3; ++k) mesh.colors(static_cast<Eigen::Index>(v), k) = color_of(v, k);
+      for (size_t v = 0; v < nv; ++v)
+        for (int k = 0; k < 3; ++k) mesh.colors(static_cast<Eigen::Index>(v), k) = color_of(v, k);
     }
     mesh.faces.resize(static_cast<Eigen::Index>(corners.size() / 3), 3);
     for (size_t i = 0; i < corners.size(); ++i) {
-      mesh.faces(static_cast<Eigen::Index>(i / 3), static_cast<Eigen::Index>(i % 3)) = static_cast<int32_t>(corners[i].first);
+      mesh.faces(static_cast<Eigen::Index>(i / 3), static_cast<Eigen::Index>(i % 3)) =
+          static_cast<int32_t>(corners[i].first);
     }
   } else {
     // Split vertices by (position, normal) so that every output vertex has one normal.
@@ -175,8 +177,6 @@ Mesh parse_obj(const std::string& text, const std::string& name, double scale) {
   return mesh;
 }
 
-Mesh read_obj(const std::string& path, double scale) {
-  return parse_obj(read_file_bytes(path), path, scale);
-}
+Mesh read_obj(const std::string& path, double scale) { return parse_obj(read_file_bytes(path), path, scale); }
 
 }  // namespace posemotion::io

@@ -19,9 +19,13 @@ enum class Type { kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kFloat32, kFl
 
 size_t type_size(Type t) {
   switch (t) {
-    case Type::kInt8: case Type::kUint8: return 1;
-    case Type::kInt16: case Type::kUint16: return 2;
-    case Type::kInt32: case Type::kUint32: case Type::kFloat32: return 4;
+    case Type::kInt8:
+    case Type::kUint8: return 1;
+    case Type::kInt16:
+    case Type::kUint16: return 2;
+    case Type::kInt32:
+    case Type::kUint32:
+    case Type::kFloat32: return 4;
     case Type::kFloat64: return 8;
   }
   return 0;
@@ -30,14 +34,15 @@ bool is_float(Type t) { return t == Type::kFloat32 || t == Type::kFloat64; }
 
 bool parse_type(const std::string& s, Type& t) {
   static const std::pair<const char*, Type> kNames[] = {
-      {"char", Type::kInt8},     {"int8", Type::kInt8},      {"uchar", Type::kUint8},
-      {"uint8", Type::kUint8},   {"short", Type::kInt16},    {"int16", Type::kInt16},
-      {"ushort", Type::kUint16}, {"uint16", Type::kUint16},  {"int", Type::kInt32},
-      {"int32", Type::kInt32},   {"uint", Type::kUint32},    {"uint32", Type::kUint32},
-      {"float", Type::kFloat32}, {"float32", Type::kFloat32}, {"double", Type::kFloat64},
-      {"float64", Type::kFloat64}};
+      {"char", Type::kInt8},     {"int8", Type::kInt8},       {"uchar", Type::kUint8},    {"uint8", Type::kUint8},
+      {"short", Type::kInt16},   {"int16", Type::kInt16},     {"ushort", Type::kUint16},  {"uint16", Type::kUint16},
+      {"int", Type::kInt32},     {"int32", Type::kInt32},     {"uint", Type::kUint32},    {"uint32", Type::kUint32},
+      {"float", Type::kFloat32}, {"float32", Type::kFloat32}, {"double", Type::kFloat64}, {"float64", Type::kFloat64}};
   for (const auto& [name, type] : kNames) {
-    if (s == name) { t = type; return true; }
+    if (s == name) {
+      t = type;
+      return true;
+    }
   }
   return false;
 }
@@ -72,18 +77,27 @@ bool host_is_little_endian() {
 class BodyReader {
  public:
   BodyReader(const std::string& bytes, size_t pos, Encoding enc, const std::string& name)
-      : data_(bytes.data()), pos_(pos), end_(bytes.size()), enc_(enc), name_(name),
+      : data_(bytes.data()),
+        pos_(pos),
+        end_(bytes.size()),
+        enc_(enc),
+        name_(name),
         swap_(enc != Encoding::kAscii && ((enc == Encoding::kLittle) != host_is_little_endian())) {}
 
   size_t remaining() const { return end_ - pos_; }
-  void set_context(const char* element, uint64_t index) { element_ = element; index_ = index; }
+  void set_context(const char* element, uint64_t index) {
+    element_ = element;
+    index_ = index;
+  }
 
   double number(Type t) {
     if (enc_ == Encoding::kAscii) return ascii_number(t);
     return binary_value(t);
   }
   int64_t integer(Type t) {
-    if (is_float(t)) fail(name_, "list count/index of element " + quoted(element_, element_ + std::strlen(element_)) + " has a float type");
+    if (is_float(t))
+      fail(name_,
+           "list count/index of element " + quoted(element_, element_ + std::strlen(element_)) + " has a float type");
     if (enc_ == Encoding::kAscii) {
       const double v = ascii_number(t);
       return static_cast<int64_t>(v);
@@ -116,8 +130,8 @@ class BodyReader {
     }
     if (r.ec != std::errc() || r.ptr != last) {
       std::ostringstream msg;
-      msg << "bad number " << quoted(first, last) << " in element " << quoted(element_, element_ + std::strlen(element_))
-          << " number " << index_;
+      msg << "bad number " << quoted(first, last) << " in element "
+          << quoted(element_, element_ + std::strlen(element_)) << " number " << index_;
       fail(name_, msg.str());
     }
     pos_ = static_cast<size_t>(last - data_);
@@ -128,12 +142,30 @@ class BodyReader {
   void check_int_range(Type t, double v) const {
     double lo = 0, hi = 0;
     switch (t) {
-      case Type::kInt8: lo = -128; hi = 127; break;
-      case Type::kUint8: lo = 0; hi = 255; break;
-      case Type::kInt16: lo = -32768; hi = 32767; break;
-      case Type::kUint16: lo = 0; hi = 65535; break;
-      case Type::kInt32: lo = -2147483648.0; hi = 2147483647.0; break;
-      case Type::kUint32: lo = 0; hi = 4294967295.0; break;
+      case Type::kInt8:
+        lo = -128;
+        hi = 127;
+        break;
+      case Type::kUint8:
+        lo = 0;
+        hi = 255;
+        break;
+      case Type::kInt16:
+        lo = -32768;
+        hi = 32767;
+        break;
+      case Type::kUint16:
+        lo = 0;
+        hi = 65535;
+        break;
+      case Type::kInt32:
+        lo = -2147483648.0;
+        hi = 2147483647.0;
+        break;
+      case Type::kUint32:
+        lo = 0;
+        hi = 4294967295.0;
+        break;
       default: return;
     }
     if (v < lo || v > hi) {
@@ -348,7 +380,10 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
         in.set_context("face", i);
         for (size_t k = 0; k < e.properties.size(); ++k) {
           const Property& p = e.properties[k];
-          if (!p.is_list) { in.number(p.type); continue; }
+          if (!p.is_list) {
+            in.number(p.type);
+            continue;
+          }
           const int64_t n = in.integer(p.count_type);
           if (n < 0) fail(name, "negative list length in element 'face'");
           if (static_cast<int>(k) != list_index) {
@@ -365,8 +400,8 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
             const int64_t index = in.integer(p.type);
             if (index < 0 || static_cast<uint64_t>(index) >= vertex_count || !have_vertex) {
               std::ostringstream msg;
-              msg << "face " << i << " refers to vertex " << index << " but the file has "
-                  << vertex_count << " vertices" << (have_vertex ? "" : " before the face element");
+              msg << "face " << i << " refers to vertex " << index << " but the file has " << vertex_count
+                  << " vertices" << (have_vertex ? "" : " before the face element");
               fail(name, msg.str());
             }
             polygon.push_back(static_cast<int32_t>(index));
@@ -382,7 +417,10 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
       for (size_t i = 0; i < count; ++i) {  // unknown element: read and ignore
         in.set_context(e.name.c_str(), i);
         for (const Property& p : e.properties) {
-          if (!p.is_list) { in.number(p.type); continue; }
+          if (!p.is_list) {
+            in.number(p.type);
+            continue;
+          }
           const int64_t n = in.integer(p.count_type);
           if (n < 0) fail(name, "negative list length in element " + quoted(e.name));
           for (int64_t j = 0; j < n; ++j) in.number(p.type);
@@ -406,9 +444,7 @@ Mesh parse_ply(const std::string& bytes, const std::string& name, double scale) 
   return mesh;
 }
 
-Mesh read_ply(const std::string& path, double scale) {
-  return parse_ply(read_file_bytes(path), path, scale);
-}
+Mesh read_ply(const std::string& path, double scale) { return parse_ply(read_file_bytes(path), path, scale); }
 
 namespace {
 template <typename T>
@@ -424,29 +460,34 @@ std::string format_ply(const Mesh& mesh, PlyFormat format, double scale) {
   if (!(std::isfinite(scale) && scale > 0.0)) fail("scale", "must be a finite positive number");
   std::ostringstream header;
   header << "ply\nformat "
-         << (format == PlyFormat::kAscii ? "ascii" : format == PlyFormat::kBinaryLittleEndian ? "binary_little_endian" : "binary_big_endian")
+         << (format == PlyFormat::kAscii                ? "ascii"
+             : format == PlyFormat::kBinaryLittleEndian ? "binary_little_endian"
+                                                        : "binary_big_endian")
          << " 1.0\ncomment written by posemotion\nelement vertex " << mesh.vertices.rows()
          << "\nproperty float x\nproperty float y\nproperty float z\n";
   if (mesh.has_normals()) header << "property float nx\nproperty float ny\nproperty float nz\n";
   if (mesh.has_colors()) header << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   header << "element face " << mesh.faces.rows() << "\nproperty list uchar int vertex_indices\nend_header\n";
   std::string out = header.str();
-  const bool swap = format != PlyFormat::kAscii &&
-                    ((format == PlyFormat::kBinaryLittleEndian) != host_is_little_endian());
+  const bool swap =
+      format != PlyFormat::kAscii && ((format == PlyFormat::kBinaryLittleEndian) != host_is_little_endian());
   std::ostringstream text;
   text.precision(9);
   for (Eigen::Index i = 0; i < mesh.vertices.rows(); ++i) {
     float v[6];
     for (int k = 0; k < 3; ++k) v[k] = static_cast<float>(mesh.vertices(i, k) / scale);
-    if (mesh.has_normals()) for (int k = 0; k < 3; ++k) v[3 + k] = static_cast<float>(mesh.normals(i, k));
+    if (mesh.has_normals())
+      for (int k = 0; k < 3; ++k) v[3 + k] = static_cast<float>(mesh.normals(i, k));
     const int nf = mesh.has_normals() ? 6 : 3;
     if (format == PlyFormat::kAscii) {
       for (int k = 0; k < nf; ++k) text << v[k] << ' ';
-      if (mesh.has_colors()) for (int k = 0; k < 3; ++k) text << int(mesh.colors(i, k)) << ' ';
+      if (mesh.has_colors())
+        for (int k = 0; k < 3; ++k) text << int(mesh.colors(i, k)) << ' ';
       text << '\n';
     } else {
       for (int k = 0; k < nf; ++k) put(out, v[k], swap);
-      if (mesh.has_colors()) for (int k = 0; k < 3; ++k) put(out, mesh.colors(i, k), swap);
+      if (mesh.has_colors())
+        for (int k = 0; k < 3; ++k) put(out, mesh.colors(i, k), swap);
     }
   }
   for (Eigen::Index f = 0; f < mesh.faces.rows(); ++f) {

@@ -14,7 +14,7 @@ struct PointCloudData {
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> points;
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals;  // 0 rows when absent
   Eigen::Matrix<uint8_t, Eigen::Dynamic, 3, Eigen::RowMajor> colors;  // RGB, 0 rows when absent
-  bool organized = false;  // PCD with height > 1 (rows are v * width + u)
+  bool organized = false;                                             // PCD with height > 1 (rows are v * width + u)
   int width = 0, height = 0;
 };
 

@@ -43,23 +43,21 @@ PointCloudData read_pcd_points(const std::string& path) {
   if (static_cast<size_t>(blob.width) * blob.height == 0 || blob.data.empty())
     throw std::invalid_argument(path + ": PCD file holds no points (corrupt or incomplete header?)");
   auto has = [&](const char* name) {
-    for (const auto& f : blob.fields) if (f.name == name) return true;
+    for (const auto& f : blob.fields)
+      if (f.name == name) return true;
     return false;
   };
-  if (!has("x") || !has("y") || !has("z"))
-    throw std::invalid_argument(path + ": PCD file lacks x, y or z fields");
+  if (!has("x") || !has("y") || !has("z")) throw std::invalid_argument(path + ": PCD file lacks x, y or z fields");
   PointCloudData out;
   // x, y, z always; normals and colours when the file has those fields.
   copy_rows<pcl::PointXYZ>(blob, out.points, [](const pcl::PointXYZ& p) { return Eigen::RowVector3d(p.x, p.y, p.z); });
   if (has("normal_x") && has("normal_y") && has("normal_z")) {
-    copy_rows<pcl::Normal>(blob, out.normals, [](const pcl::Normal& q) {
-      return Eigen::RowVector3d(q.normal_x, q.normal_y, q.normal_z);
-    });
+    copy_rows<pcl::Normal>(blob, out.normals,
+                           [](const pcl::Normal& q) { return Eigen::RowVector3d(q.normal_x, q.normal_y, q.normal_z); });
   }
   if (has("rgb") || has("rgba")) {
-    copy_rows<pcl::PointXYZRGB>(blob, out.colors, [](const pcl::PointXYZRGB& c) {
-      return Eigen::Matrix<uint8_t, 1, 3>(c.r, c.g, c.b);
-    });
+    copy_rows<pcl::PointXYZRGB>(blob, out.colors,
+                                [](const pcl::PointXYZRGB& c) { return Eigen::Matrix<uint8_t, 1, 3>(c.r, c.g, c.b); });
   }
   out.width = static_cast<int>(blob.width);
   out.height = static_cast<int>(blob.height);

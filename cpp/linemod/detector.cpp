@@ -21,8 +21,8 @@ namespace posemotion::linemod {
 namespace {
 
 std::string shape_of(const cv::Mat& m) {
-  return std::to_string(m.rows) + "x" + std::to_string(m.cols) + "x" + std::to_string(m.channels()) +
-         " (OpenCV type " + std::to_string(m.type()) + ")";
+  return std::to_string(m.rows) + "x" + std::to_string(m.cols) + "x" + std::to_string(m.channels()) + " (OpenCV type " +
+         std::to_string(m.type()) + ")";
 }
 
 bool uses(const Settings& s, Modality m) {
@@ -43,7 +43,8 @@ void validate_frame(const Frame& f, const Settings& s, const cv::Mat* mask) {
       throw std::invalid_argument("depth: expected an HxW uint16 image in millimetres, got " + shape_of(f.depth));
     if (f.depth.size() != f.rgb.size())
       throw std::invalid_argument("depth: size " + std::to_string(f.depth.cols) + "x" + std::to_string(f.depth.rows) +
-                                  " differs from color's " + std::to_string(f.rgb.cols) + "x" + std::to_string(f.rgb.rows));
+                                  " differs from color's " + std::to_string(f.rgb.cols) + "x" +
+                                  std::to_string(f.rgb.rows));
   }
   if (uses(s, Modality::DepthNormal)) {
     if (f.depth.empty()) throw std::invalid_argument("depth: required by the depth_normal modality");
@@ -55,7 +56,8 @@ void validate_frame(const Frame& f, const Settings& s, const cv::Mat* mask) {
       throw std::invalid_argument("mask: expected an HxW uint8 or bool image, got " + shape_of(*mask));
     if (mask->size() != f.rgb.size())
       throw std::invalid_argument("mask: size " + std::to_string(mask->cols) + "x" + std::to_string(mask->rows) +
-                                  " differs from color's " + std::to_string(f.rgb.cols) + "x" + std::to_string(f.rgb.rows));
+                                  " differs from color's " + std::to_string(f.rgb.cols) + "x" +
+                                  std::to_string(f.rgb.rows));
   }
 }
 
@@ -230,7 +232,8 @@ std::vector<cv::Mat> Detector::quantize(const Frame& frame) const {
 }
 
 int Detector::num_templates(const std::string& class_id) const {
-  return static_cast<int>(std::count_if(sets_.begin(), sets_.end(), [&](const TemplateSet& t) { return t.class_id == class_id; }));
+  return static_cast<int>(
+      std::count_if(sets_.begin(), sets_.end(), [&](const TemplateSet& t) { return t.class_id == class_id; }));
 }
 
 std::vector<std::string> Detector::class_ids() const {

@@ -48,16 +48,16 @@ class Detector {
                    const std::optional<Eigen::Matrix4d>& T_cam_obj = std::nullopt);
 
   // All matches with similarity >= threshold (percent), best first; class_ids empty = all.
-  std::vector<Match> match(const Frame& frame, float threshold,
-                           const std::vector<std::string>& class_ids = {}, bool nms = true) const;
+  std::vector<Match> match(const Frame& frame, float threshold, const std::vector<std::string>& class_ids = {},
+                           bool nms = true) const;
 
   // Score of one template set with its top-left at (x, y) (same convention as Match).
   Match similarity(int template_id, const Frame& frame, int x, int y) const;
 
   // Online learning (report 3.4.3): adds a template set only when the class is empty or the
   // best similarity of the class around the mask lies in [t_low, t_high).
-  LearnResult learn(const std::string& class_id, const Frame& frame, const cv::Mat& mask, float t_low,
-                    float t_high, const std::optional<Eigen::Matrix4d>& T_cam_obj = std::nullopt);
+  LearnResult learn(const std::string& class_id, const Frame& frame, const cv::Mat& mask, float t_low, float t_high,
+                    const std::optional<Eigen::Matrix4d>& T_cam_obj = std::nullopt);
 
   // Level-0 quantized images (CV_16U label bits before spreading), one per active modality.
   std::vector<cv::Mat> quantize(const Frame& frame) const;
@@ -88,7 +88,6 @@ class Detector {
 void validate_frame(const Frame& frame, const Settings& s, const cv::Mat* mask);
 
 // Internal: trains one template set (train.cpp).
-TemplateSet train_template_set(const Settings& s, const std::string& class_id, const Frame& frame,
-                               const cv::Mat& mask);
+TemplateSet train_template_set(const Settings& s, const std::string& class_id, const Frame& frame, const cv::Mat& mask);
 
 }  // namespace posemotion::linemod

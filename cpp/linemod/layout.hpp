@@ -26,10 +26,10 @@ class FeatureLayouts {
  public:
   // One template set at one level.
   struct Level {
-    size_t first = 0;         // its features are features()[first .. first + count)
+    size_t first = 0;  // its features are features()[first .. first + count)
     uint32_t count = 0;
-    uint32_t n_even = 0;      // the first n_even have an even dy (window_scores' order), then the odd
-    int max_raw = 0;          // sum of the features' max_score
+    uint32_t n_even = 0;        // the first n_even have an even dy (window_scores' order), then the odd
+    int max_raw = 0;            // sum of the features' max_score
     int width = 0, height = 0;  // extent of the set's features at this level (Template::width, height)
   };
 

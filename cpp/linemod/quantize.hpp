@@ -30,8 +30,8 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
 // bins) for normals tilted more than 20 degrees from the optical axis, label 8 the near-frontal
 // normals. Pixels with no depth, beyond max_depth_mm or across a depth jump larger than
 // depth_jump_mm (the depth-discontinuity cut) are unlabelled.
-Quantized quantize_normals(const cv::Mat& depth_mm, double fx, double fy, double cx, double cy,
-                           const Settings& s, bool training, cv::Mat* bits = nullptr);
+Quantized quantize_normals(const cv::Mat& depth_mm, double fx, double fy, double cx, double cy, const Settings& s,
+                           bool training, cv::Mat* bits = nullptr);
 
 // Colour names: each pixel's colour (sRGB) converted to CIELab (D65) and mapped to the nearest
 // of 11 basic colour names (Berlin & Kay): chromatic pixels (chroma >= 15) to the nearest of

@@ -11,12 +11,12 @@ namespace posemotion::linemod {
 namespace {
 
 constexpr int kNames = 11;
-const char* const kNameStrings[kNames] = {"black", "gray",   "white", "red",  "orange", "yellow",
-                                          "green", "blue",   "purple", "pink", "brown"};
+const char* const kNameStrings[kNames] = {"black", "gray", "white",  "red",  "orange", "yellow",
+                                          "green", "blue", "purple", "pink", "brown"};
 // Representative sRGB values of the 11 names (our choice, documented; not measured focal colours).
-constexpr unsigned char kPrototypeRGB[kNames][3] = {
-    {20, 20, 20},   {128, 128, 128}, {240, 240, 240}, {200, 30, 35},  {240, 130, 30}, {240, 220, 40},
-    {40, 150, 60},  {40, 80, 190},   {120, 50, 140},  {240, 150, 180}, {120, 75, 40}};
+constexpr unsigned char kPrototypeRGB[kNames][3] = {{20, 20, 20},   {128, 128, 128}, {240, 240, 240}, {200, 30, 35},
+                                                    {240, 130, 30}, {240, 220, 40},  {40, 150, 60},   {40, 80, 190},
+                                                    {120, 50, 140}, {240, 150, 180}, {120, 75, 40}};
 constexpr float kMinChroma = 15.0f;
 
 void srgb_to_lab(double r8, double g8, double b8, double lab[3]) {
@@ -53,7 +53,10 @@ struct NameTable {
             const double d = chromatic ? std::pow(lab[0] - proto[i][0], 2) + std::pow(lab[1] - proto[i][1], 2) +
                                              std::pow(lab[2] - proto[i][2], 2)
                                        : std::fabs(lab[0] - proto[i][0]);
-            if (d < best_d) { best_d = d; best = i; }
+            if (d < best_d) {
+              best_d = d;
+              best = i;
+            }
           }
           label[(r << 10) | (g << 5) | b] = static_cast<uint8_t>(best);
         }

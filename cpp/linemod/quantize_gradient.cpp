@@ -1,7 +1,7 @@
 // Colour-gradient modality (report section 3.3.1; Hinterstoisser et al. TPAMI 2012, sec. 2.1).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <algorithm>
 #include <cstring>
 #include <immintrin.h>
 #include <opencv2/imgproc.hpp>
@@ -20,10 +20,9 @@ namespace {
 #define PM_CLONES __attribute__((target_clones("avx2", "default")))
 
 // Strongest channel (ties prefer B, then G, as OpenCV does on BGR input).
-PM_CLONES void select_row(const int16_t* __restrict xR, const int16_t* __restrict xG,
-                          const int16_t* __restrict xB, const int16_t* __restrict yR,
-                          const int16_t* __restrict yG, const int16_t* __restrict yB, int W,
-                          int16_t* __restrict bx, int16_t* __restrict by, int32_t* __restrict mag) {
+PM_CLONES void select_row(const int16_t* __restrict xR, const int16_t* __restrict xG, const int16_t* __restrict xB,
+                          const int16_t* __restrict yR, const int16_t* __restrict yG, const int16_t* __restrict yB,
+                          int W, int16_t* __restrict bx, int16_t* __restrict by, int32_t* __restrict mag) {
   for (int c = 0; c < W; ++c) {
     const int32_t r0 = xR[c], r1 = yR[c], g0 = xG[c], g1 = yG[c], b0 = xB[c], b1 = yB[c];
     const int32_t mR = r0 * r0 + r1 * r1, mG = g0 * g0 + g1 * g1, mB = b0 * b0 + b1 * b1;
@@ -204,8 +203,11 @@ Quantized quantize_gradients(const cv::Mat& rgb, const Settings& s, bool trainin
     col.resize(static_cast<size_t>(W));
     const int32_t* m = mag.ptr<int32_t>(r);
     uint16_t* o = out.bits.ptr<uint16_t>(r);
-    if (g_have_avx2) vote_row_avx2(raw.ptr<uint8_t>(r - 1), raw.ptr<uint8_t>(r), raw.ptr<uint8_t>(r + 1), m, W, weak_sq_floor, o);
-    else vote_row(raw.ptr<uint8_t>(r - 1), raw.ptr<uint8_t>(r), raw.ptr<uint8_t>(r + 1), m, W, weak_sq_floor, col.data(), o);
+    if (g_have_avx2)
+      vote_row_avx2(raw.ptr<uint8_t>(r - 1), raw.ptr<uint8_t>(r), raw.ptr<uint8_t>(r + 1), m, W, weak_sq_floor, o);
+    else
+      vote_row(raw.ptr<uint8_t>(r - 1), raw.ptr<uint8_t>(r), raw.ptr<uint8_t>(r + 1), m, W, weak_sq_floor, col.data(),
+               o);
     if (training) {
       const int16_t* x = gx.ptr<int16_t>(r);
       const int16_t* y = gy.ptr<int16_t>(r);

@@ -43,7 +43,11 @@ inline uint16_t label_pixel(int z, int zl, int zr, int zu, int zd, float xl, flo
   float nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
   const float norm = std::sqrt(nx * nx + ny * ny + nz * nz);
   if (!(norm > 0.0f)) return 0;
-  if (nz > 0.0f) { nx = -nx; ny = -ny; nz = -nz; }
+  if (nz > 0.0f) {
+    nx = -nx;
+    ny = -ny;
+    nz = -nz;
+  }
   if (-nz / norm >= cos_frontal) return 1u << 8;
   const float tan_22_5 = 0.41421356f;
   const float ax_ = std::fabs(nx), ay_ = std::fabs(ny);
@@ -66,9 +70,9 @@ struct LabelRowArgs {
 void label_row_scalar(const LabelRowArgs& a, int u0) {
   const int st = a.step;
   for (int u = std::max(u0, st); u < a.W - st; ++u)
-    a.out[u] = label_pixel(a.row[u], a.row[u - st], a.row[u + st], a.up[u], a.dn[u], a.Xr[u - st], a.Xr[u + st],
-                           a.Yr[u - st], a.Yr[u + st], a.Xu[u], a.Xd[u], a.Yu[u], a.Yd[u], a.jump, a.far,
-                           a.cos_frontal);
+    a.out[u] =
+        label_pixel(a.row[u], a.row[u - st], a.row[u + st], a.up[u], a.dn[u], a.Xr[u - st], a.Xr[u + st], a.Yr[u - st],
+                    a.Yr[u + st], a.Xu[u], a.Xd[u], a.Yu[u], a.Yd[u], a.jump, a.far, a.cos_frontal);
 }
 
 __attribute__((target("avx2"))) inline __m256i load_z8(const uint16_t* p) {
@@ -138,8 +142,8 @@ LabelRowFn pick_label_row() {
 const LabelRowFn g_label_row = pick_label_row();
 
 // Per-pixel reference (also the training path, which needs strength and angle).
-Quantized normals_reference(const cv::Mat& depth, double fx, double fy, double cx, double cy,
-                            const Settings& s, bool training) {
+Quantized normals_reference(const cv::Mat& depth, double fx, double fy, double cx, double cy, const Settings& s,
+                            bool training) {
   CV_Assert(depth.type() == CV_16U);
   const int H = depth.rows, W = depth.cols;
   constexpr int step = 2;  // neighbours at +-2 pixels: a 5x5 footprint like OpenCV's
@@ -162,8 +166,7 @@ Quantized normals_reference(const cv::Mat& depth, double fx, double fy, double c
       if (z == 0 || z > far) continue;
       const int zl = row[u - step], zr = row[u + step], zu = up[u], zd = dn[u];
       if (zl == 0 || zr == 0 || zu == 0 || zd == 0) continue;
-      if (std::abs(zl - z) > jump || std::abs(zr - z) > jump || std::abs(zu - z) > jump ||
-          std::abs(zd - z) > jump)
+      if (std::abs(zl - z) > jump || std::abs(zr - z) > jump || std::abs(zu - z) > jump || std::abs(zd - z) > jump)
         continue;
       // Back-projected tangent vectors P(u+2)-P(u-2), P(v+2)-P(v-2) (mm), normal = their cross.
       const float xl = static_cast<float>((u - step - cx) * zl / fx);
@@ -177,7 +180,11 @@ Quantized normals_reference(const cv::Mat& depth, double fx, double fy, double c
       float nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
       const float norm = std::sqrt(nx * nx + ny * ny + nz * nz);
       if (!(norm > 0.0f)) continue;
-      if (nz > 0.0f) { nx = -nx; ny = -ny; nz = -nz; }  // orient towards the camera
+      if (nz > 0.0f) {
+        nx = -nx;
+        ny = -ny;
+        nz = -nz;
+      }  // orient towards the camera
       const float cos_tilt = -nz / norm;
       int label;
       if (cos_tilt >= cos_frontal) {
@@ -202,8 +209,8 @@ Quantized normals_reference(const cv::Mat& depth, double fx, double fy, double c
 
 }  // namespace
 
-Quantized quantize_normals(const cv::Mat& depth, double fx, double fy, double cx, double cy,
-                           const Settings& s, bool training, cv::Mat* bits) {
+Quantized quantize_normals(const cv::Mat& depth, double fx, double fy, double cx, double cy, const Settings& s,
+                           bool training, cv::Mat* bits) {
   CV_Assert(depth.type() == CV_16U);
   if (training) return normals_reference(depth, fx, fy, cx, cy, s, true);
   const int H = depth.rows, W = depth.cols;

@@ -44,7 +44,7 @@ SimilarityTable make_table(Modality m, bool parity) {
   } else {
     // 0 black 1 gray 2 white 3 red 4 orange 5 yellow 6 green 7 blue 8 purple 9 pink 10 brown
     static const int related[][2] = {{3, 4}, {3, 9}, {3, 10}, {4, 5}, {4, 10}, {9, 8},
-                                     {8, 7}, {7, 6}, {6, 5}, {0, 1}, {1, 2}};
+                                     {8, 7}, {7, 6}, {6, 5},  {0, 1}, {1, 2}};
     for (int a = 0; a < n; ++a) t.score[a][a] = 8;
     for (const auto& p : related) t.score[p[0]][p[1]] = t.score[p[1]][p[0]] = 4;
     t.max_score = 8;
@@ -189,9 +189,7 @@ void accumulate_rows(uint16_t* acc, const Rows& rows, size_t count, size_t n, si
 }
 
 using AccumulateFn = void (*)(uint16_t*, const uint8_t*, size_t);
-AccumulateFn pick_accumulate() {
-  return geometry::cpu_has_avx2() ? accumulate_avx2 : accumulate_sse2;
-}
+AccumulateFn pick_accumulate() { return geometry::cpu_has_avx2() ? accumulate_avx2 : accumulate_sse2; }
 const AccumulateFn g_accumulate = pick_accumulate();
 
 }  // namespace
@@ -239,12 +237,13 @@ void spread_labels(const cv::Mat& bits, int T, cv::Mat& out) {
       continue;
     }
     const int rows = std::min(T, H - r);  // rows r .. r + rows - 1 exist
-    const uint16_t* src[16];  // T <= 16 (Settings::validate)
+    const uint16_t* src[16];              // T <= 16 (Settings::validate)
     for (int dy = 0; dy < rows; ++dy) src[dy] = horiz.ptr<uint16_t>(r + dy);
     int c = 0;
     for (; c + 8 <= Wp; c += 8) {
       __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[0] + c));
-      for (int dy = 1; dy < rows; ++dy) v = _mm_or_si128(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[dy] + c)));
+      for (int dy = 1; dy < rows; ++dy)
+        v = _mm_or_si128(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(src[dy] + c)));
       _mm_storeu_si128(reinterpret_cast<__m128i*>(d + c), v);
     }
     for (; c < Wp; ++c) {
@@ -311,15 +310,14 @@ __attribute__((target("ssse3"))) inline void respond_block_ssse3(__m128i a, __m1
 }
 
 // All labels of n spread pixels s[i]: out[l][i] = score of label l, 16 pixels per block.
-__attribute__((target("ssse3"))) void respond_all_ssse3(const uint16_t* s, size_t n, const NibbleTables* nt,
-                                                        int labels, uint8_t* const* out) {
+__attribute__((target("ssse3"))) void respond_all_ssse3(const uint16_t* s, size_t n, const NibbleTables* nt, int labels,
+                                                        uint8_t* const* out) {
   size_t i = 0;
   for (; i + 16 <= n; i += 16) {
     const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i));
     const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(s + i + 8));
-    respond_block_ssse3(a, b, nt, labels, [&](int l, __m128i r) {
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(out[l] + i), r);
-    });
+    respond_block_ssse3(a, b, nt, labels,
+                        [&](int l, __m128i r) { _mm_storeu_si128(reinterpret_cast<__m128i*>(out[l] + i), r); });
   }
   if (i < n) {
     // Tail: one more block from a zero-padded copy, stored through a scratch block, so that
@@ -350,14 +348,17 @@ __attribute__((target("avx2"))) void respond_all_avx2(const uint16_t* s, size_t 
     const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + i));
     const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + i + 16));
     // packus works per 128-bit half: 0xD8 puts the four 8-pixel groups back in order
-    const __m256i lo = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_and_si256(a, low), _mm256_and_si256(b, low)), 0xD8);
-    const __m256i hi = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a, 8), _mm256_srli_epi16(b, 8)), 0xD8);
+    const __m256i lo =
+        _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_and_si256(a, low), _mm256_and_si256(b, low)), 0xD8);
+    const __m256i hi =
+        _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a, 8), _mm256_srli_epi16(b, 8)), 0xD8);
     const __m256i i0 = _mm256_and_si256(lo, nib);
     const __m256i i1 = _mm256_and_si256(_mm256_srli_epi16(lo, 4), nib);
     const __m256i i2 = _mm256_and_si256(hi, nib);
     for (int l = 0; l < labels; ++l) {
-      const __m256i r = _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], i0), _mm256_shuffle_epi8(tab[l][1], i1)),
-                                        _mm256_shuffle_epi8(tab[l][2], i2));
+      const __m256i r =
+          _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], i0), _mm256_shuffle_epi8(tab[l][1], i1)),
+                          _mm256_shuffle_epi8(tab[l][2], i2));
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[l] + i), r);
     }
   }
@@ -406,8 +407,10 @@ __attribute__((target("avx2"), always_inline)) inline NibbleIndices nibble_indic
   const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s));
   const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(s + 16));
   // packus works per 128-bit half: 0xD8 puts the four 8-pixel groups back in order
-  const __m256i lo = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_and_si256(a, low), _mm256_and_si256(b, low)), 0xD8);
-  const __m256i hi = _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a, 8), _mm256_srli_epi16(b, 8)), 0xD8);
+  const __m256i lo =
+      _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_and_si256(a, low), _mm256_and_si256(b, low)), 0xD8);
+  const __m256i hi =
+      _mm256_permute4x64_epi64(_mm256_packus_epi16(_mm256_srli_epi16(a, 8), _mm256_srli_epi16(b, 8)), 0xD8);
   return {_mm256_and_si256(lo, nib), _mm256_and_si256(_mm256_srli_epi16(lo, 4), nib), _mm256_and_si256(hi, nib)};
 }
 
@@ -423,10 +426,12 @@ __attribute__((target("avx2"))) void respond_pair_avx2(const uint16_t* s0, const
   for (; i + 32 <= n; i += 32) {
     const NibbleIndices e = nibble_indices(s0 + i), o = nibble_indices(s1 + i);
     for (int l = 0; l < labels; ++l) {
-      const __m256i re = _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], e.i0), _mm256_shuffle_epi8(tab[l][1], e.i1)),
-                                         _mm256_shuffle_epi8(tab[l][2], e.i2));
-      const __m256i ro = _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], o.i0), _mm256_shuffle_epi8(tab[l][1], o.i1)),
-                                         _mm256_shuffle_epi8(tab[l][2], o.i2));
+      const __m256i re =
+          _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], e.i0), _mm256_shuffle_epi8(tab[l][1], e.i1)),
+                          _mm256_shuffle_epi8(tab[l][2], e.i2));
+      const __m256i ro =
+          _mm256_max_epu8(_mm256_max_epu8(_mm256_shuffle_epi8(tab[l][0], o.i0), _mm256_shuffle_epi8(tab[l][1], o.i1)),
+                          _mm256_shuffle_epi8(tab[l][2], o.i2));
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[l] + i), _mm256_or_si256(re, _mm256_slli_epi16(ro, 4)));
     }
   }
@@ -438,9 +443,7 @@ __attribute__((target("avx2"))) void respond_pair_avx2(const uint16_t* s0, const
 }
 
 using RespondPairFn = void (*)(const uint16_t*, const uint16_t*, size_t, const NibbleTables*, int, uint8_t* const*);
-RespondPairFn pick_respond_pair() {
-  return geometry::cpu_has_avx2() ? respond_pair_avx2 : respond_pair_generic;
-}
+RespondPairFn pick_respond_pair() { return geometry::cpu_has_avx2() ? respond_pair_avx2 : respond_pair_generic; }
 const RespondPairFn g_respond_pair = pick_respond_pair();
 
 }  // namespace

@@ -152,9 +152,11 @@ MaxBits local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, i
   __m128i strict[2], plateau[2];
   for (int h = 0; h < 2; ++h) {
     const long o = 8 * h;
-    const __m128i cx = _mm_add_epi16(_mm_set1_epi16(static_cast<short>(bx + o)), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
-    const __m128i no_left = _mm_cmpeq_epi16(cx, _mm_setzero_si128());                             // cx == 0
-    const __m128i no_right = _mm_xor_si128(_mm_cmpgt_epi16(_mm_set1_epi16(static_cast<short>(ncx - 1)), cx), ones);  // cx + 1 >= ncx
+    const __m128i cx =
+        _mm_add_epi16(_mm_set1_epi16(static_cast<short>(bx + o)), _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7));
+    const __m128i no_left = _mm_cmpeq_epi16(cx, _mm_setzero_si128());  // cx == 0
+    const __m128i no_right =
+        _mm_xor_si128(_mm_cmpgt_epi16(_mm_set1_epi16(static_cast<short>(ncx - 1)), cx), ones);  // cx + 1 >= ncx
     const __m128i v = at(o);
     // after: at least equal for both masks; before: greater (strict) or at least equal (plateau)
     __m128i after = _mm_or_si128(ge(v, at(o + 1)), no_right);
@@ -402,8 +404,8 @@ void emit_hits(const Settings& s, const FeatureLayouts::Level& finest, int templ
                const std::vector<Candidate>& cands, std::vector<Hit>& out) {
   const int n0 = static_cast<int>(finest.count), max0 = finest.max_raw;
   for (const Candidate& c : cands) {
-    const float similarity = s.opencv_parity ? (c.raw * 100.f) / (4 * n0)
-                                             : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
+    const float similarity =
+        s.opencv_parity ? (c.raw * 100.f) / (4 * n0) : 100.0f * static_cast<float>(c.raw) / static_cast<float>(max0);
     out.push_back({similarity, template_id, c.x, c.y, c.raw});
   }
 }
@@ -447,7 +449,8 @@ void prepare(Prepared& p, const Frame& frame, const Settings& s, int levels) {
       cv::Mat* bits = &p.bits[l][mi];
       Quantized q;
       if (mod == Modality::ColorGradient) q = quantize_gradients(rgb, inner, false, bits);
-      else if (mod == Modality::DepthNormal) q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), inner, false, bits);
+      else if (mod == Modality::DepthNormal)
+        q = quantize_normals(depth, K(0, 0), K(1, 1), K(0, 2), K(1, 2), inner, false, bits);
       else q = quantize_color_names(rgb, inner, false, bits);
       cv::Mat& spread = p.spread[l][mi];
       spread_labels(q.bits, T, spread);
@@ -500,9 +503,8 @@ Score score_at(const Prepared& p, const Settings& s, const TemplateSet& set, int
       const int px = x - off + f.x, py = y - off + f.y;
       if (px < p.W[0] && py < p.H[0]) raw += p.lm[0][mi].at(f.label, px, py);
     }
-  const float similarity = s.opencv_parity
-                               ? (raw * 100.f) / (4 * num_features(lt))
-                               : 100.0f * static_cast<float>(raw) / static_cast<float>(max_raw(s, lt));
+  const float similarity = s.opencv_parity ? (raw * 100.f) / (4 * num_features(lt))
+                                           : 100.0f * static_cast<float>(raw) / static_cast<float>(max_raw(s, lt));
   return {raw, similarity};
 }
 

@@ -140,7 +140,8 @@ std::vector<std::uint8_t> Detector::serialize() const {
 
 Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std::string& source) {
   if (size < kHeader || std::memcmp(data, kMagic, 8) != 0)
-    throw std::invalid_argument(source + ": not a posemotion linemod detector file (bad magic or shorter than its header)");
+    throw std::invalid_argument(source +
+                                ": not a posemotion linemod detector file (bad magic or shorter than its header)");
   std::uint32_t version;
   std::uint64_t payload;
   std::uint32_t crc;

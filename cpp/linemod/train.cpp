@@ -22,8 +22,7 @@ struct Candidate {
 // after every pass over the candidates (sorted strongest first). In parity mode this is
 // OpenCV's rule exactly (which may pick a candidate twice once the distance reaches 0);
 // otherwise a candidate is never picked twice.
-std::vector<Candidate> select_scattered(const std::vector<Candidate>& cands, size_t want, float distance,
-                                        bool parity) {
+std::vector<Candidate> select_scattered(const std::vector<Candidate>& cands, size_t want, float distance, bool parity) {
   std::vector<Candidate> out;
   std::vector<char> taken(cands.size(), 0);
   if (cands.empty()) return out;
@@ -38,7 +37,10 @@ std::vector<Candidate> select_scattered(const std::vector<Candidate>& cands, siz
         const int dx = c.x - out[j].x, dy = c.y - out[j].y;
         keep = static_cast<float>(dx * dx + dy * dy) >= d2;
       }
-      if (keep) { out.push_back(c); taken[i] = 1; }
+      if (keep) {
+        out.push_back(c);
+        taken[i] = 1;
+      }
     }
     if (++i == cands.size()) {
       i = 0;
@@ -130,7 +132,8 @@ TemplateSet train_template_set(const Settings& s, const std::string& class_id, c
       if (cands.size() < needed)
         throw std::invalid_argument("mask: only " + std::to_string(cands.size()) + " " + modality_name(mod) +
                                     " feature candidates found at pyramid level " + std::to_string(l) + ", " +
-                                    std::to_string(needed) + " required (enlarge the mask, lower "
+                                    std::to_string(needed) +
+                                    " required (enlarge the mask, lower "
                                     "strong_threshold or set min_features)");
       std::stable_sort(cands.begin(), cands.end(),
                        [](const Candidate& a, const Candidate& b) { return a.strength > b.strength; });

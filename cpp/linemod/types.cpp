@@ -39,7 +39,8 @@ void Settings::validate() const {
       if (modalities[i] == modalities[j])
         throw std::invalid_argument(std::string("modalities: '") + modality_name(modalities[i]) + "' given twice");
   }
-  if (T.empty() || T.size() > 4) throw std::invalid_argument("T: expected 1 to 4 pyramid levels, got " + std::to_string(T.size()));
+  if (T.empty() || T.size() > 4)
+    throw std::invalid_argument("T: expected 1 to 4 pyramid levels, got " + std::to_string(T.size()));
   for (int t : T)
     if (t <= 0 || t > 16) throw std::invalid_argument("T: spreading sizes must be in 1..16, got " + std::to_string(t));
   if (num_features < 1 || num_features > 8191)

@@ -53,10 +53,10 @@ struct Settings {
 // template's pyramid level.
 struct Feature {
   int x = 0, y = 0;
-  int label = 0;          // 0 .. modality_num_labels-1
-  float angle = 0.0f;     // unquantized gradient direction atan2(gy, gx) in radians
-                          // (normals: azimuth of the normal; colour names: 0)
-  int depth_mm = 0;       // depth at the feature when depth was given, else 0
+  int label = 0;       // 0 .. modality_num_labels-1
+  float angle = 0.0f;  // unquantized gradient direction atan2(gy, gx) in radians
+                       // (normals: azimuth of the normal; colour names: 0)
+  int depth_mm = 0;    // depth at the feature when depth was given, else 0
 };
 
 // Features of one modality at one pyramid level.
@@ -82,10 +82,10 @@ struct TemplateSet {
 };
 
 struct Match {
-  int x = 0, y = 0;          // top-left of the template box in the query image (level 0)
+  int x = 0, y = 0;  // top-left of the template box in the query image (level 0)
   int width = 0, height = 0;
-  float similarity = 0.0f;   // percent of the template set's maximum raw score
-  int raw = 0;               // raw sum of the per-feature lookup-table scores
+  float similarity = 0.0f;  // percent of the template set's maximum raw score
+  int raw = 0;              // raw sum of the per-feature lookup-table scores
   std::string class_id;
   int template_id = -1;
 };

@@ -1,17 +1,17 @@
 #include "linemod/window_scores.hpp"
 
-#include "geometry/cpu_features.hpp"
 #include <algorithm>
 #include <emmintrin.h>
 #include <immintrin.h>
+#include "geometry/cpu_features.hpp"
 
 namespace posemotion::linemod {
 namespace {
 
 // Packed memories, any window: one cell at a time (the path for wide windows and for
 // processors without AVX2).
-bool window_scores_plain(const FeatureRef* features, size_t n, size_t n_even, int max_total, long Gw, int cx0,
-                         int cy0, int nx, int ny, int needed, std::vector<uint16_t>& scores) {
+bool window_scores_plain(const FeatureRef* features, size_t n, size_t n_even, int max_total, long Gw, int cx0, int cy0,
+                         int nx, int ny, int needed, std::vector<uint16_t>& scores) {
   scores.assign(static_cast<size_t>(nx) * ny, 0);
   int remaining = max_total;
   for (size_t i = 0; i < n; ++i) {

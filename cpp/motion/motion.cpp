@@ -7,10 +7,8 @@
 
 namespace posemotion::motion {
 
-Motion::Motion(const Eigen::Matrix4d& H_start, const Eigen::Matrix4d& H_end,
-               const MotionLimits& limits)
-    : H_B_(geometry::validate_rigid(H_start, "H_start")),
-      H_E_(geometry::validate_rigid(H_end, "H_end")) {
+Motion::Motion(const Eigen::Matrix4d& H_start, const Eigen::Matrix4d& H_end, const MotionLimits& limits)
+    : H_B_(geometry::validate_rigid(H_start, "H_start")), H_E_(geometry::validate_rigid(H_end, "H_end")) {
   limits.validate();
   path_ = classify_path(H_B_, H_E_);
   profile_limits_ = choose_profile_limits(path_, limits);
@@ -43,9 +41,7 @@ Eigen::Matrix4d Motion::pose_at_coordinate(double q) const {
   Eigen::Matrix4d H = H_B_;
   switch (path_.kind) {
     case MotionKind::None: break;
-    case MotionKind::Linear:
-      H.topRightCorner<3, 1>() += q * path_.direction;
-      break;
+    case MotionKind::Linear: H.topRightCorner<3, 1>() += q * path_.direction; break;
     case MotionKind::Rotation:
     case MotionKind::Screw: {
       const Trig tr(q);
@@ -64,7 +60,9 @@ void Motion::fill(const ProfileState& st, SetPoint* out, bool derivatives) const
     case MotionKind::None:
       out->pose = H_B_;
       if (!derivatives) return;
-      out->twist.setZero(); out->acceleration.setZero(); out->jerk.setZero();
+      out->twist.setZero();
+      out->acceleration.setZero();
+      out->jerk.setZero();
       return;
     case MotionKind::Linear: {
       out->pose = H_B_;
@@ -103,8 +101,6 @@ SetPoint Motion::sample(double t) const {
   return out;
 }
 
-Eigen::Matrix4d Motion::pose(double t) const {
-  return pose_at_coordinate(profile_.evaluate(t).position);
-}
+Eigen::Matrix4d Motion::pose(double t) const { return pose_at_coordinate(profile_.evaluate(t).position); }
 
 }  // namespace posemotion::motion

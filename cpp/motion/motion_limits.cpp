@@ -14,7 +14,9 @@ void check(const Limit& l, const char* name) {
     if (!(std::isfinite(v) && v > 0.0)) {
       std::ostringstream msg;
       msg << name << ": limit must be finite and > 0";
-      if (l.per_axis) msg << " on every axis (axis " << "xyz"[i] << ")";
+      if (l.per_axis)
+        msg << " on every axis (axis "
+            << "xyz"[i] << ")";
       msg << ", got " << v;
       throw std::invalid_argument(msg.str());
     }

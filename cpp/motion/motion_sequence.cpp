@@ -7,22 +7,19 @@
 
 namespace posemotion::motion {
 
-MotionSequence::MotionSequence(const std::vector<Eigen::Matrix4d>& poses,
-                               const std::vector<MotionLimits>& limits,
+MotionSequence::MotionSequence(const std::vector<Eigen::Matrix4d>& poses, const std::vector<MotionLimits>& limits,
                                const std::vector<double>& rests, double start_time) {
   if (poses.size() < 2) {
-    throw std::invalid_argument("poses: a sequence needs at least 2 poses, got " +
-                                std::to_string(poses.size()));
+    throw std::invalid_argument("poses: a sequence needs at least 2 poses, got " + std::to_string(poses.size()));
   }
   const std::size_t n = poses.size() - 1;
   if (limits.size() != 1 && limits.size() != n) {
-    throw std::invalid_argument("limits: expected 1 or " + std::to_string(n) +
-                                " limit sets (one per motion), got " + std::to_string(limits.size()));
+    throw std::invalid_argument("limits: expected 1 or " + std::to_string(n) + " limit sets (one per motion), got " +
+                                std::to_string(limits.size()));
   }
   if (!(rests.size() == 1 || rests.size() == n - 1 || (rests.empty() && n == 1))) {
     throw std::invalid_argument("rest: expected 1 or " + std::to_string(n - 1) +
-                                " rest periods (one between consecutive motions), got " +
-                                std::to_string(rests.size()));
+                                " rest periods (one between consecutive motions), got " + std::to_string(rests.size()));
   }
   for (double r : rests) {
     if (!(std::isfinite(r) && r >= 0.0)) {
@@ -40,8 +37,8 @@ MotionSequence::MotionSequence(const std::vector<Eigen::Matrix4d>& poses,
     try {
       motions_.emplace_back(poses[i], poses[i + 1], lim);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("motion " + std::to_string(i) + " (poses[" + std::to_string(i) +
-                                  "] -> poses[" + std::to_string(i + 1) + "]): " + e.what());
+      throw std::invalid_argument("motion " + std::to_string(i) + " (poses[" + std::to_string(i) + "] -> poses[" +
+                                  std::to_string(i + 1) + "]): " + e.what());
     }
     start_times_.push_back(t);
     const double rest = rests.empty() ? 0.0 : (rests.size() == 1 ? rests[0] : rests[std::min(i, rests.size() - 1)]);

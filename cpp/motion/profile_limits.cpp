@@ -134,7 +134,10 @@ double jerk_cap(const Helix& h, const Limit& lim, double V, double A) {
       continue;
     }
     const double u = solve_hyperbolic(P, Q, j + Q * V3, K2);
-    if (!(u >= V3)) { cap = -1.0; break; }
+    if (!(u >= V3)) {
+      cap = -1.0;
+      break;
+    }
     // u - V^3 cancels when V^3 >> J (tiny rho) and may land on the infeasible side by
     // rounding: check g(J) = P sqrt((J + V^3)^2 + K2) + Q J - j <= 0 directly and, if it
     // fails, bisect on [0, J] (g is increasing) for the largest feasible J.
@@ -147,10 +150,16 @@ double jerk_cap(const Helix& h, const Limit& lim, double V, double A) {
       const double dg = P * (J + V3) / s + Q;
       if (dg > 0.0) {
         const double J1 = J - (gJ + 4e-16 * j) / dg;
-        if (J1 >= 0.0 && g(J1) <= 0.0) { cap = std::min(cap, J1); continue; }
+        if (J1 >= 0.0 && g(J1) <= 0.0) {
+          cap = std::min(cap, J1);
+          continue;
+        }
       }
       double lo = 0.0, hi = J;
-      if (g(lo) > 0.0) { cap = -1.0; break; }
+      if (g(lo) > 0.0) {
+        cap = -1.0;
+        break;
+      }
       for (int it = 0; it < 64 && hi - lo > 1e-15 * hi; ++it) {
         const double mid = 0.5 * (lo + hi);
         (g(mid) <= 0.0 ? lo : hi) = mid;
@@ -177,13 +186,26 @@ double golden_minimise(F f, double lo, double hi, int iterations) {
   double f1 = f(x1), f2 = f(x2);
   for (int k = 0; k < iterations; ++k) {
     if (f1 <= f2) {
-      b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = f(x1);
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - g * (b - a);
+      f1 = f(x1);
     } else {
-      a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = f(x2);
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + g * (b - a);
+      f2 = f(x2);
     }
   }
-  if (f1 < best_f) { best_f = f1; best_x = x1; }
-  if (f2 < best_f) { best_x = x2; }
+  if (f1 < best_f) {
+    best_f = f1;
+    best_x = x1;
+  }
+  if (f2 < best_f) {
+    best_x = x2;
+  }
   return best_x;
 }
 
@@ -200,9 +222,7 @@ struct SearchContext {
                      acceleration_cap_from_jerk(h, limits.linear_jerk, V)});
   }
   // J at its largest feasible value for (V, A); -1 when none.
-  double J_of(double V, double A) const {
-    return std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A));
-  }
+  double J_of(double V, double A) const { return std::min(caps.J, jerk_cap(h, limits.linear_jerk, V, A)); }
   // Duration with J at its largest feasible value (inf when infeasible).
   double T_of(double V, double A) const {
     if (!(A > 0.0)) return kInf;
@@ -220,7 +240,10 @@ struct Choice {
 Choice nested_golden_search(const SearchContext& ctx, double V_hi) {
   auto best_A = [&](double V, double* duration) {
     const double A_hi = ctx.A_hi(V);
-    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
+    if (!(A_hi > 0.0)) {
+      *duration = kInf;
+      return 0.0;
+    }
     auto T_of_A = [&](double A) { return ctx.T_of(V, A); };
     const double A = golden_minimise(T_of_A, 0.0, A_hi, kInnerIterations);
     *duration = T_of_A(A);
@@ -247,18 +270,22 @@ Choice nested_golden_search(const SearchContext& ctx, double V_hi) {
 // tolerance tol_rel (hi - lo) or max_evals evaluations. Returns the best argument
 // evaluated and its value in *f_best.
 template <class F>
-double brent_minimise(F f, double lo, double hi, bool try_hi, double tol_rel, int max_evals,
-                      double* f_best) {
+double brent_minimise(F f, double lo, double hi, bool try_hi, double tol_rel, int max_evals, double* f_best) {
   constexpr double c = 0.3819660112501051;  // 2 - golden ratio
   const double tol = tol_rel * (hi - lo);
   double a = lo, b = hi, x, w, v, fx, fw, fv;
   if (try_hi) {
     const double near = hi - tol;
     const double f_hi = f(hi), f_near = f(near);
-    if (f_hi <= f_near) { *f_best = f_hi; return hi; }
+    if (f_hi <= f_near) {
+      *f_best = f_hi;
+      return hi;
+    }
     b = near;
-    x = near; fx = f_near;
-    w = v = hi; fw = fv = f_hi;
+    x = near;
+    fx = f_near;
+    w = v = hi;
+    fw = fv = f_hi;
   } else {
     x = w = v = a + c * (b - a);
     fx = fw = fv = f(x);
@@ -273,7 +300,8 @@ double brent_minimise(F f, double lo, double hi, bool try_hi, double tol_rel, in
       // infinite values) fails every test below and falls back to golden section.
       double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
       q = 2.0 * (q - r);
-      if (q > 0.0) p = -p; else q = -q;
+      if (q > 0.0) p = -p;
+      else q = -q;
       if (std::abs(p) < std::abs(0.5 * q * e) && p > q * (a - x) && p < q * (b - x)) {
         e = d;
         d = p / q;
@@ -290,11 +318,23 @@ double brent_minimise(F f, double lo, double hi, bool try_hi, double tol_rel, in
     const double fu = f(u);
     if (fu <= fx) {
       (u < x ? b : a) = x;
-      v = w; fv = fw; w = x; fw = fx; x = u; fx = fu;
+      v = w;
+      fv = fw;
+      w = x;
+      fw = fx;
+      x = u;
+      fx = fu;
     } else {
       (u < x ? a : b) = u;
-      if (fu <= fw || w == x) { v = w; fv = fw; w = u; fw = fu; }
-      else if (fu <= fv || v == x || v == w) { v = u; fv = fu; }
+      if (fu <= fw || w == x) {
+        v = w;
+        fv = fw;
+        w = u;
+        fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u;
+        fv = fu;
+      }
     }
   }
   *f_best = fx;
@@ -307,7 +347,11 @@ double brent_minimise(F f, double lo, double hi, bool try_hi, double tol_rel, in
 // below the lower-bound profile's peaks (rest to rest, eq. 4.57-4.68).
 void reached_peaks(double D, double V, double A, double J, double* v_peak, double* a_peak) {
   A = std::min(A, std::sqrt(J * V));
-  if (D >= V * V / A + A * V / J) { *v_peak = V; *a_peak = A; return; }
+  if (D >= V * V / A + A * V / J) {
+    *v_peak = V;
+    *a_peak = A;
+    return;
+  }
   if (D >= 2.0 * A * A * A / (J * J)) {
     // Trapezoidal acceleration without cruise: v_peak = A (t_a + t_j).
     const double t_j = A / J;
@@ -322,8 +366,8 @@ void reached_peaks(double D, double V, double A, double J, double* v_peak, doubl
 }
 
 // The fast search: the same nested minimisation over V and A, but on brackets cut down to
-// the lower-bound profile's peaks (see reached_peaks) and by Brent's method per level. Every candidate is feasible by construction (J from
-// jerk_cap), so the iteration counts only trade duration for planning time.
+// the lower-bound profile's peaks (see reached_peaks) and by Brent's method per level. Every candidate is feasible by
+// construction (J from jerk_cap), so the iteration counts only trade duration for planning time.
 Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A_lb, double J_lb) {
   double v_peak, a_peak;
   reached_peaks(ctx.theta, V_top, A_lb, J_lb, &v_peak, &a_peak);
@@ -336,7 +380,10 @@ Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A
     const double A_other = std::min({ctx.caps.A, acceleration_cap(ctx.h, ctx.limits.linear_acceleration, V), A_cap,
                                      std::sqrt(J_lb * V) * (1.0 + 1e-12)});
     const double A_hi = std::min(A_jerk, A_other);
-    if (!(A_hi > 0.0)) { *duration = kInf; return 0.0; }
+    if (!(A_hi > 0.0)) {
+      *duration = kInf;
+      return 0.0;
+    }
     auto T_of_A = [&](double A) { return ctx.T_of(V, A); };
     // At A_jerk the largest feasible J is 0 (infinite duration): hi is then not worth trying.
     const bool try_hi = A_other < A_jerk;
@@ -348,7 +395,10 @@ Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A
         double T;
         const double A = brent_minimise(T_of_A, lo, hi, try_hi && hi == A_hi, kWarmTolerance, kFastMaxEvaluations, &T);
         const double edge = 2.0 * kWarmTolerance * (hi - lo);
-        if (A > lo + edge && (hi == A_hi || A < hi - edge)) { *duration = T; return A; }
+        if (A > lo + edge && (hi == A_hi || A < hi - edge)) {
+          *duration = T;
+          return A;
+        }
       }
     }
     return brent_minimise(T_of_A, 0.0, A_hi, try_hi, kFastTolerance, kFastMaxEvaluations, duration);
@@ -368,8 +418,8 @@ Choice fast_search(const SearchContext& ctx, double V_hi, double V_top, double A
 
 }  // namespace
 
-double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V,
-                         double A, double J, int* which) {
+double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V, double A, double J,
+                         int* which) {
   const Helix h = make_helix(screw);
   const Limit& lv = limits.linear_velocity;
   const Limit& la = limits.linear_acceleration;
@@ -395,13 +445,12 @@ double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limit
   return worst;
 }
 
-bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V,
-                         double A, double J, double rel) {
+bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V, double A, double J,
+                         double rel) {
   return helix_limit_ratio(screw, limits, V, A, J, nullptr) <= 1.0 + rel;
 }
 
-ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits,
-                                    ScrewSearch method) {
+ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits& limits, ScrewSearch method) {
   ProfileLimits out;
   if (path.kind == MotionKind::None) return out;
   if (path.kind == MotionKind::Linear) {
@@ -411,8 +460,7 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
     return out;
   }
   const Eigen::Vector3d& n = path.screw.axis;
-  const Caps caps{limits.angular_velocity.along(n), limits.angular_acceleration.along(n),
-                  limits.angular_jerk.along(n)};
+  const Caps caps{limits.angular_velocity.along(n), limits.angular_acceleration.along(n), limits.angular_jerk.along(n)};
   out.velocity = caps.V;
   out.acceleration = caps.A;
   out.jerk = caps.J;
@@ -444,10 +492,9 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
   }
   out.searched = true;
   const SearchContext ctx{h, limits, caps, theta};
-  const double V_hi = std::min(V_top, centripetal_velocity_cap(h, limits.linear_acceleration,
-                                                               limits.linear_jerk));
-  const Choice c = method == ScrewSearch::NestedGolden ? nested_golden_search(ctx, V_hi)
-                                                       : fast_search(ctx, V_hi, V_top, A_lb, J_lb);
+  const double V_hi = std::min(V_top, centripetal_velocity_cap(h, limits.linear_acceleration, limits.linear_jerk));
+  const Choice c =
+      method == ScrewSearch::NestedGolden ? nested_golden_search(ctx, V_hi) : fast_search(ctx, V_hi, V_top, A_lb, J_lb);
   if (c.T < best_T) {
     out.velocity = c.V;
     out.acceleration = c.A;

@@ -60,11 +60,11 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
 // Worst-case linear velocity/acceleration/jerk of the set-point origin on the helix for
 // profile bounds (V, A, J): true when all three linear limits hold (with relative slack
 // rel). Exposed for tests.
-bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V,
-                         double A, double J, double rel);
+bool helix_within_limits(const ScrewParameters& screw, const MotionLimits& limits, double V, double A, double J,
+                         double rel);
 // Largest ratio bound / limit over the linear limits (which: 0-2 norm v/a/j, 3 + 3k + i
 // per-axis quantity k on axis i).
-double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V,
-                         double A, double J, int* which);
+double helix_limit_ratio(const ScrewParameters& screw, const MotionLimits& limits, double V, double A, double J,
+                         int* which);
 
 }  // namespace posemotion::motion

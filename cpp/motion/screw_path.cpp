@@ -16,9 +16,7 @@ const char* to_string(MotionKind kind) {
   return "unknown";
 }
 
-Eigen::Vector3d ScrewParameters::r_at(double phi) const {
-  return std::cos(phi) * r + std::sin(phi) * r90;
-}
+Eigen::Vector3d ScrewParameters::r_at(double phi) const { return std::cos(phi) * r + std::sin(phi) * r90; }
 
 PathGeometry classify_path(const Eigen::Matrix4d& H_B, const Eigen::Matrix4d& H_E) {
   PathGeometry g;
@@ -69,10 +67,10 @@ ScrewParameters report_screw_parameters(const Eigen::Vector3d& p_B, const Eigen:
   ScrewParameters s;
   s.axis = axis;
   s.angle = angle;
-  const Eigen::Vector3d d = p_E - p_B;                    // 4.19
-  const Eigen::Vector3d d_t = d.dot(axis) * axis;         // 4.20 (as a vector)
-  s.pitch = d.dot(axis) / angle;                          // 4.23, signed
-  const Eigen::Vector3d d_r = d - d_t;                    // 4.22
+  const Eigen::Vector3d d = p_E - p_B;             // 4.19
+  const Eigen::Vector3d d_t = d.dot(axis) * axis;  // 4.20 (as a vector)
+  s.pitch = d.dot(axis) / angle;                   // 4.23, signed
+  const Eigen::Vector3d d_r = d - d_t;             // 4.22
   const Eigen::Vector3d c = axis.cross(d_r);
   if (c.norm() > 0.0) {
     const Eigen::Vector3d d_c_hat = c / c.norm();         // 4.24
@@ -80,7 +78,7 @@ ScrewParameters report_screw_parameters(const Eigen::Vector3d& p_B, const Eigen:
     const double d_c = 0.5 * d_r.norm() / std::tan(phi);  // 4.26-4.28
     s.r = d_c * d_c_hat + 0.5 * d_r;                      // 4.29-4.30
   }
-  s.r90 = axis.cross(s.r);                                // 4.31
+  s.r90 = axis.cross(s.r);  // 4.31
   s.axis_point = p_B + s.r;
   return s;
 }

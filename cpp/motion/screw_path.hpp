@@ -29,10 +29,10 @@ inline constexpr double kPositionTolerance = 1e-12;
 
 struct ScrewParameters {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // unit w-hat, world frame
-  double angle = 0.0;                                // theta in [0, pi]
-  double pitch = 0.0;                                // lambda = (d . w-hat) / theta, m/rad (eq. 4.23, signed)
-  Eigen::Vector3d r = Eigen::Vector3d::Zero();       // start position -> axis, perpendicular to the axis (4.24-4.30)
-  Eigen::Vector3d r90 = Eigen::Vector3d::Zero();     // w-hat x r (4.31)
+  double angle = 0.0;                               // theta in [0, pi]
+  double pitch = 0.0;                               // lambda = (d . w-hat) / theta, m/rad (eq. 4.23, signed)
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();      // start position -> axis, perpendicular to the axis (4.24-4.30)
+  Eigen::Vector3d r90 = Eigen::Vector3d::Zero();    // w-hat x r (4.31)
   Eigen::Vector3d axis_point = Eigen::Vector3d::Zero();  // p_B + r: a point on the axis
 
   // r(phi) = cos(phi) r + sin(phi) r90 (eq. 4.32).

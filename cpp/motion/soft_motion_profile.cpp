@@ -19,7 +19,7 @@ struct Durations {
 Durations solve(double D, double V, double A, double J) {
   A = std::min(A, std::sqrt(J * V));  // algorithm 4, eq. 4.68
   const double t_j = A / J;
-  const double d_thr1 = V * V / A + A * V / J;   // eq. 4.57
+  const double d_thr1 = V * V / A + A * V / J;      // eq. 4.57
   const double d_thr2 = 2.0 * A * A * A / (J * J);  // eq. 4.59
   constexpr double kRel = 1e-12;
   if (D >= d_thr1 * (1.0 - kRel)) {
@@ -88,8 +88,7 @@ SoftMotionProfile::SoftMotionProfile(double distance, double v_max, double a_max
   const double half = p3_ + 0.5 * v3_ * t_v_;
   if (!(std::abs(2.0 * half - distance) <= 1e-9 * distance)) {
     std::ostringstream msg;
-    msg << "SoftMotionProfile: internal error, profile covers " << 2.0 * half
-        << " instead of distance " << distance;
+    msg << "SoftMotionProfile: internal error, profile covers " << 2.0 * half << " instead of distance " << distance;
     throw std::logic_error(msg.str());
   }
 }
@@ -109,8 +108,7 @@ ProfileState SoftMotionProfile::first_half(double t) const {
   if (t < t_a_) return {p1_ + v1_ * t + 0.5 * a1_ * t * t, v1_ + a1_ * t, a1_, 0.0};
   t -= t_a_;
   if (t < t_j_) {
-    return {p2_ + v2_ * t + 0.5 * a1_ * t * t - J * t * t * t / 6.0,
-            v2_ + a1_ * t - 0.5 * J * t * t, a1_ - J * t, -J};
+    return {p2_ + v2_ * t + 0.5 * a1_ * t * t - J * t * t * t / 6.0, v2_ + a1_ * t - 0.5 * J * t * t, a1_ - J * t, -J};
   }
   t -= t_j_;
   return {p3_ + v3_ * t, v3_, 0.0, 0.0};

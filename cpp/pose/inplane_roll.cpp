@@ -18,12 +18,11 @@ double wrap_half_pi(double a) {
 
 }  // namespace
 
-RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles,
-                                   const std::vector<double>& scene_angles, double inlier_band) {
+RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles, const std::vector<double>& scene_angles,
+                                   double inlier_band) {
   if (template_angles.size() != scene_angles.size()) {
     throw std::invalid_argument("scene_angles: expected " + std::to_string(template_angles.size()) +
-                                " angles (one per template feature), got " +
-                                std::to_string(scene_angles.size()));
+                                " angles (one per template feature), got " + std::to_string(scene_angles.size()));
   }
   if (!(inlier_band > 0.0)) throw std::invalid_argument("inlier_band: must be positive");
   std::vector<double> diffs;

@@ -24,8 +24,7 @@ struct RollEstimate {
 // doubled angles. Two passes: the mean of all pairs, then the mean of the pairs within
 // `inlier_band` of it (robust to occluded or wrongly matched features).
 // Throws std::invalid_argument when the sizes differ or no pair is finite.
-RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles,
-                                   const std::vector<double>& scene_angles,
+RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles, const std::vector<double>& scene_angles,
                                    double inlier_band = 0.3927 /* 22.5 degrees */);
 
 // gradient_angles_at and gradient_angle_image: see pose/gradient_angles.hpp.

@@ -18,7 +18,8 @@ std::vector<int> nms_3d(const Eigen::Matrix<double, Eigen::Dynamic, 3>& position
   }
   if (radius_per_class.empty()) throw std::invalid_argument("radius_per_class: give at least one radius");
   for (double r : radius_per_class) {
-    if (!(r >= 0.0) || !std::isfinite(r)) throw std::invalid_argument("radius_per_class: radii must be finite and >= 0");
+    if (!(r >= 0.0) || !std::isfinite(r))
+      throw std::invalid_argument("radius_per_class: radii must be finite and >= 0");
   }
   if (!positions.allFinite()) throw std::invalid_argument("positions: contain NaN or infinity");
   for (size_t i = 0; i < n; ++i) {

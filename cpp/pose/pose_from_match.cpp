@@ -12,8 +12,8 @@
 namespace posemotion::pose {
 
 OriginDepth depth_from_features(const std::vector<double>& scene_depth_mm,
-                                const std::vector<double>& template_feature_depth_mm,
-                                double template_origin_depth_mm, double tolerance_mm) {
+                                const std::vector<double>& template_feature_depth_mm, double template_origin_depth_mm,
+                                double tolerance_mm) {
   if (scene_depth_mm.size() != template_feature_depth_mm.size()) {
     throw std::invalid_argument("scene_depth_mm: expected one depth per template feature (" +
                                 std::to_string(template_feature_depth_mm.size()) + "), got " +
@@ -61,7 +61,8 @@ Eigen::Matrix3d rotation_between(const Eigen::Vector3d& a, const Eigen::Vector3d
 Eigen::Vector2d origin_pixel_from_match(const TemplateView& view, double x, double y, double roll,
                                         const Eigen::Vector2d& pivot_px) {
   const Eigen::Vector3d t = view.T_cam_obj.topRightCorner<3, 1>();
-  if (!(t.z() > 0.0)) throw std::invalid_argument("T_cam_obj: the template's object origin is not in front of the camera");
+  if (!(t.z() > 0.0))
+    throw std::invalid_argument("T_cam_obj: the template's object origin is not in front of the camera");
   const Eigen::Vector3d uvw = view.K * t;
   const Eigen::Vector2d origin_in_box = uvw.head<2>() / uvw.z() - view.box_origin_px;
   // The image content turns by `roll` about the pivot (y down, atan2(dy, dx) convention).

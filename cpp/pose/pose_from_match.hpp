@@ -24,10 +24,10 @@ struct TemplateView {
 };
 
 struct OriginDepth {
-  double z = 0.0;            // depth (camera z) of the object origin, metres
+  double z = 0.0;                // depth (camera z) of the object origin, metres
   double inlier_fraction = 0.0;  // features whose depth agrees within the tolerance / features given
   int inliers = 0;
-  int valid = 0;             // features with a valid scene depth
+  int valid = 0;  // features with a valid scene depth
 };
 
 // Eq. 3.26 made robust: offsets z_scene_i - (z_feature_template_i - z_origin_template) are
@@ -35,8 +35,8 @@ struct OriginDepth {
 // inliers within `tolerance_mm`, whose mean is the origin depth. All depths in millimetres.
 // Throws std::invalid_argument on size mismatch or when no feature has a valid depth.
 OriginDepth depth_from_features(const std::vector<double>& scene_depth_mm,
-                                const std::vector<double>& template_feature_depth_mm,
-                                double template_origin_depth_mm, double tolerance_mm = 15.0);
+                                const std::vector<double>& template_feature_depth_mm, double template_origin_depth_mm,
+                                double tolerance_mm = 15.0);
 
 // Pose of the object in the scene camera. (x, y): top-left of the matched template box in
 // the scene (pixels); roll: residual in-plane roll theta_p (radians, as estimate_inplane_roll);

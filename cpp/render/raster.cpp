@@ -24,11 +24,15 @@ struct Edge {
   double eval(double px, double py) const { return dx * (py - ay) - dy * (px - ax); }
 };
 
-__attribute__((always_inline)) inline bool make_edge(const ScreenVertex& p, const ScreenVertex& q, const ScreenVertex& opposite, Edge& e) {
+__attribute__((always_inline)) inline bool make_edge(const ScreenVertex& p, const ScreenVertex& q,
+                                                     const ScreenVertex& opposite, Edge& e) {
   const bool swap = lex_less(q, p);
   const ScreenVertex& a = swap ? q : p;
   const ScreenVertex& b = swap ? p : q;
-  e.ax = a.u; e.ay = a.v; e.dx = b.u - a.u; e.dy = b.v - a.v;
+  e.ax = a.u;
+  e.ay = a.v;
+  e.dx = b.u - a.u;
+  e.dy = b.v - a.v;
   const double at_opposite = e.eval(opposite.u, opposite.v);
   if (!(at_opposite != 0.0) || !std::isfinite(at_opposite)) return false;
   const bool side_positive = at_opposite > 0.0;
@@ -38,7 +42,10 @@ __attribute__((always_inline)) inline bool make_edge(const ScreenVertex& p, cons
   e.on_edge_inside = shift_positive == side_positive;
   // Fold the side into the coefficients (negation is exact), so that the edge value
   // is positive inside; the shared edge's neighbour still gets the exact negative.
-  if (!side_positive) { e.dx = -e.dx; e.dy = -e.dy; }
+  if (!side_positive) {
+    e.dx = -e.dx;
+    e.dy = -e.dy;
+  }
   return true;
 }
 
@@ -52,10 +59,14 @@ struct Setup {
 inline bool pixel_box(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, const RasterTarget& t,
                       Setup& s);
 
-__attribute__((always_inline)) inline bool setup_triangle(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C,
-                           const RasterTarget& t, const Rect* box, Setup& s) {
+__attribute__((always_inline)) inline bool setup_triangle(const ScreenVertex& A, const ScreenVertex& B,
+                                                          const ScreenVertex& C, const RasterTarget& t, const Rect* box,
+                                                          Setup& s) {
   if (box) {
-    s.x0 = box->x0; s.y0 = box->y0; s.x1 = box->x1; s.y1 = box->y1;
+    s.x0 = box->x0;
+    s.y0 = box->y0;
+    s.x1 = box->x1;
+    s.y1 = box->y1;
   } else if (!pixel_box(A, B, C, t, s)) {
     return false;
   }
@@ -94,16 +105,16 @@ inline void depth_plane(const ScreenVertex& A, const ScreenVertex& B, const Scre
 //
 // The three edges are set up together, one per lane, with make_edge's operations (blends
 // instead of its branches, which mispredict on small triangles).
-__attribute__((target("avx2"), always_inline)) inline bool make_edges_avx2(const ScreenVertex& A,
-                                                                           const ScreenVertex& B,
+__attribute__((target("avx2"), always_inline)) inline bool make_edges_avx2(const ScreenVertex& A, const ScreenVertex& B,
                                                                            const ScreenVertex& C, Setup& s) {
   // Edge k runs from p to q with `o` opposite: (B, C; A), (C, A; B), (A, B; C); lane 3 repeats lane 0.
   const __m256d pu = _mm256_set_pd(B.u, A.u, C.u, B.u), pv = _mm256_set_pd(B.v, A.v, C.v, B.v);
   const __m256d qu = _mm256_set_pd(C.u, B.u, A.u, C.u), qv = _mm256_set_pd(C.v, B.v, A.v, C.v);
   const __m256d ou = _mm256_set_pd(A.u, C.u, B.u, A.u), ov = _mm256_set_pd(A.v, C.v, B.v, A.v);
   const __m256d zero = _mm256_setzero_pd();
-  const __m256d swap = _mm256_or_pd(_mm256_cmp_pd(qu, pu, _CMP_LT_OQ),
-                                    _mm256_and_pd(_mm256_cmp_pd(qu, pu, _CMP_EQ_OQ), _mm256_cmp_pd(qv, pv, _CMP_LT_OQ)));
+  const __m256d swap =
+      _mm256_or_pd(_mm256_cmp_pd(qu, pu, _CMP_LT_OQ),
+                   _mm256_and_pd(_mm256_cmp_pd(qu, pu, _CMP_EQ_OQ), _mm256_cmp_pd(qv, pv, _CMP_LT_OQ)));
   const __m256d au = _mm256_blendv_pd(pu, qu, swap), av = _mm256_blendv_pd(pv, qv, swap);
   const __m256d bu = _mm256_blendv_pd(qu, pu, swap), bv = _mm256_blendv_pd(qv, pv, swap);
   __m256d dx = _mm256_sub_pd(bu, au), dy = _mm256_sub_pd(bv, av);
@@ -113,10 +124,11 @@ __attribute__((target("avx2"), always_inline)) inline bool make_edges_avx2(const
   const __m256d valid = _mm256_and_pd(finite, _mm256_cmp_pd(at, zero, _CMP_NEQ_OQ));
   if ((_mm256_movemask_pd(valid) & 7) != 7) return false;
   const __m256d side_positive = _mm256_cmp_pd(at, zero, _CMP_GT_OQ);
-  const __m256d shift_positive = _mm256_blendv_pd(_mm256_cmp_pd(dx, zero, _CMP_GT_OQ), _mm256_cmp_pd(dy, zero, _CMP_LT_OQ),
-                                                  _mm256_cmp_pd(dy, zero, _CMP_NEQ_OQ));
+  const __m256d shift_positive = _mm256_blendv_pd(
+      _mm256_cmp_pd(dx, zero, _CMP_GT_OQ), _mm256_cmp_pd(dy, zero, _CMP_LT_OQ), _mm256_cmp_pd(dy, zero, _CMP_NEQ_OQ));
   // on_edge_inside = (shift_positive == side_positive); negation = flipping the sign bit.
-  const __m256d tie = _mm256_xor_pd(_mm256_xor_pd(shift_positive, side_positive), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+  const __m256d tie =
+      _mm256_xor_pd(_mm256_xor_pd(shift_positive, side_positive), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
   const __m256d flip = _mm256_andnot_pd(side_positive, sign);
   dx = _mm256_xor_pd(dx, flip);
   dy = _mm256_xor_pd(dy, flip);
@@ -127,7 +139,10 @@ __attribute__((target("avx2"), always_inline)) inline bool make_edges_avx2(const
   _mm256_store_pd(v_dy, dy);
   _mm256_store_pd(v_tie, tie);
   for (int k = 0; k < 3; ++k) {
-    s.e[k].ax = v_ax[k]; s.e[k].ay = v_ay[k]; s.e[k].dx = v_dx[k]; s.e[k].dy = v_dy[k];
+    s.e[k].ax = v_ax[k];
+    s.e[k].ay = v_ay[k];
+    s.e[k].dx = v_dx[k];
+    s.e[k].dy = v_dy[k];
     s.e[k].on_edge_inside = std::signbit(v_tie[k]);  // all-ones lanes are negative NaNs
   }
   return true;
@@ -138,7 +153,10 @@ __attribute__((target("avx2"))) void raster_avx2_impl(const ScreenVertex& A, con
                                                       Rect& touched, const Rect* box) {
   Setup s;
   if (box) {
-    s.x0 = box->x0; s.y0 = box->y0; s.x1 = box->x1; s.y1 = box->y1;
+    s.x0 = box->x0;
+    s.y0 = box->y0;
+    s.x1 = box->x1;
+    s.y1 = box->y1;
   } else if (!pixel_box(A, B, C, t, s)) {
     return;
   }
@@ -172,8 +190,8 @@ __attribute__((target("avx2"))) void raster_avx2_impl(const ScreenVertex& A, con
       __m256d in = _mm256_cmp_pd(px, last, _CMP_LE_OQ);
       for (int k = 0; k < 3; ++k) {
         const __m256d v = _mm256_sub_pd(r[k], _mm256_mul_pd(dy[k], _mm256_sub_pd(px, ax[k])));
-        const __m256d inside = _mm256_or_pd(_mm256_cmp_pd(v, zero, _CMP_GT_OQ),
-                                            _mm256_and_pd(_mm256_cmp_pd(v, zero, _CMP_EQ_OQ), tie[k]));
+        const __m256d inside =
+            _mm256_or_pd(_mm256_cmp_pd(v, zero, _CMP_GT_OQ), _mm256_and_pd(_mm256_cmp_pd(v, zero, _CMP_EQ_OQ), tie[k]));
         in = _mm256_and_pd(in, inside);
       }
       if (_mm256_movemask_pd(in) == 0) continue;

@@ -56,7 +56,7 @@ struct Scratch {
   std::vector<float> cam_normals;
   std::vector<ScreenVertex> screen;
   std::vector<PixelBounds> bounds;
-  std::vector<uint8_t> front;    // camera-frame z >= znear
+  std::vector<uint8_t> front;      // camera-frame z >= znear
   std::vector<Deferred> deferred;  // faces seen from the back, drawn in the second pass
 
   void ensure(int w, int h) {
@@ -190,7 +190,11 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
         const float inv_det = 1.0f / det;
         b1 = std::clamp(d.dot(face_a) * inv_det, 0.0f, 1.0f);
         b2 = std::clamp(d.dot(face_q) * inv_det, 0.0f, 1.0f);
-        if (b1 + b2 > 1.0f) { const float sum = b1 + b2; b1 /= sum; b2 /= sum; }
+        if (b1 + b2 > 1.0f) {
+          const float sum = b1 + b2;
+          b1 /= sum;
+          b2 /= sum;
+        }
       }
       const float b0 = 1.0f - b1 - b2;
       Eigen::Vector3f n;
@@ -209,12 +213,15 @@ void resolve(const Scratch& s, const Rect& box, const Intrinsics& K, const Rende
           have_unit = true;
           const float len = face_n.norm();
           face_unit = len > 0.0f ? Eigen::Vector3f(face_n / len) : Eigen::Vector3f(0, 0, -1);
-          if (face_unit.dot(Eigen::Map<const Eigen::Vector3f>(p0)) > 0.0f) face_unit = -face_unit;  // towards the camera
+          if (face_unit.dot(Eigen::Map<const Eigen::Vector3f>(p0)) > 0.0f)
+            face_unit = -face_unit;  // towards the camera
         }
         n = face_unit;
       }
       if (opt.normals) {
-        r.normals[3 * o] = n.x(); r.normals[3 * o + 1] = n.y(); r.normals[3 * o + 2] = n.z();
+        r.normals[3 * o] = n.x();
+        r.normals[3 * o + 1] = n.y();
+        r.normals[3 * o + 2] = n.z();
       }
       if (opt.color) {
         const float shade =
@@ -251,9 +258,7 @@ void validate_intrinsics(const Intrinsics& K) {
   geometry::validate_intrinsics(M, "K");
 }
 
-int64_t RenderResult::pixel_count() const {
-  return std::count(mask.begin(), mask.end(), uint8_t{255});
-}
+int64_t RenderResult::pixel_count() const { return std::count(mask.begin(), mask.end(), uint8_t{255}); }
 
 Renderer::Renderer(const io::Mesh& mesh) {
   io::Mesh checked = mesh;
@@ -261,12 +266,14 @@ Renderer::Renderer(const io::Mesh& mesh) {
   const auto n = static_cast<size_t>(checked.vertices.rows());
   positions_.resize(3 * n);
   for (size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) positions_[3 * i + k] = static_cast<float>(checked.vertices(static_cast<Eigen::Index>(i), k));
+    for (int k = 0; k < 3; ++k)
+      positions_[3 * i + k] = static_cast<float>(checked.vertices(static_cast<Eigen::Index>(i), k));
   }
   if (checked.has_normals()) {
     normals_.resize(3 * n);
     for (size_t i = 0; i < n; ++i) {
-      for (int k = 0; k < 3; ++k) normals_[3 * i + k] = static_cast<float>(checked.normals(static_cast<Eigen::Index>(i), k));
+      for (int k = 0; k < 3; ++k)
+        normals_[3 * i + k] = static_cast<float>(checked.normals(static_cast<Eigen::Index>(i), k));
     }
   }
   if (checked.has_colors()) colors_f_.assign(checked.colors.data(), checked.colors.data() + 3 * n);
@@ -312,7 +319,8 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     s.cam_normals.resize(3 * nv);
     for (size_t i = 0; i < nv; ++i) {
       const double x = normals_[3 * i], y = normals_[3 * i + 1], z = normals_[3 * i + 2];
-      for (int k = 0; k < 3; ++k) s.cam_normals[3 * i + k] = static_cast<float>(T(k, 0) * x + T(k, 1) * y + T(k, 2) * z);
+      for (int k = 0; k < 3; ++k)
+        s.cam_normals[3 * i + k] = static_cast<float>(T(k, 0) * x + T(k, 1) * y + T(k, 2) * z);
     }
   }
 
@@ -348,12 +356,15 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
       if (cull && back_facing(&s.cam[3 * i0], &s.cam[3 * i1], &s.cam[3 * i2])) continue;
       // The same box as the raster's own double computation (ceil and floor are monotonic).
       Rect box;
-      box.x0 = x0; box.y0 = y0; box.x1 = x1; box.y1 = y1;
+      box.x0 = x0;
+      box.y0 = y0;
+      box.x1 = x1;
+      box.y1 = y1;
       if (!cull) {
         const double area2 = image_area2(s.screen[i0], s.screen[i1], s.screen[i2]);
         if (area2 >= 0.0) {  // seen from the back: second pass
-          s.deferred.push_back(Deferred{fid, static_cast<int16_t>(x0), static_cast<int16_t>(y0), static_cast<int16_t>(x1),
-                                        static_cast<int16_t>(y1),
+          s.deferred.push_back(Deferred{fid, static_cast<int16_t>(x0), static_cast<int16_t>(y0),
+                                        static_cast<int16_t>(x1), static_cast<int16_t>(y1),
                                         occlusion_bound(s.screen[i0], s.screen[i1], s.screen[i2], area2, box)});
           continue;
         }
@@ -390,7 +401,10 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
     const auto i0 = static_cast<size_t>(faces_[3 * f]), i1 = static_cast<size_t>(faces_[3 * f + 1]),
                i2 = static_cast<size_t>(faces_[3 * f + 2]);
     Rect box;
-    box.x0 = d.x0; box.y0 = d.y0; box.x1 = d.x1; box.y1 = d.y1;
+    box.x0 = d.x0;
+    box.y0 = d.y0;
+    box.x1 = d.x1;
+    box.y1 = d.y1;
     raster(s.screen[i0], s.screen[i1], s.screen[i2], d.face, target, touched, &box);
   }
 
@@ -421,9 +435,8 @@ RenderResult Renderer::render(const Eigen::Matrix4d& T_cam_obj_in, const Intrins
   return r;
 }
 
-std::vector<RenderResult> Renderer::render_many(const std::vector<Eigen::Matrix4d>& poses,
-                                                const Intrinsics& K, const RenderOptions& opt,
-                                                int threads) const {
+std::vector<RenderResult> Renderer::render_many(const std::vector<Eigen::Matrix4d>& poses, const Intrinsics& K,
+                                                const RenderOptions& opt, int threads) const {
   validate_options(opt);
   validate_intrinsics(K);
   // Validate every pose up front so a bad one fails before any work (and off-thread

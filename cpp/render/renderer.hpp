@@ -44,9 +44,9 @@ struct RenderOptions {
   // mesh: the mesh is closed and consistently oriented with outward normals
   // (io::is_closed_oriented and a positive signed volume). About 1.5-2x faster.
   bool auto_cull = false;
-  bool shade = true;              // colour = vertex colour x Lambert headlight (else unlit)
-  bool normals = true;            // compute the normal image
-  bool color = true;              // compute the colour image
+  bool shade = true;    // colour = vertex colour x Lambert headlight (else unlit)
+  bool normals = true;  // compute the normal image
+  bool color = true;    // compute the colour image
 };
 
 // Throws std::invalid_argument("size: ..." / "znear: ...") for bad options.
@@ -56,14 +56,14 @@ void validate_options(const RenderOptions& options);
 void validate_intrinsics(const Intrinsics& K);
 
 struct RenderResult {
-  int image_width = 0, image_height = 0;  // the full image the crop lies in
+  int image_width = 0, image_height = 0;      // the full image the crop lies in
   int x0 = 0, y0 = 0, width = 0, height = 0;  // crop: tight bounding box of the mask
-  std::vector<float> depth;        // width*height, row-major, metres, 0 = no surface
-  std::vector<uint16_t> depth_mm;  // width*height, millimetres, 0 = no surface
-  std::vector<float> normals;      // width*height*3, camera-frame unit normals, 0 outside
-  std::vector<uint8_t> color;      // width*height*3, RGB
-  std::vector<uint8_t> mask;       // width*height, 255 where the mesh is visible, else 0
-  int64_t pixel_count() const;     // number of mask pixels
+  std::vector<float> depth;                   // width*height, row-major, metres, 0 = no surface
+  std::vector<uint16_t> depth_mm;             // width*height, millimetres, 0 = no surface
+  std::vector<float> normals;                 // width*height*3, camera-frame unit normals, 0 outside
+  std::vector<uint8_t> color;                 // width*height*3, RGB
+  std::vector<uint8_t> mask;                  // width*height, 255 where the mesh is visible, else 0
+  int64_t pixel_count() const;                // number of mask pixels
 };
 
 // Grey used for meshes without vertex colours.
@@ -78,12 +78,10 @@ class Renderer {
   explicit Renderer(const io::Mesh& mesh);
 
   // Thread-safe: scratch buffers are per thread.
-  RenderResult render(const Eigen::Matrix4d& T_cam_obj, const Intrinsics& K,
-                      const RenderOptions& options) const;
+  RenderResult render(const Eigen::Matrix4d& T_cam_obj, const Intrinsics& K, const RenderOptions& options) const;
   // Renders every pose on `threads` threads (<= 0: all hardware threads).
-  std::vector<RenderResult> render_many(const std::vector<Eigen::Matrix4d>& T_cam_obj,
-                                        const Intrinsics& K, const RenderOptions& options,
-                                        int threads) const;
+  std::vector<RenderResult> render_many(const std::vector<Eigen::Matrix4d>& T_cam_obj, const Intrinsics& K,
+                                        const RenderOptions& options, int threads) const;
 
   int64_t face_count() const { return static_cast<int64_t>(faces_.size() / 3); }
   // Whether auto_cull culls for this mesh (closed, consistently and outward oriented).

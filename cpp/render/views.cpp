@@ -22,14 +22,13 @@ std::vector<Eigen::Vector3d> icosphere_directions(int subdivisions) {
     throw std::invalid_argument("subdivisions: must be in [0, 8], got " + std::to_string(subdivisions));
   }
   const double g = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0},
-                                    {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
-                                    {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  std::vector<Eigen::Vector3d> v = {{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
+                                    {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
   for (auto& p : v) p.normalize();
-  std::vector<std::array<int, 3>> faces = {
-      {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-      {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-      {3, 8, 9},  {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  std::vector<std::array<int, 3>> faces = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                           {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                           {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                           {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
   for (int level = 0; level < subdivisions; ++level) {
     std::map<std::pair<int, int>, int> midpoint;
     auto mid = [&](int a, int b) {
@@ -102,8 +101,8 @@ ViewSet sample_views(const ViewSpec& spec) {
   const double lo = spec.min_elevation, hi = spec.max_elevation;
   if (!std::isfinite(lo) || !std::isfinite(hi) || lo < -kPi / 2 - 1e-12 || hi > kPi / 2 + 1e-12 || lo > hi) {
     std::ostringstream msg;
-    msg << "elevation: expected -90 <= min <= max <= 90 degrees, got (" << lo * 180 / kPi << ", "
-        << hi * 180 / kPi << ")";
+    msg << "elevation: expected -90 <= min <= max <= 90 degrees, got (" << lo * 180 / kPi << ", " << hi * 180 / kPi
+        << ")";
     throw std::invalid_argument(msg.str());
   }
   if (spec.radii.empty()) throw std::invalid_argument("radius: at least one distance is needed");

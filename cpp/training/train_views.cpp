@@ -14,8 +14,8 @@ namespace {
 template <typename T>
 void paste(const std::vector<T>& crop, int w, int h, int channels, cv::Mat& dst, int dx, int dy) {
   for (int y = 0; y < h; ++y) {
-    std::copy_n(crop.data() + static_cast<size_t>(y) * static_cast<size_t>(w * channels), static_cast<size_t>(w * channels),
-                dst.ptr<T>(dy + y) + static_cast<size_t>(dx * channels));
+    std::copy_n(crop.data() + static_cast<size_t>(y) * static_cast<size_t>(w * channels),
+                static_cast<size_t>(w * channels), dst.ptr<T>(dy + y) + static_cast<size_t>(dx * channels));
   }
 }
 
@@ -78,9 +78,8 @@ std::vector<ViewOutcome> train_views(linemod::Detector& detector, const render::
   if (threads > 1) settings.num_threads = 1;
 
   std::vector<Slot> slots(poses.size());
-  geometry::parallel_for_index(poses.size(), threads, [&](size_t i) {
-    train_one(settings, renderer, class_id, K, poses[i], o, slots[i]);
-  });
+  geometry::parallel_for_index(poses.size(), threads,
+                               [&](size_t i) { train_one(settings, renderer, class_id, K, poses[i], o, slots[i]); });
 
   // Append in view order: ids do not depend on which thread finished first.
   std::vector<ViewOutcome> out(poses.size());

@@ -27,8 +27,7 @@ Eigen::Matrix<double, Rows, Cols> fixed_array(const py::handle& obj, const char*
   }
   if (!a) throw std::invalid_argument(std::string(name) + ": expected a numeric array");
   const bool vec = Cols == 1;
-  bool ok = vec ? (a.ndim() == 1 && a.shape(0) == Rows)
-                : (a.ndim() == 2 && a.shape(0) == Rows && a.shape(1) == Cols);
+  bool ok = vec ? (a.ndim() == 1 && a.shape(0) == Rows) : (a.ndim() == 2 && a.shape(0) == Rows && a.shape(1) == Cols);
   if (!ok) {
     std::ostringstream msg;
     msg << name << ": expected shape (" << Rows;
@@ -49,12 +48,9 @@ Eigen::Matrix<double, Rows, Cols> fixed_array(const py::handle& obj, const char*
 Eigen::Matrix3d rotation_of(const py::object& obj, const std::string& name) {
   const py::array a = as_numeric_array(obj, name);
   Eigen::Matrix4d H = Eigen::Matrix4d::Identity();
-  if (a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 3)
-    H.topLeftCorner<3, 3>() = matrix_of<3, 3>(a, name);
-  else if (a.ndim() == 2 && a.shape(0) == 4 && a.shape(1) == 4)
-    H = matrix_of<4, 4>(a, name);
-  else
-    throw std::invalid_argument(name + ": expected a 3x3 rotation or a 4x4 pose, got " + describe(a));
+  if (a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 3) H.topLeftCorner<3, 3>() = matrix_of<3, 3>(a, name);
+  else if (a.ndim() == 2 && a.shape(0) == 4 && a.shape(1) == 4) H = matrix_of<4, 4>(a, name);
+  else throw std::invalid_argument(name + ": expected a 3x3 rotation or a 4x4 pose, got " + describe(a));
   return geometry::validate_rigid(H, name).topLeftCorner<3, 3>();
 }
 
@@ -64,8 +60,9 @@ DoubleArray rotation_stack(const py::object& obj, const std::string& name, bool 
   const bool stack = a.ndim() == 3 && a.shape(1) == 3 && a.shape(2) == 3;
   const bool single = allow_single && a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 3;
   if (!stack && !single)
-    throw std::invalid_argument(name + (allow_single ? ": expected an (N, 3, 3) array or one 3x3 rotation, got "
-                                                     : ": expected an (N, 3, 3) array of rotations, got ") +
+    throw std::invalid_argument(name +
+                                (allow_single ? ": expected an (N, 3, 3) array or one 3x3 rotation, got "
+                                              : ": expected an (N, 3, 3) array of rotations, got ") +
                                 describe(a));
   return DoubleArray::ensure(a);
 }
@@ -125,12 +122,10 @@ void bind_geometry(py::module_& m) {
       "(unit axis, angle in [0, pi]) of a rotation. Exactly at pi the axis sign is chosen so "
       "that its largest component (by the diagonal of R) is positive; at 0 the axis is x.");
   m.def(
-      "se3_exp",
-      [](const py::object& xi) { return se3_exp(fixed_array<6, 1>(xi, "xi")); }, py::arg("xi"),
+      "se3_exp", [](const py::object& xi) { return se3_exp(fixed_array<6, 1>(xi, "xi")); }, py::arg("xi"),
       "exp of a twist xi = [w; v] (angular first) -> 4x4 rigid transform.");
   m.def(
-      "se3_log",
-      [](const py::object& H) { return se3_log(validate_rigid(fixed_array<4, 4>(H, "H"), "H")); },
+      "se3_log", [](const py::object& H) { return se3_log(validate_rigid(fixed_array<4, 4>(H, "H"), "H")); },
       py::arg("H"),
       "log of a rigid transform -> twist [w; v], |w| in [0, pi]. H is validated (a nearly "
       "orthonormal rotation is projected onto SO(3)).");

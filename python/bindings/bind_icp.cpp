@@ -37,8 +37,10 @@ cv::Mat to_depth(const py::object& obj) {
     auto d = py::array_t<float, py::array::c_style>::ensure(a);
     return cv::Mat(H, W, CV_32F, const_cast<float*>(d.data())).clone();
   }
-  throw std::invalid_argument("depth: expected dtype uint16 (millimetres, scaled by depth_scale) "
-                              "or float32 (metres), got " + describe(a));
+  throw std::invalid_argument(
+      "depth: expected dtype uint16 (millimetres, scaled by depth_scale) "
+      "or float32 (metres), got " +
+      describe(a));
 }
 
 std::optional<Points> optional_normals(const py::object& obj, const std::string& name) {
@@ -65,11 +67,9 @@ icp::RobustKernel parse_kernel(const std::string& k) {
 }
 
 icp::IcpOptions make_options(const std::string& method, int max_iterations, double max_distance,
-                             double max_normal_angle, double rotation_tolerance,
-                             double translation_tolerance, const std::string& kernel,
-                             double kernel_scale, int min_correspondences, int num_threads,
-                             int normal_neighbours, int covariance_neighbours = 20,
-                             double covariance_epsilon = 1e-3) {
+                             double max_normal_angle, double rotation_tolerance, double translation_tolerance,
+                             const std::string& kernel, double kernel_scale, int min_correspondences, int num_threads,
+                             int normal_neighbours, int covariance_neighbours = 20, double covariance_epsilon = 1e-3) {
   icp::IcpOptions o;
   o.method = parse_method(method);
   o.max_iterations = max_iterations;
@@ -121,11 +121,10 @@ constexpr double kPi = 3.14159265358979323846;
 
 void bind_icp(py::module_& m) {
   py::class_<icp::IcpResult>(m, "IcpResult", "Result of an ICP registration.")
-      .def_property_readonly("T_target_source",
-                             [](const icp::IcpResult& r) { return RowMatrix4d(r.T_target_source); },
-                             "4x4 transform mapping source points into the target frame.")
-      .def_readonly("converged", &icp::IcpResult::converged,
-                    "True only if the last update fell below both tolerances.")
+      .def_property_readonly(
+          "T_target_source", [](const icp::IcpResult& r) { return RowMatrix4d(r.T_target_source); },
+          "4x4 transform mapping source points into the target frame.")
+      .def_readonly("converged", &icp::IcpResult::converged, "True only if the last update fell below both tolerances.")
       .def_readonly("iterations", &icp::IcpResult::iterations, "Updates applied.")
       .def_readonly("rmse", &icp::IcpResult::rmse, "Inlier RMS point distance (m) at the returned T.")
       .def_readonly("fitness", &icp::IcpResult::fitness, "Inliers / source points at the returned T.")
@@ -140,38 +139,35 @@ void bind_icp(py::module_& m) {
 
   m.def(
       "icp",
-      [](const py::object& source, const py::object& target, const py::object& T_init,
-         const std::string& method, const py::object& target_normals, int max_iterations,
-         double max_distance, const py::object& source_normals, double max_normal_angle,
-         double rotation_tolerance, double translation_tolerance, const std::string& kernel,
+      [](const py::object& source, const py::object& target, const py::object& T_init, const std::string& method,
+         const py::object& target_normals, int max_iterations, double max_distance, const py::object& source_normals,
+         double max_normal_angle, double rotation_tolerance, double translation_tolerance, const std::string& kernel,
          double kernel_scale, int min_correspondences, int num_threads, int normal_neighbours,
-         const py::object& source_covariances, const py::object& target_covariances,
-         int covariance_neighbours, double covariance_epsilon) {
-        const icp::IcpOptions o = make_options(method, max_iterations, max_distance, max_normal_angle,
-                                               rotation_tolerance, translation_tolerance, kernel,
-                                               kernel_scale, min_correspondences, num_threads,
-                                               normal_neighbours, covariance_neighbours,
-                                               covariance_epsilon);
+         const py::object& source_covariances, const py::object& target_covariances, int covariance_neighbours,
+         double covariance_epsilon) {
+        const icp::IcpOptions o =
+            make_options(method, max_iterations, max_distance, max_normal_angle, rotation_tolerance,
+                         translation_tolerance, kernel, kernel_scale, min_correspondences, num_threads,
+                         normal_neighbours, covariance_neighbours, covariance_epsilon);
         const Points src = rows_of<3>(source, "source"), tgt = rows_of<3>(target, "target");
-        const Eigen::Matrix4d T0 = T_init.is_none() ? Eigen::Matrix4d::Identity().eval()
-                                                    : matrix_of<4, 4>(T_init, "T_init");
+        const Eigen::Matrix4d T0 =
+            T_init.is_none() ? Eigen::Matrix4d::Identity().eval() : matrix_of<4, 4>(T_init, "T_init");
         const auto sn = optional_normals(source_normals, "source_normals");
         const auto tn = optional_normals(target_normals, "target_normals");
         const auto sc = optional_covariances(source_covariances, "source_covariances");
         const auto tc = optional_covariances(target_covariances, "target_covariances");
         py::gil_scoped_release release;
-        return icp::icp(src, tgt, T0, o, sn ? &*sn : nullptr, tn ? &*tn : nullptr,
-                        sc ? &*sc : nullptr, tc ? &*tc : nullptr);
+        return icp::icp(src, tgt, T0, o, sn ? &*sn : nullptr, tn ? &*tn : nullptr, sc ? &*sc : nullptr,
+                        tc ? &*tc : nullptr);
       },
-      py::arg("source"), py::arg("target"), py::arg("T_init") = py::none(),
-      py::arg("method") = "point_to_plane", py::arg("target_normals") = py::none(),
-      py::arg("max_iterations") = 50, py::arg("max_distance") = 0.02, py::kw_only(),
-      py::arg("source_normals") = py::none(), py::arg("max_normal_angle") = kPi,
-      py::arg("rotation_tolerance") = 1e-6, py::arg("translation_tolerance") = 1e-6,
-      py::arg("kernel") = "none", py::arg("kernel_scale") = 0.01, py::arg("min_correspondences") = 10,
-      py::arg("num_threads") = 0, py::arg("normal_neighbours") = 20,
-      py::arg("source_covariances") = py::none(), py::arg("target_covariances") = py::none(),
-      py::arg("covariance_neighbours") = 20, py::arg("covariance_epsilon") = 1e-3,
+      py::arg("source"), py::arg("target"), py::arg("T_init") = py::none(), py::arg("method") = "point_to_plane",
+      py::arg("target_normals") = py::none(), py::arg("max_iterations") = 50, py::arg("max_distance") = 0.02,
+      py::kw_only(), py::arg("source_normals") = py::none(), py::arg("max_normal_angle") = kPi,
+      py::arg("rotation_tolerance") = 1e-6, py::arg("translation_tolerance") = 1e-6, py::arg("kernel") = "none",
+      py::arg("kernel_scale") = 0.01, py::arg("min_correspondences") = 10, py::arg("num_threads") = 0,
+      py::arg("normal_neighbours") = 20, py::arg("source_covariances") = py::none(),
+      py::arg("target_covariances") = py::none(), py::arg("covariance_neighbours") = 20,
+      py::arg("covariance_epsilon") = 1e-3,
       "Nearest-neighbour ICP; returns IcpResult with T_target_source. method='gicp' is "
       "generalized ICP (plane-to-plane) with (N, 3, 3) covariances given or estimated from "
       "covariance_neighbours neighbours, regularised to eigenvalues (epsilon, 1, 1).");
@@ -192,14 +188,14 @@ void bind_icp(py::module_& m) {
 
   m.def(
       "icp_projective",
-      [](const py::object& source, const py::object& depth, const py::object& K,
-         const py::object& T_init, double depth_scale, const std::string& method, int window,
-         int max_iterations, double max_distance, const py::object& source_normals,
-         double max_normal_angle, double rotation_tolerance, double translation_tolerance,
-         const std::string& kernel, double kernel_scale, int min_correspondences, int num_threads) {
-        const icp::IcpOptions o = make_options(method, max_iterations, max_distance, max_normal_angle,
-                                               rotation_tolerance, translation_tolerance, kernel,
-                                               kernel_scale, min_correspondences, num_threads, 20);
+      [](const py::object& source, const py::object& depth, const py::object& K, const py::object& T_init,
+         double depth_scale, const std::string& method, int window, int max_iterations, double max_distance,
+         const py::object& source_normals, double max_normal_angle, double rotation_tolerance,
+         double translation_tolerance, const std::string& kernel, double kernel_scale, int min_correspondences,
+         int num_threads) {
+        const icp::IcpOptions o =
+            make_options(method, max_iterations, max_distance, max_normal_angle, rotation_tolerance,
+                         translation_tolerance, kernel, kernel_scale, min_correspondences, num_threads, 20);
         const Points src = rows_of<3>(source, "source");
         const cv::Mat d = to_depth(depth);
         const Eigen::Matrix3d Km = matrix_of<3, 3>(K, "K");
@@ -208,14 +204,12 @@ void bind_icp(py::module_& m) {
         py::gil_scoped_release release;
         return icp::icp_projective(src, d, Km, depth_scale, T0, o, window, sn ? &*sn : nullptr);
       },
-      py::arg("source"), py::arg("depth"), py::arg("K"), py::arg("T_init"),
-      py::arg("depth_scale") = 0.001, py::arg("method") = "point_to_plane", py::arg("window") = 1,
-      py::arg("max_iterations") = 30, py::arg("max_distance") = 0.02, py::kw_only(),
-      py::arg("source_normals") = py::none(), py::arg("max_normal_angle") = kPi,
-      py::arg("rotation_tolerance") = 1e-6, py::arg("translation_tolerance") = 1e-6,
+      py::arg("source"), py::arg("depth"), py::arg("K"), py::arg("T_init"), py::arg("depth_scale") = 0.001,
+      py::arg("method") = "point_to_plane", py::arg("window") = 1, py::arg("max_iterations") = 30,
+      py::arg("max_distance") = 0.02, py::kw_only(), py::arg("source_normals") = py::none(),
+      py::arg("max_normal_angle") = kPi, py::arg("rotation_tolerance") = 1e-6, py::arg("translation_tolerance") = 1e-6,
       py::arg("kernel") = "none", py::arg("kernel_scale") = 0.01, py::arg("min_correspondences") = 10,
-      py::arg("num_threads") = 0,
-      "Projective ICP of source points against a depth image; result is T_cam_source.");
+      py::arg("num_threads") = 0, "Projective ICP of source points against a depth image; result is T_cam_source.");
 
   m.def(
       "depth_to_points",
@@ -238,8 +232,8 @@ void bind_icp(py::module_& m) {
       "estimate_normals_knn",
       [](const py::object& points, int k, const py::object& viewpoint, int num_threads) {
         const Points P = rows_of<3>(points, "points");
-        const Eigen::Vector3d vp = matrix_of<3, 1>(
-            py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
+        const Eigen::Vector3d vp =
+            matrix_of<3, 1>(py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
         py::gil_scoped_release release;
         return icp::estimate_normals_knn(P, k, vp, num_threads);
       },
@@ -253,8 +247,8 @@ void bind_icp(py::module_& m) {
           throw std::invalid_argument("points: expected an organized (H, W, 3) array, got " + describe(a));
         const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
         const Points P = rows_of<3>(a.attr("reshape")(-1, 3), "points");
-        const Eigen::Vector3d vp = matrix_of<3, 1>(
-            py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
+        const Eigen::Vector3d vp =
+            matrix_of<3, 1>(py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
         Points N;
         {
           py::gil_scoped_release release;

@@ -59,15 +59,12 @@ void write_png(const std::string& path, const py::array& image) {
   const bool rgb = image.ndim() == 3 && image.shape(2) == 3 && is_u8;
   const bool single = image.ndim() == 2 && (is_u8 || is_u16);
   if (!rgb && !single)
-    throw std::invalid_argument("image: expected HxWx3 uint8 (RGB), HxW uint8 or HxW uint16, got " +
-                                describe(image));
+    throw std::invalid_argument("image: expected HxWx3 uint8 (RGB), HxW uint8 or HxW uint16, got " + describe(image));
   if (image.shape(0) == 0 || image.shape(1) == 0)
     throw std::invalid_argument("image: empty image, nothing to write to " + path);
   if (image.shape(0) > INT32_MAX || image.shape(1) > INT32_MAX) throw std::invalid_argument("image: too large");
-  if (is_u8)
-    write_as<uint8_t>(path, image, rgb ? 3 : 1);
-  else
-    write_as<uint16_t>(path, image, 1);
+  if (is_u8) write_as<uint8_t>(path, image, rgb ? 3 : 1);
+  else write_as<uint16_t>(path, image, 1);
 }
 
 // Reads with the GIL released, then hands the image to numpy.
@@ -101,8 +98,7 @@ void bind_io(py::module_& m) {
              validate_mesh(mesh);
              return mesh;
            }),
-           py::arg("vertices"), py::arg("faces"), py::arg("normals") = py::none(),
-           py::arg("colors") = py::none())
+           py::arg("vertices"), py::arg("faces"), py::arg("normals") = py::none(), py::arg("colors") = py::none())
       .def_static(
           "load",
           [](const std::string& path, double scale) {
@@ -113,19 +109,22 @@ void bind_io(py::module_& m) {
           "Read a .ply or .obj file; coordinates are multiplied by scale (0.001: mm -> m).")
       .def_property_readonly("vertices", [](const Mesh& mesh) { return Vertices(mesh.vertices); })
       .def_property_readonly("faces", [](const Mesh& mesh) { return Faces(mesh.faces); })
-      .def_property_readonly("normals", [](const Mesh& mesh) -> std::optional<Normals> {
-        if (!mesh.has_normals()) return std::nullopt;
-        return mesh.normals;
-      })
-      .def_property_readonly("colors", [](const Mesh& mesh) -> std::optional<Colors> {
-        if (!mesh.has_colors()) return std::nullopt;
-        return mesh.colors;
-      })
+      .def_property_readonly("normals",
+                             [](const Mesh& mesh) -> std::optional<Normals> {
+                               if (!mesh.has_normals()) return std::nullopt;
+                               return mesh.normals;
+                             })
+      .def_property_readonly("colors",
+                             [](const Mesh& mesh) -> std::optional<Colors> {
+                               if (!mesh.has_colors()) return std::nullopt;
+                               return mesh.colors;
+                             })
       .def("is_closed_oriented", &is_closed_oriented,
            "Closed and consistently oriented after welding identical positions.")
       .def("signed_volume", &signed_volume, "Signed enclosed volume (positive: outward normals).")
-      .def("diameter", [](const Mesh& mesh) { return mesh_diameter(mesh.vertices); },
-           "Largest distance between two vertices (exact).")
+      .def(
+          "diameter", [](const Mesh& mesh) { return mesh_diameter(mesh.vertices); },
+          "Largest distance between two vertices (exact).")
       .def(
           "save_ply",
           [](const Mesh& mesh, const std::string& path, bool binary, double scale) {
@@ -151,9 +150,11 @@ void bind_io(py::module_& m) {
   // Point sets (io/point_cloud.hpp).
   py::class_<PointCloudData>(m, "PointCloudData", "Point set read from a PCD or PLY file.")
       .def_property_readonly(
-          "points", [](const PointCloudData& d) { return d.points; }, "(N, 3) float64 coordinates as stored in the file.")
+          "points", [](const PointCloudData& d) { return d.points; },
+          "(N, 3) float64 coordinates as stored in the file.")
       .def_property_readonly(
-          "normals", [](const PointCloudData& d) { return matrix_or_none(d.normals); }, "(N, 3) float64 normals, or None.")
+          "normals", [](const PointCloudData& d) { return matrix_or_none(d.normals); },
+          "(N, 3) float64 normals, or None.")
       .def_property_readonly(
           "colors",
           [](const PointCloudData& d) -> py::object {

@@ -33,8 +33,8 @@ cv::Mat color_mat(const py::object& o) {
   if (!a.dtype().is(py::dtype::of<uint8_t>()) || a.ndim() != 3 || a.shape(2) != 3)
     throw std::invalid_argument("color: expected an HxWx3 uint8 RGB array, got " + describe(a));
   auto c = py::array_t<uint8_t, py::array::c_style>::ensure(a);
-  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8UC3,
-                 const_cast<uint8_t*>(c.data())).clone();
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8UC3, const_cast<uint8_t*>(c.data()))
+      .clone();
 }
 
 cv::Mat depth_mat(const py::object& o) {
@@ -43,8 +43,8 @@ cv::Mat depth_mat(const py::object& o) {
   if (!a.dtype().is(py::dtype::of<uint16_t>()) || a.ndim() != 2)
     throw std::invalid_argument("depth: expected an HxW uint16 array in millimetres, got " + describe(a));
   auto c = py::array_t<uint16_t, py::array::c_style>::ensure(a);
-  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_16U,
-                 const_cast<uint16_t*>(c.data())).clone();
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_16U, const_cast<uint16_t*>(c.data()))
+      .clone();
 }
 
 cv::Mat mask_mat(const py::object& o) {
@@ -53,8 +53,8 @@ cv::Mat mask_mat(const py::object& o) {
   if ((!is_bool && !a.dtype().is(py::dtype::of<uint8_t>())) || a.ndim() != 2)
     throw std::invalid_argument("mask: expected an HxW uint8 or bool array, got " + describe(a));
   py::array c = py::array::ensure(a, py::array::c_style);
-  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8U,
-                 const_cast<void*>(c.data())).clone();
+  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8U, const_cast<void*>(c.data()))
+      .clone();
 }
 
 template <int N>
@@ -190,7 +190,8 @@ void bind_linemod(py::module_& m) {
       .def_property_readonly("T", [](const Detector& d) { return d.settings().T; })
       .def_property_readonly("num_features", [](const Detector& d) { return d.settings().num_features; })
       .def_property_readonly("opencv_parity", [](const Detector& d) { return d.settings().opencv_parity; })
-      .def_property("num_threads", [](const Detector& d) { return d.settings().num_threads; }, &Detector::set_num_threads)
+      .def_property(
+          "num_threads", [](const Detector& d) { return d.settings().num_threads; }, &Detector::set_num_threads)
       .def_property_readonly("class_ids", &Detector::class_ids)
       .def(
           "num_templates",
@@ -212,8 +213,8 @@ void bind_linemod(py::module_& m) {
           py::arg("K") = py::none(), py::arg("T_cam_obj") = py::none())
       .def(
           "match",
-          [](const Detector& d, const py::object& color, const py::object& depth, const py::object& K,
-             float threshold, const py::object& class_ids, bool nms) {
+          [](const Detector& d, const py::object& color, const py::object& depth, const py::object& K, float threshold,
+             const py::object& class_ids, bool nms) {
             const Frame f = frame_of(color, depth, K);
             const std::vector<std::string> cls = class_list(class_ids);
             py::gil_scoped_release release;

@@ -60,9 +60,8 @@ mo::Limit limit_arg(const py::handle& obj, const char* name) {
   } else if (a.ndim() == 1 && a.shape(0) == 3) {
     l = mo::Limit::axes({a.data()[0], a.data()[1], a.data()[2]});
   } else {
-    throw std::invalid_argument(std::string(name) +
-                                ": expected a float (norm bound) or 3 values (per-axis bounds), got shape " +
-                                shape_of(a));
+    throw std::invalid_argument(
+        std::string(name) + ": expected a float (norm bound) or 3 values (per-axis bounds), got shape " + shape_of(a));
   }
   return l;
 }
@@ -79,7 +78,8 @@ py::object limit_value(const mo::Limit& l) {
 template <class Fill>
 py::object sample(const py::handle& t_obj, std::vector<py::ssize_t> out_shape, Fill fill) {
   const Array t = as_array(t_obj, "t");
-  if (t.ndim() > 1) throw std::invalid_argument("t: expected a float or a 1-D array of times, got shape " + shape_of(t));
+  if (t.ndim() > 1)
+    throw std::invalid_argument("t: expected a float or a 1-D array of times, got shape " + shape_of(t));
   py::ssize_t item = 1;
   for (auto s : out_shape) item *= s;
   const bool scalar = t.ndim() == 0;
@@ -114,31 +114,36 @@ void store(const geometry::Vector6d& v, double* dst) {
 template <class T, class Cls>
 void bind_sampling(Cls& cls) {
   cls.def(
-         "pose", [](const T& self, const py::object& t) {
+         "pose",
+         [](const T& self, const py::object& t) {
            return sample(t, {4, 4}, [&](double ti, double* d) { store(self.pose(ti), d); });
          },
          py::arg("t"), "Set-point pose H(t): float -> (4, 4); array (N,) -> (N, 4, 4).")
       .def(
-          "twist", [](const T& self, const py::object& t) {
+          "twist",
+          [](const T& self, const py::object& t) {
             return sample(t, {6}, [&](double ti, double* d) { store(self.sample(ti).twist, d); });
           },
-          py::arg("t"),
-          "[angular velocity; linear velocity of the set-point origin], world frame: (6,) or (N, 6).")
+          py::arg("t"), "[angular velocity; linear velocity of the set-point origin], world frame: (6,) or (N, 6).")
       .def(
-          "acceleration", [](const T& self, const py::object& t) {
+          "acceleration",
+          [](const T& self, const py::object& t) {
             return sample(t, {6}, [&](double ti, double* d) { store(self.sample(ti).acceleration, d); });
           },
           py::arg("t"), "Time derivative of twist(t): (6,) or (N, 6).")
       .def(
-          "jerk", [](const T& self, const py::object& t) {
+          "jerk",
+          [](const T& self, const py::object& t) {
             return sample(t, {6}, [&](double ti, double* d) { store(self.sample(ti).jerk, d); });
           },
           py::arg("t"), "Time derivative of acceleration(t): (6,) or (N, 6).")
       .def(
-          "sample", [](const T& self, const py::object& t_obj) {
+          "sample",
+          [](const T& self, const py::object& t_obj) {
             // All four in one pass over the times: (pose, twist, acceleration, jerk).
             const Array t = as_array(t_obj, "t");
-            if (t.ndim() > 1) throw std::invalid_argument("t: expected a float or a 1-D array of times, got shape " + shape_of(t));
+            if (t.ndim() > 1)
+              throw std::invalid_argument("t: expected a float or a 1-D array of times, got shape " + shape_of(t));
             const bool scalar = t.ndim() == 0;
             const py::ssize_t n = scalar ? 1 : t.shape(0);
             auto shape = [&](std::vector<py::ssize_t> item) {
@@ -163,8 +168,8 @@ void bind_sampling(Cls& cls) {
           py::arg("t"), "(pose, twist, acceleration, jerk) at t in one pass: shapes as the single methods.");
 }
 
-mo::MotionLimits make_limits(const py::object& lv, const py::object& la, const py::object& lj,
-                             const py::object& wv, const py::object& wa, const py::object& wj) {
+mo::MotionLimits make_limits(const py::object& lv, const py::object& la, const py::object& lj, const py::object& wv,
+                             const py::object& wa, const py::object& wj) {
   mo::MotionLimits l;
   l.linear_velocity = limit_arg(lv, "linear_velocity");
   l.linear_acceleration = limit_arg(la, "linear_acceleration");
@@ -188,11 +193,15 @@ void bind_motion(py::module_& m) {
       .def(py::init(&make_limits), py::kw_only(), py::arg("linear_velocity"), py::arg("linear_acceleration"),
            py::arg("linear_jerk"), py::arg("angular_velocity"), py::arg("angular_acceleration"),
            py::arg("angular_jerk"))
-      .def_property_readonly("linear_velocity", [](const mo::MotionLimits& l) { return limit_value(l.linear_velocity); })
-      .def_property_readonly("linear_acceleration", [](const mo::MotionLimits& l) { return limit_value(l.linear_acceleration); })
+      .def_property_readonly("linear_velocity",
+                             [](const mo::MotionLimits& l) { return limit_value(l.linear_velocity); })
+      .def_property_readonly("linear_acceleration",
+                             [](const mo::MotionLimits& l) { return limit_value(l.linear_acceleration); })
       .def_property_readonly("linear_jerk", [](const mo::MotionLimits& l) { return limit_value(l.linear_jerk); })
-      .def_property_readonly("angular_velocity", [](const mo::MotionLimits& l) { return limit_value(l.angular_velocity); })
-      .def_property_readonly("angular_acceleration", [](const mo::MotionLimits& l) { return limit_value(l.angular_acceleration); })
+      .def_property_readonly("angular_velocity",
+                             [](const mo::MotionLimits& l) { return limit_value(l.angular_velocity); })
+      .def_property_readonly("angular_acceleration",
+                             [](const mo::MotionLimits& l) { return limit_value(l.angular_acceleration); })
       .def_property_readonly("angular_jerk", [](const mo::MotionLimits& l) { return limit_value(l.angular_jerk); })
       .def("__repr__", [](const mo::MotionLimits& l) {
         auto f = [](const mo::Limit& x) {
@@ -201,9 +210,9 @@ void bind_motion(py::module_& m) {
           else s << x.value.x();
           return s.str();
         };
-        return "MotionLimits(linear_velocity=" + f(l.linear_velocity) + ", linear_acceleration=" +
-               f(l.linear_acceleration) + ", linear_jerk=" + f(l.linear_jerk) + ", angular_velocity=" +
-               f(l.angular_velocity) + ", angular_acceleration=" + f(l.angular_acceleration) +
+        return "MotionLimits(linear_velocity=" + f(l.linear_velocity) +
+               ", linear_acceleration=" + f(l.linear_acceleration) + ", linear_jerk=" + f(l.linear_jerk) +
+               ", angular_velocity=" + f(l.angular_velocity) + ", angular_acceleration=" + f(l.angular_acceleration) +
                ", angular_jerk=" + f(l.angular_jerk) + ")";
       });
 
@@ -221,8 +230,9 @@ void bind_motion(py::module_& m) {
       m, "SoftMotionProfile",
       "Time-optimal 7-segment jerk-limited rest-to-rest profile (report eq. 4.50-4.68, corrected). "
       "Times outside [0, duration] are clamped (position 0 or distance, derivatives 0).");
-  profile.def(py::init<double, double, double, double>(), py::arg("distance"), py::arg("v_max"), py::arg("a_max"),
-              py::arg("j_max"))
+  profile
+      .def(py::init<double, double, double, double>(), py::arg("distance"), py::arg("v_max"), py::arg("a_max"),
+           py::arg("j_max"))
       .def_property_readonly("distance", &mo::SoftMotionProfile::distance)
       .def_property_readonly("t_j", &mo::SoftMotionProfile::t_j)
       .def_property_readonly("t_a", &mo::SoftMotionProfile::t_a)
@@ -237,18 +247,30 @@ void bind_motion(py::module_& m) {
       });
   using P = mo::SoftMotionProfile;
   profile
-      .def("position", [](const P& p, const py::object& t) {
-        return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).position; });
-      }, py::arg("t"))
-      .def("velocity", [](const P& p, const py::object& t) {
-        return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).velocity; });
-      }, py::arg("t"))
-      .def("acceleration", [](const P& p, const py::object& t) {
-        return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).acceleration; });
-      }, py::arg("t"))
-      .def("jerk", [](const P& p, const py::object& t) {
-        return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).jerk; });
-      }, py::arg("t"));
+      .def(
+          "position",
+          [](const P& p, const py::object& t) {
+            return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).position; });
+          },
+          py::arg("t"))
+      .def(
+          "velocity",
+          [](const P& p, const py::object& t) {
+            return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).velocity; });
+          },
+          py::arg("t"))
+      .def(
+          "acceleration",
+          [](const P& p, const py::object& t) {
+            return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).acceleration; });
+          },
+          py::arg("t"))
+      .def(
+          "jerk",
+          [](const P& p, const py::object& t) {
+            return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).jerk; });
+          },
+          py::arg("t"));
 
   py::class_<mo::Motion> motion(
       m, "Motion",
@@ -258,21 +280,29 @@ void bind_motion(py::module_& m) {
       .def_property_readonly("duration", &mo::Motion::duration)
       .def_property_readonly("screw", [](const mo::Motion& x) { return x.screw(); })
       .def_property_readonly("profile", [](const mo::Motion& x) { return x.profile(); })
-      .def_property_readonly("twist_log", [](const mo::Motion& x) { return x.path().twist; },
-                             "log(H_end H_start^-1) = [theta w-hat; v] (the path's twist).")
-      .def_property_readonly("direction", [](const mo::Motion& x) { return x.path().direction; },
-                             "Unit direction of a linear motion.")
-      .def_property_readonly("length", [](const mo::Motion& x) { return x.path().length; },
-                             "Length of a linear motion (m).")
-      .def_property_readonly("profile_limits", [](const mo::Motion& x) {
-        const auto& p = x.profile_limits();
-        return py::make_tuple(p.velocity, p.acceleration, p.jerk);
-      }, "(V, A, J) given to the 1-DoF profile (before its sqrt(J V) clamp).")
-      .def_property_readonly("limits_searched", [](const mo::Motion& x) { return x.profile_limits().searched; },
-                             "True when a screw's greedy limits were not provably within 1e-4 of optimal and a search ran.")
-      .def_property_readonly("duration_lower_bound", [](const mo::Motion& x) {
-        return x.kind() == mo::MotionKind::Screw ? x.profile_limits().duration_lower_bound : x.duration();
-      }, "No profile within the limits is faster (screws: centripetal terms dropped; otherwise the duration itself).")
+      .def_property_readonly(
+          "twist_log", [](const mo::Motion& x) { return x.path().twist; },
+          "log(H_end H_start^-1) = [theta w-hat; v] (the path's twist).")
+      .def_property_readonly(
+          "direction", [](const mo::Motion& x) { return x.path().direction; }, "Unit direction of a linear motion.")
+      .def_property_readonly(
+          "length", [](const mo::Motion& x) { return x.path().length; }, "Length of a linear motion (m).")
+      .def_property_readonly(
+          "profile_limits",
+          [](const mo::Motion& x) {
+            const auto& p = x.profile_limits();
+            return py::make_tuple(p.velocity, p.acceleration, p.jerk);
+          },
+          "(V, A, J) given to the 1-DoF profile (before its sqrt(J V) clamp).")
+      .def_property_readonly(
+          "limits_searched", [](const mo::Motion& x) { return x.profile_limits().searched; },
+          "True when a screw's greedy limits were not provably within 1e-4 of optimal and a search ran.")
+      .def_property_readonly(
+          "duration_lower_bound",
+          [](const mo::Motion& x) {
+            return x.kind() == mo::MotionKind::Screw ? x.profile_limits().duration_lower_bound : x.duration();
+          },
+          "No profile within the limits is faster (screws: centripetal terms dropped; otherwise the duration itself).")
       .def_property_readonly("start_pose", &mo::Motion::start_pose)
       .def_property_readonly("end_pose", &mo::Motion::end_pose);
   bind_sampling<mo::Motion>(motion);
@@ -290,30 +320,32 @@ void bind_motion(py::module_& m) {
                                      "Motions through a list of poses with rests between them (report "
                                      "appendix A, start times by eq. 5.6).");
   seq.def(py::init([](const py::object& poses, const py::object& limits, const py::object& rest, double start_time) {
-             std::vector<Eigen::Matrix4d> H;
-             if (!py::isinstance<py::sequence>(poses) && !py::isinstance<py::array>(poses)) {
-               throw std::invalid_argument("poses: expected a sequence of 4x4 matrices");
-             }
-             std::size_t i = 0;
-             for (const py::handle& p : poses) H.push_back(pose_arg(p, "poses[" + std::to_string(i++) + "]"));
-             std::vector<mo::MotionLimits> L;
-             if (py::isinstance<mo::MotionLimits>(limits)) {
-               L.push_back(limits.cast<mo::MotionLimits>());
-             } else {
-               if (!py::isinstance<py::sequence>(limits)) {
-                 throw std::invalid_argument("limits: expected a MotionLimits or a list of them");
-               }
-               for (const py::handle& l : limits) {
-                 if (!py::isinstance<mo::MotionLimits>(l)) throw std::invalid_argument("limits: every item must be a MotionLimits");
-                 L.push_back(l.cast<mo::MotionLimits>());
-               }
-             }
-             const Array r = as_array(rest, "rest");
-             if (r.ndim() > 1) throw std::invalid_argument("rest: expected a float or a 1-D sequence, got shape " + shape_of(r));
-             std::vector<double> R(r.data(), r.data() + r.size());
-             return mo::MotionSequence(H, L, R, start_time);
-           }),
-           py::arg("poses"), py::arg("limits"), py::arg("rest") = 2.0, py::arg("start_time") = 0.0)
+            std::vector<Eigen::Matrix4d> H;
+            if (!py::isinstance<py::sequence>(poses) && !py::isinstance<py::array>(poses)) {
+              throw std::invalid_argument("poses: expected a sequence of 4x4 matrices");
+            }
+            std::size_t i = 0;
+            for (const py::handle& p : poses) H.push_back(pose_arg(p, "poses[" + std::to_string(i++) + "]"));
+            std::vector<mo::MotionLimits> L;
+            if (py::isinstance<mo::MotionLimits>(limits)) {
+              L.push_back(limits.cast<mo::MotionLimits>());
+            } else {
+              if (!py::isinstance<py::sequence>(limits)) {
+                throw std::invalid_argument("limits: expected a MotionLimits or a list of them");
+              }
+              for (const py::handle& l : limits) {
+                if (!py::isinstance<mo::MotionLimits>(l))
+                  throw std::invalid_argument("limits: every item must be a MotionLimits");
+                L.push_back(l.cast<mo::MotionLimits>());
+              }
+            }
+            const Array r = as_array(rest, "rest");
+            if (r.ndim() > 1)
+              throw std::invalid_argument("rest: expected a float or a 1-D sequence, got shape " + shape_of(r));
+            std::vector<double> R(r.data(), r.data() + r.size());
+            return mo::MotionSequence(H, L, R, start_time);
+          }),
+          py::arg("poses"), py::arg("limits"), py::arg("rest") = 2.0, py::arg("start_time") = 0.0)
       .def_property_readonly("motions", &mo::MotionSequence::motions)
       .def_property_readonly("start_times", &mo::MotionSequence::start_times)
       .def_property_readonly("start_time", &mo::MotionSequence::start_time)
@@ -324,8 +356,7 @@ void bind_motion(py::module_& m) {
   // Timing loops in C++ for tests/benchmarks/bench_motion.py (no Python overhead inside).
   m.def(
       "benchmark_motion",
-      [](const py::object& H_start, const py::object& H_end, const mo::MotionLimits& limits, int plans,
-         int samples) {
+      [](const py::object& H_start, const py::object& H_end, const mo::MotionLimits& limits, int plans, int samples) {
         const Eigen::Matrix4d A = pose_arg(H_start, "H_start"), B = pose_arg(H_end, "H_end");
         using clock = std::chrono::steady_clock;
         double sink = 0.0, plan_ns = 0.0, sample_ns = 0.0, pose_ns = 0.0;
@@ -353,8 +384,7 @@ void bind_motion(py::module_& m) {
         out["checksum"] = sink;
         return out;
       },
-      py::arg("H_start"), py::arg("H_end"), py::arg("limits"), py::arg("plans") = 100000,
-      py::arg("samples") = 1000000,
+      py::arg("H_start"), py::arg("H_end"), py::arg("limits"), py::arg("plans") = 100000, py::arg("samples") = 1000000,
       "Time planning (ns per Motion) and sampling (ns per full set-point: pose, twist, "
       "acceleration, jerk; and per pose only) in C++.");
   m.def(
@@ -365,7 +395,8 @@ void bind_motion(py::module_& m) {
         {
           py::gil_scoped_release release;
           const auto t0 = clock::now();
-          for (int i = 0; i < iterations; ++i) sink += mo::SoftMotionProfile(D * (1.0 + 1e-9 * (i & 7)), V, A, J).duration();
+          for (int i = 0; i < iterations; ++i)
+            sink += mo::SoftMotionProfile(D * (1.0 + 1e-9 * (i & 7)), V, A, J).duration();
           ns = std::chrono::duration<double, std::nano>(clock::now() - t0).count() / std::max(iterations, 1);
         }
         return py::make_tuple(ns, sink);

@@ -43,8 +43,8 @@ cv::Point2d to_point2d(const Eigen::Vector2d& v) { return cv::Point2d(v.x(), v.y
 // ValueError naming the argument (not pybind's TypeError about overloads).
 py::array_t<uint8_t, py::array::c_style> color_image(const py::array& a) {
   if (!a.dtype().is(py::dtype::of<uint8_t>()) || a.ndim() != 3 || a.shape(2) != 3 || a.shape(0) == 0 || a.shape(1) == 0)
-    throw std::invalid_argument("color: expected an HxWx3 uint8 image, got dtype " +
-                                std::string(py::str(a.dtype())) + " and " + std::to_string(a.ndim()) + " dimensions");
+    throw std::invalid_argument("color: expected an HxWx3 uint8 image, got dtype " + std::string(py::str(a.dtype())) +
+                                " and " + std::to_string(a.ndim()) + " dimensions");
   return py::array_t<uint8_t, py::array::c_style>::ensure(a);
 }
 
@@ -52,7 +52,8 @@ py::array_t<uint8_t, py::array::c_style> color_image(const py::array& a) {
 
 void bind_pose(py::module_& m) {
   using namespace posemotion::pose;
-  py::class_<RollEstimate>(m, "RollEstimate", "Residual in-plane roll (eq. 3.9) from unquantised gradient orientations.")
+  py::class_<RollEstimate>(m, "RollEstimate",
+                           "Residual in-plane roll (eq. 3.9) from unquantised gradient orientations.")
       .def_readonly("theta", &RollEstimate::theta, "radians, counter-clockwise in the image (y down)")
       .def_readonly("resultant", &RollEstimate::resultant, "agreement of the orientation pairs in [0, 1]")
       .def_readonly("inliers", &RollEstimate::inliers)
@@ -99,9 +100,9 @@ void bind_pose(py::module_& m) {
 
   m.def(
       "align_corner_and_roll",
-      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& scene_angles, const py::array& feature_xy,
-         const std::vector<double>& feature_angles, const Eigen::Vector2d& pivot, const Eigen::Vector2d& corner,
-         int radius, int roll_iterations) {
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& scene_angles,
+         const py::array& feature_xy, const std::vector<double>& feature_angles, const Eigen::Vector2d& pivot,
+         const Eigen::Vector2d& corner, int radius, int roll_iterations) {
         if (scene_angles.ndim() != 2) throw std::invalid_argument("scene_angles: expected an HxW float64 image");
         const cv::Mat A(static_cast<int>(scene_angles.shape(0)), static_cast<int>(scene_angles.shape(1)), CV_64F,
                         const_cast<double*>(scene_angles.data()));
@@ -129,13 +130,14 @@ void bind_pose(py::module_& m) {
         "at training (eq. 3.26), inliers within tolerance_mm of the median.");
 
   py::class_<TemplateView>(m, "TemplateView", "What a template set knows of its training view.")
-      .def(py::init([](const Eigen::Matrix4d& T_cam_obj, const Eigen::Matrix3d& K, const Eigen::Vector2d& box_origin_px) {
-             TemplateView v;
-             v.T_cam_obj = T_cam_obj;
-             v.K = K;
-             v.box_origin_px = box_origin_px;
-             return v;
-           }),
+      .def(py::init(
+               [](const Eigen::Matrix4d& T_cam_obj, const Eigen::Matrix3d& K, const Eigen::Vector2d& box_origin_px) {
+                 TemplateView v;
+                 v.T_cam_obj = T_cam_obj;
+                 v.K = K;
+                 v.box_origin_px = box_origin_px;
+                 return v;
+               }),
            py::arg("T_cam_obj"), py::arg("K"), py::arg("box_origin_px"))
       .def_readwrite("T_cam_obj", &TemplateView::T_cam_obj)
       .def_readwrite("K", &TemplateView::K)

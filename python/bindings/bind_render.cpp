@@ -47,8 +47,8 @@ py::dict to_dict(RenderResult&& r, const RenderOptions& o) {
   return d;
 }
 
-RenderOptions options(std::pair<int, int> size, double znear, bool cull_back, bool auto_cull, bool shade,
-                      bool normals, bool color) {
+RenderOptions options(std::pair<int, int> size, double znear, bool cull_back, bool auto_cull, bool shade, bool normals,
+                      bool color) {
   RenderOptions o;
   o.auto_cull = auto_cull;
   o.width = size.first;
@@ -86,9 +86,8 @@ void bind_render(py::module_& m) {
             }
             return to_dict(std::move(r), o);
           },
-          py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01,
-          py::arg("cull_back") = false, py::arg("auto_cull") = false, py::arg("shade") = true, py::arg("normals") = true,
-          py::arg("color") = true,
+          py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01, py::arg("cull_back") = false,
+          py::arg("auto_cull") = false, py::arg("shade") = true, py::arg("normals") = true, py::arg("color") = true,
           "Render one pose; returns the crop (bbox) of depth, depth_mm, mask, normals, color.")
       .def(
           "render_many",
@@ -107,17 +106,19 @@ void bind_render(py::module_& m) {
             for (auto& r : results) out.append(to_dict(std::move(r), o));
             return out;
           },
-          py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01,
-          py::arg("cull_back") = false, py::arg("auto_cull") = false, py::arg("shade") = true, py::arg("normals") = true,
-          py::arg("color") = true, py::arg("threads") = 0,
-          "Render (N, 4, 4) poses on `threads` threads (0: all) with the GIL released; crops.");
+          py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("znear") = 0.01, py::arg("cull_back") = false,
+          py::arg("auto_cull") = false, py::arg("shade") = true, py::arg("normals") = true, py::arg("color") = true,
+          py::arg("threads") = 0, "Render (N, 4, 4) poses on `threads` threads (0: all) with the GIL released; crops.");
 
-  m.def("icosphere_directions", [](int k) {
-    const auto d = icosphere_directions(k);
-    Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> out(static_cast<Eigen::Index>(d.size()), 3);
-    for (size_t i = 0; i < d.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = d[i].transpose();
-    return out;
-  }, py::arg("subdivisions"), "Unit directions of a subdivided icosahedron (10 4^k + 2).");
+  m.def(
+      "icosphere_directions",
+      [](int k) {
+        const auto d = icosphere_directions(k);
+        Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> out(static_cast<Eigen::Index>(d.size()), 3);
+        for (size_t i = 0; i < d.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = d[i].transpose();
+        return out;
+      },
+      py::arg("subdivisions"), "Unit directions of a subdivided icosahedron (10 4^k + 2).");
   m.def("look_at_origin", &look_at_origin, py::arg("position"), py::arg("inplane") = 0.0,
         "T_cam_obj of a camera at position (object frame) looking at the origin, object +z up; inplane in radians.");
   m.def(
@@ -138,18 +139,23 @@ void bind_render(py::module_& m) {
         for (size_t i = 0; i < set.T_cam_obj.size(); ++i) {
           Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(p + 16 * i) = set.T_cam_obj[i];
         }
-        Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> dirs(static_cast<Eigen::Index>(set.directions.size()), 3);
-        for (size_t i = 0; i < set.directions.size(); ++i) dirs.row(static_cast<Eigen::Index>(i)) = set.directions[i].transpose();
+        Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> dirs(static_cast<Eigen::Index>(set.directions.size()),
+                                                                       3);
+        for (size_t i = 0; i < set.directions.size(); ++i)
+          dirs.row(static_cast<Eigen::Index>(i)) = set.directions[i].transpose();
         py::dict d;
         d["T_cam_obj"] = poses;
         d["directions"] = dirs;
-        d["direction_index"] = py::array_t<int>(static_cast<py::ssize_t>(set.direction_index.size()), set.direction_index.data());
-        d["radius_index"] = py::array_t<int>(static_cast<py::ssize_t>(set.radius_index.size()), set.radius_index.data());
-        d["inplane_index"] = py::array_t<int>(static_cast<py::ssize_t>(set.inplane_index.size()), set.inplane_index.data());
+        d["direction_index"] =
+            py::array_t<int>(static_cast<py::ssize_t>(set.direction_index.size()), set.direction_index.data());
+        d["radius_index"] =
+            py::array_t<int>(static_cast<py::ssize_t>(set.radius_index.size()), set.radius_index.data());
+        d["inplane_index"] =
+            py::array_t<int>(static_cast<py::ssize_t>(set.inplane_index.size()), set.inplane_index.data());
         return d;
       },
-      py::arg("method"), py::arg("n"), py::arg("subdivisions"), py::arg("min_elevation"),
-      py::arg("max_elevation"), py::arg("radii"), py::arg("inplane"),
+      py::arg("method"), py::arg("n"), py::arg("subdivisions"), py::arg("min_elevation"), py::arg("max_elevation"),
+      py::arg("radii"), py::arg("inplane"),
       "Camera poses over a sphere band (radians, metres); see posemotion.views.sample_views.");
 }
 }  // namespace posemotion::bindings

@@ -7,9 +7,9 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <sstream>
 #include <stdexcept>
-#include <initializer_list>
 #include <string>
 #include <utility>
 #include <vector>
@@ -71,8 +71,8 @@ template <int R, int C>
 Eigen::Matrix<double, R, C> matrix_of(const pybind11::object& obj, const std::string& name) {
   pybind11::array a = as_numeric_array(obj, name);
   if (a.ndim() != 2 || a.shape(0) != R || a.shape(1) != C)
-    throw std::invalid_argument(name + ": expected a " + std::to_string(R) + "x" + std::to_string(C) +
-                                " matrix, got " + describe(a));
+    throw std::invalid_argument(name + ": expected a " + std::to_string(R) + "x" + std::to_string(C) + " matrix, got " +
+                                describe(a));
   const auto d = DoubleArray::ensure(a);
   Eigen::Matrix<double, R, C> M;
   for (int r = 0; r < R; ++r)

@@ -6,7 +6,8 @@
 // pyramids and linear memories first); matching = full match() minus that.
 //
 //   cmake -S . -B build/bench -DPOSEMOTION_BUILD_BENCHMARKS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
-//   cmake --build build/bench --target bench_linemod && build/bench/tests/benchmarks/bench_linemod [reps [max_sets [dump]]]
+//   cmake --build build/bench --target bench_linemod && build/bench/tests/benchmarks/bench_linemod [reps [max_sets
+//   [dump]]]
 //
 // `dump` (a file path) writes every posemotion match (template, x, y, raw, similarity) per
 // configuration, frame and thread count, so that two builds can be checked for identical results
@@ -15,12 +16,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/rgbd/linemod.hpp>
 #include <random>
-#include <ctime>
 #include <string>
 #include <vector>
 
@@ -55,9 +56,7 @@ Eigen::Matrix3d kinect_K() {
   return K;
 }
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 struct Timing {
   double pre = 0, match = 0;
@@ -102,13 +101,14 @@ int main(int argc, char** argv) {
       load("python/posemotion/data/bearing_rgbd/img0.png", "python/posemotion/data/bearing_rgbd/depth0.png"),
       load("tests/data/linemod_rgbd_frames/train_rgb.png", "tests/data/linemod_rgbd_frames/train_dep.png")};
   const Eigen::Matrix3d K = kinect_K();
-  std::printf("posemotion accumulation path: %s; OpenCV %s, cv::setNumThreads(1); best of %d runs per frame, "
-              "mean over %zu real 640x480 frames\n\n",
-              lm::accumulate_path(), CV_VERSION, reps, views.size());
+  std::printf(
+      "posemotion accumulation path: %s; OpenCV %s, cv::setNumThreads(1); best of %d runs per frame, "
+      "mean over %zu real 640x480 frames\n\n",
+      lm::accumulate_path(), CV_VERSION, reps, views.size());
   std::printf("%-22s %6s | %-17s | %-17s | %-17s | %8s %8s\n", "modalities", "sets", "posemotion 1 thr",
               "posemotion 2 thr", "OpenCV 1 thr", "cv/pm1", "cv/pm2");
-  std::printf("%-22s %6s | %8s %8s | %8s %8s | %8s %8s | %8s %8s\n", "", "", "pre ms", "match ms", "pre ms",
-              "match ms", "pre ms", "match ms", "total", "total");
+  std::printf("%-22s %6s | %8s %8s | %8s %8s | %8s %8s | %8s %8s\n", "", "", "pre ms", "match ms", "pre ms", "match ms",
+              "pre ms", "match ms", "total", "total");
 
   struct CpuRow {
     const char* name;
@@ -120,8 +120,10 @@ int main(int argc, char** argv) {
     lm::Settings s;
     if (with_normals) s.modalities = {lm::Modality::ColorGradient, lm::Modality::DepthNormal};
     lm::Detector ours(s), ours_empty(s);
-    cv::Ptr<cv::linemod::Detector> theirs = with_normals ? cv::linemod::getDefaultLINEMOD() : cv::linemod::getDefaultLINE();
-    cv::Ptr<cv::linemod::Detector> theirs_empty = with_normals ? cv::linemod::getDefaultLINEMOD() : cv::linemod::getDefaultLINE();
+    cv::Ptr<cv::linemod::Detector> theirs =
+        with_normals ? cv::linemod::getDefaultLINEMOD() : cv::linemod::getDefaultLINE();
+    cv::Ptr<cv::linemod::Detector> theirs_empty =
+        with_normals ? cv::linemod::getDefaultLINEMOD() : cv::linemod::getDefaultLINE();
     std::mt19937 rng(2024);
     double train_ours = 0, train_theirs = 0;
     int trained = 0, attempts = 0;
@@ -168,8 +170,10 @@ int main(int argc, char** argv) {
           ours_empty.set_num_threads(threads);
           Timing& t = threads == 1 ? t1 : t2;
           double pre_cpu = 0, all_cpu = 0;
-          const double pre = best_of(reps, [&] { ours_empty.match(f, 80.0f); }, &pre_cpu);
-          const double all = best_of(reps, [&] { mo = ours.match(f, 80.0f); }, &all_cpu);
+          const double pre = best_of(
+              reps, [&] { ours_empty.match(f, 80.0f); }, &pre_cpu);
+          const double all = best_of(
+              reps, [&] { mo = ours.match(f, 80.0f); }, &all_cpu);
           t.pre += pre / views.size();
           t.match += std::max(0.0, all - pre) / views.size();
           t.pre_cpu += pre_cpu / views.size();
@@ -184,8 +188,10 @@ int main(int argc, char** argv) {
         }
         if (skip_opencv) continue;
         double pre_cpu = 0, all_cpu = 0;
-        const double pre = best_of(reps, [&] { theirs_empty->match(src, 80.0f, mc); }, &pre_cpu);
-        const double all = best_of(reps, [&] { theirs->match(src, 80.0f, mc); }, &all_cpu);
+        const double pre = best_of(
+            reps, [&] { theirs_empty->match(src, 80.0f, mc); }, &pre_cpu);
+        const double all = best_of(
+            reps, [&] { theirs->match(src, 80.0f, mc); }, &all_cpu);
         tc.pre += pre / views.size();
         tc.match += std::max(0.0, all - pre) / views.size();
         tc.pre_cpu += pre_cpu / views.size();
@@ -193,19 +199,20 @@ int main(int argc, char** argv) {
         tc.found += mc.size();
       }
       std::printf("%-22s %6d | %8.2f %8.2f | %8.2f %8.2f | %8.2f %8.2f | %7.2fx %7.2fx\n",
-                  with_normals ? "gradients+normals" : "gradients", trained, t1.pre, t1.match, t2.pre, t2.match,
-                  tc.pre, tc.match, (tc.pre + tc.match) / (t1.pre + t1.match),
-                  (tc.pre + tc.match) / (t2.pre + t2.match));
+                  with_normals ? "gradients+normals" : "gradients", trained, t1.pre, t1.match, t2.pre, t2.match, tc.pre,
+                  tc.match, (tc.pre + tc.match) / (t1.pre + t1.match), (tc.pre + tc.match) / (t2.pre + t2.match));
       cpu_rows.push_back({with_normals ? "gradients+normals" : "gradients", trained, t1, tc});
       std::fflush(stdout);
       if (n_sets == 3000)
-        std::printf("%-22s training ms/template: posemotion %.2f (full frame in, crops itself), OpenCV %.2f "
-                    "(given the crop); matches found (3 frames): posemotion %zu (after NMS), OpenCV %zu\n",
-                    "", train_ours / trained, train_theirs / trained, t1.found, tc.found);
+        std::printf(
+            "%-22s training ms/template: posemotion %.2f (full frame in, crops itself), OpenCV %.2f "
+            "(given the crop); matches found (3 frames): posemotion %zu (after NMS), OpenCV %zu\n",
+            "", train_ours / trained, train_theirs / trained, t1.found, tc.found);
     }
   }
-  std::printf("\nSingle-threaded runs by thread CPU time (ms per frame; not inflated by the other processes "
-              "on the machine):\n");
+  std::printf(
+      "\nSingle-threaded runs by thread CPU time (ms per frame; not inflated by the other processes "
+      "on the machine):\n");
   std::printf("%-22s %6s | %8s %8s | %8s %8s | %8s %8s\n", "modalities", "sets", "pm pre", "pm match", "cv pre",
               "cv match", "cv/pm", "match");
   for (const CpuRow& r : cpu_rows)

@@ -53,8 +53,8 @@ Eigen::Matrix4d pose(std::initializer_list<double> rows) {
 }
 
 m::MotionLimits limits(double v, double a, double j, double w = 1.0, double aw = 2.0, double jw = 10.0) {
-  return {m::Limit::norm(v), m::Limit::norm(w), m::Limit::norm(a), m::Limit::norm(aw), m::Limit::norm(j),
-          m::Limit::norm(jw)};
+  return {m::Limit::norm(v),  m::Limit::norm(w), m::Limit::norm(a),
+          m::Limit::norm(aw), m::Limit::norm(j), m::Limit::norm(jw)};
 }
 }  // namespace
 
@@ -122,15 +122,20 @@ int main(int argc, char** argv) {
   for (int tries = 0; static_cast<int>(t_fast.size()) < wanted && tries < 100 * wanted; ++tries) {
     Eigen::Matrix4d A = Eigen::Matrix4d::Identity(), B = Eigen::Matrix4d::Identity();
     A.topLeftCorner<3, 3>() = Eigen::AngleAxisd(uniform(0, 3.14159), unit()).toRotationMatrix();
-    B.topLeftCorner<3, 3>() = Eigen::AngleAxisd(uniform(0.01, 3.14159), unit()).toRotationMatrix() * A.topLeftCorner<3, 3>();
+    B.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(uniform(0.01, 3.14159), unit()).toRotationMatrix() * A.topLeftCorner<3, 3>();
     B.topRightCorner<3, 1>() = decade(-2, 0.3) * unit();
     const m::MotionLimits lim{limit(), limit(), limit(), limit(), limit(), limit()};
     const m::Motion motion(A, B, lim);
     if (!motion.profile_limits().searched) continue;
     t_fast.push_back(min_ns_per_call([&] { return m::Motion(A, B, lim).duration(); }, 100, 3, &sink));
     const m::ProfileLimits ref = m::choose_profile_limits(motion.path(), lim, m::ScrewSearch::NestedGolden);
-    t_ref.push_back(t_fast.back() - min_ns_per_call([&] { return m::choose_profile_limits(motion.path(), lim).velocity; }, 100, 3, &sink) +
-                    min_ns_per_call([&] { return m::choose_profile_limits(motion.path(), lim, m::ScrewSearch::NestedGolden).velocity; }, 20, 3, &sink));
+    t_ref.push_back(
+        t_fast.back() -
+        min_ns_per_call([&] { return m::choose_profile_limits(motion.path(), lim).velocity; }, 100, 3, &sink) +
+        min_ns_per_call(
+            [&] { return m::choose_profile_limits(motion.path(), lim, m::ScrewSearch::NestedGolden).velocity; }, 20, 3,
+            &sink));
     ratio.push_back(motion.duration() /
                     m::SoftMotionProfile::duration_of(motion.screw().angle, ref.velocity, ref.acceleration, ref.jerk));
   }
@@ -138,13 +143,15 @@ int main(int argc, char** argv) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0.0 : v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
   };
-  std::printf("\n%zu random searched screws: plan one Motion, CPU ns (reference = same Motion with the nested\n"
-              "golden search instead):\n", t_fast.size());
+  std::printf(
+      "\n%zu random searched screws: plan one Motion, CPU ns (reference = same Motion with the nested\n"
+      "golden search instead):\n",
+      t_fast.size());
   std::printf("%-28s | %10s | %10s | %10s | %10s\n", "", "median", "p90", "p99", "max");
   std::printf("%-28s | %10.1f | %10.1f | %10.1f | %10.1f\n", "fast (default)", pct(t_fast, 0.5), pct(t_fast, 0.9),
               pct(t_fast, 0.99), pct(t_fast, 1.0));
-  std::printf("%-28s | %10.1f | %10.1f | %10.1f | %10.1f\n", "reference (nested golden)", pct(t_ref, 0.5), pct(t_ref, 0.9),
-              pct(t_ref, 0.99), pct(t_ref, 1.0));
+  std::printf("%-28s | %10.1f | %10.1f | %10.1f | %10.1f\n", "reference (nested golden)", pct(t_ref, 0.5),
+              pct(t_ref, 0.9), pct(t_ref, 0.99), pct(t_ref, 1.0));
   std::printf("%-28s | %10.6f | %10.6f | %10.6f | %10.6f  (min %.6f)\n", "duration fast / reference", pct(ratio, 0.5),
               pct(ratio, 0.9), pct(ratio, 0.99), pct(ratio, 1.0), pct(ratio, 0.0));
   std::printf("(checksum %g)\n", sink);

@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
   std::printf("%-12s %6s %5s %-28s %10s %9s %16s\n", "model", "faces", "r (m)", "outputs", "per CPU-s", "mean px",
               "checksum");
   for (const std::string& name : models) {
-    const io::Mesh mesh = io::load_mesh(std::string(POSEMOTION_SOURCE_DIR) + "/tests/data/lmo_sample/models/" + name + ".ply", 0.001);
+    const io::Mesh mesh =
+        io::load_mesh(std::string(POSEMOTION_SOURCE_DIR) + "/tests/data/lmo_sample/models/" + name + ".ply", 0.001);
     const render::Renderer renderer(mesh);
     for (double radius : {0.6, 0.3}) {
       render::ViewSpec spec;
@@ -52,10 +53,13 @@ int main(int argc, char** argv) {
       spec.radii = {radius};
       spec.inplane = {-M_PI / 6, 0.0, M_PI / 6};
       const render::ViewSet views = render::sample_views(spec);
-      struct Case { const char* name; bool normals, color, cull; };
-      for (const Case c : {Case{"all (depth, normals, colour)", true, true, false},
-                           Case{"depth + mask", false, false, false},
-                           Case{"colour, cull auto (training)", false, true, true}}) {
+      struct Case {
+        const char* name;
+        bool normals, color, cull;
+      };
+      for (const Case c :
+           {Case{"all (depth, normals, colour)", true, true, false}, Case{"depth + mask", false, false, false},
+            Case{"colour, cull auto (training)", false, true, true}}) {
         render::RenderOptions o;
         o.normals = c.normals;
         o.color = c.color;
@@ -72,7 +76,11 @@ int main(int argc, char** argv) {
         for (const auto& T : views.T_cam_obj) {
           const render::RenderResult r = renderer.render(T, K, o);
           const std::vector<int> box{r.x0, r.y0, r.width, r.height};
-          fnv(hash, box); fnv(hash, r.depth); fnv(hash, r.depth_mm); fnv(hash, r.mask); fnv(hash, r.normals);
+          fnv(hash, box);
+          fnv(hash, r.depth);
+          fnv(hash, r.depth_mm);
+          fnv(hash, r.mask);
+          fnv(hash, r.normals);
           fnv(hash, r.color);
         }
         const double n = static_cast<double>(views.T_cam_obj.size());

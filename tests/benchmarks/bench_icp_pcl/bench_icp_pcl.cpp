@@ -33,8 +33,11 @@ Cloud::Ptr read_cloud(const std::string& path) {
   c->resize(static_cast<size_t>(n));
   for (int64_t i = 0; i < n; ++i) {
     auto& p = (*c)[static_cast<size_t>(i)];
-    p.x = static_cast<float>(v[6 * i]); p.y = static_cast<float>(v[6 * i + 1]); p.z = static_cast<float>(v[6 * i + 2]);
-    p.normal_x = static_cast<float>(v[6 * i + 3]); p.normal_y = static_cast<float>(v[6 * i + 4]);
+    p.x = static_cast<float>(v[6 * i]);
+    p.y = static_cast<float>(v[6 * i + 1]);
+    p.z = static_cast<float>(v[6 * i + 2]);
+    p.normal_x = static_cast<float>(v[6 * i + 3]);
+    p.normal_y = static_cast<float>(v[6 * i + 4]);
     p.normal_z = static_cast<float>(v[6 * i + 5]);
   }
   return c;

@@ -21,10 +21,13 @@ TEST(Rigid, SkewIsCrossProductAndVeeInvertsIt) {
 TEST(Rigid, ReportPoseH1IsProjectedOntoSO3) {
   // H1 of the report's validation example (section 4.4.1), printed to 4 digits.
   Eigen::Matrix4d H1;
+  // One matrix row per line:
+  // clang-format off
   H1 << 0.2334, 0, -0.9724, 0.632,
         0, 1, 0, 0,
         0.9724, 0, 0.2334, -0.1517,
         0, 0, 0, 1;
+  // clang-format on
   const Eigen::Matrix4d H = validate_rigid(H1, "H1");
   const Eigen::Matrix3d R = H.topLeftCorner<3, 3>();
   EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-14);

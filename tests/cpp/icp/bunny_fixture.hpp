@@ -46,9 +46,7 @@ inline Eigen::Matrix4d T_common_scan(const std::string& scan) {
 inline Eigen::Matrix4d T_bun000_bun045() { return T_common_scan("bun000.ply").inverse() * T_common_scan("bun045.ply"); }
 inline Eigen::Matrix4d T_bun045_bun000() { return T_common_scan("bun045.ply").inverse() * T_common_scan("bun000.ply"); }
 
-inline icp::Points load_points(const std::string& file) {
-  return io::read_point_cloud(bunny_dir() + file).points;
-}
+inline icp::Points load_points(const std::string& file) { return io::read_point_cloud(bunny_dir() + file).points; }
 
 inline Eigen::Matrix4d read_matrix4(const std::string& file) {
   std::ifstream in(bunny_dir() + file);
@@ -71,8 +69,8 @@ inline double translation_error(const Eigen::Matrix4d& A, const Eigen::Matrix4d&
 // T_gt perturbed by a rotation of angle_rad about a random axis through the centroid of
 // the source in the target frame, then by a translation of length offset in a random direction.
 template <class Rng>
-Eigen::Matrix4d perturb(const Eigen::Matrix4d& T_gt, const Eigen::Vector3d& centroid_target,
-                        double angle_rad, double offset, Rng& rng) {
+Eigen::Matrix4d perturb(const Eigen::Matrix4d& T_gt, const Eigen::Vector3d& centroid_target, double angle_rad,
+                        double offset, Rng& rng) {
   std::normal_distribution<double> g(0.0, 1.0);
   const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
   const Eigen::Vector3d dir = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();

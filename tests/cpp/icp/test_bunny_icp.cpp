@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <utility>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "bunny_fixture.hpp"
@@ -16,8 +16,7 @@ namespace posemotion::test {
 namespace {
 
 icp::Points transform(const icp::Points& P, const Eigen::Matrix4d& T) {
-  icp::Points out = (P * T.topLeftCorner<3, 3>().transpose()).rowwise() +
-                    T.topRightCorner<3, 1>().transpose();
+  icp::Points out = (P * T.topLeftCorner<3, 3>().transpose()).rowwise() + T.topRightCorner<3, 1>().transpose();
   return out;
 }
 
@@ -45,8 +44,8 @@ TEST(BunnyGroundTruth, ConfConventionAlignsScans) {
 
 // Median nearest-neighbour distance (m) of source moved by T to target, and the fraction
 // of moved points with a target point within `within` metres.
-std::pair<double, double> residuals(const icp::Points& source, const icp::KdTree& target_tree,
-                                    const Eigen::Matrix4d& T, double within) {
+std::pair<double, double> residuals(const icp::Points& source, const icp::KdTree& target_tree, const Eigen::Matrix4d& T,
+                                    double within) {
   const icp::Points moved = transform(source, T);
   std::vector<double> d;
   long close = 0;
@@ -74,10 +73,11 @@ TEST(BunnyGroundTruth, PclPairFileMatrixIsARoundedApproximationOfTheConfPose) {
   const icp::KdTree tree(full45);
   const auto [median_file, within_file] = residuals(full0, tree, T_file, 0.0005);
   const auto [median_conf, within_conf] = residuals(full0, tree, T_conf, 0.0005);
-  std::printf("full scans bun000 -> bun045: T_file median %.3f mm, %.1f %% within 0.5 mm; "
-              "T_conf median %.3f mm, %.1f %% within 0.5 mm; T_file is %.3f deg / %.3f mm from T_conf\n",
-              1e3 * median_file, 100 * within_file, 1e3 * median_conf, 100 * within_conf,
-              rotation_error_deg(T_file, T_conf), 1e3 * translation_error(T_file, T_conf));
+  std::printf(
+      "full scans bun000 -> bun045: T_file median %.3f mm, %.1f %% within 0.5 mm; "
+      "T_conf median %.3f mm, %.1f %% within 0.5 mm; T_file is %.3f deg / %.3f mm from T_conf\n",
+      1e3 * median_file, 100 * within_file, 1e3 * median_conf, 100 * within_conf, rotation_error_deg(T_file, T_conf),
+      1e3 * translation_error(T_file, T_conf));
   EXPECT_GT(within_conf, 0.7);
   EXPECT_LT(within_file, 0.2);
   EXPECT_LT(median_conf, 0.5 * median_file);
@@ -90,8 +90,7 @@ TEST(BunnyIcp, Bun045OntoBun000FromTenDegreesAndOneCentimetre) {
   const icp::Points source = load_points("bun045.ply");
   const Eigen::Matrix4d T_gt = T_bun000_bun045();
   const Eigen::Vector3d c = transform(source, T_gt).colwise().mean().transpose();
-  const icp::Points target_normals =
-      icp::estimate_normals_knn(target, 20, Eigen::Vector3d::Zero());
+  const icp::Points target_normals = icp::estimate_normals_knn(target, 20, Eigen::Vector3d::Zero());
   icp::IcpOptions options;
   options.method = icp::IcpMethod::kPointToPlane;
   options.max_iterations = 50;

@@ -79,7 +79,10 @@ TEST(GicpTerm, InformationResidualAndJacobianMatchTheDefinitionAndFiniteDifferen
   const Eigen::Vector3d pivot(u(rng), u(rng), u(rng));
   // Twenty correspondences (p, q, C_s, C_t); M is held at its value at the current pose,
   // as Gauss-Newton does, so the cost below is the one the normal equations describe.
-  struct Pair { Eigen::Vector3d p, q; Eigen::Matrix3d Cs, Ct; };
+  struct Pair {
+    Eigen::Vector3d p, q;
+    Eigen::Matrix3d Cs, Ct;
+  };
   std::vector<Pair> pairs;
   for (int k = 0; k < 20; ++k)
     pairs.push_back({Eigen::Vector3d(u(rng), u(rng), u(rng)), Eigen::Vector3d(u(rng), u(rng), u(rng)),
@@ -97,8 +100,8 @@ TEST(GicpTerm, InformationResidualAndJacobianMatchTheDefinitionAndFiniteDifferen
     // J by central differences of e(xi) = exp(w) (p - c) + c + v - q.
     auto e_of = [&](const Vector6d& xi) -> Eigen::Vector3d {
       const double a = xi.head<3>().norm();
-      const Eigen::Matrix3d Rw = a > 0 ? Eigen::AngleAxisd(a, xi.head<3>() / a).toRotationMatrix()
-                                       : Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d Rw =
+          a > 0 ? Eigen::AngleAxisd(a, xi.head<3>() / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
       return Rw * (pr.p - pivot) + pivot + xi.tail<3>() - pr.q;
     };
     for (int d = 0; d < 6; ++d) {
@@ -116,8 +119,8 @@ TEST(GicpTerm, InformationResidualAndJacobianMatchTheDefinitionAndFiniteDifferen
     double s = 0.0;
     for (size_t k = 0; k < pairs.size(); ++k) {
       const double a = xi.head<3>().norm();
-      const Eigen::Matrix3d Rw = a > 0 ? Eigen::AngleAxisd(a, xi.head<3>() / a).toRotationMatrix()
-                                       : Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d Rw =
+          a > 0 ? Eigen::AngleAxisd(a, xi.head<3>() / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
       const Eigen::Vector3d e = Rw * (pairs[k].p - pivot) + pivot + xi.tail<3>() - pairs[k].q;
       s += 0.5 * e.dot(terms[k].M * e);
     }
@@ -146,8 +149,7 @@ TEST(Gicp, RecoversAnExactTransformOnSyntheticData) {
   // identity (5.7 deg, 5 mm away) must reach it to numerical precision and say converged.
   const icp::Points target = bunny_3mm();
   Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();
-  T_true.topLeftCorner<3, 3>() =
-      Eigen::AngleAxisd(0.1, Eigen::Vector3d(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
+  T_true.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.1, Eigen::Vector3d(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
   T_true.topRightCorner<3, 1>() = Eigen::Vector3d(0.005, -0.002, 0.001);
   const icp::Points source =
       (target.rowwise() - T_true.topRightCorner<3, 1>().transpose()) * T_true.topLeftCorner<3, 3>();
@@ -248,16 +250,20 @@ TEST(GicpBadInput, ThrowsNamingTheArgument) {
   bad.covariance_epsilon = std::nan("");
   EXPECT_EQ(message_of([&] { icp::icp(good, good, I, bad); }).rfind("covariance_epsilon:", 0), 0u);
   const icp::Covariances short_cov(cov.begin(), cov.begin() + 5);
-  EXPECT_EQ(message_of([&] { icp::icp(good, good, I, o, nullptr, nullptr, &short_cov); })
-                .rfind("source_covariances: expected", 0), 0u);
+  EXPECT_EQ(message_of([&] {
+              icp::icp(good, good, I, o, nullptr, nullptr, &short_cov);
+            }).rfind("source_covariances: expected", 0),
+            0u);
   icp::Covariances c2 = cov;
   c2[3](0, 1) += 0.5;
   EXPECT_EQ(message_of([&] { icp::icp(good, good, I, o, nullptr, nullptr, &cov, &c2); }),
             "target_covariances: covariance 3 is not symmetric");
   c2 = cov;
   c2[4] = -Eigen::Matrix3d::Identity();
-  EXPECT_EQ(message_of([&] { icp::icp(good, good, I, o, nullptr, nullptr, &cov, &c2); })
-                .rfind("target_covariances: covariance 4 is not positive definite", 0), 0u);
+  EXPECT_EQ(message_of([&] {
+              icp::icp(good, good, I, o, nullptr, nullptr, &cov, &c2);
+            }).rfind("target_covariances: covariance 4 is not positive definite", 0),
+            0u);
   c2 = cov;
   c2[7](2, 2) = std::nan("");
   EXPECT_EQ(message_of([&] { icp::icp(good, good, I, o, nullptr, nullptr, &c2, &cov); }),

@@ -6,10 +6,10 @@
 #include <random>
 #include <stdexcept>
 
+#include <algorithm>
 #include "bunny_fixture.hpp"
 #include "icp/icp.hpp"
 #include "icp/kdtree.hpp"
-#include <algorithm>
 #include "icp/point_ops.hpp"
 
 namespace posemotion::test {
@@ -21,9 +21,7 @@ Eigen::Matrix3d kinect_K() {
   return K;
 }
 
-icp::Points bunny_small() {
-  return icp::voxel_downsample(load_points("bun000.ply"), 0.003);
-}
+icp::Points bunny_small() { return icp::voxel_downsample(load_points("bun000.ply"), 0.003); }
 
 // Z-buffered depth image (float metres) of points seen through K, each point splatted
 // over (2 r + 1)^2 pixels so that the surface has no holes between samples.
@@ -164,8 +162,8 @@ TEST(IcpProjective, RecoversThePoseAgainstARenderedDepthImage) {
   Eigen::Matrix4d T_cam_obj = Eigen::Matrix4d::Identity();
   T_cam_obj.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   T_cam_obj.topRightCorner<3, 1>() = Eigen::Vector3d(0.01, -0.02, 0.5);
-  const icp::Points cam = (obj * T_cam_obj.topLeftCorner<3, 3>().transpose()).rowwise() +
-                          T_cam_obj.topRightCorner<3, 1>().transpose();
+  const icp::Points cam =
+      (obj * T_cam_obj.topLeftCorner<3, 3>().transpose()).rowwise() + T_cam_obj.topRightCorner<3, 1>().transpose();
   const Eigen::Matrix3d K = kinect_K();
   const cv::Mat depth = render_depth(cam, K, 480, 640, 2);
   // Only the surface the camera sees can match: keep the visible object points.
@@ -184,7 +182,11 @@ TEST(IcpBadInput, ThrowsNamingTheArgument) {
   const icp::Points good = bunny_small();
   const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
   auto message_of = [](auto&& f) {
-    try { f(); } catch (const std::invalid_argument& e) { return std::string(e.what()); }
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
     return std::string("no exception");
   };
   EXPECT_EQ(message_of([&] { icp::icp(icp::Points(0, 3), good, I, {}); }).rfind("source:", 0), 0u);

@@ -54,8 +54,7 @@ TEST(FitPlane, RecoversASyntheticPlaneWithFortyPercentOutliers) {
   Points P(n_in + n_out, 3);
   for (int i = 0; i < n_in; ++i)
     P.row(i) = (-d_true * n_true + u(rng) * a + u(rng) * b + noise(rng) * n_true).transpose();
-  for (int i = n_in; i < n_in + n_out; ++i)
-    P.row(i) = (Eigen::Vector3d(u(rng), u(rng), 0.8 + u(rng))).transpose();
+  for (int i = n_in; i < n_in + n_out; ++i) P.row(i) = (Eigen::Vector3d(u(rng), u(rng), 0.8 + u(rng))).transpose();
   const auto fit = fit_plane(P, 0.004, 300);
   ASSERT_TRUE(fit.has_value());
   EXPECT_LT(fit->normal.z(), 0.0);

@@ -63,18 +63,23 @@ void fuzz(const std::string& original, const std::string& name, Parse parse, uin
 }  // namespace
 
 TEST(Fuzz, PlyBinaryLittleEndian) {
-  fuzz(format_ply(small_mesh(), PlyFormat::kBinaryLittleEndian), "le.ply",
-       [](const std::string& b, const std::string& n) { return parse_ply(b, n); }, 1);
+  fuzz(
+      format_ply(small_mesh(), PlyFormat::kBinaryLittleEndian), "le.ply",
+      [](const std::string& b, const std::string& n) { return parse_ply(b, n); }, 1);
 }
 TEST(Fuzz, PlyBinaryBigEndian) {
-  fuzz(format_ply(small_mesh(), PlyFormat::kBinaryBigEndian), "be.ply",
-       [](const std::string& b, const std::string& n) { return parse_ply(b, n); }, 2);
+  fuzz(
+      format_ply(small_mesh(), PlyFormat::kBinaryBigEndian), "be.ply",
+      [](const std::string& b, const std::string& n) { return parse_ply(b, n); }, 2);
 }
 TEST(Fuzz, PlyAscii) {
-  fuzz(format_ply(small_mesh(), PlyFormat::kAscii), "a.ply",
-       [](const std::string& b, const std::string& n) { return parse_ply(b, n); }, 3);
+  fuzz(
+      format_ply(small_mesh(), PlyFormat::kAscii), "a.ply",
+      [](const std::string& b, const std::string& n) { return parse_ply(b, n); }, 3);
 }
 TEST(Fuzz, Obj) {
-  const std::string text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nvt 0 0\nf 1/1/1 2/1/1 3/1/1\nf -4//1 -2//1 -1//1\n";
-  fuzz(text, "f.obj", [](const std::string& b, const std::string& n) { return parse_obj(b, n); }, 4);
+  const std::string text =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nvt 0 0\nf 1/1/1 2/1/1 3/1/1\nf -4//1 -2//1 -1//1\n";
+  fuzz(
+      text, "f.obj", [](const std::string& b, const std::string& n) { return parse_obj(b, n); }, 4);
 }

@@ -98,7 +98,7 @@ TEST_F(ImageIo, ReadDepthReturnsUint16Millimetres) {
   EXPECT_EQ(depth.rows, 480);
   double lo = 0, hi = 0;
   cv::minMaxLoc(depth, &lo, &hi);
-  EXPECT_GT(hi, 300.0);   // a table-top scene: hundreds of millimetres
+  EXPECT_GT(hi, 300.0);  // a table-top scene: hundreds of millimetres
   EXPECT_LT(hi, 10000.0);
   const cv::Mat bearing = read_depth(data(kBearing + "depth0.png"));
   EXPECT_EQ(bearing.type(), CV_16UC1);

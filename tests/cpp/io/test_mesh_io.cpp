@@ -31,7 +31,11 @@ Mesh quad_mesh() {  // a unit square as two triangles with normals and colours
 
 template <typename F>
 std::string error_of(F f) {
-  try { f(); } catch (const std::invalid_argument& e) { return e.what(); }
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
   return "<no error>";
 }
 }  // namespace
@@ -93,8 +97,8 @@ TEST(Ply, BearingModelWithUintIndices) {
 
 TEST(Mesh, DiameterMatchesBopModelsInfo) {
   // Diameters from tests/data/lmo_sample/models/models_info.json (millimetres).
-  const std::pair<const char*, double> cases[] = {{"obj_000001.ply", 102.099}, {"obj_000005.ply", 201.404},
-                                                  {"obj_000008.ply", 261.472}};
+  const std::pair<const char*, double> cases[] = {
+      {"obj_000001.ply", 102.099}, {"obj_000005.ply", 201.404}, {"obj_000008.ply", 261.472}};
   for (const auto& [file, diameter_mm] : cases) {
     const Mesh m = load_mesh(data_path(std::string("tests/data/lmo_sample/models/") + file), 0.001);
     EXPECT_NEAR(mesh_diameter(m.vertices), diameter_mm * 1e-3, diameter_mm * 1e-5) << file;
@@ -104,9 +108,11 @@ TEST(Mesh, DiameterMatchesBopModelsInfo) {
 TEST(Mesh, DiameterEqualsBruteForce) {
   srand(7);
   Vertices v(500, 3);
-  for (int i = 0; i < 500; ++i) for (int k = 0; k < 3; ++k) v(i, k) = (rand() % 20001) / 10000.0 - 1.0 + (k == 2 ? 0.3 * v(i, 0) : 0.0);
+  for (int i = 0; i < 500; ++i)
+    for (int k = 0; k < 3; ++k) v(i, k) = (rand() % 20001) / 10000.0 - 1.0 + (k == 2 ? 0.3 * v(i, 0) : 0.0);
   double brute = 0.0;
-  for (int i = 0; i < 500; ++i) for (int j = i + 1; j < 500; ++j) brute = std::max(brute, (v.row(i) - v.row(j)).norm());
+  for (int i = 0; i < 500; ++i)
+    for (int j = i + 1; j < 500; ++j) brute = std::max(brute, (v.row(i) - v.row(j)).norm());
   EXPECT_DOUBLE_EQ(mesh_diameter(v), brute);
 }
 
@@ -137,25 +143,39 @@ TEST(Obj, PlainFacesPolygonAndColours) {
 }
 
 TEST(Errors, NameTheFileAndTheProblem) {
-  EXPECT_NE(error_of([] { load_mesh("/nonexistent/x.ply"); }).find("/nonexistent/x.ply: cannot open"), std::string::npos);
+  EXPECT_NE(error_of([] { load_mesh("/nonexistent/x.ply"); }).find("/nonexistent/x.ply: cannot open"),
+            std::string::npos);
   EXPECT_NE(error_of([] { load_mesh("model.stl"); }).find("unknown mesh format"), std::string::npos);
-  EXPECT_NE(error_of([] { load_mesh(data_path("tests/data/lmo_sample/models/obj_000001.ply"), -1.0); }).find("scale"), std::string::npos);
+  EXPECT_NE(error_of([] { load_mesh(data_path("tests/data/lmo_sample/models/obj_000001.ply"), -1.0); }).find("scale"),
+            std::string::npos);
   EXPECT_NE(error_of([] { parse_ply("plx\n", "a.ply"); }).find("a.ply: not a PLY file"), std::string::npos);
-  const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                           "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
-  EXPECT_NE(error_of([&] { parse_ply(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "b.ply"); }).find("b.ply: face 0 refers to vertex 7"), std::string::npos);
-  EXPECT_NE(error_of([&] { parse_ply(head + "0 0 0\n1 0 0\n0 1", "c.ply"); }).find("c.ply: file is truncated"), std::string::npos);
-  EXPECT_NE(error_of([&] { parse_ply(head + "0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n", "d.ply"); }).find("bad number 'x'"), std::string::npos);
-  EXPECT_NE(error_of([&] { parse_ply(head + "0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n", "e.ply"); }).find("e.ply: vertices: contains NaN"), std::string::npos);
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  EXPECT_NE(error_of([&] {
+              parse_ply(head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", "b.ply");
+            }).find("b.ply: face 0 refers to vertex 7"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { parse_ply(head + "0 0 0\n1 0 0\n0 1", "c.ply"); }).find("c.ply: file is truncated"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { parse_ply(head + "0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n", "d.ply"); }).find("bad number 'x'"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              parse_ply(head + "0 0 0\n1 0 nan\n0 1 0\n3 0 1 2\n", "e.ply");
+            }).find("e.ply: vertices: contains NaN"),
+            std::string::npos);
   EXPECT_NE(error_of([&] { parse_ply(head.substr(0, 60), "f.ply"); }).find("no end_header"), std::string::npos);
-  EXPECT_NE(error_of([] { parse_obj("v 0 0 0\nf 1 2 3\n", "g.obj"); }).find("g.obj: line 2: vertex index 2 out of range"), std::string::npos);
+  EXPECT_NE(
+      error_of([] { parse_obj("v 0 0 0\nf 1 2 3\n", "g.obj"); }).find("g.obj: line 2: vertex index 2 out of range"),
+      std::string::npos);
   EXPECT_NE(error_of([] { parse_obj("v 0 0\n", "h.obj"); }).find("h.obj: line 1"), std::string::npos);
   EXPECT_NE(error_of([] { parse_obj("# nothing\n", "i.obj"); }).find("no vertices"), std::string::npos);
 }
 
 TEST(Errors, HugeDeclaredCountIsRejectedWithoutAllocating) {
-  const std::string text = "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
-                           "property float y\nproperty float z\nend_header\n0123456789";
+  const std::string text =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n0123456789";
   EXPECT_NE(error_of([&] { parse_ply(text, "big.ply"); }).find("declares 4000000000 entries"), std::string::npos);
 }
 
@@ -164,7 +184,8 @@ TEST(Mesh, ClosedOrientedDetectionAndVolume) {
   cube.vertices.resize(8, 3);
   for (int i = 0; i < 8; ++i) cube.vertices.row(i) << (i & 1 ? 0.5 : -0.5), (i & 2 ? 0.5 : -0.5), (i & 4 ? 0.5 : -0.5);
   cube.faces.resize(12, 3);
-  cube.faces << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
+  cube.faces << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7,
+      5;
   EXPECT_TRUE(is_closed_oriented(cube));
   EXPECT_NEAR(signed_volume(cube), 1.0, 1e-12);
   Mesh flipped = cube;
@@ -177,10 +198,11 @@ TEST(Mesh, ClosedOrientedDetectionAndVolume) {
   Mesh soup;
   soup.vertices.resize(36, 3);
   soup.faces.resize(12, 3);
-  for (int f = 0; f < 12; ++f) for (int k = 0; k < 3; ++k) {
-    soup.vertices.row(3 * f + k) = cube.vertices.row(cube.faces(f, k));
-    soup.faces(f, k) = 3 * f + k;
-  }
+  for (int f = 0; f < 12; ++f)
+    for (int k = 0; k < 3; ++k) {
+      soup.vertices.row(3 * f + k) = cube.vertices.row(cube.faces(f, k));
+      soup.faces(f, k) = 3 * f + k;
+    }
   EXPECT_TRUE(is_closed_oriented(soup));
   // Real models: the ape is closed; the egg box (obj 5) has open seams.
   EXPECT_TRUE(is_closed_oriented(load_mesh(data_path("tests/data/lmo_sample/models/obj_000001.ply"))));
@@ -189,7 +211,8 @@ TEST(Mesh, ClosedOrientedDetectionAndVolume) {
 }
 
 TEST(Errors, FileBytesInMessagesAreEscapedToPrintableAscii) {
-  const std::string msg = error_of([] { parse_ply(std::string("ply\nformat ascii 1.0\nel\xe5ment vertex 1\nend_header\n"), "x.ply"); });
+  const std::string msg =
+      error_of([] { parse_ply(std::string("ply\nformat ascii 1.0\nel\xe5ment vertex 1\nend_header\n"), "x.ply"); });
   EXPECT_NE(msg.find("unknown header keyword 'el\\xe5ment'"), std::string::npos) << msg;
   for (unsigned char c : msg) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << msg;
   const std::string obj = error_of([] { parse_obj(std::string("v 0 0 \x01\x02\n"), "y.obj"); });

@@ -25,9 +25,9 @@ int differing_pixels(const cv::Mat& a, const cv::Mat& b) {
 TEST(FastPaths, NormalLabelsEqualThePerPixelPath) {
   const Eigen::Matrix3d K = lmtest::linemod_K();
   lm::Settings s;
-  for (const std::string depth_file : {std::string(lmtest::kLinemodDir) + "0000_dep.png",
-                                       std::string(lmtest::kLinemodDir) + "train_dep.png",
-                                       std::string(lmtest::kBearing) + "depth0.png"}) {
+  for (const std::string depth_file :
+       {std::string(lmtest::kLinemodDir) + "0000_dep.png", std::string(lmtest::kLinemodDir) + "train_dep.png",
+        std::string(lmtest::kBearing) + "depth0.png"}) {
     cv::Mat depth = lmtest::read_gray(depth_file);
     ASSERT_EQ(depth.type(), CV_16U);
     double scale = 1.0;
@@ -52,9 +52,10 @@ TEST(FastPaths, NormalLabelsEqualThePerPixelPath) {
 // definitions, on sizes that are not multiples of T or of the SIMD widths (16 and 32 cells).
 TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
   std::mt19937 rng(11);
-  for (const auto& [W, H, T] : {std::tuple{37, 23, 5}, std::tuple{64, 40, 8}, std::tuple{93, 51, 4}, std::tuple{8, 8, 8},
-                                 std::tuple{333, 21, 5}, std::tuple{520, 17, 8}, std::tuple{45, 30, 5},
-                                 std::tuple{70, 64, 8}}) {  // odd and even numbers of cell rows  // AVX2 blocks of 32 cells + tails
+  for (const auto& [W, H, T] :
+       {std::tuple{37, 23, 5}, std::tuple{64, 40, 8}, std::tuple{93, 51, 4}, std::tuple{8, 8, 8},
+        std::tuple{333, 21, 5}, std::tuple{520, 17, 8}, std::tuple{45, 30, 5},
+        std::tuple{70, 64, 8}}) {  // odd and even numbers of cell rows  // AVX2 blocks of 32 cells + tails
     cv::Mat bits(H, W, CV_16U);
     for (int r = 0; r < H; ++r)
       for (int c = 0; c < W; ++c) bits.at<uint16_t>(r, c) = rng() % 3 ? 0 : static_cast<uint16_t>(1u << (rng() % 11));
@@ -72,7 +73,8 @@ TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
       }
     for (lm::Modality m : {lm::Modality::ColorGradient, lm::Modality::DepthNormal, lm::Modality::ColorNames}) {
       const lm::SimilarityTable& table = lm::similarity_table(m, false);
-      for (const auto& [threads, packed] : {std::pair{1, false}, std::pair{2, false}, std::pair{1, true}, std::pair{2, true}}) {
+      for (const auto& [threads, packed] :
+           {std::pair{1, false}, std::pair{2, false}, std::pair{1, true}, std::pair{2, true}}) {
         const lm::LinearMemory mem = lm::linearize(spread, table, T, threads, packed);
         ASSERT_EQ(mem.packed, packed);
         ASSERT_EQ(mem.data.size(), mem.stored_cells() * T * T * table.num_labels + lm::LinearMemory::kPadding);
@@ -88,8 +90,8 @@ TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
               int expect = 0;
               for (int b = 0; b < table.num_labels; ++b)
                 if ((v >> b) & 1) expect = std::max<int>(expect, table.score[label][b]);
-              ASSERT_EQ(mem.at(label, x, y), expect) << "label " << label << " at " << x << "," << y << " packed " << packed
-                                                     << " threads " << threads;
+              ASSERT_EQ(mem.at(label, x, y), expect)
+                  << "label " << label << " at " << x << "," << y << " packed " << packed << " threads " << threads;
             }
       }
     }
@@ -103,7 +105,8 @@ TEST(FastPaths, SpreadAndLinearMemoriesEqualTheirDefinitions) {
 // with every byte at its maximum (the worst case for wrapping) and at random.
 TEST(FastPaths, AccumulateFeaturesEqualsPlainSum) {
   std::mt19937 rng(3);
-  for (size_t n : {size_t{1}, size_t{15}, size_t{16}, size_t{31}, size_t{63}, size_t{64}, size_t{65}, size_t{200}, size_t{1201}}) {
+  for (size_t n :
+       {size_t{1}, size_t{15}, size_t{16}, size_t{31}, size_t{63}, size_t{64}, size_t{65}, size_t{200}, size_t{1201}}) {
     for (size_t count : {size_t{1}, size_t{30}, size_t{31}, size_t{32}, size_t{63}, size_t{130}}) {
       for (int fill_max = 0; fill_max < 2; ++fill_max) {
         std::vector<std::vector<uint8_t>> rows(count, std::vector<uint8_t>(n));

@@ -23,7 +23,7 @@ TEST(Layout, CellsOrderAndBounds) {
   s.modalities = {lm::Modality::ColorGradient, lm::Modality::DepthNormal};
   s.T = {5, 8};
   lm::TemplateSet set;
-  set.templates.resize(4);  // level * 2 + modality
+  set.templates.resize(4);                                                               // level * 2 + modality
   set.templates[0].features = {feature(12, 7, 3), feature(4, 11, 1), feature(0, 0, 7)};  // dy 1, 2, 0
   set.templates[1].features = {feature(9, 5, 8), feature(23, 14, 2)};                    // dy 1, 2
   set.templates[2].features = {feature(17, 9, 5)};                                       // T = 8: dy 1
@@ -43,8 +43,11 @@ TEST(Layout, CellsOrderAndBounds) {
   EXPECT_EQ(l0.width, 24);
   EXPECT_EQ(l0.height, 15);
   // even dy: (4,11) gradient, (0,0) gradient, (23,14) normal; then odd: (12,7) gradient, (9,5) normal
-  const int expect[5][4] = {{1 * 25 + 1 * 5 + 4, 0, 2, 0}, {7 * 25, 0, 0, 0}, {2 * 25 + 4 * 5 + 3, 4, 2, 1},
-                            {3 * 25 + 2 * 5 + 2, 2, 1, 0}, {8 * 25 + 0 * 5 + 4, 1, 1, 1}};
+  const int expect[5][4] = {{1 * 25 + 1 * 5 + 4, 0, 2, 0},
+                            {7 * 25, 0, 0, 0},
+                            {2 * 25 + 4 * 5 + 3, 4, 2, 1},
+                            {3 * 25 + 2 * 5 + 2, 2, 1, 0},
+                            {8 * 25 + 0 * 5 + 4, 1, 1, 1}};
   const lm::CellRef* c0 = layouts.features(l0);
   for (int i = 0; i < 5; ++i) {
     EXPECT_EQ(c0[i].memory, expect[i][0]) << i;

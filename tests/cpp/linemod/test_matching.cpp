@@ -3,8 +3,8 @@
 #include <random>
 #include <set>
 
-#include "lm_test_util.hpp"
 #include "linemod/detector.hpp"
+#include "lm_test_util.hpp"
 
 using namespace posemotion::linemod;
 
@@ -14,16 +14,16 @@ cv::Mat bearing_rgb() { return lmtest::read_rgb(std::string(lmtest::kBearing) + 
 
 // The bearing housing: a patch with strong edges around the object (found by eye in img0).
 cv::Mat object_mask(cv::Size size, double sx = 1.0, double sy = 1.0) {
-  return lmtest::ellipse_mask(size, static_cast<int>(320 * sx), static_cast<int>(240 * sy),
-                              static_cast<int>(90 * sx), static_cast<int>(80 * sy));
+  return lmtest::ellipse_mask(size, static_cast<int>(320 * sx), static_cast<int>(240 * sy), static_cast<int>(90 * sx),
+                              static_cast<int>(80 * sy));
 }
 
 }  // namespace
 
 TEST(LinemodMatching, FindsTheTrainedViewAtEveryImageSize) {
   const cv::Mat base = bearing_rgb();
-  for (const cv::Size size : {cv::Size(640, 480), cv::Size(720, 480), cv::Size(631, 479), cv::Size(1280, 960),
-                              cv::Size(1920, 1080)}) {
+  for (const cv::Size size :
+       {cv::Size(640, 480), cv::Size(720, 480), cv::Size(631, 479), cv::Size(1280, 960), cv::Size(1920, 1080)}) {
     cv::Mat rgb;
     cv::resize(base, rgb, size, 0, 0, cv::INTER_LINEAR);
     Detector det;
@@ -110,7 +110,8 @@ TEST(LinemodMatching, NonMaximumSuppressionRemovesOverlappingMatches) {
   const cv::Mat rgb = bearing_rgb();
   Detector det;
   for (int k = 0; k < 4; ++k)
-    det.add_template("bearing", Frame{rgb, {}, std::nullopt}, lmtest::ellipse_mask(rgb.size(), 320 + 4 * k, 240, 90, 80));
+    det.add_template("bearing", Frame{rgb, {}, std::nullopt},
+                     lmtest::ellipse_mask(rgb.size(), 320 + 4 * k, 240, 90, 80));
   const Frame f{rgb, {}, std::nullopt};
   const std::vector<Match> raw = det.match(f, 70.0f, {}, false);
   const std::vector<Match> kept = det.match(f, 70.0f, {}, true);
@@ -158,7 +159,8 @@ TEST(LinemodMatching, TooFewFeaturesIsAClearError) {
   bool short_template = false;
   for (int r = 2; r <= 12 && !short_template; ++r) {
     try {
-      const int id = lenient.add_template("x", Frame{rgb, {}, std::nullopt}, lmtest::ellipse_mask(rgb.size(), 320, 165, r, r));
+      const int id =
+          lenient.add_template("x", Frame{rgb, {}, std::nullopt}, lmtest::ellipse_mask(rgb.size(), 320, 165, r, r));
       const size_t n = lenient.template_set(id).templates[0].features.size();
       short_template = n >= 1 && n < 63;
     } catch (const std::invalid_argument&) {
@@ -211,7 +213,8 @@ TEST(LinemodMatching, ManyCopiesScoreConsistently) {
   det.set_num_threads(2);
   const std::vector<Match> ms2 = det.match(f, 90.0f, {}, false);
   ASSERT_EQ(ms2.size(), ms.size());
-  for (size_t i = 0; i < ms.size(); ++i) EXPECT_TRUE(ms2[i].x == ms[i].x && ms2[i].y == ms[i].y && ms2[i].raw == ms[i].raw);
+  for (size_t i = 0; i < ms.size(); ++i)
+    EXPECT_TRUE(ms2[i].x == ms[i].x && ms2[i].y == ms[i].y && ms2[i].raw == ms[i].raw);
 }
 
 TEST(LinemodMatching, PeriodicTextureIsFoundEverywhere) {

@@ -1,7 +1,7 @@
 // Normals, colour names, bad input and online learning.
-#include "lm_test_util.hpp"
 #include "linemod/detector.hpp"
 #include "linemod/quantize.hpp"
+#include "lm_test_util.hpp"
 
 using namespace posemotion::linemod;
 
@@ -40,9 +40,11 @@ TEST(LinemodModalities, NormalsOfATiltedPlaneFallInTheExpectedBins) {
 
 TEST(LinemodModalities, ColourNamesOfPrimaryColours) {
   cv::Mat rgb(8, 8 * 6, CV_8UC3);
-  const cv::Vec3b colours[6] = {{220, 20, 20}, {20, 160, 40}, {30, 60, 220}, {250, 250, 250}, {5, 5, 5}, {250, 230, 30}};
+  const cv::Vec3b colours[6] = {{220, 20, 20},   {20, 160, 40}, {30, 60, 220},
+                                {250, 250, 250}, {5, 5, 5},     {250, 230, 30}};
   const char* expected[6] = {"red", "green", "blue", "white", "black", "yellow"};
-  for (int i = 0; i < 6; ++i) rgb.colRange(8 * i, 8 * i + 8).setTo(cv::Scalar(colours[i][0], colours[i][1], colours[i][2]));
+  for (int i = 0; i < 6; ++i)
+    rgb.colRange(8 * i, 8 * i + 8).setTo(cv::Scalar(colours[i][0], colours[i][1], colours[i][2]));
   const Quantized q = quantize_color_names(rgb, Settings{}, false);
   for (int i = 0; i < 6; ++i) {
     const int label = __builtin_ctz(q.bits.at<uint16_t>(4, 8 * i + 4));

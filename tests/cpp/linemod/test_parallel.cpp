@@ -21,7 +21,8 @@ void expect_each_index_once(int n, int threads, int grain) {
     if (slot < 0 || slot >= std::max(1, threads)) ++bad_slot;
     ++hits[static_cast<size_t>(i)];
   });
-  for (int i = 0; i < n; ++i) ASSERT_EQ(hits[static_cast<size_t>(i)].load(), 1) << "index " << i << " threads " << threads;
+  for (int i = 0; i < n; ++i)
+    ASSERT_EQ(hits[static_cast<size_t>(i)].load(), 1) << "index " << i << " threads " << threads;
   EXPECT_EQ(bad_slot.load(), 0);
 }
 
@@ -34,9 +35,7 @@ TEST(Parallel, EveryIndexOnceForManyShapes) {
 TEST(Parallel, NestedAndConcurrentCallsComplete) {
   std::atomic<long> sum{0};
   // nested: the inner call finds the pool busy and uses plain threads
-  lm::parallel_for(4, 2, 1, [&](int i) {
-    lm::parallel_for(100, 2, 10, [&](int j) { sum += i * 100 + j; });
-  });
+  lm::parallel_for(4, 2, 1, [&](int i) { lm::parallel_for(100, 2, 10, [&](int j) { sum += i * 100 + j; }); });
   long want = 0;
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 100; ++j) want += i * 100 + j;

@@ -1,8 +1,8 @@
 // Parity with OpenCV's cv::linemod (opencv_contrib rgbd): same quantized gradient orientations
 // and, with the same templates, the same best match.
-#include "lm_test_util.hpp"
 #include "linemod/detector.hpp"
 #include "linemod/quantize.hpp"
+#include "lm_test_util.hpp"
 
 #ifdef POSEMOTION_HAVE_CV_LINEMOD
 #include <opencv2/rgbd/linemod.hpp>
@@ -11,10 +11,12 @@ using namespace posemotion::linemod;
 
 namespace {
 
-const std::vector<std::string> kFrames = {
-    std::string(lmtest::kLinemodDir) + "0000_rgb.png", std::string(lmtest::kLinemodDir) + "train_rgb.png",
-    std::string(lmtest::kBearing) + "img0.png", "tests/data/lmo_sample/rgb/000003.png",
-    "tests/data/lmo_sample/rgb/000494.png", "tests/data/lmo_sample/rgb/001144.png"};
+const std::vector<std::string> kFrames = {std::string(lmtest::kLinemodDir) + "0000_rgb.png",
+                                          std::string(lmtest::kLinemodDir) + "train_rgb.png",
+                                          std::string(lmtest::kBearing) + "img0.png",
+                                          "tests/data/lmo_sample/rgb/000003.png",
+                                          "tests/data/lmo_sample/rgb/000494.png",
+                                          "tests/data/lmo_sample/rgb/001144.png"};
 
 Settings parity_settings() {
   Settings s;

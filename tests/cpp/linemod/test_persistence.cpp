@@ -3,8 +3,8 @@
 #include <cstring>
 #include <random>
 
-#include "lm_test_util.hpp"
 #include "linemod/detector.hpp"
+#include "lm_test_util.hpp"
 
 using namespace posemotion::linemod;
 

@@ -68,7 +68,8 @@ TEST(WindowScores, MatchesThePlainSumForEveryShape) {
             EXPECT_EQ(got, expect) << label();
             // Early stop: a reachable threshold gives the same scores, an unreachable one stops
             // (once at least 8 features were added and more remain).
-            ASSERT_TRUE(lm::window_scores(refs.data(), refs.size(), n_even, max_total, Gw, cx0, cy0, nx, ny, best, got));
+            ASSERT_TRUE(
+                lm::window_scores(refs.data(), refs.size(), n_even, max_total, Gw, cx0, cy0, nx, ny, best, got));
             EXPECT_EQ(got, expect) << label();
             if (n_features > 8)
               EXPECT_FALSE(lm::window_scores(refs.data(), refs.size(), n_even, max_total, Gw, cx0, cy0, nx, ny,

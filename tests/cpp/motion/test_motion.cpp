@@ -30,8 +30,7 @@ Eigen::Matrix4d report_pose(int i) {
   return H;
 }
 
-m::MotionLimits limits(double v, double w, double a = 0.5, double j = 2.0, double aw = 2.0,
-                       double jw = 10.0) {
+m::MotionLimits limits(double v, double w, double a = 0.5, double j = 2.0, double aw = 2.0, double jw = 10.0) {
   m::MotionLimits l;
   l.linear_velocity = m::Limit::norm(v);
   l.linear_acceleration = m::Limit::norm(a);
@@ -123,8 +122,8 @@ TEST(ScrewParameters, ReportConstructionAgreesWithSe3Log) {
   for (int i = 0; i < 2; ++i) {
     const Eigen::Matrix4d A = g::validate_rigid(report_pose(i)), B = g::validate_rigid(report_pose(i + 1));
     const m::PathGeometry p = m::classify_path(A, B);
-    const m::ScrewParameters r = m::report_screw_parameters(
-        A.topRightCorner<3, 1>(), B.topRightCorner<3, 1>(), p.screw.axis, p.screw.angle);
+    const m::ScrewParameters r =
+        m::report_screw_parameters(A.topRightCorner<3, 1>(), B.topRightCorner<3, 1>(), p.screw.axis, p.screw.angle);
     EXPECT_NEAR(r.pitch, p.screw.pitch, 1e-12);
     EXPECT_LT((r.r - p.screw.r).norm(), 1e-12);
     EXPECT_LT((r.r90 - p.screw.r90).norm(), 1e-12);

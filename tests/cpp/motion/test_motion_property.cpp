@@ -15,8 +15,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <random>
 #include <sstream>
@@ -77,10 +77,10 @@ class Generator {
   double angle() {
     switch (pick(8)) {
       case 0: return 0.0;
-      case 1: return uniform(0.0, 2e-12);                 // within 1e-12 of 0 (both sides of the tolerance)
-      case 2: return decade(-12.0, -3.0);                 // small
-      case 3: return kPi - decade(-12.0, -3.0);           // near pi
-      case 4: return kPi - uniform(0.0, 1e-12);           // within 1e-12 of pi
+      case 1: return uniform(0.0, 2e-12);        // within 1e-12 of 0 (both sides of the tolerance)
+      case 2: return decade(-12.0, -3.0);        // small
+      case 3: return kPi - decade(-12.0, -3.0);  // near pi
+      case 4: return kPi - uniform(0.0, 1e-12);  // within 1e-12 of pi
       case 5: return kPi;
       default: return uniform(0.0, kPi);
     }
@@ -129,8 +129,8 @@ Scales scales_of(const m::Motion& mo) {
   const double V = p.v_limit(), A = p.a_limit(), J = p.j_limit();
   if (mo.kind() == m::MotionKind::Linear) return {0, V, 0, A, 0, J};
   const double rho = mo.screw().r.norm(), lam = std::abs(mo.screw().pitch), L = std::hypot(rho, lam);
-  return {V, V * L, A, std::hypot(A * L, V * V * rho), J,
-          std::hypot(rho * std::hypot(J + V * V * V, 3 * V * A), lam * J)};
+  return {
+      V, V * L, A, std::hypot(A * L, V * V * rho), J, std::hypot(rho * std::hypot(J + V * V * V, 3 * V * A), lam * J)};
 }
 }  // namespace
 
@@ -160,7 +160,8 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
       worst_gap = std::max(worst_gap, T / lb - 1.0);
       if (mo.profile_limits().searched) {
         const m::ProfileLimits ref = m::choose_profile_limits(mo.path(), c.limits, m::ScrewSearch::NestedGolden);
-        const double T_ref = m::SoftMotionProfile::duration_of(mo.screw().angle, ref.velocity, ref.acceleration, ref.jerk);
+        const double T_ref =
+            m::SoftMotionProfile::duration_of(mo.screw().angle, ref.velocity, ref.acceleration, ref.jerk);
         ratios.push_back(T / T_ref);
         if (!(T <= T_ref * (1.0 + kMaxDurationLoss))) {
           fail("duration " + std::to_string(T) + " s exceeds the reference search's " + std::to_string(T_ref) + " s");
@@ -191,15 +192,16 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
       int which = -1;
       o << "chosen profile limits violate the helix bounds: ratio "
         << m::helix_limit_ratio(mo.screw(), c.limits, mo.profile().v_limit(), mo.profile().a_limit(),
-                                mo.profile().j_limit(), &which) << " at " << which << " V A J = " << mo.profile().v_limit() << " "
-        << mo.profile().a_limit() << " " << mo.profile().j_limit() << " searched " << mo.profile_limits().searched
-        << " rho " << mo.screw().r.norm() << " pitch " << mo.screw().pitch << " axis " << mo.screw().axis.transpose()
-        << "\n lv " << l.linear_velocity.per_axis << " " << l.linear_velocity.value.transpose()
-        << "\n la " << l.linear_acceleration.per_axis << " " << l.linear_acceleration.value.transpose()
-        << "\n lj " << l.linear_jerk.per_axis << " " << l.linear_jerk.value.transpose()
-        << "\n w " << l.angular_velocity.per_axis << " " << l.angular_velocity.value.transpose()
-        << "\n aw " << l.angular_acceleration.per_axis << " " << l.angular_acceleration.value.transpose()
-        << "\n jw " << l.angular_jerk.per_axis << " " << l.angular_jerk.value.transpose();
+                                mo.profile().j_limit(), &which)
+        << " at " << which << " V A J = " << mo.profile().v_limit() << " " << mo.profile().a_limit() << " "
+        << mo.profile().j_limit() << " searched " << mo.profile_limits().searched << " rho " << mo.screw().r.norm()
+        << " pitch " << mo.screw().pitch << " axis " << mo.screw().axis.transpose() << "\n lv "
+        << l.linear_velocity.per_axis << " " << l.linear_velocity.value.transpose() << "\n la "
+        << l.linear_acceleration.per_axis << " " << l.linear_acceleration.value.transpose() << "\n lj "
+        << l.linear_jerk.per_axis << " " << l.linear_jerk.value.transpose() << "\n w " << l.angular_velocity.per_axis
+        << " " << l.angular_velocity.value.transpose() << "\n aw " << l.angular_acceleration.per_axis << " "
+        << l.angular_acceleration.value.transpose() << "\n jw " << l.angular_jerk.per_axis << " "
+        << l.angular_jerk.value.transpose();
       fail(o.str());
     }
 
@@ -208,9 +210,12 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
     auto check_limits = [&](double t) {
       const m::SetPoint s = mo.sample(t);
       const std::pair<const m::Limit*, Eigen::Vector3d> checks[6] = {
-          {&c.limits.angular_velocity, s.twist.head<3>()},     {&c.limits.linear_velocity, s.twist.tail<3>()},
-          {&c.limits.angular_acceleration, s.acceleration.head<3>()}, {&c.limits.linear_acceleration, s.acceleration.tail<3>()},
-          {&c.limits.angular_jerk, s.jerk.head<3>()},          {&c.limits.linear_jerk, s.jerk.tail<3>()}};
+          {&c.limits.angular_velocity, s.twist.head<3>()},
+          {&c.limits.linear_velocity, s.twist.tail<3>()},
+          {&c.limits.angular_acceleration, s.acceleration.head<3>()},
+          {&c.limits.linear_acceleration, s.acceleration.tail<3>()},
+          {&c.limits.angular_jerk, s.jerk.head<3>()},
+          {&c.limits.linear_jerk, s.jerk.tail<3>()}};
       for (int q = 0; q < 6; ++q) {
         const m::Limit& l = *checks[q].first;
         const Eigen::Vector3d& x = checks[q].second;
@@ -221,8 +226,8 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
           o.precision(17);
           o << "limit " << q << " exceeded at t=" << t << " of " << T << ": ratio " << ratio << " value "
             << x.transpose() << " limit " << l.value.transpose() << " per_axis " << l.per_axis << " profile V A J "
-            << mo.profile().v_limit() << " " << mo.profile().a_limit() << " " << mo.profile().j_limit()
-            << " axis " << mo.screw().axis.transpose() << " rho " << mo.screw().r.norm() << " pitch " << mo.screw().pitch;
+            << mo.profile().v_limit() << " " << mo.profile().a_limit() << " " << mo.profile().j_limit() << " axis "
+            << mo.screw().axis.transpose() << " rho " << mo.screw().r.norm() << " pitch " << mo.screw().pitch;
           fail(o.str());
         }
       }
@@ -236,10 +241,12 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
     // Finite differences inside segments (jerk is discontinuous at the switches).
     if (T > 0.0) {
       double seg_min = T;
-      for (int q = 0; q < 7; ++q) if (ts[q + 1] - ts[q] > 0.0) seg_min = std::min(seg_min, ts[q + 1] - ts[q]);
+      for (int q = 0; q < 7; ++q)
+        if (ts[q + 1] - ts[q] > 0.0) seg_min = std::min(seg_min, ts[q + 1] - ts[q]);
       const double h = 1e-4 * seg_min;
       const Scales sc = scales_of(mo);
-      const double p_mag = 1.0 + HB.topRightCorner<3, 1>().norm() + HE.topRightCorner<3, 1>().norm() + mo.screw().r.norm();
+      const double p_mag =
+          1.0 + HB.topRightCorner<3, 1>().norm() + HE.topRightCorner<3, 1>().norm() + mo.screw().r.norm();
       for (int q = 0; q < 7; ++q) {
         const double len = ts[q + 1] - ts[q];
         if (len <= 0.0) continue;
@@ -268,8 +275,8 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
           worst_fd = std::max(worst_fd, r);
           if (r > 1.0) {
             std::ostringstream o;
-            o << "finite difference " << e << " disagrees in segment " << q << " at t=" << t
-              << " (error/tolerance " << r << ")";
+            o << "finite difference " << e << " disagrees in segment " << q << " at t=" << t << " (error/tolerance "
+              << r << ")";
             fail(o.str());
           }
         }
@@ -277,16 +284,17 @@ TEST(MotionProperty, RandomMotionsEndExactlyStayWithinLimitsAndDifferentiateCons
     }
     if (!ok) ++failures;
   }
-  std::printf("[property] %ld cases (%ld screws, %ld searched): worst end error %.3g m, "
-              "%.3g rad; worst sampled/limit %.12f; worst FD error/tolerance %.3g; "
-              "worst screw duration / lower bound - 1: %.3g\n",
-              cases, screws, searched, worst_end_p, worst_end_r, worst_limit, worst_fd, worst_gap);
+  std::printf(
+      "[property] %ld cases (%ld screws, %ld searched): worst end error %.3g m, "
+      "%.3g rad; worst sampled/limit %.12f; worst FD error/tolerance %.3g; "
+      "worst screw duration / lower bound - 1: %.3g\n",
+      cases, screws, searched, worst_end_p, worst_end_r, worst_limit, worst_fd, worst_gap);
   if (!ratios.empty()) {
     std::sort(ratios.begin(), ratios.end());
-    std::printf("[property] searched screws, duration / reference search's: min %.6f median %.6f "
-                "p99 %.6f max %.6f (%zu cases)\n",
-                ratios.front(), ratios[ratios.size() / 2], ratios[ratios.size() * 99 / 100], ratios.back(),
-                ratios.size());
+    std::printf(
+        "[property] searched screws, duration / reference search's: min %.6f median %.6f "
+        "p99 %.6f max %.6f (%zu cases)\n",
+        ratios.front(), ratios[ratios.size() / 2], ratios[ratios.size() * 99 / 100], ratios.back(), ratios.size());
   }
   EXPECT_EQ(failures, 0);
 }

@@ -82,8 +82,7 @@ TEST(SoftMotionProfile, ContinuousWithinLimitsAndEndsAtDistance) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> e(-3, 3);
   for (int c = 0; c < 2000; ++c) {
-    const double D = std::pow(10, e(rng)), V = std::pow(10, e(rng)), A = std::pow(10, e(rng)),
-                 J = std::pow(10, e(rng));
+    const double D = std::pow(10, e(rng)), V = std::pow(10, e(rng)), A = std::pow(10, e(rng)), J = std::pow(10, e(rng));
     SoftMotionProfile p(D, V, A, J);
     const double T = p.duration();
     EXPECT_EQ(p.evaluate(T).position, D);

@@ -56,8 +56,8 @@ TEST(PoseFromMatch, RollAboutTheOpticalAxisRotatesTheImageExactly) {
   const Eigen::Matrix4d T = pose_from_match(v, v.box_origin_px.x(), v.box_origin_px.y(), v.K, roll, pivot,
                                             std::numeric_limits<double>::quiet_NaN());
   const double c = std::cos(roll), s = std::sin(roll);
-  for (const Eigen::Vector3d X : {Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0, -0.04, 0.02),
-                                  Eigen::Vector3d(0.03, 0.03, -0.03)}) {
+  for (const Eigen::Vector3d X :
+       {Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0, -0.04, 0.02), Eigen::Vector3d(0.03, 0.03, -0.03)}) {
     const Eigen::Vector2d d = project(v.K, v.T_cam_obj, X) - pp;
     const Eigen::Vector2d expected = pp + Eigen::Vector2d(c * d.x() - s * d.y(), s * d.x() + c * d.y());
     EXPECT_LT((project(v.K, T, X) - expected).norm(), 1e-9);
@@ -70,14 +70,15 @@ TEST(PoseFromMatch, ShiftedMatchMovesTheObjectAlongItsRayAndKeepsItsLook) {
   // its origin must project where the match says.
   const TemplateView v = make_view();
   const double dx = 150, dy = 80, z = 0.9;
-  const Eigen::Matrix4d T = pose_from_match(v, v.box_origin_px.x() + dx, v.box_origin_px.y() + dy, v.K, 0.0,
-                                            Eigen::Vector2d(40, 40), z);
+  const Eigen::Matrix4d T =
+      pose_from_match(v, v.box_origin_px.x() + dx, v.box_origin_px.y() + dy, v.K, 0.0, Eigen::Vector2d(40, 40), z);
   EXPECT_NEAR(T(2, 3), z, 1e-12);
   const Eigen::Vector2d o_t = project(v.K, v.T_cam_obj, Eigen::Vector3d::Zero());
   EXPECT_LT((project(v.K, T, Eigen::Vector3d::Zero()) - (o_t + Eigen::Vector2d(dx, dy))).norm(), 1e-9);
   // The object is seen from the same direction: the viewing ray expressed in the object
   // frame is unchanged.
-  const Eigen::Vector3d ray_obj_t = v.T_cam_obj.topLeftCorner<3, 3>().transpose() * v.T_cam_obj.topRightCorner<3, 1>().normalized();
+  const Eigen::Vector3d ray_obj_t =
+      v.T_cam_obj.topLeftCorner<3, 3>().transpose() * v.T_cam_obj.topRightCorner<3, 1>().normalized();
   const Eigen::Vector3d ray_obj_s = T.topLeftCorner<3, 3>().transpose() * T.topRightCorner<3, 1>().normalized();
   EXPECT_LT((ray_obj_s - ray_obj_t).norm(), 1e-12);
   // So it looks like the scaled template up to the perspective stretch of an off-axis view
@@ -95,8 +96,8 @@ TEST(PoseFromMatch, WithoutDepthTheDistanceScalesWithFocalLength) {
   Eigen::Matrix3d K2 = v.K;
   K2(0, 0) *= 2;
   K2(1, 1) *= 2;
-  const Eigen::Matrix4d T = pose_from_match(v, 10, 20, K2, 0.0, Eigen::Vector2d(0, 0),
-                                            std::numeric_limits<double>::quiet_NaN());
+  const Eigen::Matrix4d T =
+      pose_from_match(v, 10, 20, K2, 0.0, Eigen::Vector2d(0, 0), std::numeric_limits<double>::quiet_NaN());
   EXPECT_NEAR(T(2, 3), 1.2, 1e-12);
 }
 
@@ -115,8 +116,8 @@ TEST(DepthFromFeatures, MeanOfInliersFollowsEquation326) {
   // farther, one feature occluded (much closer), one without depth.
   const std::vector<double> tmpl = {590, 610, 620, 640, 605};
   std::vector<double> scene = {840, 860, 870, 890, 855};
-  scene[1] = 300;   // occluder
-  scene[3] = 0;     // missing depth
+  scene[1] = 300;  // occluder
+  scene[3] = 0;    // missing depth
   const OriginDepth d = depth_from_features(scene, tmpl, 600.0);
   EXPECT_NEAR(d.z, 0.850, 1e-12);
   EXPECT_EQ(d.valid, 4);
@@ -128,7 +129,7 @@ TEST(DepthFromFeatures, MeanOfInliersFollowsEquation326) {
 
 TEST(Nms3d, KeepsTheBestPerObjectAndSeparatesClasses) {
   Eigen::Matrix<double, Eigen::Dynamic, 3> P(5, 3);
-  P << 0, 0, 0.6,  0.01, 0, 0.6,  0.2, 0, 0.6,  0.005, 0, 0.6,  0.0, 0.001, 0.6;
+  P << 0, 0, 0.6, 0.01, 0, 0.6, 0.2, 0, 0.6, 0.005, 0, 0.6, 0.0, 0.001, 0.6;
   const std::vector<double> scores = {80, 95, 70, 90, 99};
   const std::vector<int> cls = {0, 0, 0, 0, 1};
   const auto kept = nms_3d(P, scores, cls, {0.05});

@@ -25,7 +25,8 @@ struct Buffers {
   int w, h;
   std::vector<float> z;
   std::vector<int32_t> face;
-  Buffers(int w_, int h_) : w(w_), h(h_), z(static_cast<size_t>(w_ * h_), 0.0f), face(static_cast<size_t>(w_ * h_), -1) {}
+  Buffers(int w_, int h_)
+      : w(w_), h(h_), z(static_cast<size_t>(w_ * h_), 0.0f), face(static_cast<size_t>(w_ * h_), -1) {}
   RasterTarget target() { return RasterTarget{w, h, z.data(), face.data()}; }
 };
 
@@ -54,7 +55,11 @@ TEST(Raster, Avx2MatchesScalarBitForBitOnRandomTriangles) {
       else p = ScreenVertex{cont(rng), cont(rng) * 45.0 / 67.0, iz(rng)};
     }
     // Small triangles as well as large ones.
-    if (i % 3 == 0) for (int k = 1; k < 3; ++k) { v[k].u = v[0].u + 0.1 * (v[k].u - v[0].u); v[k].v = v[0].v + 0.1 * (v[k].v - v[0].v); }
+    if (i % 3 == 0)
+      for (int k = 1; k < 3; ++k) {
+        v[k].u = v[0].u + 0.1 * (v[k].u - v[0].u);
+        v[k].v = v[0].v + 0.1 * (v[k].v - v[0].v);
+      }
     render::raster_triangle_scalar(v[0], v[1], v[2], i, a.target(), ta, nullptr);
     simd(v[0], v[1], v[2], i, b.target(), tb, nullptr);
   }
@@ -62,11 +67,15 @@ TEST(Raster, Avx2MatchesScalarBitForBitOnRandomTriangles) {
   EXPECT_GT(drawn, 2000);
   EXPECT_EQ(0, std::memcmp(a.z.data(), b.z.data(), a.z.size() * sizeof(float)));
   EXPECT_EQ(a.face, b.face);
-  EXPECT_EQ(ta.x0, tb.x0); EXPECT_EQ(ta.y0, tb.y0); EXPECT_EQ(ta.x1, tb.x1); EXPECT_EQ(ta.y1, tb.y1);
+  EXPECT_EQ(ta.x0, tb.x0);
+  EXPECT_EQ(ta.y0, tb.y0);
+  EXPECT_EQ(ta.x1, tb.x1);
+  EXPECT_EQ(ta.y1, tb.y1);
 }
 
 TEST(Raster, SimdAndScalarRendersOfARealModelAreIdentical) {
-  const io::Mesh mesh = io::load_mesh(std::string(POSEMOTION_SOURCE_DIR) + "/tests/data/lmo_sample/models/obj_000001.ply", 0.001);
+  const io::Mesh mesh =
+      io::load_mesh(std::string(POSEMOTION_SOURCE_DIR) + "/tests/data/lmo_sample/models/obj_000001.ply", 0.001);
   const render::Renderer renderer(mesh);
   const render::Intrinsics K{572.4114, 573.57043, 325.2611, 242.04899, 0.0};
   render::ViewSpec spec;
@@ -87,14 +96,17 @@ TEST(Raster, SimdAndScalarRendersOfARealModelAreIdentical) {
       scalar = renderer.render(T, K, opt);
     }
     ASSERT_GT(simd.pixel_count(), 100);
-    EXPECT_EQ(simd.x0, scalar.x0); EXPECT_EQ(simd.y0, scalar.y0);
-    EXPECT_EQ(simd.width, scalar.width); EXPECT_EQ(simd.height, scalar.height);
+    EXPECT_EQ(simd.x0, scalar.x0);
+    EXPECT_EQ(simd.y0, scalar.y0);
+    EXPECT_EQ(simd.width, scalar.width);
+    EXPECT_EQ(simd.height, scalar.height);
     EXPECT_EQ(simd.depth, scalar.depth);
     EXPECT_EQ(simd.mask, scalar.mask);
     EXPECT_EQ(simd.color, scalar.color);
     EXPECT_EQ(simd.normals, scalar.normals);
     float zmin = 1e9f;
-    for (float z : simd.depth) if (z > 0) zmin = std::min(zmin, z);
+    for (float z : simd.depth)
+      if (z > 0) zmin = std::min(zmin, z);
     clipped += zmin < 0.1f * 1.001f;  // something drawn right at the near plane
   }
   EXPECT_GT(clipped, 0);

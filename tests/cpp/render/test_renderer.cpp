@@ -21,7 +21,10 @@ const Intrinsics kK{500.0, 500.0, 319.5, 239.5, 0.0};
 io::Mesh quad(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
   io::Mesh m;
   m.vertices.resize(4, 3);
-  m.vertices.row(0) = a; m.vertices.row(1) = b; m.vertices.row(2) = c; m.vertices.row(3) = d;
+  m.vertices.row(0) = a;
+  m.vertices.row(1) = b;
+  m.vertices.row(2) = c;
+  m.vertices.row(3) = d;
   m.faces.resize(2, 3);
   m.faces << 0, 1, 2, 0, 2, 3;
   return m;
@@ -30,7 +33,8 @@ io::Mesh quad(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::V
 io::Mesh box(double half) {
   io::Mesh m;
   m.vertices.resize(8, 3);
-  for (int i = 0; i < 8; ++i) m.vertices.row(i) << (i & 1 ? half : -half), (i & 2 ? half : -half), (i & 4 ? half : -half);
+  for (int i = 0; i < 8; ++i)
+    m.vertices.row(i) << (i & 1 ? half : -half), (i & 2 ? half : -half), (i & 4 ? half : -half);
   m.faces.resize(12, 3);
   m.faces << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
   return m;
@@ -53,18 +57,26 @@ bool in_mask(const RenderResult& r, int u, int v) {
   if (u < r.x0 || v < r.y0 || u >= r.x0 + r.width || v >= r.y0 + r.height) return false;
   return r.mask[static_cast<size_t>((v - r.y0) * r.width + (u - r.x0))] == 255;
 }
-float depth_at(const RenderResult& r, int u, int v) { return r.depth[static_cast<size_t>((v - r.y0) * r.width + (u - r.x0))]; }
+float depth_at(const RenderResult& r, int u, int v) {
+  return r.depth[static_cast<size_t>((v - r.y0) * r.width + (u - r.x0))];
+}
 Eigen::Vector3f normal_at(const RenderResult& r, int u, int v) {
   const size_t o = 3 * static_cast<size_t>((v - r.y0) * r.width + (u - r.x0));
   return Eigen::Vector3f(r.normals[o], r.normals[o + 1], r.normals[o + 2]);
 }
 bool interior(const RenderResult& r, int u, int v, int margin) {
-  for (int dv = -margin; dv <= margin; ++dv) for (int du = -margin; du <= margin; ++du) if (!in_mask(r, u + du, v + dv)) return false;
+  for (int dv = -margin; dv <= margin; ++dv)
+    for (int du = -margin; du <= margin; ++du)
+      if (!in_mask(r, u + du, v + dv)) return false;
   return true;
 }
 template <typename F>
 std::string error_of(F f) {
-  try { f(); } catch (const std::invalid_argument& e) { return e.what(); }
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
   return "<no error>";
 }
 }  // namespace
@@ -74,7 +86,10 @@ TEST(Renderer, FrontoParallelSquareDepthAreaAndNormals) {
   const RenderResult r = Renderer(m).render(pose(Eigen::Matrix3d::Identity(), {0, 0, 0.5}), kK, RenderOptions{});
   // Projected square: u, v in [319.5 - 100, 319.5 + 100] -> exactly 200 x 200 pixel centres.
   EXPECT_EQ(r.pixel_count(), 200 * 200);
-  EXPECT_EQ(r.x0, 220); EXPECT_EQ(r.y0, 140); EXPECT_EQ(r.width, 200); EXPECT_EQ(r.height, 200);
+  EXPECT_EQ(r.x0, 220);
+  EXPECT_EQ(r.y0, 140);
+  EXPECT_EQ(r.width, 200);
+  EXPECT_EQ(r.height, 200);
   for (size_t i = 0; i < r.depth.size(); ++i) {
     EXPECT_NEAR(r.depth[i], 0.5, 1e-6);
     EXPECT_EQ(r.depth_mm[i], 500);
@@ -85,7 +100,9 @@ TEST(Renderer, FrontoParallelSquareDepthAreaAndNormals) {
 
 TEST(Renderer, TiltedPlaneDepthAndNormalMatchRayPlaneIntersection) {
   const io::Mesh m = quad({-0.15, -0.15, 0}, {0.15, -0.15, 0}, {0.15, 0.15, 0}, {-0.15, 0.15, 0});
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY())).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()))
+          .toRotationMatrix();
   const Eigen::Vector3d t(0.03, -0.02, 0.6);
   const RenderResult r = Renderer(m).render(pose(R, t), kK, RenderOptions{});
   Eigen::Vector3d n = R.col(2);
@@ -147,12 +164,14 @@ TEST(Renderer, BoxDepthAndMaskMatchRayCasting) {
       for (int k = 0; k < 3; ++k) {
         double a = (-half - o[k]) / d[k], b = (half - o[k]) / d[k];
         if (a > b) std::swap(a, b);
-        t0 = std::max(t0, a); t1 = std::min(t1, b);
+        t0 = std::max(t0, a);
+        t1 = std::min(t1, b);
       }
       const bool hit = t0 <= t1;
       analytic_pixels += hit;
       if (hit != in_mask(r, u, v)) ++disagree;
-      if (hit && interior(r, u, v, 1)) worst = std::max(worst, std::abs(depth_at(r, u, v) - t0));  // z = t0 since ray z = 1
+      if (hit && interior(r, u, v, 1))
+        worst = std::max(worst, std::abs(depth_at(r, u, v) - t0));  // z = t0 since ray z = 1
     }
   }
   EXPECT_GT(analytic_pixels, 10000);
@@ -183,7 +202,8 @@ TEST(Renderer, NearPlaneClippingKeepsAFloorThatPassesBehindTheCamera) {
   EXPECT_GT(checked, 50000);
   EXPECT_LT(worst, 0.5e-3);
   // Nothing is drawn above the horizon or nearer than znear.
-  for (float z : r.depth) if (z > 0) EXPECT_GE(z, 0.05f * 0.9999f);
+  for (float z : r.depth)
+    if (z > 0) EXPECT_GE(z, 0.05f * 0.9999f);
   EXPECT_GE(r.y0, 240);
 }
 
@@ -194,17 +214,25 @@ TEST(Renderer, GridOfTrianglesWithEdgesThroughPixelCentresHasNoHoles) {
   io::Mesh m;
   const int n = 9;
   m.vertices.resize(n * n, 3);
-  for (int j = 0; j < n; ++j) for (int i = 0; i < n; ++i) m.vertices.row(j * n + i) << 0.125 + 0.0625 * i, 0.125 + 0.0625 * j, 0.0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) m.vertices.row(j * n + i) << 0.125 + 0.0625 * i, 0.125 + 0.0625 * j, 0.0;
   m.faces.resize(2 * (n - 1) * (n - 1), 3);
   int f = 0;
-  for (int j = 0; j + 1 < n; ++j) for (int i = 0; i + 1 < n; ++i) {
-    const int a = j * n + i, b = a + 1, c = a + n + 1, d = a + n;
-    if ((i + j) % 2) { m.faces.row(f++) << a, b, c; m.faces.row(f++) << a, c, d; }
-    else { m.faces.row(f++) << a, b, d; m.faces.row(f++) << b, c, d; }
-  }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const int a = j * n + i, b = a + 1, c = a + n + 1, d = a + n;
+      if ((i + j) % 2) {
+        m.faces.row(f++) << a, b, c;
+        m.faces.row(f++) << a, c, d;
+      } else {
+        m.faces.row(f++) << a, b, d;
+        m.faces.row(f++) << b, c, d;
+      }
+    }
   const Intrinsics K{128.0, 128.0, 0.0, 0.0, 0.0};
   const RenderResult r = Renderer(m).render(pose(Eigen::Matrix3d::Identity(), {0, 0, 1}), K, RenderOptions{});
-  for (int v = 16; v < 80; ++v) for (int u = 16; u < 80; ++u) ASSERT_TRUE(in_mask(r, u, v)) << u << "," << v;
+  for (int v = 16; v < 80; ++v)
+    for (int u = 16; u < 80; ++u) ASSERT_TRUE(in_mask(r, u, v)) << u << "," << v;
   EXPECT_EQ(r.pixel_count(), 64 * 64);
 }
 
@@ -264,7 +292,8 @@ TEST(Renderer, BackFaceCullingDropsFacesPointingAway) {
   io::Mesh m = box(0.05);  // outward winding
   RenderOptions opt;
   opt.cull_back = true;
-  const Eigen::Matrix4d T = pose(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix(), {0, 0, 0.5});
+  const Eigen::Matrix4d T =
+      pose(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix(), {0, 0, 0.5});
   const RenderResult culled = Renderer(m).render(T, kK, opt);
   const RenderResult all = Renderer(m).render(T, kK, RenderOptions{});
   EXPECT_EQ(culled.pixel_count(), all.pixel_count());
@@ -274,14 +303,18 @@ TEST(Renderer, BackFaceCullingDropsFacesPointingAway) {
   const RenderResult inside = Renderer(m).render(T, kK, opt);
   ASSERT_EQ(inside.pixel_count(), all.pixel_count());
   double near_sum = 0, far_sum = 0;
-  for (size_t i = 0; i < all.depth.size(); ++i) { near_sum += all.depth[i]; far_sum += inside.depth[i]; }
+  for (size_t i = 0; i < all.depth.size(); ++i) {
+    near_sum += all.depth[i];
+    far_sum += inside.depth[i];
+  }
   EXPECT_GT((far_sum - near_sum) / static_cast<double>(all.pixel_count()), 0.03);
 }
 
 TEST(Renderer, AutoCullOnlyForClosedOutwardMeshes) {
   RenderOptions autocull;
   autocull.auto_cull = true;
-  const Eigen::Matrix4d T = pose(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -1, 2).normalized()).toRotationMatrix(), {0, 0, 0.4});
+  const Eigen::Matrix4d T =
+      pose(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -1, 2).normalized()).toRotationMatrix(), {0, 0, 0.4});
   const Renderer closed(box(0.05));
   EXPECT_TRUE(closed.closed_outward());
   EXPECT_EQ(closed.render(T, kK, autocull).depth, closed.render(T, kK, RenderOptions{}).depth);
@@ -302,7 +335,9 @@ TEST(Renderer, AutoCullOnlyForClosedOutwardMeshes) {
 TEST(Renderer, RenderManyIsDeterministicAndIndependentOfThreads) {
   const io::Mesh m = box(0.05);
   std::vector<Eigen::Matrix4d> poses;
-  for (int i = 0; i < 12; ++i) poses.push_back(pose(Eigen::AngleAxisd(0.3 * i, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix(), {0.01 * i, 0, 0.4 + 0.02 * i}));
+  for (int i = 0; i < 12; ++i)
+    poses.push_back(pose(Eigen::AngleAxisd(0.3 * i, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix(),
+                         {0.01 * i, 0, 0.4 + 0.02 * i}));
   const Renderer renderer(m);
   const auto one = renderer.render_many(poses, kK, RenderOptions{}, 1);
   const auto two = renderer.render_many(poses, kK, RenderOptions{}, 2);
@@ -331,13 +366,18 @@ TEST(Renderer, BadInputNamesTheArgument) {
   Eigen::Matrix4d bad = Eigen::Matrix4d::Identity();
   bad(0, 0) = 2.0;
   EXPECT_NE(error_of([&] { renderer.render(bad, kK, RenderOptions{}); }).rfind("T_cam_obj:", 0), std::string::npos);
-  EXPECT_NE(error_of([&] { renderer.render(Eigen::Matrix4d::Identity(), Intrinsics{0, 1, 0, 0, 0}, RenderOptions{}); }).rfind("K:", 0), std::string::npos);
+  EXPECT_NE(error_of([&] {
+              renderer.render(Eigen::Matrix4d::Identity(), Intrinsics{0, 1, 0, 0, 0}, RenderOptions{});
+            }).rfind("K:", 0),
+            std::string::npos);
   RenderOptions opt;
   opt.width = 0;
-  EXPECT_NE(error_of([&] { renderer.render(Eigen::Matrix4d::Identity(), kK, opt); }).rfind("size:", 0), std::string::npos);
+  EXPECT_NE(error_of([&] { renderer.render(Eigen::Matrix4d::Identity(), kK, opt); }).rfind("size:", 0),
+            std::string::npos);
   opt = RenderOptions{};
   opt.znear = 0;
-  EXPECT_NE(error_of([&] { renderer.render(Eigen::Matrix4d::Identity(), kK, opt); }).rfind("znear:", 0), std::string::npos);
+  EXPECT_NE(error_of([&] { renderer.render(Eigen::Matrix4d::Identity(), kK, opt); }).rfind("znear:", 0),
+            std::string::npos);
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   K(2, 0) = 1;
   EXPECT_NE(error_of([&] { render::intrinsics_from_matrix(K); }).rfind("K:", 0), std::string::npos);

@@ -17,7 +17,8 @@ TEST(Views, IcosphereCountsAndUnitLength) {
     for (const auto& v : d) EXPECT_NEAR(v.norm(), 1.0, 1e-12);
     // No duplicates: nearest neighbours are well apart.
     double closest = 10;
-    for (size_t i = 0; i < d.size(); ++i) for (size_t j = i + 1; j < d.size(); ++j) closest = std::min(closest, (d[i] - d[j]).norm());
+    for (size_t i = 0; i < d.size(); ++i)
+      for (size_t j = i + 1; j < d.size(); ++j) closest = std::min(closest, (d[i] - d[j]).norm());
     EXPECT_GT(closest, 0.5 / (1 << k));
   }
   EXPECT_THROW(icosphere_directions(-1), std::invalid_argument);
@@ -27,11 +28,14 @@ TEST(Views, IcosahedronElevationBandsPartitionTheSphere) {
   ViewSpec spec;
   spec.method = "icosahedron";
   spec.subdivisions = 2;
-  spec.min_elevation = 0; spec.max_elevation = M_PI / 2;
+  spec.min_elevation = 0;
+  spec.max_elevation = M_PI / 2;
   const size_t upper = sample_views(spec).directions.size();
-  spec.min_elevation = -M_PI / 2; spec.max_elevation = 0;
+  spec.min_elevation = -M_PI / 2;
+  spec.max_elevation = 0;
   const size_t lower = sample_views(spec).directions.size();
-  spec.min_elevation = 0; spec.max_elevation = 0;
+  spec.min_elevation = 0;
+  spec.max_elevation = 0;
   const size_t equator = sample_views(spec).directions.size();
   EXPECT_GT(equator, 0u);
   EXPECT_EQ(upper + lower - equator, 162u);
@@ -101,7 +105,11 @@ TEST(Views, LookAtPutsTheOriginOnTheAxisAndObjectUpUpwards) {
 TEST(Views, InPlaneRotationTurnsAboutTheOpticalAxis) {
   const Eigen::Vector3d p(0.3, -0.2, 0.4);
   const Eigen::Matrix4d T0 = look_at_origin(p, 0.0), T1 = look_at_origin(p, 0.5);
-  const Eigen::Matrix4d Rz = [] { Eigen::Matrix4d M = Eigen::Matrix4d::Identity(); M.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix(); return M; }();
+  const Eigen::Matrix4d Rz = [] {
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+    M.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return M;
+  }();
   EXPECT_LT((T1 - Rz * T0).norm(), 1e-12);
   // An object point on the image's +x axis moves towards +y (down: clockwise) for +angle.
   const Eigen::Vector3d right_obj = T0.topLeftCorner<3, 3>().transpose() * Eigen::Vector3d(0.05, 0, 0) + p;
@@ -123,7 +131,8 @@ TEST(Views, SampleViewsOrderCountsAndErrors) {
   spec.radii = {-1};
   EXPECT_THROW(sample_views(spec), std::invalid_argument);
   spec.radii = {0.5};
-  spec.min_elevation = 1.0; spec.max_elevation = 0.5;
+  spec.min_elevation = 1.0;
+  spec.max_elevation = 0.5;
   EXPECT_THROW(sample_views(spec), std::invalid_argument);
   spec.min_elevation = 0;
   spec.method = "grid";

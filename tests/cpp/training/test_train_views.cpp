@@ -83,8 +83,8 @@ TEST(TrainViews, SameSetsAsAddTemplateForAnyThreadCount) {
 
 TEST(TrainViews, SkippedViewsKeepTheOrderOfTheOthers) {
   auto poses = views(3, 0.6);
-  poses[1](0, 3) += 5.0;                       // outside the image
-  poses.push_back(views(1, 40.0).front());     // a few pixels: too few features
+  poses[1](0, 3) += 5.0;                    // outside the image
+  poses.push_back(views(1, 40.0).front());  // a few pixels: too few features
   linemod::Detector det;
   training::TrainOptions o;
   o.threads = 2;
