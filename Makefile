@@ -8,7 +8,7 @@ export CMAKE_POLICY_VERSION_MINIMUM := 3.5
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 CMAKE_TEST_FLAGS := -DPOSEMOTION_BUILD_TESTS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
 
-.PHONY: setup demo test test-cpp test-python sanitize wheel clean
+.PHONY: setup demo test test-cpp test-python sanitize wheel clean format format-check
 
 setup:
 	./scripts/setup.sh
@@ -31,6 +31,16 @@ sanitize:
 	cmake --build build/asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir build/asan --output-on-failure -j $(JOBS)
+
+# The C++ sources under clang-format (.clang-format at the root; clang-format 14).
+FORMAT_FILES = git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'python/bindings/*.cpp' 'python/bindings/*.hpp' \
+  'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'tests/benchmarks/*.cpp'
+
+format:
+	$(FORMAT_FILES) | xargs clang-format -i
+
+format-check:
+	$(FORMAT_FILES) | xargs clang-format --dry-run --Werror
 
 wheel:
 	mkdir -p dist && time .venv/bin/python -m pip wheel . -w dist --no-deps
