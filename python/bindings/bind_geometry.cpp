@@ -17,33 +17,6 @@ namespace py = pybind11;
 
 namespace posemotion::bindings {
 namespace {
-// Fixed-size float64 input with a ValueError (not pybind11's TypeError) on a wrong shape.
-template <int Rows, int Cols>
-Eigen::Matrix<double, Rows, Cols> fixed_array(const py::handle& obj, const char* name) {
-  py::array_t<double, py::array::c_style | py::array::forcecast> a;
-  try {
-    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
-  } catch (const py::error_already_set&) {
-  }
-  if (!a) throw std::invalid_argument(std::string(name) + ": expected a numeric array");
-  const bool vec = Cols == 1;
-  bool ok = vec ? (a.ndim() == 1 && a.shape(0) == Rows) : (a.ndim() == 2 && a.shape(0) == Rows && a.shape(1) == Cols);
-  if (!ok) {
-    std::ostringstream msg;
-    msg << name << ": expected shape (" << Rows;
-    if (!vec) msg << ", " << Cols;
-    msg << (vec ? ",)" : ")") << ", got (";
-    for (py::ssize_t i = 0; i < a.ndim(); ++i) msg << (i ? ", " : "") << a.shape(i);
-    msg << (a.ndim() == 1 ? ",)" : ")");
-    throw std::invalid_argument(msg.str());
-  }
-  Eigen::Matrix<double, Rows, Cols> M;
-  const double* p = a.data();
-  for (int r = 0; r < Rows; ++r)
-    for (int c = 0; c < Cols; ++c) M(r, c) = p[r * Cols + c];
-  return M;
-}
-
 // The rotation block of a 3x3 rotation or a 4x4 rigid pose, validated (validate_rigid).
 Eigen::Matrix3d rotation_of(const py::object& obj, const std::string& name) {
   const py::array a = as_numeric_array(obj, name);
@@ -96,7 +69,7 @@ void bind_geometry(py::module_& m) {
   m.def(
       "rodrigues",
       [](const py::object& axis, double angle) {
-        const Eigen::Vector3d n = fixed_array<3, 1>(axis, "axis");
+        const Eigen::Vector3d n = vector_of<3>(axis, "axis");
         const double len = n.norm();
         if (!(std::abs(len - 1.0) < 1e-9)) throw std::invalid_argument("axis: expected a unit vector");
         return rodrigues(n / len, angle);
@@ -106,7 +79,7 @@ void bind_geometry(py::module_& m) {
       "so3_log",
       [](const py::object& R) {
         Eigen::Matrix4d H = Eigen::Matrix4d::Identity();
-        H.topLeftCorner<3, 3>() = fixed_array<3, 3>(R, "R");
+        H.topLeftCorner<3, 3>() = matrix_of<3, 3>(R, "R");
         return so3_log(validate_rigid(H, "R").topLeftCorner<3, 3>());
       },
       py::arg("R"), "Rotation vector theta * axis of R (theta in [0, pi]; see axis_angle).");
@@ -114,7 +87,7 @@ void bind_geometry(py::module_& m) {
       "axis_angle",
       [](const py::object& R) {
         Eigen::Matrix4d H = Eigen::Matrix4d::Identity();
-        H.topLeftCorner<3, 3>() = fixed_array<3, 3>(R, "R");
+        H.topLeftCorner<3, 3>() = matrix_of<3, 3>(R, "R");
         const AxisAngle aa = so3_axis_angle(validate_rigid(H, "R").topLeftCorner<3, 3>());
         return py::make_tuple(aa.axis, aa.angle);
       },
@@ -122,10 +95,10 @@ void bind_geometry(py::module_& m) {
       "(unit axis, angle in [0, pi]) of a rotation. Exactly at pi the axis sign is chosen so "
       "that its largest component (by the diagonal of R) is positive; at 0 the axis is x.");
   m.def(
-      "se3_exp", [](const py::object& xi) { return se3_exp(fixed_array<6, 1>(xi, "xi")); }, py::arg("xi"),
+      "se3_exp", [](const py::object& xi) { return se3_exp(vector_of<6>(xi, "xi")); }, py::arg("xi"),
       "exp of a twist xi = [w; v] (angular first) -> 4x4 rigid transform.");
   m.def(
-      "se3_log", [](const py::object& H) { return se3_log(validate_rigid(fixed_array<4, 4>(H, "H"), "H")); },
+      "se3_log", [](const py::object& H) { return se3_log(validate_rigid(matrix_of<4, 4>(H, "H"), "H")); },
       py::arg("H"),
       "log of a rigid transform -> twist [w; v], |w| in [0, pi]. H is validated (a nearly "
       "orthonormal rotation is projected onto SO(3)).");

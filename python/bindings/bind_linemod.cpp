@@ -16,12 +16,8 @@ namespace py = pybind11;
 using namespace posemotion::linemod;
 
 namespace {
-
-std::string describe(const py::array& a) {
-  std::string shape = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
-  return "dtype " + py::str(a.dtype()).cast<std::string>() + ", shape " + shape + ")";
-}
+using posemotion::bindings::describe;
+using posemotion::bindings::matrix_of;
 
 py::array as_array(const py::object& o, const std::string& name) {
   if (!py::isinstance<py::array>(o)) throw std::invalid_argument(name + ": expected a numpy array");
@@ -60,16 +56,7 @@ cv::Mat mask_mat(const py::object& o) {
 template <int N>
 std::optional<Eigen::Matrix<double, N, N>> matrix(const py::object& o, const std::string& name) {
   if (o.is_none()) return std::nullopt;
-  py::array a = py::array::ensure(o);
-  if (!a) throw std::invalid_argument(name + ": expected a " + std::to_string(N) + "x" + std::to_string(N) + " array");
-  auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
-  if (!d || d.ndim() != 2 || d.shape(0) != N || d.shape(1) != N)
-    throw std::invalid_argument(name + ": expected a " + std::to_string(N) + "x" + std::to_string(N) +
-                                " float array, got " + describe(a));
-  Eigen::Matrix<double, N, N> m;
-  for (int r = 0; r < N; ++r)
-    for (int c = 0; c < N; ++c) m(r, c) = d.at(r, c);
-  return m;
+  return matrix_of<N, N>(o, name);
 }
 
 Frame frame_of(const py::object& color, const py::object& depth, const py::object& K) {

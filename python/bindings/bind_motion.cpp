@@ -32,23 +32,8 @@ Array as_array(const py::handle& obj, const std::string& name) {
   return a;
 }
 
-std::string shape_of(const Array& a) {
-  std::ostringstream s;
-  s << "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s << (i ? ", " : "") << a.shape(i);
-  s << (a.ndim() == 1 ? ",)" : ")");
-  return s.str();
-}
-
 Eigen::Matrix4d pose_arg(const py::handle& obj, const std::string& name) {
-  const Array a = as_array(obj, name);
-  if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4) {
-    throw std::invalid_argument(name + ": expected a 4x4 homogeneous matrix, got shape " + shape_of(a));
-  }
-  Eigen::Matrix4d H;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) H(r, c) = a.data()[4 * r + c];
-  return H;
+  return matrix_of<4, 4>(py::reinterpret_borrow<py::object>(obj), name);
 }
 
 // A limit: a float (bound on the norm) or a length-3 sequence (bound per world axis).
@@ -60,8 +45,8 @@ mo::Limit limit_arg(const py::handle& obj, const char* name) {
   } else if (a.ndim() == 1 && a.shape(0) == 3) {
     l = mo::Limit::axes({a.data()[0], a.data()[1], a.data()[2]});
   } else {
-    throw std::invalid_argument(
-        std::string(name) + ": expected a float (norm bound) or 3 values (per-axis bounds), got shape " + shape_of(a));
+    throw std::invalid_argument(std::string(name) +
+                                ": expected a float (norm bound) or 3 values (per-axis bounds), got " + describe(a));
   }
   return l;
 }
@@ -78,8 +63,7 @@ py::object limit_value(const mo::Limit& l) {
 template <class Fill>
 py::object sample(const py::handle& t_obj, std::vector<py::ssize_t> out_shape, Fill fill) {
   const Array t = as_array(t_obj, "t");
-  if (t.ndim() > 1)
-    throw std::invalid_argument("t: expected a float or a 1-D array of times, got shape " + shape_of(t));
+  if (t.ndim() > 1) throw std::invalid_argument("t: expected a float or a 1-D array of times, got " + describe(t));
   py::ssize_t item = 1;
   for (auto s : out_shape) item *= s;
   const bool scalar = t.ndim() == 0;
@@ -143,7 +127,7 @@ void bind_sampling(Cls& cls) {
             // All four in one pass over the times: (pose, twist, acceleration, jerk).
             const Array t = as_array(t_obj, "t");
             if (t.ndim() > 1)
-              throw std::invalid_argument("t: expected a float or a 1-D array of times, got shape " + shape_of(t));
+              throw std::invalid_argument("t: expected a float or a 1-D array of times, got " + describe(t));
             const bool scalar = t.ndim() == 0;
             const py::ssize_t n = scalar ? 1 : t.shape(0);
             auto shape = [&](std::vector<py::ssize_t> item) {
@@ -341,7 +325,7 @@ void bind_motion(py::module_& m) {
             }
             const Array r = as_array(rest, "rest");
             if (r.ndim() > 1)
-              throw std::invalid_argument("rest: expected a float or a 1-D sequence, got shape " + shape_of(r));
+              throw std::invalid_argument("rest: expected a float or a 1-D sequence, got " + describe(r));
             std::vector<double> R(r.data(), r.data() + r.size());
             return mo::MotionSequence(H, L, R, start_time);
           }),

@@ -66,6 +66,16 @@ Eigen::Matrix<double, Eigen::Dynamic, C, Eigen::RowMajor> rows_of(const pybind11
   return M;
 }
 
+// An (N,) numeric array as a fixed-size float64 vector.
+template <int N>
+Eigen::Matrix<double, N, 1> vector_of(const pybind11::object& obj, const std::string& name) {
+  pybind11::array a = as_numeric_array(obj, name);
+  if (a.ndim() != 1 || a.shape(0) != N)
+    throw std::invalid_argument(name + ": expected an (" + std::to_string(N) + ",) array, got " + describe(a));
+  const auto d = DoubleArray::ensure(a);
+  return Eigen::Map<const Eigen::Matrix<double, N, 1>>(d.data());
+}
+
 // An R x C numeric array as a fixed-size float64 matrix.
 template <int R, int C>
 Eigen::Matrix<double, R, C> matrix_of(const pybind11::object& obj, const std::string& name) {
