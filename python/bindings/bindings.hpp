@@ -71,7 +71,7 @@ template <int N>
 Eigen::Matrix<double, N, 1> vector_of(const pybind11::object& obj, const std::string& name) {
   pybind11::array a = as_numeric_array(obj, name);
   if (a.ndim() != 1 || a.shape(0) != N)
-    throw std::invalid_argument(name + ": expected an (" + std::to_string(N) + ",) array, got " + describe(a));
+    throw std::invalid_argument(name + ": expected shape (" + std::to_string(N) + ",), got " + describe(a));
   const auto d = DoubleArray::ensure(a);
   return Eigen::Map<const Eigen::Matrix<double, N, 1>>(d.data());
 }
