@@ -1,12 +1,20 @@
 """posemotion: find a known object in an RGB-D image and move a robot arm to it safely.
 
-The performance-critical parts (LINEMOD matching, rendering, ICP, the motion
-set-point evaluator) live in the C++ extension ``posemotion._core``; this package
-composes them. Units: metres, radians and seconds unless a name says otherwise
-(``depth_mm``, ``*_deg``). Frames are named explicitly: ``T_cam_obj`` is the pose of
-the object in the camera frame.
+The performance-critical parts (LINEMOD matching, rendering, ICP, the motion set-point
+evaluator) live in the C++ extension ``posemotion._core``; the sub-packages mirror its
+components and compose them. Imports run one way, from the applications down to the core::
+
+    app -> experiments, evaluation -> pose, training -> linemod, render, icp, motion
+        -> geometry, io -> _core, _util
+
+This module only gathers the public names. Units: metres, radians and seconds unless a
+name says otherwise (``depth_mm``, ``*_deg``). Frames are named explicitly: ``T_cam_obj``
+is the pose of the object in the camera frame.
 """
+
 from __future__ import annotations
+
+import sys as _sys
 
 import numpy as _np
 
@@ -18,45 +26,116 @@ if int(_np.__version__.split(".")[0]) >= 2 and _core.PYBIND11_VERSION < 212:
         f"{_core.PYBIND11_VERSION % 100}, which cannot read NumPy {_np.__version__} arrays; "
         "install numpy<2 (pip install 'numpy<2')"
     )
-from ._core import rigid_inverse, skew, validate_pose, vee
-from .motion import (
-    Motion,
-    MotionLimits,
-    MotionSequence,
-    ScrewParameters,
-    SoftMotionProfile,
+
+from . import app, evaluation, experiments, geometry, io, linemod, motion, pose, training
+from .app import bearing as pipelines
+from .app import demo, plots
+from .evaluation import datasets, metrics
+from .geometry import (
     axis_angle,
-    plan_motion,
+    project_to_so3,
+    rigid_inverse,
     rodrigues,
     se3_exp,
     se3_log,
+    skew,
     so3_log,
+    validate_pose,
+    vee,
 )
-from . import datasets, imageio, metrics, tasks  # noqa: E402  (after the NumPy check)
-from .icp import (IcpResult, PointCloudData, depth_to_points, estimate_normals, icp, icp_multiscale,
-                  icp_projective, read_point_cloud, voxel_downsample)
-from .icp import estimate_covariances
-from . import accuracy, views  # noqa: E402  (render: accuracy model, view sampling)
-from .mesh import Mesh  # noqa: E402
-from .render import RenderResult, render, render_many  # noqa: E402
-from .views import sample_views, views_for_accuracy  # noqa: E402
-from . import linemod  # noqa: E402  (LINEMOD detector: posemotion.linemod.Detector)
-from .training import TrainResult, train_object  # noqa: E402  (model-based training)
-from .estimator import PoseEstimator, PoseHypothesis  # noqa: E402  (pose from matches)
-from . import pipelines  # noqa: E402  (bearing recipe, evaluate's estimator)
+from .icp import (
+    IcpResult,
+    depth_to_points,
+    estimate_covariances,
+    estimate_normals,
+    icp,
+    icp_multiscale,
+    icp_projective,
+    voxel_downsample,
+)
+from .io import Mesh, PointCloudData, read_point_cloud
+from .io import image as imageio
+from .motion import Motion, MotionLimits, MotionSequence, ScrewParameters, SoftMotionProfile, plan_motion, setpoints, tasks
+from .pose import EstimatorSettings, PoseEstimator, PoseHypothesis, support_plane
+from .render import RenderResult, render, render_many, sample_views, views_for_accuracy
+from .render import solid_angle as accuracy
+from .render import views
+from .training import TrainResult, train_object
 
 __version__: str = _core.__version__
 
-__all__ = ["__version__", "rigid_inverse", "skew", "validate_pose", "vee"]
-__all__ += ["Motion", "MotionLimits", "MotionSequence", "ScrewParameters", "SoftMotionProfile",
-            "axis_angle", "plan_motion", "rodrigues", "se3_exp", "se3_log", "so3_log"]
-__all__ += ["datasets", "imageio", "metrics", "tasks"]
-__all__ += ["IcpResult", "PointCloudData", "depth_to_points", "estimate_normals", "icp",
-            "icp_multiscale", "icp_projective", "read_point_cloud", "voxel_downsample"]
-__all__ += ["estimate_covariances"]
-__all__ += ["Mesh", "RenderResult", "accuracy", "render", "render_many", "sample_views", "views",
-            "views_for_accuracy"]
-__all__ += ["linemod"]
-from . import experiments  # noqa: E402  (similarity curves and the accuracy measurement, report 3.5)
-__all__ += ["experiments"]
-__all__ += ["PoseEstimator", "PoseHypothesis", "TrainResult", "pipelines", "train_object"]
+# Import paths of the former flat layout, kept so that users' scripts keep working.
+for _old, _new in {
+    "accuracy": accuracy,
+    "datasets": datasets,
+    "demo": demo,
+    "estimator": pose.estimator,
+    "imageio": imageio,
+    "metrics": metrics,
+    "pipelines": pipelines,
+    "plots": plots,
+    "pose_accuracy": experiments.orientation,
+    "report_example": tasks.bottle,
+    "setpoints": setpoints,
+    "support_plane": support_plane,
+    "tasks": tasks,
+    "views": views,
+}.items():
+    _sys.modules.setdefault(f"{__name__}.{_old}", _new)
+del _old, _new
+
+__all__ = [
+    "EstimatorSettings",
+    "IcpResult",
+    "Mesh",
+    "Motion",
+    "MotionLimits",
+    "MotionSequence",
+    "PointCloudData",
+    "PoseEstimator",
+    "PoseHypothesis",
+    "RenderResult",
+    "ScrewParameters",
+    "SoftMotionProfile",
+    "TrainResult",
+    "__version__",
+    "accuracy",
+    "app",
+    "axis_angle",
+    "datasets",
+    "depth_to_points",
+    "estimate_covariances",
+    "estimate_normals",
+    "evaluation",
+    "experiments",
+    "geometry",
+    "icp",
+    "icp_multiscale",
+    "icp_projective",
+    "imageio",
+    "io",
+    "linemod",
+    "metrics",
+    "motion",
+    "pipelines",
+    "plan_motion",
+    "pose",
+    "project_to_so3",
+    "read_point_cloud",
+    "render",
+    "render_many",
+    "rigid_inverse",
+    "rodrigues",
+    "sample_views",
+    "se3_exp",
+    "se3_log",
+    "setpoints",
+    "skew",
+    "so3_log",
+    "tasks",
+    "training",
+    "validate_pose",
+    "vee",
+    "views",
+    "views_for_accuracy",
+]

@@ -1,4 +1,4 @@
 """``python -m posemotion`` runs the command-line interface."""
-from .cli import main
+from .app.cli import main
 
 raise SystemExit(main())

@@ -1,0 +1,69 @@
+"""The estimator ``posemotion evaluate`` runs: templates trained (and cached) for a data set."""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Optional
+
+from ..evaluation.datasets import BearingFrame
+from ..io.mesh import Mesh
+from ..linemod import Detector
+from ..pose import PoseEstimator
+from ..render import sample_views
+from ..training import train_object
+from . import bearing
+from .detector_cache import cached_detector
+
+__all__ = ["dataset_estimator"]
+
+
+def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
+                      cache_dir: Optional[os.PathLike] = None, progress: Optional[bool] = None,
+                      edge_refine: int = 0):
+    """``estimate(color, depth, K)`` returning ``{"obj_id", "T_cam_obj", "score"}`` dicts.
+
+    The bundled bearing frame uses the bearing recipe. A BOP scene gets ``templates``
+    template sets per object: Fibonacci views over the sphere, split evenly over the
+    distances ``radius`` (metres, one or several: LINEMOD matches at one scale) with
+    in-plane 0 (the roll estimate covers small rolls), trained with the scene's camera and
+    cached. ``edge_refine``: the estimator's dense edge search on the best k hypotheses."""
+    if isinstance(dataset, BearingFrame):
+        est = bearing.bearing_estimator(cache_dir=cache_dir)
+
+        def run_bearing(color, depth, K):
+            return [{"obj_id": dataset.obj_id, "T_cam_obj": h.T_cam_obj, "score": h.score}
+                    for h in est.estimate(color, depth, K, refine=depth is not None)]
+        return run_bearing
+    if isinstance(templates, bool) or int(templates) != templates or templates < 1:
+        raise ValueError(f"templates: expected a positive number of template sets per object, got {templates!r}")
+    if isinstance(edge_refine, bool) or int(edge_refine) != edge_refine or edge_refine < 0:
+        raise ValueError(f"edge_refine: expected a number of hypotheses >= 0, got {edge_refine!r}")
+    first = next(iter(dataset), None)
+    if first is None:
+        raise ValueError("dataset: no frame")
+    K = first.K
+    H, W = first.color.shape[:2]
+    ids = list(objects) if objects else list(dataset.objects)
+    radii = [float(r) for r in (radius if isinstance(radius, (list, tuple)) else [radius])]
+    if not radii or not all(r > 0 and math.isfinite(r) for r in radii):
+        raise ValueError(f"radius: expected positive distances in metres, got {radius!r}")
+    settings = {"version": 1, "templates": int(templates), "radius": radii, "size": [W, H],
+                "elevation": [-90.0, 90.0], "objects": [int(o) for o in ids]}
+    meshes = {f"obj_{int(o):06d}": Mesh.load(dataset.model_path(o), scale=0.001) for o in ids}
+
+    def train() -> Detector:
+        views = sample_views(n=max(1, int(templates) // len(radii)), radius=radii, elevation=(-90.0, 90.0))
+        det = Detector(modalities=("color_gradient",), num_threads=2)
+        for name, mesh in meshes.items():
+            train_object(det, mesh, name, K, (W, H), views, progress=progress)
+        return det
+
+    det = cached_detector("bop", settings, K, [dataset.model_path(o) for o in ids], train, cache_dir)
+    det.num_threads = 2
+    est = PoseEstimator(det, meshes, threshold=80.0, max_matches=100, edge_refine=int(edge_refine))
+
+    def run(color, depth, K):
+        return [{"obj_id": int(h.class_id[4:]), "T_cam_obj": h.T_cam_obj, "score": h.score}
+                for h in est.estimate(color, depth, K, refine=depth is not None)]
+    return run

@@ -1,0 +1,285 @@
+"""``posemotion demo``: see the bearing housing, estimate its pose, plan a grasp, write set-points.
+
+The steps on the bundled frame (`posemotion.datasets.BearingFrame`):
+
+1. perception, one call: ``bearing.estimate_bearing_pose`` trains LINEMOD templates from
+   the CAD model (cached after the first run), detects the part, takes the pose of the
+   matched template and refines it with ICP against the depth image;
+2. the pose is scored against the ground truth (`posemotion.evaluation.pose_errors`);
+3. a pick-and-place task is planned in the robot base frame (`plan_demo_task`);
+4. the set-points are sampled at 1 kHz and written with the pose and the figures.
+
+Why these three acceptance measures: the frame's ground truth comes from an ArUco board.
+It reprojects onto the part well, but its depth is about 37 mm off the sensor's (the
+model's visible surface lies 37 mm in front of the measured depth), so the translation
+error against it says little. The demo therefore checks the rotation (symmetry-aware, see
+below), the mean reprojection distance of the model's points against the ground truth's,
+and the median residual of the refined pose's rendered surface against the measured
+depth. The housing is a body of revolution about its model y axis: a rotation about that
+axis changes nothing that a camera (or a gripper) can see, so the acceptance uses the angle
+between the estimated and the true model y axes, and the reprojection distance after the
+spin about that axis that best matches the ground truth (a spin maps the model onto
+itself but moves each of its points); the full rotation error and the plain
+point-to-same-point reprojection distance are printed too.
+"""
+from __future__ import annotations
+
+import json
+import time
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Iterator, Optional, Union
+
+import numpy as np
+
+from .. import _core
+from ..evaluation.datasets import BearingFrame
+from ..evaluation.pose_errors import (
+    MAX_DEPTH_RESIDUAL_MM,
+    MAX_REPROJECTION_PX,
+    MAX_ROTATION_DEG,
+    PoseErrors,
+    depth_residual_mm,
+    pose_errors,
+)
+from ..geometry import rigid_inverse, rotation_angle, se3_exp, validate_pose
+from ..io.mesh import Mesh
+from ..motion import MotionLimits, setpoints
+from ..motion.tasks import TaskSequence, Workspace, plan_pick_and_place
+from . import bearing
+
+#: The housing's axis of revolution in its model frame.
+BEARING_AXIS = np.asarray(bearing.BEARING_REST_AXIS)
+
+
+# ----------------------------------------------------------------------------- the robot cell
+
+def _upright_base_from_camera(T_cam_obj: np.ndarray, position_base: np.ndarray) -> np.ndarray:
+    """T_base_obj with the model's y axis vertical (base +z) and the camera behind (base -x)."""
+    R, t = T_cam_obj[:3, :3], T_cam_obj[:3, 3]
+    cam_in_obj = -R.T @ t
+    up = BEARING_AXIS
+    h = cam_in_obj - (cam_in_obj @ up) * up
+    x_b = -h / np.linalg.norm(h)  # base x (forward) points away from the camera
+    z_b = up
+    y_b = np.cross(z_b, x_b)
+    T = np.eye(4)
+    T[:3, :3] = np.vstack([x_b, y_b, z_b])  # rows: base axes in object coordinates
+    T[:3, 3] = position_base
+    return T
+
+
+#: Where the demo's virtual robot sees the part: standing upright on a table, 35 cm in
+#: front of and 48 cm below the shoulder (0.59 m away, inside the report's 65 cm reach).
+DEMO_OBJECT_POSITION = np.array([0.35, 0.0, -0.48])
+
+
+def demo_camera_mounting(frame: Optional[BearingFrame] = None) -> np.ndarray:
+    """T_base_cam of the demo's hand-to-eye camera (report section 3.2.3).
+
+    The bundled frame was taken without a robot, so a plausible cell is placed around it:
+    the part stands upright at `DEMO_OBJECT_POSITION` in the base (shoulder) frame (x
+    forward, z up), and the camera is wherever the frame's ground-truth pose puts it
+    relative to the part -- 61 cm away, looking down 40 degrees: about 12 cm behind and
+    8 cm below the shoulder, as a Kinect on the robot's neck would be. This is what a
+    hand-eye calibration would measure for that cell.
+    """
+    f = frame if frame is not None else BearingFrame()
+    T_base_obj = _upright_base_from_camera(f.T_cam_obj, DEMO_OBJECT_POSITION)
+    return validate_pose(T_base_obj @ rigid_inverse(f.T_cam_obj), "T_base_cam")
+
+
+#: The tool's start pose: in front of the shoulder, tool z (the approach axis) pointing down.
+DEMO_START_POSE = np.array([[1.0, 0.0, 0.0, 0.25], [0.0, -1.0, 0.0, -0.15], [0.0, 0.0, -1.0, -0.30],
+                            [0.0, 0.0, 0.0, 1.0]])
+
+#: Free motions (away from the part) and slow ones (near it and carrying it).
+DEMO_LIMITS = MotionLimits(linear_velocity=0.2, linear_acceleration=0.5, linear_jerk=2.0,
+                            angular_velocity=1.0, angular_acceleration=2.0, angular_jerk=10.0)
+DEMO_SLOW_LIMITS = MotionLimits(linear_velocity=0.05, linear_acceleration=0.2, linear_jerk=1.0,
+                                 angular_velocity=0.5, angular_acceleration=1.0, angular_jerk=5.0)
+
+
+def bearing_grasp(mesh: Mesh, T_base_obj: np.ndarray, H_base_tool_start: np.ndarray, steps: int = 72) -> np.ndarray:
+    """T_obj_tool of a top-down grasp: tool z along the model's -y (into the part), the tool
+    centre at the centre of the model's bounding box.
+
+    The part is a body of revolution about its y axis, so any rotation of the tool about
+    that axis grasps it equally well; the one closest to the start orientation is taken
+    (the least wrist rotation), searched over ``steps`` angles.
+    """
+    lo, hi = mesh.bounds
+    T = np.eye(4)
+    T[:3, :3] = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # columns x, y, z of the tool
+    T[:3, 3] = 0.5 * (lo + hi)
+    R_start = np.asarray(H_base_tool_start, float)[:3, :3]
+    best, best_angle = T, np.inf
+    for phi in np.linspace(0.0, 2 * np.pi, int(steps), endpoint=False):
+        spin = se3_exp(np.array([0.0, phi, 0.0, 0.0, 0.0, 0.0]))  # about the model's y axis
+        cand = spin @ T
+        angle = rotation_angle(T_base_obj[:3, :3] @ cand[:3, :3], R_start)
+        if angle < best_angle:
+            best, best_angle = cand, angle
+    return best
+
+
+def plan_demo_task(T_cam_obj: np.ndarray, mesh: Mesh, T_base_cam: np.ndarray, *, rest: float = 1.0,
+                   workspace: Optional[Workspace] = Workspace(radius=0.65)) -> TaskSequence:
+    """Pick the part, lift it 5 cm, move it 10 cm to the left, set it down and retreat."""
+    T_base_obj = T_base_cam @ T_cam_obj
+    T_obj_tool = bearing_grasp(mesh, T_base_obj, DEMO_START_POSE)
+    return plan_pick_and_place(T_base_cam, T_cam_obj, T_obj_tool, DEMO_START_POSE,
+                               place_offset_base=(0.0, 0.10, 0.0), clearance=0.10, lift_height=0.05,
+                               limits=DEMO_LIMITS, slow_limits=DEMO_SLOW_LIMITS, workspace=workspace, rest=rest)
+
+
+# ----------------------------------------------------------------------------- the demo
+
+@dataclass
+class DemoResult:
+    output_dir: Path
+    T_cam_obj: np.ndarray
+    errors: PoseErrors
+    files: dict
+    duration_s: float
+
+
+class _Progress:
+    def __init__(self, quiet: bool, total: int):
+        self.quiet, self.total, self.k = quiet, total, 0
+
+    @contextmanager
+    def step(self, what: str) -> Iterator[None]:
+        self.k += 1
+        t0 = time.perf_counter()
+        if not self.quiet:
+            print(f"[{self.k}/{self.total}] {what} ...", flush=True)
+        yield
+        if not self.quiet:
+            print(f"      done in {time.perf_counter() - t0:.2f} s", flush=True)
+
+    def say(self, text: str) -> None:
+        if not self.quiet:
+            print(text, flush=True)
+
+
+def _json_value(v):
+    """Numbers and flags for JSON (NaN, which JSON lacks, becomes null)."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v) if np.isfinite(v) else None
+    return v if isinstance(v, str) else str(v)
+
+
+def _fmt(T: np.ndarray) -> str:
+    return "\n".join("      " + " ".join(f"{v:+.4f}" for v in row) for row in T)
+
+
+def run_demo(output_dir: Union[str, Path] = "posemotion-demo", *, T_cam_obj: Optional[np.ndarray] = None,
+             cache_dir: Optional[Union[str, Path]] = None, rate: float = 1000.0, figures: bool = True,
+             quiet: bool = False) -> DemoResult:
+    """Run the demo; write ``setpoints.csv``, ``pose.json``, ``detection.png`` and
+    ``setpoint_profiles.png`` into ``output_dir``.
+
+    ``T_cam_obj``: skip perception and use this pose (tests, or a pose from elsewhere);
+    ``cache_dir``: where the trained templates are kept (default: the pipeline's).
+    """
+    t_start = time.perf_counter()
+    out = Path(output_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    prog = _Progress(quiet, 6 if T_cam_obj is None else 4)
+    prog.say(f"posemotion {_core.__version__} demo -> {out}/")
+    frame = BearingFrame()
+    mesh = Mesh.load(frame.model_path, scale=0.001)
+    hypothesis = None
+    if T_cam_obj is None:
+        with prog.step("LINEMOD templates from the CAD model (rendered once, then read from the cache)"):
+            detector, _ = bearing.train_bearing_detector(cache_dir=cache_dir)
+        with prog.step("detection, pose of the matched template, ICP refinement against the depth"):
+            hypothesis = bearing.estimate_bearing_pose(frame=frame, detector=detector)
+        T_est = np.asarray(hypothesis.T_cam_obj, float)
+        source = "estimated (LINEMOD + ICP + support plane)"
+    else:
+        T_est = validate_pose(np.asarray(T_cam_obj, float), "T_cam_obj")
+        source = "given"
+    with prog.step("pose errors against the ground truth and the measured depth"):
+        err = pose_errors(T_est, frame.T_cam_obj, mesh, frame.K, frame.depth)
+    prog.say(f"      T_cam_obj ({source}):\n{_fmt(T_est)}")
+    verdict = lambda ok: "ok" if ok else "FAIL"  # noqa: E731
+    prog.say(f"      rotation error, symmetry-aware (model y axes) {err.axis_rotation_deg:6.2f} deg  "
+             f"(<= {MAX_ROTATION_DEG:g}: {verdict(err.axis_rotation_deg <= MAX_ROTATION_DEG)})")
+    prog.say(f"      rotation error, full                          {err.rotation_deg:6.2f} deg  "
+             "(a spin about the part's axis of revolution is invisible)")
+    prog.say(f"      mean reprojection distance vs ground truth     {err.reprojection_px:6.2f} px   "
+             f"(<= {MAX_REPROJECTION_PX:g}: {verdict(err.reprojection_px <= MAX_REPROJECTION_PX)}; "
+             f"best spin about the axis)")
+    prog.say(f"      mean reprojection distance, same points        {err.reprojection_plain_px:6.2f} px")
+    prog.say(f"      median depth residual vs the sensor            {err.depth_residual_mm:6.2f} mm   "
+             f"(<= {MAX_DEPTH_RESIDUAL_MM:g}: {verdict(err.depth_residual_mm <= MAX_DEPTH_RESIDUAL_MM)}; "
+             f"ground truth: {err.depth_residual_gt_mm:.1f} mm, its ArUco depth is off)")
+    prog.say(f"      translation error vs ground truth              {err.translation_mm:6.1f} mm")
+
+    with prog.step("grasp task in the robot base frame (approach, grasp, lift, move, set down, retreat)"):
+        T_base_cam = demo_camera_mounting(frame)
+        task = plan_demo_task(T_est, mesh, T_base_cam)
+        seq = task.build()
+        events = task.events(seq)
+        times = task.step_times(seq)
+    for s, m in zip(task.steps, seq.motions):
+        t0, t1 = times[s.name]
+        prog.say(f"      {s.name:16s} {m.kind:8s} {t0:6.2f} -> {t1:6.2f} s")
+    for e in events:
+        prog.say(f"      {e.name:16s} event    at {e.time:6.2f} s (after {e.after_step})")
+
+    with prog.step(f"set-points at {rate:g} Hz, pose.json" + (", figures" if figures else "")):
+        pts = setpoints.sample(seq, rate)
+        files = {"setpoints": setpoints.write_csv(out / "setpoints.csv", pts)}
+        T_base_obj = T_base_cam @ T_est
+        info = {
+            "posemotion": _core.__version__,
+            "frame": "bearing_rgbd (bundled; see python/posemotion/data/bearing_rgbd/LICENSE.md)",
+            "pose_source": source,
+            "T_cam_obj": T_est.tolist(),
+            "T_cam_obj_ground_truth": frame.T_cam_obj.tolist(),
+            "errors": {k: _json_value(v) for k, v in asdict(err).items()},
+            "acceptance": {"max_axis_rotation_deg": MAX_ROTATION_DEG, "max_reprojection_px": MAX_REPROJECTION_PX,
+                           "max_depth_residual_mm": MAX_DEPTH_RESIDUAL_MM, "passed": err.passes()},
+            "T_base_cam": T_base_cam.tolist(),
+            "T_base_obj": T_base_obj.tolist(),
+            "steps": [{"name": s.name, "kind": m.kind, "start": times[s.name][0], "end": times[s.name][1],
+                       "limits": setpoints.limits_to_dict(s.limits)} for s, m in zip(task.steps, seq.motions)],
+            "events": [{"name": e.name, "after_step": e.after_step, "time": e.time} for e in events],
+            "setpoints": {"file": "setpoints.csv", "rate_hz": rate, "samples": len(pts),
+                          "duration_s": seq.duration},
+        }
+        if hypothesis is not None:
+            info["hypothesis"] = {k: _json_value(getattr(hypothesis, k)) for k in
+                                  ("class_id", "score", "template_id", "similarity", "refined", "icp_rmse",
+                                   "icp_fitness") if hasattr(hypothesis, k)}
+        files["pose"] = out / "pose.json"
+        files["pose"].write_text(json.dumps(info, indent=2))
+        if figures:
+            from . import plots  # matplotlib is imported only when figures are asked for
+
+            files["detection"] = plots.plot_detection(
+                out / "detection.png", frame.color, frame.K, mesh.vertices, T_est, frame.T_cam_obj,
+                title=f"estimate (yellow, axes x red y green z blue) and ground truth (magenta): "
+                      f"{err.axis_rotation_deg:.1f} deg, {err.reprojection_px:.1f} px, {err.depth_residual_mm:.1f} mm")
+            steps = [(s.name, *times[s.name], s.limits) for s in task.steps]
+            files["profiles"] = plots.plot_setpoint_profiles(
+                out / "setpoint_profiles.png", pts, steps, [(e.name, e.time) for e in events],
+                title="bearing pick-and-place: set-point against its limits (dashed/dotted)")
+    for f in files.values():
+        prog.say(f"wrote {f}")
+    total = time.perf_counter() - t_start
+    prog.say(f"demo finished in {total:.1f} s" + ("" if err.passes() else
+                                                    "; the pose is outside the acceptance bounds"))
+    return DemoResult(out, T_est, err, files, total)
+
+
+__all__ = ["DemoResult", "PoseErrors", "bearing_grasp", "demo_camera_mounting", "depth_residual_mm",
+           "plan_demo_task", "pose_errors", "run_demo"]

@@ -1,0 +1,200 @@
+"""Pose estimation from LINEMOD matches (report section 3.4; Hinterstoisser et al., ACCV 2012).
+
+``PoseEstimator(detector, meshes).estimate(color, depth=None, K=K)`` returns
+:class:`PoseHypothesis` objects, best first. The estimator only orchestrates; each stage
+is its own object:
+
+1. **Orientation** (eq. 3.6-3.9): the matched template set's training pose composed with
+   the residual in-plane roll theta_p, from the template's unquantised feature orientations
+   against the scene's, with the box corner searched within a few pixels
+   (``_core.align_corner_and_roll``, section 3.4.3).
+2. **Translation**: with depth, eq. 3.26 (:class:`~posemotion.pose.checks.HypothesisChecks`);
+   without, the template's distance (LINEMOD matches at one scale), scaled by the
+   focal-length ratio (``_core.pose_from_match``).
+3. **Checks** (feature depth, colour) and the **score** (``checks``).
+4. **Dense edge search** on the best ``edge_refine`` hypotheses (``edges``).
+5. **3-D NMS**: hypotheses of one class closer than ``nms_radius`` x diameter are one object.
+6. **Depth refinement** with ICP on the best ``max_refine`` (``refine``), then the
+   **support plane** (``support_plane``) when enabled, and NMS again.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Dict, List, Mapping, Optional, Sequence
+
+import numpy as np
+
+from .. import _core
+from ..io.mesh import Mesh
+from .checks import HypothesisChecks
+from .edges import EdgeSearch
+from .hypothesis import PoseHypothesis
+from .refine import DepthRefinement
+from .scene import Scene
+from .settings import EstimatorSettings
+from .support_plane import SupportPlaneRefinement
+from .templates import TemplateGeometry, TemplateLibrary
+
+__all__ = ["PoseEstimator"]
+
+#: Fixed-point iterations of the roll estimate and the corner search radius (pixels).
+ROLL_ITERATIONS = 6
+ALIGN_RADIUS_PX = 3
+
+
+def _check_inputs(detector, meshes) -> Dict[str, Mesh]:
+    if not hasattr(detector, "match") or not hasattr(detector, "template_info"):
+        raise ValueError(f"detector: expected a posemotion.linemod.Detector, got {type(detector).__name__}")
+    if not isinstance(meshes, Mapping) or not meshes:
+        raise ValueError("meshes: expected a non-empty {class_id: Mesh} mapping")
+    for cid, m in meshes.items():
+        if not isinstance(m, Mesh):
+            raise ValueError(f"meshes: entry {cid!r} is {type(m).__name__}, not a posemotion.Mesh")
+    missing = [c for c in detector.class_ids if c not in meshes]
+    if missing:
+        raise ValueError(f"meshes: no mesh for the detector's classes {missing}")
+    return dict(meshes)
+
+
+class PoseEstimator:
+    """6-DoF poses of the detector's classes in a frame (module doc).
+
+    ``detector``: a trained :class:`posemotion.linemod.Detector` whose template sets carry
+    ``T_cam_obj`` and ``K`` (as :func:`posemotion.train_object` makes them); ``meshes``:
+    ``{class_id: Mesh}`` in metres. ``settings`` (an :class:`EstimatorSettings`) and keyword
+    overrides of its fields choose what each stage does.
+    """
+
+    def __init__(self, detector, meshes: Mapping[str, Mesh], settings: Optional[EstimatorSettings] = None,
+                 **overrides):
+        self.meshes = _check_inputs(detector, meshes)
+        self.detector = detector
+        self.settings = dataclasses.replace(settings or EstimatorSettings(), **overrides)
+        unknown = [c for c in self.settings.rest_axes if c not in self.meshes]
+        if unknown:
+            raise ValueError(f"rest_axes: {unknown[0]!r} is not one of the meshes' classes")
+        self.templates = TemplateLibrary(detector)
+        self.checks = HypothesisChecks(self.meshes, self.settings)
+        self.edges = EdgeSearch(self.meshes)
+        self.depth_refinement = DepthRefinement(self.meshes, self.checks)
+        self.support = SupportPlaneRefinement(self.meshes, self.checks, self.edges, self.depth_refinement)
+
+    # -- one frame ----------------------------------------------------------------------
+    def estimate(self, color: np.ndarray, depth: Optional[np.ndarray] = None, K=None, *, refine: bool = True,
+                 class_ids: Optional[Sequence[str]] = None,
+                 threshold: Optional[float] = None) -> List[PoseHypothesis]:
+        """Pose hypotheses in one frame, best first (module doc). ``refine`` runs the depth
+        refinement on the best ``max_refine`` hypotheses when ``depth`` is given."""
+        scene = Scene(color, depth, K)
+        k = self.settings.edge_refine
+        hyps = self._stages(scene, (k,), class_ids, threshold)[k]
+        if refine and scene.depth is not None:
+            for h in hyps[: self.settings.max_refine]:
+                self.depth_refinement.refine(h, scene)
+                if self.settings.support_plane:
+                    self.support.refine(h, scene)
+            hyps = self.suppress(hyps)
+        return hyps
+
+    def estimate_stages(self, color: np.ndarray, depth: Optional[np.ndarray] = None, K=None, *,
+                        edge_refine: Sequence[int] = (0,), class_ids: Optional[Sequence[str]] = None,
+                        threshold: Optional[float] = None) -> Dict[int, List[PoseHypothesis]]:
+        """Hypotheses before depth refinement for several ``edge_refine`` settings from one
+        LINEMOD match and one corner + roll search per match: {k: list, best first}, each as
+        ``estimate(..., refine=False)`` with ``edge_refine=k`` gives."""
+        return self._stages(Scene(color, depth, K), edge_refine, class_ids, threshold)
+
+    def _stages(self, scene: Scene, edge_refine: Sequence[int], class_ids, threshold) -> Dict[int, List[PoseHypothesis]]:
+        s = self.settings
+        thr = s.threshold if threshold is None else float(threshold)
+        match_depth = scene.depth if "depth_normal" in self.detector.modalities else None
+        matches = self.detector.match(scene.color, depth=match_depth, K=scene.K if match_depth is not None else None,
+                                      threshold=thr, class_ids=list(class_ids) if class_ids else None)
+        first = [h for h in (self._hypothesis(m, scene, align=False) for m in matches[: s.max_matches]) if h is not None]
+        aligned: Dict[int, Optional[PoseHypothesis]] = {}  # per match: its corner + roll search
+
+        def align(h: PoseHypothesis) -> Optional[PoseHypothesis]:
+            if id(h) not in aligned:
+                aligned[id(h)] = self._hypothesis(h.match, scene)
+            a = aligned[id(h)]
+            return None if a is None else a.copy()
+
+        out: Dict[int, List[PoseHypothesis]] = {}
+        for k in (int(k) for k in edge_refine):
+            # the corner + roll search only for the survivors of a first NMS; with the edge
+            # search, for the best seeds over all classes instead (several seeds per object,
+            # NMS afterwards: the similarity is flat across neighbouring views, the dense
+            # edge score is not)
+            seeds = (sorted(first, key=lambda h: -h.score)[: max(s.max_align, k)] if k
+                     else self.suppress(first)[: s.max_align])
+            hyps = [a for a in (align(h) for h in seeds) if a is not None]
+            if k:
+                hyps.sort(key=lambda h: -h.score)
+                hyps = hyps[:k]
+                for h in hyps:
+                    h.edge_score = self.edges.refine(h, scene)
+                    h.score = h.edge_score * (self.checks.score(h) / max(h.similarity / 100.0, 1e-9))
+                hyps.sort(key=lambda h: -h.score)
+            out[k] = self.suppress(hyps)
+        return out
+
+    # -- one match ----------------------------------------------------------------------
+    def _hypothesis(self, m, scene: Scene, check: bool = True, align: bool = True) -> Optional[PoseHypothesis]:
+        g = self.templates[m.template_id]
+        corner = np.array([m.x, m.y], dtype=np.float64)
+        roll = 0.0
+        if len(g.grad_xy) >= 3:
+            corner, roll = self._align(g, scene, corner, ALIGN_RADIUS_PX if align else 0)
+        z, depth_fraction = self.checks.feature_depth(m.class_id, g, scene, corner, roll)
+        if check and depth_fraction < self.settings.min_depth_fraction:  # False for NaN
+            return None
+        T = _core.pose_from_match(g.view, float(corner[0]), float(corner[1]), scene.K, roll, g.pivot, z)
+        h = PoseHypothesis(m.class_id, T, 0.0, int(m.template_id), similarity=float(m.similarity),
+                           depth_fraction=depth_fraction, roll=roll, match=m)
+        h.color_fraction = self.checks.color_fraction(m.class_id, T, scene)
+        if check and h.color_fraction < self.settings.min_color_fraction:
+            return None
+        h.score = self.checks.score(h)
+        return h
+
+    def _align(self, g: TemplateGeometry, scene: Scene, corner: np.ndarray, radius: int):
+        """Box corner and in-plane roll theta_p of a match (section 3.4.3). The spread
+        responses make the similarity flat over +-T/2 pixels, so the match's corner is
+        uncertain by a pixel or two and a shifted sampling biases the roll by degrees: every
+        corner within ``radius`` gets the roll by a fixed point, the corner whose unquantised
+        orientations agree best wins."""
+        c, roll, _ = _core.align_corner_and_roll(scene.angles, g.grad_xy, g.grad_angle, g.pivot, corner, radius,
+                                                 ROLL_ITERATIONS)
+        return np.asarray(c, dtype=np.float64), float(roll)
+
+    def hypothesis_from_match(self, m, color: np.ndarray, depth: Optional[np.ndarray], K, check: bool = True,
+                              align: bool = True) -> Optional[PoseHypothesis]:
+        """Pose, checks and score of one LINEMOD match; None when a check rejects it.
+        ``align``: search the box corner and the roll; else the roll at the match's corner."""
+        return self._hypothesis(m, Scene(color, depth, K), check, align)
+
+    # -- helpers for callers ------------------------------------------------------------
+    def geometry(self, template_id: int) -> TemplateGeometry:
+        """The level-0 features and training pose of a template set."""
+        return self.templates[template_id]
+
+    def depth_agreement(self, class_id: str, T_cam_obj: np.ndarray, depth: np.ndarray, K) -> tuple:
+        """(fraction, median |residual| metres) of the dense depth check at ``T_cam_obj``."""
+        colorless = np.zeros(depth.shape + (3,), np.uint8)
+        return self.checks.depth_agreement(class_id, T_cam_obj, Scene(colorless, depth, K))
+
+    def refine_support(self, h: PoseHypothesis, color: np.ndarray, depth: np.ndarray, K) -> PoseHypothesis:
+        """The support-plane step on ``h`` (in place)."""
+        return self.support.refine(h, Scene(color, depth, K))
+
+    def suppress(self, hyps: List[PoseHypothesis]) -> List[PoseHypothesis]:
+        """3-D NMS (``_core.nms_3d``): per class, radius = nms_radius x diameter."""
+        if not hyps:
+            return []
+        classes = sorted({h.class_id for h in hyps})
+        index = {c: i for i, c in enumerate(classes)}
+        P = np.array([h.T_cam_obj[:3, 3] for h in hyps])
+        radii = [self.settings.nms_radius * self.checks.diameter[c] for c in classes]
+        kept = _core.nms_3d(P, [h.score for h in hyps], [index[h.class_id] for h in hyps], radii)
+        return [hyps[i] for i in kept]

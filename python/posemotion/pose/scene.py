@@ -1,0 +1,79 @@
+"""One frame as the pose stages see it: colour, optional depth, camera, and the gradient
+orientation image computed once per frame and shared by every stage."""
+
+from __future__ import annotations
+
+from typing import Optional, Tuple
+
+import numpy as np
+
+from .. import _core
+from ..geometry import validate_intrinsics
+from ..io.mesh import Mesh
+from ..render import RenderResult, render
+
+__all__ = ["Scene", "MIN_GRADIENT_MAGNITUDE", "render_crop", "sample_image"]
+
+#: Scene gradients weaker than this (Sobel magnitude of the strongest channel) have no
+#: orientation (``_core.gradient_angle_image``).
+MIN_GRADIENT_MAGNITUDE = 10.0
+
+
+class Scene:
+    """A validated RGB(-D) frame: ``color`` HxWx3 uint8 RGB, ``depth`` HxW uint16 mm or None,
+    ``K`` 3x3. ``angles`` is the unquantised gradient orientation image (radians, NaN where
+    the gradient is weak), computed on first use."""
+
+    def __init__(self, color: np.ndarray, depth: Optional[np.ndarray], K):
+        if not isinstance(color, np.ndarray) or color.ndim != 3 or color.shape[2] != 3 or color.dtype != np.uint8:
+            got = f"{getattr(color, 'shape', None)} {getattr(color, 'dtype', type(color).__name__)}"
+            raise ValueError(f"color: expected an HxWx3 uint8 RGB image, got {got}")
+        if depth is not None:
+            if not isinstance(depth, np.ndarray) or depth.dtype != np.uint16 or depth.shape != color.shape[:2]:
+                raise ValueError(
+                    f"depth: expected an HxW uint16 image (mm) of the colour image's size "
+                    f"{color.shape[:2]}, got {getattr(depth, 'shape', None)} {getattr(depth, 'dtype', None)}"
+                )
+        if K is None:
+            raise ValueError("K: the scene camera matrix is required")
+        self.color = np.ascontiguousarray(color)
+        self.depth = None if depth is None else np.ascontiguousarray(depth)
+        self.K = validate_intrinsics(K)
+        self._angles: Optional[np.ndarray] = None
+
+    @property
+    def size(self) -> Tuple[int, int]:
+        """(width, height) in pixels."""
+        return self.color.shape[1], self.color.shape[0]
+
+    @property
+    def angles(self) -> np.ndarray:
+        if self._angles is None:
+            self._angles = _core.gradient_angle_image(self.color, MIN_GRADIENT_MAGNITUDE)
+        return self._angles
+
+    def angles_at(self, px: np.ndarray) -> np.ndarray:
+        """Scene gradient orientations at (N, 2) integer pixels (x, y); NaN where weak or outside."""
+        A = self.angles
+        x, y = px[:, 0], px[:, 1]
+        H, W = A.shape
+        inside = (x >= 0) & (x < W) & (y >= 0) & (y < H)
+        out = np.full(len(px), np.nan)
+        out[inside] = A[y[inside], x[inside]]
+        return out
+
+
+def render_crop(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, size, *, color: bool = False) -> RenderResult:
+    """The cropped render every check uses: no normals, back faces culled when the mesh allows."""
+    return render(mesh, T_cam_obj, K, size, crop=True, normals=False, color=color, cull_back="auto")
+
+
+def sample_image(image: np.ndarray, xy: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Values of ``image`` at rounded pixel positions (N, 2) (x, y), and which were inside
+    (outside ones read 0)."""
+    H, W = image.shape[:2]
+    ij = np.rint(xy).astype(np.int64)
+    inside = (ij[:, 0] >= 0) & (ij[:, 0] < W) & (ij[:, 1] >= 0) & (ij[:, 1] < H)
+    out = np.zeros((len(xy),) + image.shape[2:], dtype=image.dtype)
+    out[inside] = image[ij[inside, 1], ij[inside, 0]]
+    return out, inside

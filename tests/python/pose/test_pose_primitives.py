@@ -1,0 +1,118 @@
+"""Bindings of the pose primitives: roll, origin depth, pose from a match, 3-D NMS."""
+import numpy as np
+import pytest
+
+import posemotion as pm
+from posemotion import _core
+
+
+def test_roll_from_sign_flipped_orientations():
+    rng = np.random.default_rng(3)
+    t = rng.uniform(-np.pi, np.pi, 300)
+    s = t + 0.12 + np.where(rng.random(300) < 0.5, np.pi, 0.0) + rng.normal(0, 0.01, 300)
+    r = _core.estimate_inplane_roll(t, s)
+    assert abs(r.theta - 0.12) < 0.005
+    with pytest.raises(ValueError, match="scene_angles"):
+        _core.estimate_inplane_roll(t, s[:10])
+
+
+def test_pose_from_match_round_trip_at_training_place():
+    K = np.array([[600.0, 0, 320], [0, 600, 240], [0, 0, 1]])
+    T = np.eye(4)
+    T[:3, 3] = [0, 0, 0.7]
+    view = _core.TemplateView(T, K, np.array([300.0, 220.0]))
+    out = _core.pose_from_match(view, 300.0, 220.0, K)
+    np.testing.assert_allclose(out, T, atol=1e-12)
+    with pytest.raises(ValueError, match="focal"):
+        _core.pose_from_match(view, 0.0, 0.0, np.diag([0.0, 1.0, 1.0]))
+
+
+def test_gradient_angles_reject_wrong_image():
+    with pytest.raises(ValueError, match="color"):
+        _core.gradient_angles_at(np.zeros((10, 10), np.uint8), np.array([[5, 5]]))
+    img = np.zeros((40, 40, 3), np.uint8)
+    img[:, 20:] = 200  # vertical edge: gradient along x
+    a = _core.gradient_angles_at(img, np.array([[20, 20], [5, 5]]))
+    assert abs(np.sin(a[0])) < 1e-6 and np.isnan(a[1])
+
+
+def test_nms_3d_merges_same_class_only():
+    P = np.array([[0, 0, 0.5], [0.01, 0, 0.5], [0.01, 0, 0.5]])
+    kept = _core.nms_3d(P, [1.0, 2.0, 0.5], [0, 0, 1], [0.05])
+    assert kept == [1, 2]
+
+
+def test_gradient_angle_image_equals_the_per_pixel_angles():
+    rng = np.random.default_rng(1)
+    img = rng.integers(0, 256, (37, 53, 3), dtype=np.uint8)
+    A = _core.gradient_angle_image(img, 10.0)
+    assert A.shape == (37, 53) and A.dtype == np.float64
+    ys, xs = np.mgrid[0:37, 0:53]
+    a = _core.gradient_angles_at(img, np.stack([xs.ravel(), ys.ravel()], 1)[::7], 10.0)  # windowed route
+    np.testing.assert_array_equal(A.ravel()[::7], a)
+    with pytest.raises(ValueError, match="color"):
+        _core.gradient_angle_image(np.zeros((10, 10), np.uint8))
+    with pytest.raises(ValueError, match="min_magnitude"):
+        _core.gradient_angle_image(img, -1.0)
+
+
+def _align_reference(A, xy, ang, pivot, corner, radius, iterations=6):
+    """The estimator's former pure-Python corner + roll search (section 3.4.3)."""
+    def at(c, theta):
+        co, si = np.cos(theta), np.sin(theta)
+        d = xy - pivot
+        p = np.rint(pivot + np.stack([co * d[:, 0] - si * d[:, 1], si * d[:, 0] + co * d[:, 1]], 1) + c).astype(int)
+        ok = (p[:, 0] >= 0) & (p[:, 1] >= 0) & (p[:, 0] < A.shape[1]) & (p[:, 1] < A.shape[0])
+        sa = np.full(len(p), np.nan)
+        sa[ok] = A[p[ok, 1], p[ok, 0]]
+        return None if np.count_nonzero(np.isfinite(sa)) < 3 else _core.estimate_inplane_roll(ang, sa)
+
+    best = (-1.0, corner, 0.0)
+    for rad, centre in ((radius, corner), (1, None)) if radius > 0 else ((0, corner),):
+        centre = best[1] if centre is None else centre
+        for dy in range(-rad, rad + 1):
+            for dx in range(-rad, rad + 1):
+                c = centre + np.array([dx, dy], float)
+                theta, r = 0.0, None
+                for _ in range(iterations):
+                    r = at(c, theta)
+                    if r is None:
+                        break
+                    step, theta = r.theta - theta, r.theta
+                    if abs(step) < 1e-3:
+                        break
+                q = -1.0 if r is None else r.resultant * r.inliers / len(xy)
+                if q > best[0]:
+                    best = (q, c, theta)
+    return best
+
+
+def test_align_corner_and_roll_equals_the_reference_search_on_a_real_frame():
+    from pathlib import Path
+    from posemotion.io import image as imageio
+    img = imageio.read_color(Path(__file__).resolve().parents[2] / "data" / "lmo_sample" / "rgb" / "000003.png")
+    A = _core.gradient_angle_image(img, 10.0)
+    rng = np.random.default_rng(4)
+    for trial in range(6):
+        xy = rng.uniform(0, 80, (40, 2))
+        ang = rng.uniform(-np.pi, np.pi, 40)
+        pivot = xy.mean(0)
+        corner = rng.uniform(0, 500, 2).round() if trial else np.array([-30.0, 5.0])  # also off the image
+        c, roll, q = _core.align_corner_and_roll(A, xy, ang, pivot, corner, 3, 6)
+        q_ref, c_ref, roll_ref = _align_reference(A, xy, ang, pivot, corner, 3)
+        assert q == q_ref and roll == roll_ref
+        np.testing.assert_array_equal(c, c_ref)
+    with pytest.raises(ValueError, match="feature_angles"):
+        _core.align_corner_and_roll(A, xy, ang[:3], pivot, corner)
+    with pytest.raises(ValueError, match="scene_angles"):
+        _core.align_corner_and_roll(A[None], xy, ang, pivot, corner)
+
+
+def test_gradient_angles_name_a_wrong_dtype():
+    for f in (lambda img: _core.gradient_angle_image(img), lambda img: _core.gradient_angles_at(img, np.array([[5, 5]]))):
+        with pytest.raises(ValueError, match="color: expected an HxWx3 uint8 image, got dtype float32"):
+            f(np.zeros((10, 10, 3), np.float32))
+    # a non-contiguous view is accepted (copied) and gives the same angles
+    img = np.random.default_rng(0).integers(0, 256, (20, 30, 3), dtype=np.uint8)
+    np.testing.assert_array_equal(_core.gradient_angle_image(img[:, ::-1].copy()),
+                                  _core.gradient_angle_image(img[:, ::-1]))
