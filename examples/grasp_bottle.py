@@ -7,6 +7,7 @@ sampled velocity, acceleration and jerk respect each motion's limits, and writes
 
     python examples/grasp_bottle.py [--output DIR] [--rate HZ] [--no-figure]
 """
+
 import argparse
 import sys
 import tempfile
@@ -15,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 import posemotion as pm
-from posemotion import setpoints
-from posemotion.report_example import BOTTLE_POSES
+from posemotion.motion import setpoints
+from posemotion.motion.tasks import BOTTLE_POSES
 
 # The report's peak velocities (section 4.4.2): motion 1's angular velocity follows from its
 # 0.2 m/s linear limit at |r| = 0.65 m; motions 2-5 reach their stated limits.
@@ -65,9 +66,11 @@ def main(argv=None) -> int:
         ok &= abs(here - report) <= 1e-3 * max(1.0, report)
         # every sample of this motion within its limits (a float bounds the norm, 3 values each axis)
         lim = step.limits
-        for data, lin, ang in [(pts.twist, lim.linear_velocity, lim.angular_velocity),
-                               (pts.acceleration, lim.linear_acceleration, lim.angular_acceleration),
-                               (pts.jerk, lim.linear_jerk, lim.angular_jerk)]:
+        for data, lin, ang in [
+            (pts.twist, lim.linear_velocity, lim.angular_velocity),
+            (pts.acceleration, lim.linear_acceleration, lim.angular_acceleration),
+            (pts.jerk, lim.linear_jerk, lim.angular_jerk),
+        ]:
             worst = max(setpoints.peak(data[sel, 3:], lin), setpoints.peak(data[sel, :3], ang))
             if worst > 1 + 1e-9:
                 print(f"  {step.name}: a sample exceeds its limit by {100 * (worst - 1):.3g} %")
@@ -82,12 +85,15 @@ def main(argv=None) -> int:
     csv = setpoints.write_csv(out / "bottle_setpoints.csv", pts)
     print(f"wrote {csv} ({len(pts)} set-points, {seq.duration:.2f} s)")
     if not args.no_figure:
-        from posemotion import plots
+        from posemotion.app import plots
 
-        png = plots.plot_setpoint_profiles(out / "bottle_profiles.png", pts,
-                                           [(s.name, *times[s.name], s.limits) for s in task.steps],
-                                           [(e.name, e.time) for e in task.events(seq)],
-                                           title="report section 4.4.1: H0 -> H5 (bottle pouring)")
+        png = plots.plot_setpoint_profiles(
+            out / "bottle_profiles.png",
+            pts,
+            [(s.name, *times[s.name], s.limits) for s in task.steps],
+            [(e.name, e.time) for e in task.events(seq)],
+            title="report section 4.4.1: H0 -> H5 (bottle pouring)",
+        )
         print(f"wrote {png}")
     print("all checks passed" if ok else "CHECKS FAILED")
     return 0 if ok else 1

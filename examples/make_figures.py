@@ -6,6 +6,7 @@ Runs ``posemotion demo`` (full perception) and the bottle example, and keeps sma
 ``demo_detection.png`` (cropped around the part), ``demo_setpoint_profiles.png`` and
 ``bottle_profiles.png``.
 """
+
 import argparse
 import shutil
 import subprocess
@@ -14,7 +15,7 @@ import tempfile
 from pathlib import Path
 
 import posemotion as pm
-from posemotion import demo, plots
+from posemotion.app import demo, plots
 
 HERE = Path(__file__).resolve().parent
 
@@ -30,12 +31,20 @@ def main(argv=None) -> int:
         f = pm.datasets.BearingFrame()
         mesh = pm.Mesh.load(f.model_path, scale=0.001)
         e = r.errors
-        plots.plot_detection(out / "demo_detection.png", f.color, f.K, mesh.vertices, r.T_cam_obj, f.T_cam_obj,
-                             margin=60, title=f"{e.axis_rotation_deg:.1f} deg, {e.reprojection_px:.1f} px, "
-                                              f"{e.depth_residual_mm:.1f} mm")
+        plots.plot_detection(
+            out / "demo_detection.png",
+            f.color,
+            f.K,
+            mesh.vertices,
+            r.T_cam_obj,
+            f.T_cam_obj,
+            margin=60,
+            title=f"{e.axis_rotation_deg:.1f} deg, {e.reprojection_px:.1f} px, {e.depth_residual_mm:.1f} mm",
+        )
         shutil.copy(r.files["profiles"], out / "demo_setpoint_profiles.png")
-        subprocess.run([sys.executable, str(HERE / "grasp_bottle.py"), "--output", tmp], check=True,
-                       stdout=subprocess.DEVNULL)
+        subprocess.run(
+            [sys.executable, str(HERE / "grasp_bottle.py"), "--output", tmp], check=True, stdout=subprocess.DEVNULL
+        )
         shutil.copy(Path(tmp) / "bottle_profiles.png", out / "bottle_profiles.png")
     for p in sorted(out.glob("*.png")):
         print(f"{p} ({p.stat().st_size // 1024} KB)")

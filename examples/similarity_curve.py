@@ -7,6 +7,7 @@ bearing housing unless ``--model`` names another (PLY/OBJ, ``--scale`` to metres
 
     python examples/similarity_curve.py [--step DEG] [--observations N] [--output DIR]
 """
+
 import argparse
 import sys
 import tempfile
@@ -29,11 +30,19 @@ def main(argv=None) -> int:
 
     model = args.model or pm.datasets.BearingFrame().model_path
     mesh = pm.Mesh.load(model, scale=args.scale)
-    curve = experiments.similarity_curve(None, mesh, registered_deg=(0.0, -10.0),
-                                         observed_deg=range(-20, 21, args.step),
-                                         observations=args.observations, name=Path(model).stem)
-    print(f"{'angle':>6s} " + " ".join(f"{'set ' + format(r, 'g') + ' deg':>16s}" for r in curve.registered)
-          + "  recognised")
+    curve = experiments.similarity_curve(
+        None,
+        mesh,
+        registered_deg=(0.0, -10.0),
+        observed_deg=range(-20, 21, args.step),
+        observations=args.observations,
+        name=Path(model).stem,
+    )
+    print(
+        f"{'angle':>6s} "
+        + " ".join(f"{'set ' + format(r, 'g') + ' deg':>16s}" for r in curve.registered)
+        + "  recognised"
+    )
     for i, x in enumerate(curve.x):
         cells = " ".join(f"{curve.mean[k, i]:8.2f} ± {curve.std[k, i]:5.2f}" for k in range(len(curve.registered)))
         print(f"{x:6.1f} {cells}  {curve.registered[curve.recognised[i]]:g}")

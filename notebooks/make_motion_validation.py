@@ -3,6 +3,7 @@
 The notebook redraws the report's figures 4.12-4.23 for the validation example of
 section 4.4.1 (poses H0..H5) and adds the acceleration and jerk the report could not show.
 """
+
 from pathlib import Path
 
 import nbformat
@@ -15,7 +16,8 @@ cells = [
         "(`posemotion.report_example.BOTTLE_POSES`) and adds what the report could not show: "
         "the set-point's linear and angular **acceleration and jerk**, evaluated analytically. "
         "The twist is `[angular velocity; linear velocity of the set-point origin]` in the world "
-        "frame. Figures are saved to `notebooks/figures/`."),
+        "frame. Figures are saved to `notebooks/figures/`."
+    ),
     new_code_cell(
         "from pathlib import Path\n"
         "import numpy as np\n"
@@ -23,18 +25,20 @@ cells = [
         "matplotlib.use('Agg')\n"
         "import matplotlib.pyplot as plt\n"
         "import posemotion as pm\n"
-        "from posemotion.report_example import BOTTLE_POSES as P\n"
+        "from posemotion.motion.tasks import BOTTLE_POSES as P\n"
         "import os\n"
         "FIG = Path(os.environ.get('POSEMOTION_FIGURES_DIR', 'figures')); FIG.mkdir(exist_ok=True)\n"
         "def limits(v=0.2, w=1.0, a=0.5, j=2.0, aw=2.0, jw=10.0):\n"
         "    return pm.MotionLimits(linear_velocity=v, linear_acceleration=a, linear_jerk=j,\n"
-        "                           angular_velocity=w, angular_acceleration=aw, angular_jerk=jw)"),
+        "                           angular_velocity=w, angular_acceleration=aw, angular_jerk=jw)"
+    ),
     new_markdown_cell(
         "## The five motions and their limits\n"
         "Velocity limits as in the report (motion 1: w_max = 1 rad/s, v_max = 0.2 m/s; motion 2: "
         "w_max = 0.5 rad/s, v_max = 2 m/s; motion 4: per-axis v_max = (0.03, 0.06, 0.02) m/s; "
         "motion 5: per-axis w_max = (0.2, 0.3, 0.4) rad/s). The report gives no acceleration or jerk "
-        "limits; the ones below are our choice."),
+        "limits; the ones below are our choice."
+    ),
     new_code_cell(
         "plan = {\n"
         "    1: ('H0', 'H1', limits(v=0.2, w=1.0)),\n"
@@ -47,7 +51,8 @@ cells = [
         "for k, m in motions.items():\n"
         "    s = m.screw\n"
         "    extra = f'  pitch {s.pitch:+.4f} m/rad, |r| {np.linalg.norm(s.r):.4f} m, angle {s.angle:.4f} rad' if m.kind in ('screw', 'rotation') else f'  length {m.length:.4f} m'\n"
-        "    print(f'motion {k}: {m.kind:8s} duration {m.duration:7.3f} s' + extra)"),
+        "    print(f'motion {k}: {m.kind:8s} duration {m.duration:7.3f} s' + extra)"
+    ),
     new_code_cell(
         "def curves(m, n=2001):\n"
         "    t = np.linspace(0.0, m.duration, n)\n"
@@ -89,30 +94,35 @@ cells = [
         "    xyz(axs[2], t, acc[:, :3], 'angular acceleration [rad/s$^2$]', f'motion {k}: angular acceleration', lim.angular_acceleration)\n"
         "    xyz(axs[3], t, jerk[:, :3], 'angular jerk [rad/s$^3$]', f'motion {k}: angular jerk', lim.angular_jerk)\n"
         "    fig.tight_layout(); fig.savefig(FIG / f'motion{k}_acceleration_jerk.png', dpi=80); plt.close(fig)\n"
-        "    return m, tw"),
+        "    return m, tw"
+    ),
     new_markdown_cell("## Motion 1 (figures 4.12-4.15): screw, pitch 0, limited by the linear velocity"),
     new_code_cell(
         "m, tw = report_figures(1, ('4.12', '4.13', '4.14', '4.15'))\n"
         "w_peak = np.linalg.norm(tw[:, :3], axis=1).max(); v_peak = np.linalg.norm(tw[:, 3:], axis=1).max()\n"
         "print(f'peak angular velocity {w_peak:.4f} rad/s (report 0.3077), peak linear {v_peak:.4f} m/s (limit 0.2)')\n"
-        "assert abs(w_peak - 0.3077) < 5e-5 and v_peak <= 0.2 * (1 + 1e-12)"),
+        "assert abs(w_peak - 0.3077) < 5e-5 and v_peak <= 0.2 * (1 + 1e-12)"
+    ),
     new_markdown_cell("## Motion 2 (figures 4.16-4.19): screw, pitch -0.1018, limited by the angular velocity"),
     new_code_cell(
         "m, tw = report_figures(2, ('4.16', '4.17', '4.18', '4.19'))\n"
         "w_peak = np.linalg.norm(tw[:, :3], axis=1).max()\n"
         "print(f'pitch {m.screw.pitch:.4f} (report -0.1018), |r| {np.linalg.norm(m.screw.r):.4f} (report 0.371), peak angular velocity {w_peak:.4f} rad/s (report 0.5)')\n"
-        "assert abs(w_peak - 0.5) < 1e-12 and abs(m.screw.pitch + 0.1018) < 5e-5"),
+        "assert abs(w_peak - 0.5) < 1e-12 and abs(m.screw.pitch + 0.1018) < 5e-5"
+    ),
     new_markdown_cell("## Motion 4 (figures 4.20-4.21): linear motion with per-axis velocity limits"),
     new_code_cell(
         "m, tw = report_figures(4, ('4.20', '-', '4.21', '-'))\n"
         "v = tw[:, 3:]\n"
         "print(f'peak speed {np.linalg.norm(v, axis=1).max():.4f} m/s (report 0.0447), peak |v_z| {np.abs(v[:, 2]).max():.4f} (limit 0.02)')\n"
-        "assert abs(np.abs(v[:, 2]).max() - 0.02) < 1e-12"),
+        "assert abs(np.abs(v[:, 2]).max() - 0.02) < 1e-12"
+    ),
     new_markdown_cell("## Motion 5 (figures 4.22-4.23): pure rotation with per-axis angular velocity limits"),
     new_code_cell(
         "m, tw = report_figures(5, ('-', '4.22', '-', '4.23'))\n"
         "print(f'peak angular velocity {np.linalg.norm(tw[:, :3], axis=1).max():.4f} rad/s (report 0.3)')\n"
-        "assert abs(np.linalg.norm(tw[:, :3], axis=1).max() - 0.3) < 1e-12"),
+        "assert abs(np.linalg.norm(tw[:, :3], axis=1).max() - 0.3) < 1e-12"
+    ),
     new_markdown_cell("## The chained sequence (appendix A, figure 5.1): rests of 2 s, start times by eq. 5.6"),
     new_code_cell(
         "seq = pm.MotionSequence([P[f'H{i}'] for i in range(6)], [plan[k][2] for k in range(1, 6)], rest=2.0)\n"
@@ -125,9 +135,12 @@ cells = [
         "    ax.axvline(ts, color='grey', lw=0.6, ls=':')\n"
         "ax.set_xlabel('t [s]'); ax.set_ylabel('element of H(t)'); ax.set_title('fig. 5.1: coupled paths'); ax.legend(fontsize=7); ax.grid(alpha=0.3)\n"
         "fig.tight_layout(); fig.savefig(FIG / 'sequence_fig_5_1.png', dpi=80); plt.close(fig)\n"
-        "print('start times', np.round(seq.start_times, 3), 'total', round(seq.duration, 3), 's')"),
+        "print('start times', np.round(seq.start_times, 3), 'total', round(seq.duration, 3), 's')"
+    ),
 ]
-nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}})
+nb = new_notebook(
+    cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}}
+)
 out = Path(__file__).with_name("motion_validation.ipynb")
 nbformat.write(nb, out)
 print("wrote", out)

@@ -7,6 +7,7 @@ machinery is `posemotion.experiments`; the notebook only chooses the objects and
 Set POSEMOTION_SIMILARITY_OBSERVATIONS for more noisy frames per angle (default 100 for
 the turntable curves, a quarter of it for the other experiments, to keep the notebook fast).
 """
+
 from pathlib import Path
 
 import nbformat
@@ -28,7 +29,8 @@ cells = [
         "similarity of a frame with a template set is the best `Match.similarity` (percent of the set's "
         "maximum score) in a window around the object, as the detector reports it (positions on its grid of "
         "T = 5 pixels; a per-pixel search reads up to ~5 points higher, `tests/benchmarks/bench_experiments.py`). Modalities: colour gradients and depth normals "
-        "unless stated. Figures go to `notebooks/figures/`."),
+        "unless stated. Figures go to `notebooks/figures/`."
+    ),
     new_code_cell(
         "import os, time\n"
         "from pathlib import Path\n"
@@ -49,11 +51,13 @@ cells = [
         "    'bearing housing': pm.Mesh.load(ROOT / 'python/posemotion/data/bearing_rgbd/lagergehaeuse.ply', scale=0.001),\n"
         "}\n"
         "for k, m in meshes.items():\n"
-        "    print(f'{k:22s} diameter {m.diameter * 1000:6.1f} mm, {len(m.faces)} faces, colours: {m.colors is not None}')"),
+        "    print(f'{k:22s} diameter {m.diameter * 1000:6.1f} mm, {len(m.faces)} faces, colours: {m.colors is not None}')"
+    ),
     new_markdown_cell(
         "## The noise model\n"
         "Axial depth noise against depth (Nguyen et al. 2012), and the measured standard deviation of the "
-        "model's output on a flat 1 m patch (rounding to whole millimetres adds 1/12 mm^2 of variance)."),
+        "model's output on a flat 1 m patch (rounding to whole millimetres adds 1/12 mm^2 of variance)."
+    ),
     new_code_cell(
         "noise = ex.NoiseModel()\n"
         "z = np.linspace(0.5, 2.0, 100)\n"
@@ -67,12 +71,14 @@ cells = [
         "ax.set_title('Kinect depth noise model (Nguyen et al. 2012)')\n"
         "fig.tight_layout(); fig.savefig(FIG / 'similarity_noise_model.png', dpi=110)\n"
         "for zi, s in zip(zs, measured):\n"
-        "    print(f'z = {zi:.1f} m: model {noise.sigma_z(zi) * 1000:.2f} mm, measured {s:.2f} mm')"),
+        "    print(f'z = {zi:.1f} m: model {noise.sigma_z(zi) * 1000:.2f} mm, measured {s:.2f} mm')"
+    ),
     new_markdown_cell(
         "## Turntable: template sets at 0 and -10 degrees (figures 3.14-3.16)\n"
         "Blue: the set registered at 0 degrees; orange: at -10 degrees. Error bars are 2 standard "
         "deviations over the noisy frames; dashed lines mark where the recognised set (the one with the "
-        "higher mean similarity) switches."),
+        "higher mean similarity) switches."
+    ),
     new_code_cell(
         "t0 = time.perf_counter()\n"
         "curves = {}\n"
@@ -89,13 +95,15 @@ cells = [
         "for name, c in curves.items():\n"
         "    for k, r in enumerate(c.registered):\n"
         "        vals = ' '.join('{:6.1f}±{:4.1f}'.format(*c.at(a, k)) for a in (-20, -10, 0, 10, 20))\n"
-        "        print(f'{name:22s} {r:+5.0f} {vals}   {c.switch_angles_deg.tolist() if k == 0 else \"\"}')"),
+        "        print(f'{name:22s} {r:+5.0f} {vals}   {c.switch_angles_deg.tolist() if k == 0 else \"\"}')"
+    ),
     new_markdown_cell(
         "## Clutter: the same driller on a real LM-O frame\n"
         "The plain table is replaced by the colour of a real LINEMOD-Occluded frame "
         "(`tests/data/lmo_sample/rgb/000003.png`, full of other objects); depth stays the table plane. "
         "The template sets are registered on the same frame and their features lie on the object, so the "
-        "clutter only changes the gradients at the silhouette: the curves barely move (numbers below)."),
+        "clutter only changes the gradients at the silhouette: the curves barely move (numbers below)."
+    ),
     new_code_cell(
         "frame = pm.imageio.read_color(ROOT / 'tests/data/lmo_sample/rgb/000003.png')\n"
         "clutter = ex.similarity_curve(None, meshes['driller (obj_000008)'], observed_deg=range(-20, 21),\n"
@@ -106,12 +114,14 @@ cells = [
         "fig.tight_layout(); fig.savefig(FIG / 'similarity_clutter.png', dpi=110)\n"
         "for k, r in enumerate(clutter.registered):\n"
         "    print(f'set {r:+.0f}: ' + ' '.join('{:+d}: {:.1f}'.format(a, clutter.at(a, k)[0]) for a in (-20, -10, 0, 10, 20)))\n"
-        "print('switches [deg]:', clutter.switch_angles_deg)"),
+        "print('switches [deg]:', clutter.switch_angles_deg)"
+    ),
     new_markdown_cell(
         "## Similarity against distance (section 3.6.2)\n"
         "One set registered at 1 m; the camera moves along the same line of sight from 0.6 to 1.8 m, so "
         "only the scale and the depth noise change. LINEMOD's features are not scale invariant in position, "
-        "so the similarity falls away from the registered distance."),
+        "so the similarity falls away from the registered distance."
+    ),
     new_code_cell(
         "name = 'ape (obj_000001)'\n"
         "dist = ex.similarity_vs_distance(None, meshes[name], registered_m=(1.0,), observations=OBS_SMALL, name=name)\n"
@@ -123,12 +133,14 @@ cells = [
         "ax.set_title('similarity against camera distance')\n"
         "fig.tight_layout(); fig.savefig(FIG / 'similarity_distance.png', dpi=110)\n"
         "for c in (dist, dist_drv):\n"
-        "    print(c.object_name, ' '.join(f'{d:.1f} m: {m:.1f}' for d, m in zip(c.x, c.mean[0])))"),
+        "    print(c.object_name, ' '.join(f'{d:.1f} m: {m:.1f}' for d, m in zip(c.x, c.mean[0])))"
+    ),
     new_markdown_cell(
         "## Similarity against roll about the principal axis (section 3.6.2)\n"
         "One set registered at roll 0; the camera turns about its optical axis. The gradient orientations "
         "of the observed view turn with it, so the similarity falls with |roll| (LINEMOD's in-plane "
-        "tolerance is set by the orientation quantisation: 8 bins over 180 degrees)."),
+        "tolerance is set by the orientation quantisation: 8 bins over 180 degrees)."
+    ),
     new_code_cell(
         "roll = ex.similarity_vs_roll(None, meshes[name], registered_deg=(0.0,), observed_deg=range(-30, 31, 2),\n"
         "                             observations=OBS_SMALL, name=name)\n"
@@ -140,13 +152,15 @@ cells = [
         "ax.set_title('similarity against camera roll')\n"
         "fig.tight_layout(); fig.savefig(FIG / 'similarity_roll.png', dpi=110)\n"
         "for c in (roll, roll_drv):\n"
-        "    print(c.object_name, ' '.join(f'{r:+.0f}: {m:.1f}' for r, m in zip(c.x[::5], c.mean[0][::5])))"),
+        "    print(c.object_name, ' '.join(f'{r:+.0f}: {m:.1f}' for r, m in zip(c.x[::5], c.mean[0][::5])))"
+    ),
     new_markdown_cell(
         "## Illumination (section 3.5.2)\n"
         "The report found that daylight changes, even a doubling of the illumination, did not change the "
         "similarity. Here the registered view is observed under a global brightness gain (colour "
         "saturating at 255), per modality: gradient orientations do not depend on the gain, colour names "
-        "do once colours saturate or darken."),
+        "do once colours saturate or darken."
+    ),
     new_code_cell(
         "light = {}\n"
         "for mods in [('color_gradient',), ('depth_normal',), ('color_names',), ('color_gradient', 'depth_normal')]:\n"
@@ -161,12 +175,14 @@ cells = [
         "ax.set_title('driller: similarity against brightness'); ax.grid(alpha=0.3); ax.legend(fontsize=7)\n"
         "fig.tight_layout(); fig.savefig(FIG / 'similarity_illumination.png', dpi=110)\n"
         "for mods, c in light.items():\n"
-        "    print(f'{\" + \".join(mods):32s} ' + ' '.join(f'{g:.1f}: {m:5.1f}' for g, m in zip(c.x, c.mean[0])))"),
+        "    print(f'{\" + \".join(mods):32s} ' + ' '.join(f'{g:.1f}: {m:5.1f}' for g, m in zip(c.x, c.mean[0])))"
+    ),
     new_markdown_cell(
         "## Every combination of modalities (section 3.6.2)\n"
         "The turntable curve of the set registered at 0 degrees for each non-empty subset of the three "
         "modalities (colour gradients, depth normals, colour names). A modality suits orientation "
-        "estimation when its curve is narrow (it discriminates orientation) and its noise small."),
+        "estimation when its curve is narrow (it discriminates orientation) and its noise small."
+    ),
     new_code_cell(
         "combos = ex.modality_combinations(None, meshes[name], registered_deg=(0.0,), observed_deg=range(-20, 21, 2),\n"
         "                                  observations=OBS_SMALL, name=name)\n"
@@ -178,12 +194,14 @@ cells = [
         "ax.set_xlabel('turntable angle [deg]'); ax.set_ylabel('similarity [%] (mean, ±2σ)')\n"
         "ax.set_title(f'{name}: modality combinations, set registered at 0 deg'); ax.grid(alpha=0.3); ax.legend(fontsize=7)\n"
         "fig.tight_layout(); fig.savefig(FIG / 'similarity_modalities.png', dpi=110)\n"
-        "print(f'{\"modalities\":40s} {\"at 0\":>6s} {\"at ±10\":>7s} {\"at ±20\":>7s} {\"2σ at 0\":>8s}')\n"
+        'print(f\'{"modalities":40s} {"at 0":>6s} {"at ±10":>7s} {"at ±20":>7s} {"2σ at 0":>8s}\')\n'
         "for subset, c in combos.items():\n"
         "    m0 = c.at(0)[0]; m10 = 0.5 * (c.at(-10)[0] + c.at(10)[0]); m20 = 0.5 * (c.at(-20)[0] + c.at(20)[0])\n"
-        "    print(f'{\" + \".join(short[m] for m in subset):40s} {m0:6.1f} {m10:7.1f} {m20:7.1f} {2 * c.at(0)[1]:8.2f}')"),
+        "    print(f'{\" + \".join(short[m] for m in subset):40s} {m0:6.1f} {m10:7.1f} {m20:7.1f} {2 * c.at(0)[1]:8.2f}')"
+    ),
 ]
 
-nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
-                                                        "language": "python"}})
+nb = new_notebook(
+    cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}}
+)
 nbformat.write(nb, Path(__file__).with_name("similarity_curves.ipynb"))

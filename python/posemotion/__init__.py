@@ -55,11 +55,19 @@ from .icp import (
 )
 from .io import Mesh, PointCloudData, read_point_cloud
 from .io import image as imageio
-from .motion import Motion, MotionLimits, MotionSequence, ScrewParameters, SoftMotionProfile, plan_motion, setpoints, tasks
+from .motion import (
+    Motion,
+    MotionLimits,
+    MotionSequence,
+    ScrewParameters,
+    SoftMotionProfile,
+    plan_motion,
+    setpoints,
+    tasks,
+)
 from .pose import EstimatorSettings, PoseEstimator, PoseHypothesis, support_plane
-from .render import RenderResult, render, render_many, sample_views, views_for_accuracy
+from .render import RenderResult, render, render_many, sample_views, views, views_for_accuracy
 from .render import solid_angle as accuracy
-from .render import views
 from .training import TrainResult, train_object
 
 __version__: str = _core.__version__
@@ -133,9 +141,11 @@ __all__ = [
     "skew",
     "so3_log",
     "tasks",
+    "train_object",
     "training",
     "validate_pose",
     "vee",
     "views",
     "views_for_accuracy",
+    "voxel_downsample",
 ]

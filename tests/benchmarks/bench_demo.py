@@ -11,6 +11,7 @@ and prints the whole demo with a given pose (and with perception when it is inst
 
 Run: ``.venv/bin/python tests/benchmarks/bench_demo.py``
 """
+
 from __future__ import annotations
 
 import csv
@@ -24,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 import posemotion as pm
-from posemotion import demo, plots, setpoints
+from posemotion.app import demo, plots
+from posemotion.motion import setpoints
 
 
 def best_of(fn, repeat=3):

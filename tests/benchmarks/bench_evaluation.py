@@ -3,7 +3,7 @@
 Compares, in the same run and on the repository's real data:
 * ``pm.imageio.read_color`` / ``read_depth`` against Pillow (``np.asarray(Image.open(...))``),
   checking that both return the same pixels;
-* ``pm.metrics.add_s`` (chunked brute force, matrix products) against a SciPy k-d tree
+* ``pm.metrics.add_s`` (k-d tree in C++) against a SciPy k-d tree
   (exact nearest neighbours) and a naive per-point NumPy loop, checking the values agree;
 * ``pm.metrics.mssd`` with the eggbox's symmetries, and one full ``evaluate`` run on the
   LINEMOD-Occluded sample with the oracle estimator.
@@ -11,6 +11,7 @@ Compares, in the same run and on the repository's real data:
 Run: ``.venv/bin/python tests/benchmarks/bench_evaluation.py`` (Pillow comes with
 matplotlib; SciPy is in the ``bench`` extra and skipped when missing).
 """
+
 from __future__ import annotations
 
 import time
@@ -19,7 +20,9 @@ from pathlib import Path
 import numpy as np
 
 import posemotion as pm
-from posemotion import evaluation, metrics
+from posemotion import evaluation
+from posemotion._util import subsample_evenly
+from posemotion.evaluation import metrics
 
 ROOT = Path(__file__).resolve().parents[2]
 LMO = ROOT / "tests/data/lmo_sample"
@@ -51,8 +54,10 @@ def main():
         ref, b = best_of(lambda: [np.asarray(Image.open(p).convert("RGB")) for p in rgb_files], 3)
         same = all(np.array_equal(x, y) for x, y in zip(a, b))
         row(f"read_color, {len(rgb_files)} LMO 640x480 PNGs", ours, ref, "Pillow", same)
-        depth = [ROOT / "tests/data/linemod_rgbd_frames/0000_dep.png",
-                 ROOT / "python/posemotion/data/bearing_rgbd/depth0.png"]
+        depth = [
+            ROOT / "tests/data/linemod_rgbd_frames/0000_dep.png",
+            ROOT / "python/posemotion/data/bearing_rgbd/depth0.png",
+        ]
         ours, a = best_of(lambda: [pm.imageio.read_depth(p) for p in depth] * 5, 3)
         ref, b = best_of(lambda: [np.asarray(Image.open(p), dtype=np.uint16) for p in depth] * 5, 3)
         same = all(np.array_equal(x, y) for x, y in zip(a, b))
@@ -70,7 +75,7 @@ def main():
     except ImportError:
         cKDTree = None
     for n in (1000, 4000):
-        X = metrics._subsample(full, n)
+        X = subsample_evenly(full, n)
         ours, v = best_of(lambda: metrics.add_s(T_est, T_gt, X, max_points=n))
         A = X @ T_est[:3, :3].T + T_est[:3, 3]
         B = X @ T_gt[:3, :3].T + T_gt[:3, 3]
@@ -80,21 +85,25 @@ def main():
         if n <= 1000:
             ref, w = best_of(lambda: float(np.mean([np.linalg.norm(B - p, axis=1).min() for p in A])), 2)
             row(f"add_s, eggbox, {n} points", ours, ref, "NumPy per-point loop", abs(v - w) < 1e-9)
-    X = metrics._subsample(full, 2000)
+    X = subsample_evenly(full, 2000)
     syms = info.symmetry_transforms()
     ours, v = best_of(lambda: metrics.mssd(T_est, T_gt, X, syms))
+
     def loop():
         A = X @ T_est[:3, :3].T + T_est[:3, 3]
         return min(np.linalg.norm(A - (X @ (T_gt @ S)[:3, :3].T + (T_gt @ S)[:3, 3]), axis=1).max() for S in syms)
+
     ref, w = best_of(loop)
     row("mssd, eggbox, 2000 points, 2 syms", ours, ref, "loop over symmetries", abs(v - w) < 1e-12)
     cyl = pm.datasets.ModelInfo(1, 0.1, symmetries_continuous=[(np.array([0, 0, 1.0]), np.zeros(3))])
     csyms = cyl.symmetry_transforms()
-    X = metrics._subsample(full, 500)
+    X = subsample_evenly(full, 500)
     ours, v = best_of(lambda: metrics.mssd(T_est, T_gt, X, csyms), 3)
+
     def loop2():
         A = X @ T_est[:3, :3].T + T_est[:3, 3]
         return min(np.linalg.norm(A - (X @ (T_gt @ S)[:3, :3].T + (T_gt @ S)[:3, 3]), axis=1).max() for S in csyms)
+
     ref, w = best_of(loop2, 3)
     row(f"mssd, 500 points, {len(csyms)} syms (continuous)", ours, ref, "loop over symmetries", abs(v - w) < 1e-12)
 
@@ -102,9 +111,11 @@ def main():
     oracle = evaluation.OracleEstimator(ds)
     result = evaluation.evaluate(ds, oracle, progress=False)
     elapsed = time.perf_counter() - t
-    print(f"\nevaluate(LMO sample, oracle): {len(result.instances)} instances, {len(ds)} frames, "
-          f"{elapsed:.2f} s in all (incl. reading every frame twice); recall ADD 10 % = "
-          f"{result.summary('all').recall_add:.3f}")
+    print(
+        f"\nevaluate(LMO sample, oracle): {len(result.instances)} instances, {len(ds)} frames, "
+        f"{elapsed:.2f} s in all (incl. reading every frame twice); recall ADD 10 % = "
+        f"{result.summary('all').recall_add:.3f}"
+    )
 
 
 if __name__ == "__main__":

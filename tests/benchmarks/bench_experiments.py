@@ -11,6 +11,7 @@ Times, in one run:
 
 Run: ``.venv/bin/python tests/benchmarks/bench_experiments.py [R]`` (default R = 4).
 """
+
 from __future__ import annotations
 
 import sys
@@ -33,11 +34,14 @@ def main(radius: int = 4) -> None:
     times = {}
     for threads in (1, 0):
         t = time.perf_counter()
-        ex.similarity_curve(None, mesh, registered_deg=(0.0, -10.0), observed_deg=range(-20, 21), observations=100,
-                            threads=threads)
+        ex.similarity_curve(
+            None, mesh, registered_deg=(0.0, -10.0), observed_deg=range(-20, 21), observations=100, threads=threads
+        )
         times[threads] = time.perf_counter() - t
-        print(f"| similarity_curve, 41 x 100 x 2 sets, threads={threads} | 4100 | {times[threads]:.1f} | "
-              f"{1000 * times[threads] / 4100:.2f} |")
+        print(
+            f"| similarity_curve, 41 x 100 x 2 sets, threads={threads} | 4100 | {times[threads]:.1f} | "
+            f"{1000 * times[threads] / 4100:.2f} |"
+        )
 
     # Reference on a few frames: exhaustive det.similarity over a (2R+1)^2 window.
     K = ex.LINEMOD_KINECT_K
@@ -47,8 +51,10 @@ def main(radius: int = 4) -> None:
     scenes_reg = ex._scenes(mesh, reg, K, size, None)
     scenes_obs = ex._scenes(mesh, obs, K, size, None)
     det = pm.linemod.Detector(modalities=ex.DEFAULT_MODALITIES)
-    tids = [det.add_template("object", s.color, s.mask, depth=np.rint(s.depth * 1000).astype(np.uint16), K=K)
-            for s in scenes_reg]
+    tids = [
+        det.add_template("object", s.color, s.mask, depth=np.rint(s.depth * 1000).astype(np.uint16), K=K)
+        for s in scenes_reg
+    ]
     x0, y0, x1, y1 = ex._window(scenes_reg + scenes_obs, size)
     Kw = K.copy()
     Kw[0, 2] -= x0
@@ -83,8 +89,10 @@ def main(radius: int = 4) -> None:
     print("| --- | ---: | ---: |")
     print(f"| Detector.match, threshold 0, no NMS | {1000 * t_match / n:.2f} | 1.0x |")
     print(f"| exhaustive Detector.similarity, +-{radius} px | {1000 * t_ref / n:.1f} | {t_ref / t_match:.0f}x |")
-    print(f"\nper-pixel search read higher than the grid-sampled best in {worse} of {len(diffs)} cases "
-          f"(mean gain {np.mean(diffs):.2f}, largest {max(diffs):.2f} similarity points)")
+    print(
+        f"\nper-pixel search read higher than the grid-sampled best in {worse} of {len(diffs)} cases "
+        f"(mean gain {np.mean(diffs):.2f}, largest {max(diffs):.2f} similarity points)"
+    )
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ about random axes through the source centroid (the same axes for every library),
 
     .venv/bin/python tests/benchmarks/bench_icp_basin.py [--axes 50]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -21,7 +22,7 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import icp_bench_common as c  # noqa: E402
+import icp_bench_common as c
 
 
 def main() -> None:
@@ -29,23 +30,31 @@ def main() -> None:
     ap.add_argument("--axes", type=int, default=50, help="random axes per angle (default 50)")
     args = ap.parse_args()
     src, tgt, tn, sn, T_gt = c.bunny_pair(0.0025)
-    libraries = ["posemotion point_to_plane", "posemotion symmetric", "posemotion gicp", "PCL ICPWithNormals",
-                 "PCL ICPWithNormals symmetric"]
+    libraries = [
+        "posemotion point_to_plane",
+        "posemotion symmetric",
+        "posemotion gicp",
+        "PCL ICPWithNormals",
+        "PCL ICPWithNormals symmetric",
+    ]
     if c.open3d_available():
         libraries.append("Open3D point-to-plane")
     if c.small_gicp_available():
         libraries += ["small_gicp PLANE_ICP", "small_gicp GICP"]
     runners = c.basin_runners(src, tgt, tn, sn, libraries)
-    print(f"ICP basin of convergence: bun045 -> bun000, {len(src)}/{len(tgt)} points, {args.axes} axes per "
-          f"angle, success = within 1 deg and 2 mm, {c.BASIN_ITERATIONS} iterations max, "
-          f"{c.BASIN_MAX_DISTANCE * 100:.0f} cm cut")
+    print(
+        f"ICP basin of convergence: bun045 -> bun000, {len(src)}/{len(tgt)} points, {args.axes} axes per "
+        f"angle, success = within 1 deg and 2 mm, {c.BASIN_ITERATIONS} iterations max, "
+        f"{c.BASIN_MAX_DISTANCE * 100:.0f} cm cut"
+    )
     header = f"{'library':<30}" + "".join(f"{a:>6d}" for a in c.BASIN_ANGLES_DEG) + f"{'ms/reg':>9}{'wall s':>8}"
     print(header)
     for name, run in runners.items():
         t0 = time.time()
         rates, ms = c.basin_study(run, src, T_gt, args.axes)
-        print(f"{name:<30}" + "".join(f"{100 * r:6.0f}" for r in rates) + f"{ms:9.1f}{time.time() - t0:8.1f}",
-              flush=True)
+        print(
+            f"{name:<30}" + "".join(f"{100 * r:6.0f}" for r in rates) + f"{ms:9.1f}{time.time() - t0:8.1f}", flush=True
+        )
     print("(success rate in percent per initial rotation error in degrees)")
 
 

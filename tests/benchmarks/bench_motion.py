@@ -17,6 +17,7 @@ machine may be shared; bench_motion_plan reports CPU time).
 
 Usage: .venv/bin/python tests/benchmarks/bench_motion.py [--property-cases N] [--quick]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -29,14 +30,20 @@ import numpy as np
 
 import posemotion as pm
 from posemotion import _core
-from posemotion.report_example import BOTTLE_POSES as P
+from posemotion.motion.tasks import BOTTLE_POSES as P
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def limits(v=0.2, w=1.0, a=0.5, j=2.0, aw=2.0, jw=10.0):
-    return pm.MotionLimits(linear_velocity=v, linear_acceleration=a, linear_jerk=j,
-                           angular_velocity=w, angular_acceleration=aw, angular_jerk=jw)
+    return pm.MotionLimits(
+        linear_velocity=v,
+        linear_acceleration=a,
+        linear_jerk=j,
+        angular_velocity=w,
+        angular_acceleration=aw,
+        angular_jerk=jw,
+    )
 
 
 def per_call(fn, n):
@@ -62,14 +69,26 @@ def main() -> None:
         "screw, helix bounds binding (H0->H1)": ("H0", "H1", limits()),
     }
     for name, (a, b, lim) in cases.items():
-        plan_ns = min(_core.benchmark_motion(P[a], P[b], lim, plans=100_000 // k, samples=10)["plan_ns"]
-                      for _ in range(max(1, args.repeats)))
-        rows.append((f"plan one motion, C++: {name}", f"{plan_ns / 1e3:.3f} us",
-                     f"target < 2 us (min of {max(1, args.repeats)} runs)"))
+        plan_ns = min(
+            _core.benchmark_motion(P[a], P[b], lim, plans=100_000 // k, samples=10)["plan_ns"]
+            for _ in range(max(1, args.repeats))
+        )
+        rows.append(
+            (
+                f"plan one motion, C++: {name}",
+                f"{plan_ns / 1e3:.3f} us",
+                f"target < 2 us (min of {max(1, args.repeats)} runs)",
+            )
+        )
 
     r = _core.benchmark_motion(P["H0"], P["H1"], limits(), plans=1, samples=4_000_000 // k)
-    rows.append(("set-points/s, C++, full (pose+twist+acc+jerk), screw", f"{1e9 / r['setpoint_ns']:.3g} /s",
-                 f"{r['setpoint_ns']:.1f} ns each; target > 2e7"))
+    rows.append(
+        (
+            "set-points/s, C++, full (pose+twist+acc+jerk), screw",
+            f"{1e9 / r['setpoint_ns']:.3g} /s",
+            f"{r['setpoint_ns']:.1f} ns each; target > 2e7",
+        )
+    )
     rows.append(("set-points/s, C++, pose only, screw", f"{1e9 / r['pose_ns']:.3g} /s", f"{r['pose_ns']:.1f} ns each"))
 
     m = pm.plan_motion(P["H0"], P["H1"], limits())
@@ -80,11 +99,13 @@ def main() -> None:
     dt = per_call(lambda: m.pose(t_small), 300 // k) / t_small.size
     rows.append(("set-points/s, Python vectorised m.pose(t), N=1e4", f"{1 / dt:.3g} /s", f"{dt * 1e9:.1f} ns each"))
     dt = per_call(lambda: m.sample(t_small), 300 // k) / t_small.size
-    rows.append(("set-points/s, Python vectorised m.sample(t) (all four), N=1e4", f"{1 / dt:.3g} /s",
-                 f"{dt * 1e9:.1f} ns each"))
+    rows.append(
+        ("set-points/s, Python vectorised m.sample(t) (all four), N=1e4", f"{1 / dt:.3g} /s", f"{dt * 1e9:.1f} ns each")
+    )
     dt = per_call(lambda: m.sample(t), 3) / t.size
-    rows.append(("set-points/s, Python vectorised m.sample(t) (all four), N=1e6", f"{1 / dt:.3g} /s",
-                 f"{dt * 1e9:.1f} ns each"))
+    rows.append(
+        ("set-points/s, Python vectorised m.sample(t) (all four), N=1e6", f"{1 / dt:.3g} /s", f"{dt * 1e9:.1f} ns each")
+    )
     dt = per_call(lambda: m.pose(0.7), 100_000 // k)
     rows.append(("Python scalar call m.pose(0.7)", f"{dt * 1e6:.2f} us", "per call (Python overhead)"))
 
@@ -101,15 +122,30 @@ def main() -> None:
         otg.calculate(inp, traj)
         assert abs(traj.duration - pm.SoftMotionProfile(D, V, A, J).duration) < 1e-9 * traj.duration
         py_ruckig = per_call(lambda: otg.calculate(inp, traj), 100_000 // k)
-        rows.append(("1-DoF profile via Python: posemotion | Ruckig", f"{py_ours * 1e6:.2f} us | {py_ruckig * 1e6:.2f} us",
-                     f"ratio Ruckig/posemotion {py_ruckig / py_ours:.2f}"))
-        rows.append(("1-DoF profile: posemotion C++ vs Ruckig (Python call)", f"{ns:.1f} ns | {py_ruckig * 1e9:.0f} ns",
-                     "Ruckig's C++ alone not timed here (its docs: ~1 us)"))
+        rows.append(
+            (
+                "1-DoF profile via Python: posemotion | Ruckig",
+                f"{py_ours * 1e6:.2f} us | {py_ruckig * 1e6:.2f} us",
+                f"ratio Ruckig/posemotion {py_ruckig / py_ours:.2f}",
+            )
+        )
+        rows.append(
+            (
+                "1-DoF profile: posemotion C++ vs Ruckig (Python call)",
+                f"{ns:.1f} ns | {py_ruckig * 1e9:.0f} ns",
+                "Ruckig's C++ alone not timed here (its docs: ~1 us)",
+            )
+        )
     except ImportError:
         rows.append(("Ruckig", "not installed", "pip install ruckig"))
 
-    rows.append(("machine load average (1 min) during the run", f"{os.getloadavg()[0]:.2f}",
-                 f"{os.cpu_count()} cores; timings scale with contention"))
+    rows.append(
+        (
+            "machine load average (1 min) during the run",
+            f"{os.getloadavg()[0]:.2f}",
+            f"{os.cpu_count()} cores; timings scale with contention",
+        )
+    )
     width = max(len(r[0]) for r in rows)
     print(f"{'measurement':<{width}} | {'value':>22} | note")
     print("-" * (width + 50))
@@ -132,7 +168,11 @@ def main() -> None:
         t0 = time.perf_counter()
         out = subprocess.run([str(exe), "--gtest_filter=MotionProperty*"], env=env, capture_output=True, text=True)
         took = time.perf_counter() - t0
-        summary = [line for line in out.stdout.splitlines() if line.startswith("[property]") or "PASSED" in line or "FAILED" in line]
+        summary = [
+            line
+            for line in out.stdout.splitlines()
+            if line.startswith("[property]") or "PASSED" in line or "FAILED" in line
+        ]
         print(f"\nC++ property test, {args.property_cases:.0e} cases, {took:.0f} s:")
         print("\n".join(summary))
 

@@ -10,6 +10,7 @@ roll, eq. 3.6-3.9) and with the dense edge-orientation local search (edge_refine
     (full: 200 poses, 100,300,1000,3000 sets, all 8 models; the optional npz keeps every
     per-pose error, so runs over disjoint model lists can be pooled: --pool a.npz b.npz)
 """
+
 import sys
 import time
 from pathlib import Path
@@ -17,24 +18,30 @@ from pathlib import Path
 import numpy as np
 
 import posemotion as pm
-from posemotion import imageio, pose_accuracy
+from posemotion.experiments import orientation as pose_accuracy
+from posemotion.io import image as imageio
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "lmo_sample"
 K = np.array([[572.4114, 0.0, 325.2611], [0.0, 573.57043, 242.04899], [0.0, 0.0, 1.0]])
 
 
 def pooled(rows: dict, sets: list) -> str:
-    out = ["| stage | sets | predicted max deg | nearest view median deg | detected | rot median deg | rot p90 deg | "
-           "trans median mm |", "|" + " --- |" * 8]
+    out = [
+        "| stage | sets | predicted max deg | nearest view median deg | detected | rot median deg | rot p90 deg | "
+        "trans median mm |",
+        "|" + " --- |" * 8,
+    ]
     for stage in ("match", "+edges"):
         for i, n in enumerate(sets):
             rs = [v[i] for k, v in rows.items() if k.endswith(" " + stage)]
             rot = np.concatenate([r.rotation_deg for r in rs])
             tra = np.concatenate([r.translation_mm for r in rs])
             near = np.concatenate([r.nearest_deg for r in rs])
-            out.append(f"| {stage} | {n} | {rs[0].predicted_deg:.2f} | {np.median(near):.2f} | "
-                       f"{np.mean(np.isfinite(rot)):.2f} | {np.median(rot):.2f} | {np.quantile(rot, 0.9):.2f} | "
-                       f"{np.median(tra):.1f} |")
+            out.append(
+                f"| {stage} | {n} | {rs[0].predicted_deg:.2f} | {np.median(near):.2f} | "
+                f"{np.mean(np.isfinite(rot)):.2f} | {np.median(rot):.2f} | {np.quantile(rot, 0.9):.2f} | "
+                f"{np.median(tra):.1f} |"
+            )
     return "\n".join(out)
 
 
@@ -54,8 +61,9 @@ def load(paths: list) -> dict:
             for key in f.files:
                 name, n, trained, pred, ts, te = key.split("|")
                 a = f[key]
-                rows.setdefault(name, []).append(pose_accuracy.AccuracyRow(int(n), int(trained), float(pred), a[0], a[1],
-                                                                           float(ts), float(te), a[2]))
+                rows.setdefault(name, []).append(
+                    pose_accuracy.AccuracyRow(int(n), int(trained), float(pred), a[0], a[1], float(ts), float(te), a[2])
+                )
     return rows
 
 
@@ -76,8 +84,9 @@ def main() -> None:
     t0 = time.perf_counter()
     for name in models:
         mesh = pm.Mesh.load(DATA / "models" / f"{name}.ply", scale=0.001)
-        by_stage = pose_accuracy.synthetic_accuracy_stages(mesh, name, K, bgs, n_sets=sets, n_poses=poses,
-                                                           stages={"match": 0, "+edges": 2})
+        by_stage = pose_accuracy.synthetic_accuracy_stages(
+            mesh, name, K, bgs, n_sets=sets, n_poses=poses, stages={"match": 0, "+edges": 2}
+        )
         for stage, rs in by_stage.items():
             rows[f"{name} {stage}"] = rs
         print(pose_accuracy.table({k: v for k, v in rows.items() if k.startswith(name)}), flush=True)

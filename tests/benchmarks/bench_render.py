@@ -15,6 +15,7 @@ printed as well (median, 99th percentile and max of |z_ours - z_open3d| on pixel
 hit, and the pixels that only one of them hits); Open3D's half-pixel convention is
 compensated. No OpenGL/EGL renderer runs on these GPU-less machines.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -78,11 +79,15 @@ def main():
     args = parser.parse_args()
 
     mesh = pm.Mesh.load(ROOT / "tests/data/lmo_sample/models/obj_000001.ply", scale=0.001)
-    print("wall/s: renders per wall-clock second; per CPU-s: renders per CPU-second of this process\n"
-          "(the per-core rate, robust to other load); / target: per CPU-s over 500; / open3d: per CPU-s\n"
-          "over Open3D's per CPU-s (depth only for Open3D, so the ratio favours it)")
-    print(f"mesh: {mesh}, closed {mesh.is_closed}, diameter {mesh.diameter * 1000:.1f} mm; image {SIZE[0]}x{SIZE[1]}; "
-          f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (shared machine)")
+    print(
+        "wall/s: renders per wall-clock second; per CPU-s: renders per CPU-second of this process\n"
+        "(the per-core rate, robust to other load); / target: per CPU-s over 500; / open3d: per CPU-s\n"
+        "over Open3D's per CPU-s (depth only for Open3D, so the ratio favours it)"
+    )
+    print(
+        f"mesh: {mesh}, closed {mesh.is_closed}, diameter {mesh.diameter * 1000:.1f} mm; image {SIZE[0]}x{SIZE[1]}; "
+        f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} (shared machine)"
+    )
     reference = open3d_reference(mesh, None)
     if reference is None:
         print("reference: open3d not installed (pip install open3d): no ratio column")
@@ -91,8 +96,7 @@ def main():
         n_dirs = max(1, args.views // 3)
         views = pm.sample_views(n=n_dirs, radius=radius, inplane=[-30, 0, 30])
         n = len(views)
-        mean_px = np.mean([pm.render(mesh, T, K, crop=True, normals=False, color=False).mask.size
-                           for T in views[::10]])
+        mean_px = np.mean([pm.render(mesh, T, K, crop=True, normals=False, color=False).mask.size for T in views[::10]])
         print(f"\nradius {radius} m: {n} views, mean crop {mean_px:.0f} px")
 
         def full_all():
@@ -109,31 +113,42 @@ def main():
             ("render, full frame, all 5 outputs", 1, full_all),
             ("render, full frame, depth + mask read", 1, full_depth_mask),
             ("render, crop=True", 1, lambda: [pm.render(mesh, T, K, crop=True) for T in views]),
-            ("render, crop, depth only", 1,
-             lambda: [pm.render(mesh, T, K, crop=True, normals=False, color=False) for T in views]),
-            ("render, crop, cull_back='auto'", 1, lambda: [pm.render(mesh, T, K, crop=True, cull_back="auto")
-                                                           for T in views]),
+            (
+                "render, crop, depth only",
+                1,
+                lambda: [pm.render(mesh, T, K, crop=True, normals=False, color=False) for T in views],
+            ),
+            (
+                "render, crop, cull_back='auto'",
+                1,
+                lambda: [pm.render(mesh, T, K, crop=True, cull_back="auto") for T in views],
+            ),
             ("render_many, 1 thread (crop)", 1, lambda: pm.render_many(mesh, views, K, threads=1)),
             ("render_many, 2 threads (crop)", 2, lambda: pm.render_many(mesh, views, K, threads=2)),
-            ("render_many, 2 threads, cull 'auto'", 2,
-             lambda: pm.render_many(mesh, views, K, threads=2, cull_back="auto")),
+            (
+                "render_many, 2 threads, cull 'auto'",
+                2,
+                lambda: pm.render_many(mesh, views, K, threads=2, cull_back="auto"),
+            ),
         ]
         ref_cpu = None
         if reference is not None:
             ref_wall, ref_cpu = best_rate(lambda: [reference(T) for T in views], n, args.repeats)
-        header = (f"{'case':40s} {'wall/s':>8s} {'ms':>6s} {'per CPU-s':>10s} {'/ target':>9s}")
+        header = f"{'case':40s} {'wall/s':>8s} {'ms':>6s} {'per CPU-s':>10s} {'/ target':>9s}"
         if ref_cpu:
             header += f" {'/ open3d':>9s}"
         print(header)
-        for name, threads, fn in cases:
+        for name, _threads, fn in cases:
             wall, cpu = best_rate(fn, n, args.repeats)
             line = f"{name:40s} {wall:8.0f} {1000 / wall:6.2f} {cpu:10.0f} {cpu / TARGET:9.2f}"
             if ref_cpu:
                 line += f" {cpu / ref_cpu:9.2f}"
             print(line)
         if ref_cpu:
-            print(f"{'open3d RaycastingScene depth (reference)':40s} {ref_wall:8.0f} {1000 / ref_wall:6.2f} "
-                  f"{ref_cpu:10.0f} {'':9s} {1.0:9.2f}")
+            print(
+                f"{'open3d RaycastingScene depth (reference)':40s} {ref_wall:8.0f} {1000 / ref_wall:6.2f} "
+                f"{ref_cpu:10.0f} {'':9s} {1.0:9.2f}"
+            )
             diffs, only_one, total = [], 0, 0
             for T in views:
                 ours = pm.render(mesh, T, K, normals=False, color=False).depth
@@ -143,9 +158,11 @@ def main():
                 total += int(both.sum())
                 diffs.append(np.abs(ours[both] - theirs[both]))
             d = np.concatenate(diffs) * 1000
-            print(f"depth vs open3d over {n} views: median {np.median(d):.2e} mm, 99th pct "
-                  f"{np.percentile(d, 99):.2e} mm, max {d.max():.2e} mm; pixels hit by one only: "
-                  f"{only_one} of {total}")
+            print(
+                f"depth vs open3d over {n} views: median {np.median(d):.2e} mm, 99th pct "
+                f"{np.percentile(d, 99):.2e} mm, max {d.max():.2e} mm; pixels hit by one only: "
+                f"{only_one} of {total}"
+            )
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ template set (issue 5), i.e. 18-36 sets/s.
 
     python tests/benchmarks/bench_training.py [views]
 """
+
 import concurrent.futures as futures
 import os
 import sys
@@ -64,15 +65,16 @@ def python_pipeline(mesh, views, mods, batch=64):
     """The previous train_object: render_many batches (2 threads) in a worker thread while the
     main thread runs add_template on the previous batch."""
     det = linemod.Detector(modalities=mods)
-    render = lambda lo: pm.render_many(mesh, views[lo:lo + batch], K, SIZE, crop=True, normals=False,
-                                       cull_back="auto")
+    render = lambda lo: pm.render_many(
+        mesh, views[lo : lo + batch], K, SIZE, crop=True, normals=False, cull_back="auto"
+    )
     with futures.ThreadPoolExecutor(max_workers=1) as pool:
         pending = pool.submit(render, 0)
         for lo in range(0, len(views), batch):
             renders = pending.result()
             if lo + batch < len(views):
                 pending = pool.submit(render, lo + batch)
-            for r, T in zip(renders, views[lo:lo + batch]):
+            for r, T in zip(renders, views[lo : lo + batch]):
                 add(det, r, T)
 
 
@@ -86,26 +88,32 @@ def main(n: int) -> None:
     views = pm.sample_views(n=n, radius=0.6, elevation=(0.0, 90.0))
     print(f"cores: {os.cpu_count()}, load average: {os.getloadavg()[0]:.1f} (shared machine), views: {n}")
     print("sets/s: wall-clock; /CPU-s: per CPU-second of this process (x 2 = what 2 idle cores give)")
-    print("| model | faces | modalities | render views/CPU-s | train_object 2 thr sets/s | /CPU-s | 1 thr sets/s "
-          "| previous pipeline sets/s | /CPU-s | naive sets/s | 2 thr / previous (CPU) | vs OpenCV 18-36/s |")
+    print(
+        "| model | faces | modalities | render views/CPU-s | train_object 2 thr sets/s | /CPU-s | 1 thr sets/s "
+        "| previous pipeline sets/s | /CPU-s | naive sets/s | 2 thr / previous (CPU) | vs OpenCV 18-36/s |"
+    )
     print("| --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
     for obj in ("obj_000001", "obj_000008", "obj_000005"):
         mesh = pm.Mesh.load(DATA / f"{obj}.ply", scale=0.001)
-        _, render_cpu = timed(lambda: pm.render_many(mesh, views, K, SIZE, crop=True, threads=1, normals=False,
-                                                     cull_back="auto"), n)
+        _, render_cpu = timed(
+            lambda: pm.render_many(mesh, views, K, SIZE, crop=True, threads=1, normals=False, cull_back="auto"), n
+        )
         for mods in (("color_gradient",), ("color_gradient", "depth_normal")):
             res = {}
             for threads in (2, 1):
                 det = linemod.Detector(modalities=mods)
-                res[threads] = timed(lambda: pm.train_object(det, mesh, "x", K, SIZE, views, threads=threads,
-                                                             progress=False), n)
+                res[threads] = timed(
+                    lambda: pm.train_object(det, mesh, "x", K, SIZE, views, threads=threads, progress=False), n
+                )
             prev = timed(lambda: python_pipeline(mesh, views, mods), n)
             m = max(20, n // 5)
             slow, _ = timed(lambda: naive(mesh, views[:m], mods), m)
             wall2, cpu2 = res[2]
-            print(f"| {obj} | {len(mesh.faces)} | {'+'.join(x.split('_')[1] for x in mods)} | {render_cpu:.0f} | "
-                  f"{wall2:.0f} | {cpu2:.0f} | {res[1][0]:.0f} | {prev[0]:.0f} | {prev[1]:.0f} | {slow:.0f} | "
-                  f"{cpu2 / prev[1]:.2f}x | {wall2 / 36:.0f}-{wall2 / 18:.0f}x |")
+            print(
+                f"| {obj} | {len(mesh.faces)} | {'+'.join(x.split('_')[1] for x in mods)} | {render_cpu:.0f} | "
+                f"{wall2:.0f} | {cpu2:.0f} | {res[1][0]:.0f} | {prev[0]:.0f} | {prev[1]:.0f} | {slow:.0f} | "
+                f"{cpu2 / prev[1]:.2f}x | {wall2 / 36:.0f}-{wall2 / 18:.0f}x |"
+            )
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ Inputs: the Stanford bunny scans of tests/data/bunny_icp, bun045 (source) onto b
 (target). Ground truth from bun.conf: x_common = R^T x + t (R from qx qy qz qw), so
 T_common_scan = [R^T, t] and T_bun000_bun045 = T_common_000^-1 T_common_045.
 """
+
 from __future__ import annotations
 
 import os
@@ -29,9 +30,13 @@ PCL_BUILD = REPO / "build" / "bench_icp_pcl"
 def quat_to_matrix(qx, qy, qz, qw):
     q = np.array([qw, qx, qy, qz], float)
     w, x, y, z = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def T_common_scan(scan: str) -> np.ndarray:
@@ -88,8 +93,8 @@ def pose_error(T, T_gt):
 
 # --- runners: each returns a list of (T_target_source, milliseconds) per initial pose ---
 
-def run_posemotion(src, tgt, tn, inits, iters, dist, threads, tol=1e-6, method="point_to_plane", sn=None,
-                   **options):
+
+def run_posemotion(src, tgt, tn, inits, iters, dist, threads, tol=1e-6, method="point_to_plane", sn=None, **options):
     """With method="gicp" the normals are not used and every call estimates the covariances
     of both clouds (options["covariance_neighbours"], default 20) inside the timed region."""
     out = []
@@ -97,9 +102,20 @@ def run_posemotion(src, tgt, tn, inits, iters, dist, threads, tol=1e-6, method="
         tn = sn = None
     for T0 in inits:
         t0 = time.perf_counter()
-        r = pm.icp(src, tgt, T0, method=method, target_normals=tn, max_iterations=iters,
-                   max_distance=dist, num_threads=threads, rotation_tolerance=tol,
-                   translation_tolerance=tol, source_normals=sn, **options)
+        r = pm.icp(
+            src,
+            tgt,
+            T0,
+            method=method,
+            target_normals=tn,
+            max_iterations=iters,
+            max_distance=dist,
+            num_threads=threads,
+            rotation_tolerance=tol,
+            translation_tolerance=tol,
+            source_normals=sn,
+            **options,
+        )
         out.append((r.T_target_source, 1000 * (time.perf_counter() - t0)))
     return out
 
@@ -107,6 +123,7 @@ def run_posemotion(src, tgt, tn, inits, iters, dist, threads, tol=1e-6, method="
 def open3d_available():
     try:
         import open3d  # noqa: F401
+
         return True
     except Exception:
         return False
@@ -114,6 +131,7 @@ def open3d_available():
 
 def run_open3d(src, tgt, tn, inits, iters, dist, converge=True):
     import open3d as o3d
+
     reg = o3d.pipelines.registration
     s = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(src))
     t = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(tgt))
@@ -131,6 +149,7 @@ def run_open3d(src, tgt, tn, inits, iters, dist, converge=True):
 def small_gicp_available():
     try:
         import small_gicp  # noqa: F401
+
         return True
     except Exception:
         return False
@@ -138,6 +157,7 @@ def small_gicp_available():
 
 def run_small_gicp(src, tgt, inits, iters, dist, threads, converge=True):
     import small_gicp
+
     s = small_gicp.PointCloud(src)
     t = small_gicp.PointCloud(tgt)
     tree_for_normals = small_gicp.KdTree(t, num_threads=threads)
@@ -146,22 +166,29 @@ def run_small_gicp(src, tgt, inits, iters, dist, threads, converge=True):
     for T0 in inits:
         t0 = time.perf_counter()
         tree = small_gicp.KdTree(t, num_threads=threads)  # counted: the others build theirs too
-        r = small_gicp.align(t, s, tree, T0, registration_type="PLANE_ICP",
-                             max_correspondence_distance=dist, num_threads=threads,
-                             max_iterations=iters,
-                             rotation_epsilon=1e-6 if converge else 0.0,
-                             translation_epsilon=1e-6 if converge else 0.0)
+        r = small_gicp.align(
+            t,
+            s,
+            tree,
+            T0,
+            registration_type="PLANE_ICP",
+            max_correspondence_distance=dist,
+            num_threads=threads,
+            max_iterations=iters,
+            rotation_epsilon=1e-6 if converge else 0.0,
+            translation_epsilon=1e-6 if converge else 0.0,
+        )
         out.append((np.asarray(r.T_target_source), 1000 * (time.perf_counter() - t0)))
     return out
 
 
-def run_small_gicp_gicp(src, tgt, inits, iters, dist, threads, k=20, converge=True, tol=1e-6,
-                        covariances_once=False):
+def run_small_gicp_gicp(src, tgt, inits, iters, dist, threads, k=20, converge=True, tol=1e-6, covariances_once=False):
     """small_gicp's GICP; like run_posemotion(method="gicp") every call builds the KD-trees
     and estimates both clouds' covariances (k neighbours) inside the timed region, unless
     covariances_once (then they are estimated once, outside it; the target tree is still
     built per call, as in run_small_gicp)."""
     import small_gicp
+
     out = []
     eps = tol if converge else 0.0
 
@@ -181,9 +208,18 @@ def run_small_gicp_gicp(src, tgt, inits, iters, dist, threads, k=20, converge=Tr
             t_tree = small_gicp.KdTree(t, num_threads=threads)
         else:
             s, t, t_tree = prepare()
-        r = small_gicp.align(t, s, t_tree, T0, registration_type="GICP", max_correspondence_distance=dist,
-                             num_threads=threads, max_iterations=iters, rotation_epsilon=eps,
-                             translation_epsilon=eps)
+        r = small_gicp.align(
+            t,
+            s,
+            t_tree,
+            T0,
+            registration_type="GICP",
+            max_correspondence_distance=dist,
+            num_threads=threads,
+            max_iterations=iters,
+            rotation_epsilon=eps,
+            translation_epsilon=eps,
+        )
         out.append((np.asarray(r.T_target_source), 1000 * (time.perf_counter() - t0)))
     return out
 
@@ -194,10 +230,20 @@ def pcl_binary():
     if not exe.exists():
         env = dict(os.environ, CMAKE_POLICY_VERSION_MINIMUM="3.5")
         cmake = shutil.which("cmake") or "cmake"
-        subprocess.run([cmake, "-S", str(REPO / "tests/benchmarks/bench_icp_pcl"), "-B", str(PCL_BUILD),
-                        "-DCMAKE_BUILD_TYPE=Release"], check=True, env=env, stdout=subprocess.DEVNULL)
-        subprocess.run([cmake, "--build", str(PCL_BUILD), "-j2"], check=True, env=env,
-                       stdout=subprocess.DEVNULL)
+        subprocess.run(
+            [
+                cmake,
+                "-S",
+                str(REPO / "tests/benchmarks/bench_icp_pcl"),
+                "-B",
+                str(PCL_BUILD),
+                "-DCMAKE_BUILD_TYPE=Release",
+            ],
+            check=True,
+            env=env,
+            stdout=subprocess.DEVNULL,
+        )
+        subprocess.run([cmake, "--build", str(PCL_BUILD), "-j2"], check=True, env=env, stdout=subprocess.DEVNULL)
     return exe
 
 
@@ -215,8 +261,12 @@ def run_pcl(src, sn, tgt, tn, inits, iters, dist, method="point_to_plane", eps=1
         with open(f"{d}/p.bin", "wb") as f:
             f.write(struct.pack("<q", len(inits)))
             f.write(np.ascontiguousarray(np.array(inits), dtype="<f8").tobytes())
-        text = subprocess.run([str(exe), f"{d}/s.bin", f"{d}/t.bin", f"{d}/p.bin", method, str(iters),
-                               str(dist), str(eps)], check=True, capture_output=True, text=True).stdout
+        text = subprocess.run(
+            [str(exe), f"{d}/s.bin", f"{d}/t.bin", f"{d}/p.bin", method, str(iters), str(dist), str(eps)],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
     out = []
     for line in text.splitlines():
         v = line.split()

@@ -18,6 +18,7 @@ estimator (eq. 3.26 plus feature depth agreement), then projective ICP, then the
 support-plane step (the part stands on the board: its axis is turned onto the normal of
 the board plane fitted around it, see ``posemotion.pose.support_plane``).
 """
+
 from __future__ import annotations
 
 import math
@@ -35,8 +36,16 @@ from ..render.views import look_at_origin
 from ..training import train_object
 from .detector_cache import cached_detector
 
-__all__ = ["BEARING_CLASS", "BEARING_REST_AXIS", "BEARING_SETTINGS", "bearing_errors", "bearing_estimator",
-           "bearing_views", "estimate_bearing_pose", "train_bearing_detector"]
+__all__ = [
+    "BEARING_CLASS",
+    "BEARING_REST_AXIS",
+    "BEARING_SETTINGS",
+    "bearing_errors",
+    "bearing_estimator",
+    "bearing_views",
+    "estimate_bearing_pose",
+    "train_bearing_detector",
+]
 
 BEARING_CLASS = "bearing"
 #: The axis the housing stands on (model frame): its axis of revolution, normal to its base.
@@ -47,8 +56,8 @@ BEARING_SETTINGS = {
     "modalities": ["color_gradient", "depth_normal"],
     "T": [5, 8],
     "num_features": 63,
-    "elevation_deg": [20.0, 70.0, 2.5],   # start, stop (inclusive), step: ray vs. plane normal to the axis
-    "azimuth_deg": [0.0],                 # symmetric about the axis: one azimuth
+    "elevation_deg": [20.0, 70.0, 2.5],  # start, stop (inclusive), step: ray vs. plane normal to the axis
+    "azimuth_deg": [0.0],  # symmetric about the axis: one azimuth
     "inplane_deg": [-45.0, 45.0, 5.0],
     "distance_m": [0.60, 0.675, 0.025],
     "size": [640, 480],
@@ -76,8 +85,13 @@ def bearing_views(settings: dict = BEARING_SETTINGS) -> np.ndarray:
     return np.array(poses)
 
 
-def train_bearing_detector(cache_dir: Optional[os.PathLike] = None, *, frame: Optional[BearingFrame] = None,
-                           progress: Optional[bool] = None, settings: dict = BEARING_SETTINGS):
+def train_bearing_detector(
+    cache_dir: Optional[os.PathLike] = None,
+    *,
+    frame: Optional[BearingFrame] = None,
+    progress: Optional[bool] = None,
+    settings: dict = BEARING_SETTINGS,
+):
     """``(detector, mesh)`` for the bearing housing; the trained detector is cached in
     ``cache_dir`` (default :func:`default_cache_dir`) under a key of the settings, the
     camera and the mesh file, and loaded from there on later calls."""
@@ -85,18 +99,24 @@ def train_bearing_detector(cache_dir: Optional[os.PathLike] = None, *, frame: Op
     mesh = Mesh.load(frame.model_path, scale=0.001)
 
     def train() -> Detector:
-        det = Detector(modalities=tuple(settings["modalities"]), T=tuple(settings["T"]),
-                       num_features=settings["num_features"], num_threads=2)
-        train_object(det, mesh, BEARING_CLASS, frame.K, tuple(settings["size"]), bearing_views(settings),
-                     progress=progress)
+        det = Detector(
+            modalities=tuple(settings["modalities"]),
+            T=tuple(settings["T"]),
+            num_features=settings["num_features"],
+            num_threads=2,
+        )
+        train_object(
+            det, mesh, BEARING_CLASS, frame.K, tuple(settings["size"]), bearing_views(settings), progress=progress
+        )
         return det
 
     det = cached_detector("bearing", settings, frame.K, [frame.model_path], train, cache_dir)
     return det, mesh
 
 
-def bearing_estimator(detector=None, mesh: Optional[Mesh] = None, cache_dir: Optional[os.PathLike] = None
-                      ) -> PoseEstimator:
+def bearing_estimator(
+    detector=None, mesh: Optional[Mesh] = None, cache_dir: Optional[os.PathLike] = None
+) -> PoseEstimator:
     """The PoseEstimator used by :func:`estimate_bearing_pose`."""
     if detector is None or mesh is None:
         det, m = train_bearing_detector(cache_dir)
@@ -106,15 +126,25 @@ def bearing_estimator(detector=None, mesh: Optional[Mesh] = None, cache_dir: Opt
     # features): a 15 mm tolerance and gate-only checks (score = similarity), see estimator.
     # The part stands upright on the ArUco board: its axis of revolution (model +y) is the
     # board's normal, which the sensor measures over ~10^4 board pixels around it far better
-    # than the part's own edges fix its tilt (measured: the edge search alone leaves the
-    # axis 5.7 deg off, the fitted board normal is 0.9 deg from the ground truth's axis).
-    return PoseEstimator(detector, {BEARING_CLASS: mesh}, threshold=80.0, depth_tolerance=0.015,
-                         min_depth_fraction=0.4, score_checks=False, max_refine=1,
-                         edge_refine=8, support_plane=True, rest_axes={BEARING_CLASS: BEARING_REST_AXIS})
+    # than the part's own edges fix its tilt (the edge search alone leaves the axis several
+    # degrees off; the demo benchmark prints both).
+    return PoseEstimator(
+        detector,
+        {BEARING_CLASS: mesh},
+        threshold=80.0,
+        depth_tolerance=0.015,
+        min_depth_fraction=0.4,
+        score_checks=False,
+        max_refine=1,
+        edge_refine=8,
+        support_plane=True,
+        rest_axes={BEARING_CLASS: BEARING_REST_AXIS},
+    )
 
 
-def estimate_bearing_pose(frame: Optional[BearingFrame] = None, detector=None,
-                          cache_dir: Optional[os.PathLike] = None) -> PoseHypothesis:
+def estimate_bearing_pose(
+    frame: Optional[BearingFrame] = None, detector=None, cache_dir: Optional[os.PathLike] = None
+) -> PoseHypothesis:
     """Best refined pose of the bearing housing in ``frame`` (default: the bundled frame).
     Raises ValueError when nothing passes the checks."""
     frame = frame if frame is not None else BearingFrame()
@@ -136,5 +166,9 @@ def bearing_errors(T_cam_obj: np.ndarray, frame: Optional[BearingFrame] = None, 
     frame = frame if frame is not None else BearingFrame()
     mesh = mesh if mesh is not None else Mesh.load(frame.model_path, scale=0.001)
     e = pose_errors(T_cam_obj, frame.T_cam_obj, mesh, frame.K, frame.depth)
-    return {"axis_deg": e.axis_rotation_deg, "rotation_deg": e.rotation_deg,
-            "reprojection_px": e.reprojection_px, "depth_residual_mm": e.depth_residual_mm}
+    return {
+        "axis_deg": e.axis_rotation_deg,
+        "rotation_deg": e.rotation_deg,
+        "reprojection_px": e.reprojection_px,
+        "depth_residual_mm": e.depth_residual_mm,
+    }

@@ -18,9 +18,15 @@ from .detector_cache import cached_detector
 __all__ = ["dataset_estimator"]
 
 
-def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
-                      cache_dir: Optional[os.PathLike] = None, progress: Optional[bool] = None,
-                      edge_refine: int = 0):
+def dataset_estimator(
+    dataset,
+    templates: int = 1000,
+    radius=0.9,
+    objects=None,
+    cache_dir: Optional[os.PathLike] = None,
+    progress: Optional[bool] = None,
+    edge_refine: int = 0,
+):
     """``estimate(color, depth, K)`` returning ``{"obj_id", "T_cam_obj", "score"}`` dicts.
 
     The bundled bearing frame uses the bearing recipe. A BOP scene gets ``templates``
@@ -32,8 +38,11 @@ def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
         est = bearing.bearing_estimator(cache_dir=cache_dir)
 
         def run_bearing(color, depth, K):
-            return [{"obj_id": dataset.obj_id, "T_cam_obj": h.T_cam_obj, "score": h.score}
-                    for h in est.estimate(color, depth, K, refine=depth is not None)]
+            return [
+                {"obj_id": dataset.obj_id, "T_cam_obj": h.T_cam_obj, "score": h.score}
+                for h in est.estimate(color, depth, K, refine=depth is not None)
+            ]
+
         return run_bearing
     if isinstance(templates, bool) or int(templates) != templates or templates < 1:
         raise ValueError(f"templates: expected a positive number of template sets per object, got {templates!r}")
@@ -48,8 +57,14 @@ def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
     radii = [float(r) for r in (radius if isinstance(radius, (list, tuple)) else [radius])]
     if not radii or not all(r > 0 and math.isfinite(r) for r in radii):
         raise ValueError(f"radius: expected positive distances in metres, got {radius!r}")
-    settings = {"version": 1, "templates": int(templates), "radius": radii, "size": [W, H],
-                "elevation": [-90.0, 90.0], "objects": [int(o) for o in ids]}
+    settings = {
+        "version": 1,
+        "templates": int(templates),
+        "radius": radii,
+        "size": [W, H],
+        "elevation": [-90.0, 90.0],
+        "objects": [int(o) for o in ids],
+    }
     meshes = {f"obj_{int(o):06d}": Mesh.load(dataset.model_path(o), scale=0.001) for o in ids}
 
     def train() -> Detector:
@@ -64,6 +79,9 @@ def dataset_estimator(dataset, templates: int = 1000, radius=0.9, objects=None,
     est = PoseEstimator(det, meshes, threshold=80.0, max_matches=100, edge_refine=int(edge_refine))
 
     def run(color, depth, K):
-        return [{"obj_id": int(h.class_id[4:]), "T_cam_obj": h.T_cam_obj, "score": h.score}
-                for h in est.estimate(color, depth, K, refine=depth is not None)]
+        return [
+            {"obj_id": int(h.class_id[4:]), "T_cam_obj": h.T_cam_obj, "score": h.score}
+            for h in est.estimate(color, depth, K, refine=depth is not None)
+        ]
+
     return run

@@ -22,6 +22,7 @@ spin about that axis that best matches the ground truth (a spin maps the model o
 itself but moves each of its points); the full rotation error and the plain
 point-to-same-point reprojection distance are printed too.
 """
+
 from __future__ import annotations
 
 import json
@@ -54,6 +55,7 @@ BEARING_AXIS = np.asarray(bearing.BEARING_REST_AXIS)
 
 
 # ----------------------------------------------------------------------------- the robot cell
+
 
 def _upright_base_from_camera(T_cam_obj: np.ndarray, position_base: np.ndarray) -> np.ndarray:
     """T_base_obj with the model's y axis vertical (base +z) and the camera behind (base -x)."""
@@ -91,14 +93,27 @@ def demo_camera_mounting(frame: Optional[BearingFrame] = None) -> np.ndarray:
 
 
 #: The tool's start pose: in front of the shoulder, tool z (the approach axis) pointing down.
-DEMO_START_POSE = np.array([[1.0, 0.0, 0.0, 0.25], [0.0, -1.0, 0.0, -0.15], [0.0, 0.0, -1.0, -0.30],
-                            [0.0, 0.0, 0.0, 1.0]])
+DEMO_START_POSE = np.array(
+    [[1.0, 0.0, 0.0, 0.25], [0.0, -1.0, 0.0, -0.15], [0.0, 0.0, -1.0, -0.30], [0.0, 0.0, 0.0, 1.0]]
+)
 
 #: Free motions (away from the part) and slow ones (near it and carrying it).
-DEMO_LIMITS = MotionLimits(linear_velocity=0.2, linear_acceleration=0.5, linear_jerk=2.0,
-                            angular_velocity=1.0, angular_acceleration=2.0, angular_jerk=10.0)
-DEMO_SLOW_LIMITS = MotionLimits(linear_velocity=0.05, linear_acceleration=0.2, linear_jerk=1.0,
-                                 angular_velocity=0.5, angular_acceleration=1.0, angular_jerk=5.0)
+DEMO_LIMITS = MotionLimits(
+    linear_velocity=0.2,
+    linear_acceleration=0.5,
+    linear_jerk=2.0,
+    angular_velocity=1.0,
+    angular_acceleration=2.0,
+    angular_jerk=10.0,
+)
+DEMO_SLOW_LIMITS = MotionLimits(
+    linear_velocity=0.05,
+    linear_acceleration=0.2,
+    linear_jerk=1.0,
+    angular_velocity=0.5,
+    angular_acceleration=1.0,
+    angular_jerk=5.0,
+)
 
 
 def bearing_grasp(mesh: Mesh, T_base_obj: np.ndarray, H_base_tool_start: np.ndarray, steps: int = 72) -> np.ndarray:
@@ -124,17 +139,34 @@ def bearing_grasp(mesh: Mesh, T_base_obj: np.ndarray, H_base_tool_start: np.ndar
     return best
 
 
-def plan_demo_task(T_cam_obj: np.ndarray, mesh: Mesh, T_base_cam: np.ndarray, *, rest: float = 1.0,
-                   workspace: Optional[Workspace] = Workspace(radius=0.65)) -> TaskSequence:
+def plan_demo_task(
+    T_cam_obj: np.ndarray,
+    mesh: Mesh,
+    T_base_cam: np.ndarray,
+    *,
+    rest: float = 1.0,
+    workspace: Optional[Workspace] = Workspace(radius=0.65),
+) -> TaskSequence:
     """Pick the part, lift it 5 cm, move it 10 cm to the left, set it down and retreat."""
     T_base_obj = T_base_cam @ T_cam_obj
     T_obj_tool = bearing_grasp(mesh, T_base_obj, DEMO_START_POSE)
-    return plan_pick_and_place(T_base_cam, T_cam_obj, T_obj_tool, DEMO_START_POSE,
-                               place_offset_base=(0.0, 0.10, 0.0), clearance=0.10, lift_height=0.05,
-                               limits=DEMO_LIMITS, slow_limits=DEMO_SLOW_LIMITS, workspace=workspace, rest=rest)
+    return plan_pick_and_place(
+        T_base_cam,
+        T_cam_obj,
+        T_obj_tool,
+        DEMO_START_POSE,
+        place_offset_base=(0.0, 0.10, 0.0),
+        clearance=0.10,
+        lift_height=0.05,
+        limits=DEMO_LIMITS,
+        slow_limits=DEMO_SLOW_LIMITS,
+        workspace=workspace,
+        rest=rest,
+    )
 
 
 # ----------------------------------------------------------------------------- the demo
+
 
 @dataclass
 class DemoResult:
@@ -179,9 +211,15 @@ def _fmt(T: np.ndarray) -> str:
     return "\n".join("      " + " ".join(f"{v:+.4f}" for v in row) for row in T)
 
 
-def run_demo(output_dir: Union[str, Path] = "posemotion-demo", *, T_cam_obj: Optional[np.ndarray] = None,
-             cache_dir: Optional[Union[str, Path]] = None, rate: float = 1000.0, figures: bool = True,
-             quiet: bool = False) -> DemoResult:
+def run_demo(
+    output_dir: Union[str, Path] = "posemotion-demo",
+    *,
+    T_cam_obj: Optional[np.ndarray] = None,
+    cache_dir: Optional[Union[str, Path]] = None,
+    rate: float = 1000.0,
+    figures: bool = True,
+    quiet: bool = False,
+) -> DemoResult:
     """Run the demo; write ``setpoints.csv``, ``pose.json``, ``detection.png`` and
     ``setpoint_profiles.png`` into ``output_dir``.
 
@@ -210,17 +248,25 @@ def run_demo(output_dir: Union[str, Path] = "posemotion-demo", *, T_cam_obj: Opt
         err = pose_errors(T_est, frame.T_cam_obj, mesh, frame.K, frame.depth)
     prog.say(f"      T_cam_obj ({source}):\n{_fmt(T_est)}")
     verdict = lambda ok: "ok" if ok else "FAIL"  # noqa: E731
-    prog.say(f"      rotation error, symmetry-aware (model y axes) {err.axis_rotation_deg:6.2f} deg  "
-             f"(<= {MAX_ROTATION_DEG:g}: {verdict(err.axis_rotation_deg <= MAX_ROTATION_DEG)})")
-    prog.say(f"      rotation error, full                          {err.rotation_deg:6.2f} deg  "
-             "(a spin about the part's axis of revolution is invisible)")
-    prog.say(f"      mean reprojection distance vs ground truth     {err.reprojection_px:6.2f} px   "
-             f"(<= {MAX_REPROJECTION_PX:g}: {verdict(err.reprojection_px <= MAX_REPROJECTION_PX)}; "
-             f"best spin about the axis)")
+    prog.say(
+        f"      rotation error, symmetry-aware (model y axes) {err.axis_rotation_deg:6.2f} deg  "
+        f"(<= {MAX_ROTATION_DEG:g}: {verdict(err.axis_rotation_deg <= MAX_ROTATION_DEG)})"
+    )
+    prog.say(
+        f"      rotation error, full                          {err.rotation_deg:6.2f} deg  "
+        "(a spin about the part's axis of revolution is invisible)"
+    )
+    prog.say(
+        f"      mean reprojection distance vs ground truth     {err.reprojection_px:6.2f} px   "
+        f"(<= {MAX_REPROJECTION_PX:g}: {verdict(err.reprojection_px <= MAX_REPROJECTION_PX)}; "
+        f"best spin about the axis)"
+    )
     prog.say(f"      mean reprojection distance, same points        {err.reprojection_plain_px:6.2f} px")
-    prog.say(f"      median depth residual vs the sensor            {err.depth_residual_mm:6.2f} mm   "
-             f"(<= {MAX_DEPTH_RESIDUAL_MM:g}: {verdict(err.depth_residual_mm <= MAX_DEPTH_RESIDUAL_MM)}; "
-             f"ground truth: {err.depth_residual_gt_mm:.1f} mm, its ArUco depth is off)")
+    prog.say(
+        f"      median depth residual vs the sensor            {err.depth_residual_mm:6.2f} mm   "
+        f"(<= {MAX_DEPTH_RESIDUAL_MM:g}: {verdict(err.depth_residual_mm <= MAX_DEPTH_RESIDUAL_MM)}; "
+        f"ground truth: {err.depth_residual_gt_mm:.1f} mm, its ArUco depth is off)"
+    )
     prog.say(f"      translation error vs ground truth              {err.translation_mm:6.1f} mm")
 
     with prog.step("grasp task in the robot base frame (approach, grasp, lift, move, set down, retreat)"):
@@ -246,40 +292,72 @@ def run_demo(output_dir: Union[str, Path] = "posemotion-demo", *, T_cam_obj: Opt
             "T_cam_obj": T_est.tolist(),
             "T_cam_obj_ground_truth": frame.T_cam_obj.tolist(),
             "errors": {k: _json_value(v) for k, v in asdict(err).items()},
-            "acceptance": {"max_axis_rotation_deg": MAX_ROTATION_DEG, "max_reprojection_px": MAX_REPROJECTION_PX,
-                           "max_depth_residual_mm": MAX_DEPTH_RESIDUAL_MM, "passed": err.passes()},
+            "acceptance": {
+                "max_axis_rotation_deg": MAX_ROTATION_DEG,
+                "max_reprojection_px": MAX_REPROJECTION_PX,
+                "max_depth_residual_mm": MAX_DEPTH_RESIDUAL_MM,
+                "passed": err.passes(),
+            },
             "T_base_cam": T_base_cam.tolist(),
             "T_base_obj": T_base_obj.tolist(),
-            "steps": [{"name": s.name, "kind": m.kind, "start": times[s.name][0], "end": times[s.name][1],
-                       "limits": setpoints.limits_to_dict(s.limits)} for s, m in zip(task.steps, seq.motions)],
+            "steps": [
+                {
+                    "name": s.name,
+                    "kind": m.kind,
+                    "start": times[s.name][0],
+                    "end": times[s.name][1],
+                    "limits": setpoints.limits_to_dict(s.limits),
+                }
+                for s, m in zip(task.steps, seq.motions)
+            ],
             "events": [{"name": e.name, "after_step": e.after_step, "time": e.time} for e in events],
-            "setpoints": {"file": "setpoints.csv", "rate_hz": rate, "samples": len(pts),
-                          "duration_s": seq.duration},
+            "setpoints": {"file": "setpoints.csv", "rate_hz": rate, "samples": len(pts), "duration_s": seq.duration},
         }
         if hypothesis is not None:
-            info["hypothesis"] = {k: _json_value(getattr(hypothesis, k)) for k in
-                                  ("class_id", "score", "template_id", "similarity", "refined", "icp_rmse",
-                                   "icp_fitness") if hasattr(hypothesis, k)}
+            info["hypothesis"] = {
+                k: _json_value(getattr(hypothesis, k))
+                for k in ("class_id", "score", "template_id", "similarity", "refined", "icp_rmse", "icp_fitness")
+                if hasattr(hypothesis, k)
+            }
         files["pose"] = out / "pose.json"
         files["pose"].write_text(json.dumps(info, indent=2))
         if figures:
             from . import plots  # matplotlib is imported only when figures are asked for
 
             files["detection"] = plots.plot_detection(
-                out / "detection.png", frame.color, frame.K, mesh.vertices, T_est, frame.T_cam_obj,
+                out / "detection.png",
+                frame.color,
+                frame.K,
+                mesh.vertices,
+                T_est,
+                frame.T_cam_obj,
                 title=f"estimate (yellow, axes x red y green z blue) and ground truth (magenta): "
-                      f"{err.axis_rotation_deg:.1f} deg, {err.reprojection_px:.1f} px, {err.depth_residual_mm:.1f} mm")
+                f"{err.axis_rotation_deg:.1f} deg, {err.reprojection_px:.1f} px, {err.depth_residual_mm:.1f} mm",
+            )
             steps = [(s.name, *times[s.name], s.limits) for s in task.steps]
             files["profiles"] = plots.plot_setpoint_profiles(
-                out / "setpoint_profiles.png", pts, steps, [(e.name, e.time) for e in events],
-                title="bearing pick-and-place: set-point against its limits (dashed/dotted)")
+                out / "setpoint_profiles.png",
+                pts,
+                steps,
+                [(e.name, e.time) for e in events],
+                title="bearing pick-and-place: set-point against its limits (dashed/dotted)",
+            )
     for f in files.values():
         prog.say(f"wrote {f}")
     total = time.perf_counter() - t_start
-    prog.say(f"demo finished in {total:.1f} s" + ("" if err.passes() else
-                                                    "; the pose is outside the acceptance bounds"))
+    prog.say(
+        f"demo finished in {total:.1f} s" + ("" if err.passes() else "; the pose is outside the acceptance bounds")
+    )
     return DemoResult(out, T_est, err, files, total)
 
 
-__all__ = ["DemoResult", "PoseErrors", "bearing_grasp", "demo_camera_mounting", "depth_residual_mm",
-           "plan_demo_task", "pose_errors", "run_demo"]
+__all__ = [
+    "DemoResult",
+    "PoseErrors",
+    "bearing_grasp",
+    "demo_camera_mounting",
+    "depth_residual_mm",
+    "plan_demo_task",
+    "pose_errors",
+    "run_demo",
+]

@@ -36,8 +36,14 @@ def cache_key(settings: dict, K: np.ndarray, mesh_paths: Sequence[os.PathLike]) 
     return h.hexdigest()[:16]
 
 
-def cached_detector(name: str, settings: dict, K: np.ndarray, mesh_paths: Sequence[os.PathLike],
-                    train: Callable[[], Detector], cache_dir: Optional[os.PathLike] = None) -> Detector:
+def cached_detector(
+    name: str,
+    settings: dict,
+    K: np.ndarray,
+    mesh_paths: Sequence[os.PathLike],
+    train: Callable[[], Detector],
+    cache_dir: Optional[os.PathLike] = None,
+) -> Detector:
     """The detector cached as ``{name}-{key}.pmlm`` in ``cache_dir``, or ``train()``'s, saved there."""
     cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     path = cache / f"{name}-{cache_key(settings, K, mesh_paths)}.pmlm"

@@ -3,6 +3,7 @@
 matplotlib (the ``plots`` extra) is imported when a figure is drawn, with the Agg
 backend (files only, no display needed).
 """
+
 from __future__ import annotations
 
 import os
@@ -30,9 +31,18 @@ def _pyplot():
     return plt
 
 
-def plot_detection(path: PathLike, color: np.ndarray, K: np.ndarray, points: np.ndarray, T_est: np.ndarray,
-                   T_gt: Optional[np.ndarray] = None, axis_length: float = 0.05,
-                   title: str = "", max_points: int = 1500, margin: Optional[int] = None) -> Path:
+def plot_detection(
+    path: PathLike,
+    color: np.ndarray,
+    K: np.ndarray,
+    points: np.ndarray,
+    T_est: np.ndarray,
+    T_gt: Optional[np.ndarray] = None,
+    axis_length: float = 0.05,
+    title: str = "",
+    max_points: int = 1500,
+    margin: Optional[int] = None,
+) -> Path:
     """The image with the model's points and axes at ``T_est`` (and the points at ``T_gt``).
 
     ``margin``: show only the estimate's box plus this many pixels (the whole image if None).
@@ -78,7 +88,7 @@ def plot_detection(path: PathLike, color: np.ndarray, K: np.ndarray, points: np.
 def _limit_lines(ax, steps, attr: str, linear: bool) -> None:
     """A step-wise limit over each motion's time span: a float bounds the norm, 3 values each axis."""
     label_done = set()
-    for name, t0, t1, lim in steps:
+    for _name, t0, t1, lim in steps:
         v = np.asarray(getattr(lim, attr), float)
         if v.ndim == 0:
             lbl = None if "norm" in label_done else "limit (norm)"
@@ -91,10 +101,14 @@ def _limit_lines(ax, steps, attr: str, linear: bool) -> None:
                 ax.plot([t0, t1], [v[k], v[k]], color=_AXIS_COLOURS[k], lw=0.9, ls=":", label=lbl)
 
 
-def plot_setpoint_profiles(path: PathLike, points: SetPoints,
-                           steps: Sequence[Tuple[str, float, float, object]],
-                           events: Sequence[Tuple[str, float]] = (), stride: int = 20,
-                           title: str = "") -> Path:
+def plot_setpoint_profiles(
+    path: PathLike,
+    points: SetPoints,
+    steps: Sequence[Tuple[str, float, float, object]],
+    events: Sequence[Tuple[str, float]] = (),
+    stride: int = 20,
+    title: str = "",
+) -> Path:
     """Position, velocity, acceleration and jerk of the set-point (linear left, angular right).
 
     ``steps``: ``(name, t_start, t_end, MotionLimits)`` per motion; the limits are drawn
@@ -115,9 +129,11 @@ def plot_setpoint_profiles(path: PathLike, points: SetPoints,
     axs[0, 0].set_ylabel("position [m]")
     axs[0, 1].plot(t, angle, color="k", lw=1, label="angle to start")
     axs[0, 1].set_ylabel("rotation [deg]")
-    rows = [("velocity", points.twist, "velocity", ("m/s", "rad/s")),
-            ("acceleration", points.acceleration, "acceleration", ("m/s²", "rad/s²")),
-            ("jerk", points.jerk, "jerk", ("m/s³", "rad/s³"))]
+    rows = [
+        ("velocity", points.twist, "velocity", ("m/s", "rad/s")),
+        ("acceleration", points.acceleration, "acceleration", ("m/s²", "rad/s²")),
+        ("jerk", points.jerk, "jerk", ("m/s³", "rad/s³")),
+    ]
     for r, (label, data, attr, units) in enumerate(rows, start=1):
         d = data[s]
         for col, (part, prefix, unit) in enumerate([(d[:, 3:], "linear", units[0]), (d[:, :3], "angular", units[1])]):
@@ -133,14 +149,22 @@ def plot_setpoint_profiles(path: PathLike, points: SetPoints,
                 ax.set_ylim(-0.03 * top, 1.3 * top)
             ax.set_ylabel(f"{label} [{unit}]")
     for ax in axs.ravel():
-        for name, t0, t1, _ in steps:
+        for _name, t0, _t1, _ in steps:
             ax.axvline(t0, color="0.6", lw=0.6)
-        for name, te in events:
+        for _name, te in events:
             ax.axvline(te, color="#984ea3", lw=0.8, ls="-.")
         ax.grid(alpha=0.3)
-    for name, t0, t1, _ in steps:
-        axs[0, 0].annotate(name, (t0, 1.0), xycoords=("data", "axes fraction"), fontsize=6, rotation=90,
-                           va="top", ha="right", color="0.3")
+    for name, t0, _t1, _ in steps:
+        axs[0, 0].annotate(
+            name,
+            (t0, 1.0),
+            xycoords=("data", "axes fraction"),
+            fontsize=6,
+            rotation=90,
+            va="top",
+            ha="right",
+            color="0.3",
+        )
     axs[0, 0].legend(fontsize=7, loc="upper right")
     axs[1, 0].legend(fontsize=6, loc="upper right", ncol=2)
     axs[1, 1].legend(fontsize=6, loc="upper right", ncol=2)

@@ -19,6 +19,7 @@ Definitions:
   a missing estimate is an infinite error). BOP's average recall is the mean recall over
   its thresholds: 0.05..0.5 of the diameter for MSSD, 5..50 px (times width/640) for MSPD.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -48,6 +49,7 @@ __all__ = [
 
 #: MSSD thresholds of the BOP challenge, as fractions of the object diameter.
 BOP_MSSD_THRESHOLDS = np.arange(1, 11) * 0.05
+
 
 def bop_mspd_thresholds(image_width: int = 640) -> np.ndarray:
     """MSPD thresholds of the BOP challenge in pixels: 5, 10, ..., 50 times width / 640."""
@@ -230,8 +232,10 @@ class RecallTable:
     def to_text(self) -> str:
         unit = "xd" if self.relative_to_diameter else ""
         head = ["object", "n"] + [f"<{t:g}{unit}" for t in self.thresholds] + ["AR"]
-        rows = [[str(k), str(self.counts[k])] + [f"{r:.3f}" for r in v] + [f"{v.mean():.3f}"]
-                for k, v in sorted(self.recalls.items())]
+        rows = [
+            [str(k), str(self.counts[k])] + [f"{r:.3f}" for r in v] + [f"{v.mean():.3f}"]
+            for k, v in sorted(self.recalls.items())
+        ]
         allr = self.overall()
         rows.append(["all", str(sum(self.counts.values()))] + [f"{r:.3f}" for r in allr] + [f"{allr.mean():.3f}"])
         widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]

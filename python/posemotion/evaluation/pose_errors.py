@@ -25,8 +25,15 @@ from ..geometry import project, rotation_angle_deg, se3_exp, validate_intrinsics
 from ..io.mesh import Mesh
 from ..render import render
 
-__all__ = ["MAX_DEPTH_RESIDUAL_MM", "MAX_REPROJECTION_PX", "MAX_ROTATION_DEG", "PoseErrors", "depth_residual_mm",
-           "depth_residuals_mm", "pose_errors"]
+__all__ = [
+    "MAX_DEPTH_RESIDUAL_MM",
+    "MAX_REPROJECTION_PX",
+    "MAX_ROTATION_DEG",
+    "PoseErrors",
+    "depth_residual_mm",
+    "depth_residuals_mm",
+    "pose_errors",
+]
 
 #: Default acceptance bounds of :meth:`PoseErrors.passes`: degrees, pixels, millimetres.
 MAX_ROTATION_DEG = 3.0
@@ -56,11 +63,18 @@ class PoseErrors:
     depth_residual_gt_mm: float  # the same for the ground-truth pose
     depth_pixels: int  # pixels where both the render and the sensor have depth
 
-    def passes(self, max_axis_rotation_deg: float = MAX_ROTATION_DEG, max_reprojection_px: float = MAX_REPROJECTION_PX,
-               max_depth_residual_mm: float = MAX_DEPTH_RESIDUAL_MM) -> bool:
+    def passes(
+        self,
+        max_axis_rotation_deg: float = MAX_ROTATION_DEG,
+        max_reprojection_px: float = MAX_REPROJECTION_PX,
+        max_depth_residual_mm: float = MAX_DEPTH_RESIDUAL_MM,
+    ) -> bool:
         """Whether all three acceptance measures are within their bounds (degrees, pixels, mm)."""
-        return (self.axis_rotation_deg <= max_axis_rotation_deg and self.reprojection_px <= max_reprojection_px
-                and self.depth_residual_mm <= max_depth_residual_mm)
+        return (
+            self.axis_rotation_deg <= max_axis_rotation_deg
+            and self.reprojection_px <= max_reprojection_px
+            and self.depth_residual_mm <= max_depth_residual_mm
+        )
 
 
 def depth_residuals_mm(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, depth_mm: np.ndarray) -> np.ndarray:
@@ -70,7 +84,7 @@ def depth_residuals_mm(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, depth_m
     r = render(mesh, T_cam_obj, K, (W, H), crop=True, normals=False, color=False)
     x0, y0 = r.offset
     rendered = r.depth_mm.astype(np.float64)
-    measured = depth_mm[y0:y0 + rendered.shape[0], x0:x0 + rendered.shape[1]].astype(np.float64)
+    measured = depth_mm[y0 : y0 + rendered.shape[0], x0 : x0 + rendered.shape[1]].astype(np.float64)
     both = (rendered > 0) & (measured > 0)
     return measured[both] - rendered[both]
 

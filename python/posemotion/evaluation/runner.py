@@ -12,13 +12,13 @@ the instances that received an estimate.
 The data set is anything iterable over :class:`posemotion.datasets.Frame` with
 ``models_info`` and ``model_points(obj_id)`` (``BopScene``, ``BearingFrame``).
 """
+
 from __future__ import annotations
 
 import csv
 import hashlib
 import math
 import os
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 from typing import Any, Callable, Dict, Iterable, List, Optional, Protocol, Sequence, TextIO, Union, runtime_checkable
@@ -64,7 +64,7 @@ def _object_id(value: Any, where: str) -> int:
     if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
         return int(value)
     if isinstance(value, str):
-        digits = value[len(value.rstrip("0123456789")):]
+        digits = value[len(value.rstrip("0123456789")) :]
         if digits:
             return int(digits)
     raise ValueError(f"{where}: object id {value!r} is neither an integer nor a name ending in digits")
@@ -193,12 +193,34 @@ class EvaluationResult:
 
     def table(self) -> str:
         """The per-object table as text."""
-        head = ["object", "metric", "n", "detected", f"ADD {self.add_threshold:.0%}", "med rot (deg)",
-                "med trans (mm)", "AR MSSD", "AR MSPD", "ms/frame"]
+        head = [
+            "object",
+            "metric",
+            "n",
+            "detected",
+            f"ADD {self.add_threshold:.0%}",
+            "med rot (deg)",
+            "med trans (mm)",
+            "AR MSSD",
+            "AR MSPD",
+            "ms/frame",
+        ]
         f = lambda x, d: "-" if not math.isfinite(x) else f"{x:.{d}f}"  # noqa: E731
-        rows = [[str(s.obj_id), s.metric, str(s.instances), f(s.detection_recall, 3), f(s.recall_add, 3),
-                 f(s.median_rotation_error_deg, 2), f(s.median_translation_error_mm, 1), f(s.ar_mssd, 3),
-                 f(s.ar_mspd, 3), f(s.mean_time_per_frame_ms, 1)] for s in self.summaries()]
+        rows = [
+            [
+                str(s.obj_id),
+                s.metric,
+                str(s.instances),
+                f(s.detection_recall, 3),
+                f(s.recall_add, 3),
+                f(s.median_rotation_error_deg, 2),
+                f(s.median_translation_error_mm, 1),
+                f(s.ar_mssd, 3),
+                f(s.ar_mspd, 3),
+                f(s.mean_time_per_frame_ms, 1),
+            ]
+            for s in self.summaries()
+        ]
         widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
         line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
         return "\n".join([line(head), line(["-" * w for w in widths]), *map(line, rows)])
@@ -310,39 +332,57 @@ def evaluate(
                 metric = "ADD-S" if obj_info.is_symmetric else "ADD"
                 pick = next((i for i, h in enumerate(hyps) if not used[i] and h.obj_id == gt.obj_id), None)
                 if pick is None:
-                    instances.append(InstanceResult(frame.image_id, gt.obj_id, False, False, metric, math.inf, False,
-                                                    math.nan, math.nan, math.inf, math.inf, math.nan,
-                                                    gt.visib_fract, elapsed))
+                    instances.append(
+                        InstanceResult(
+                            frame.image_id,
+                            gt.obj_id,
+                            False,
+                            False,
+                            metric,
+                            math.inf,
+                            False,
+                            math.nan,
+                            math.nan,
+                            math.inf,
+                            math.inf,
+                            math.nan,
+                            gt.visib_fract,
+                            elapsed,
+                        )
+                    )
                     continue
                 used[pick] = True
                 T = hyps[pick].T_cam_obj
                 err = (metrics.add_s if obj_info.is_symmetric else metrics.add)(T, gt.T_cam_obj, X)
-                instances.append(InstanceResult(
-                    image_id=frame.image_id,
-                    obj_id=gt.obj_id,
-                    found=True,
-                    detected=_origin_in_box(T, frame.K, gt.bbox_obj),
-                    metric=metric,
-                    add_error=err,
-                    correct=metrics.add_correct(err, obj_info.diameter, add_threshold),
-                    # Symmetric objects: the smallest error over the model's symmetries (a spin
-                    # about an axis of revolution is invisible).
-                    rotation_error_deg=min(metrics.rotation_error_deg(T @ S, gt.T_cam_obj) for S in syms),
-                    translation_error=metrics.translation_error(T, gt.T_cam_obj),
-                    mssd=metrics.mssd(T, gt.T_cam_obj, X, syms),
-                    mspd=metrics.mspd(T, gt.T_cam_obj, X, frame.K, syms),
-                    score=hyps[pick].score,
-                    visib_fract=gt.visib_fract,
-                    time_s=elapsed,
-                ))
+                instances.append(
+                    InstanceResult(
+                        image_id=frame.image_id,
+                        obj_id=gt.obj_id,
+                        found=True,
+                        detected=_origin_in_box(T, frame.K, gt.bbox_obj),
+                        metric=metric,
+                        add_error=err,
+                        correct=metrics.add_correct(err, obj_info.diameter, add_threshold),
+                        # Symmetric objects: the smallest error over the model's symmetries (a spin
+                        # about an axis of revolution is invisible).
+                        rotation_error_deg=min(metrics.rotation_error_deg(T @ S, gt.T_cam_obj) for S in syms),
+                        translation_error=metrics.translation_error(T, gt.T_cam_obj),
+                        mssd=metrics.mssd(T, gt.T_cam_obj, X, syms),
+                        mspd=metrics.mspd(T, gt.T_cam_obj, X, frame.K, syms),
+                        score=hyps[pick].score,
+                        visib_fract=gt.visib_fract,
+                        time_s=elapsed,
+                    )
+                )
             bar.update()
     finally:
         bar.close()
     for obj in selected:
         if obj in info:
             diameters.setdefault(obj, info[obj].diameter)
-    return EvaluationResult(instances, frame_times, diameters, width, add_threshold,
-                            {o: f for o, f in frames_per_object.items()})
+    return EvaluationResult(
+        instances, frame_times, diameters, width, add_threshold, {o: f for o, f in frames_per_object.items()}
+    )
 
 
 def _frame_key(color: np.ndarray) -> str:
@@ -356,8 +396,9 @@ class OracleEstimator:
     return a different pose, or ``None`` to drop that object.
     """
 
-    def __init__(self, dataset: Iterable[Frame],
-                 perturb: Optional[Callable[[int, int, np.ndarray], Optional[np.ndarray]]] = None):
+    def __init__(
+        self, dataset: Iterable[Frame], perturb: Optional[Callable[[int, int, np.ndarray], Optional[np.ndarray]]] = None
+    ):
         self._gt: Dict[str, Frame] = {}
         for frame in dataset:
             self._gt[_frame_key(frame.color)] = Frame(frame.image_id, np.empty(0), None, frame.K, frame.gt)

@@ -34,13 +34,20 @@ def detector_settings(det_or_settings, modalities):
         kwargs: dict = {}
     elif isinstance(det_or_settings, Detector):
         d = det_or_settings
-        kwargs = dict(modalities=tuple(d.modalities), T=tuple(d.T), num_features=d.num_features,
-                      opencv_parity=d.opencv_parity, num_threads=d.num_threads)
+        kwargs = dict(
+            modalities=tuple(d.modalities),
+            T=tuple(d.T),
+            num_features=d.num_features,
+            opencv_parity=d.opencv_parity,
+            num_threads=d.num_threads,
+        )
     elif isinstance(det_or_settings, dict):
         kwargs = dict(det_or_settings)
     else:
-        raise ValueError(f"det_or_settings: expected a Detector, a dict of Detector settings or None, "
-                         f"got {type(det_or_settings).__name__}")
+        raise ValueError(
+            f"det_or_settings: expected a Detector, a dict of Detector settings or None, "
+            f"got {type(det_or_settings).__name__}"
+        )
     if modalities is not None:
         kwargs["modalities"] = modalities
     kwargs["modalities"] = check_modalities(kwargs.get("modalities", DEFAULT_MODALITIES))

@@ -40,8 +40,16 @@ class NoiseModel:
     gain: float = 1.0
 
     def __post_init__(self):
-        for name in ("depth_sigma_base", "depth_sigma_quad", "depth_sigma_ref", "edge_jump", "edge_dropout",
-                     "color_sigma", "gain_sigma", "gain"):
+        for name in (
+            "depth_sigma_base",
+            "depth_sigma_quad",
+            "depth_sigma_ref",
+            "edge_jump",
+            "edge_dropout",
+            "color_sigma",
+            "gain_sigma",
+            "gain",
+        ):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"{name}: expected a finite non-negative number, got {v!r}")

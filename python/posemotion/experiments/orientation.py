@@ -18,6 +18,7 @@ estimator runs on RGB only (translation from the template's distance); the best-
 hypothesis is compared with the ground truth; no ICP. ``edge_refine=k`` adds the estimator's
 dense edge-orientation local search on the best k hypotheses (image only, not ICP).
 """
+
 from __future__ import annotations
 
 import math
@@ -38,16 +39,25 @@ from ..training import train_object
 from .detector_settings import DEFAULT_MODALITIES, check_mesh, check_modalities
 from .turntable import LINEMOD_KINECT_K, mesh_centre
 
-__all__ = ["AccuracyRow", "OrientationErrors", "composite", "measured_orientation_error", "nearest_view_deg",
-           "random_test_poses", "synthetic_accuracy", "synthetic_accuracy_stages", "table"]
+__all__ = [
+    "AccuracyRow",
+    "OrientationErrors",
+    "composite",
+    "measured_orientation_error",
+    "nearest_view_deg",
+    "random_test_poses",
+    "synthetic_accuracy",
+    "synthetic_accuracy_stages",
+    "table",
+]
 
 
 @dataclass
 class AccuracyRow:
     n_sets: int
     trained: int
-    predicted_deg: float                 # arccos(1 - Omega / (2 pi n)) over the band
-    rotation_deg: np.ndarray = field(repr=False)     # per test pose (inf: not detected)
+    predicted_deg: float  # arccos(1 - Omega / (2 pi n)) over the band
+    rotation_deg: np.ndarray = field(repr=False)  # per test pose (inf: not detected)
     translation_mm: np.ndarray = field(repr=False)
     train_seconds: float = 0.0
     estimate_seconds: float = 0.0
@@ -62,8 +72,9 @@ class AccuracyRow:
         return float(np.quantile(v, q)) if len(v) else float("nan")  # inf counts as a large error
 
 
-def random_test_poses(n: int, radius: float, elevation=(10.0, 80.0), roll_deg: float = 5.0,
-                      shift_m: float = 0.06, seed: int = 0) -> np.ndarray:
+def random_test_poses(
+    n: int, radius: float, elevation=(10.0, 80.0), roll_deg: float = 5.0, shift_m: float = 0.06, seed: int = 0
+) -> np.ndarray:
     """(n, 4, 4) T_cam_obj: random direction in the band, roll, lateral shift (see module doc)."""
     rng = np.random.default_rng(seed)
     lo, hi = (math.radians(e) for e in elevation)
@@ -95,28 +106,60 @@ def composite(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, background: np.n
     out = background.copy()
     x0, y0 = r.offset
     h, w = r.mask.shape
-    sub = out[y0:y0 + h, x0:x0 + w]
+    sub = out[y0 : y0 + h, x0 : x0 + w]
     m = r.mask > 0
     sub[m] = r.color[m]
     return out
 
 
-def synthetic_accuracy(mesh: Mesh, class_id: str, K: np.ndarray, backgrounds: Sequence[np.ndarray],
-                       n_sets: Sequence[int] = (100, 1000), n_poses: int = 50, radius: float = 0.6,
-                       elevation=(10.0, 80.0), seed: int = 0, threshold: float = 70.0,
-                       modalities=("color_gradient",), progress: Optional[bool] = False,
-                       edge_refine: int = 0) -> List[AccuracyRow]:
+def synthetic_accuracy(
+    mesh: Mesh,
+    class_id: str,
+    K: np.ndarray,
+    backgrounds: Sequence[np.ndarray],
+    n_sets: Sequence[int] = (100, 1000),
+    n_poses: int = 50,
+    radius: float = 0.6,
+    elevation=(10.0, 80.0),
+    seed: int = 0,
+    threshold: float = 70.0,
+    modalities=("color_gradient",),
+    progress: Optional[bool] = False,
+    edge_refine: int = 0,
+) -> List[AccuracyRow]:
     """One row per template-set count (see the module doc)."""
-    return synthetic_accuracy_stages(mesh, class_id, K, backgrounds, n_sets=n_sets, n_poses=n_poses, radius=radius,
-                                     elevation=elevation, seed=seed, threshold=threshold, modalities=modalities,
-                                     progress=progress, stages={"": edge_refine})[""]
+    return synthetic_accuracy_stages(
+        mesh,
+        class_id,
+        K,
+        backgrounds,
+        n_sets=n_sets,
+        n_poses=n_poses,
+        radius=radius,
+        elevation=elevation,
+        seed=seed,
+        threshold=threshold,
+        modalities=modalities,
+        progress=progress,
+        stages={"": edge_refine},
+    )[""]
 
 
-def synthetic_accuracy_stages(mesh: Mesh, class_id: str, K: np.ndarray, backgrounds: Sequence[np.ndarray],
-                              n_sets: Sequence[int] = (100, 1000), n_poses: int = 50, radius: float = 0.6,
-                              elevation=(10.0, 80.0), seed: int = 0, threshold: float = 70.0,
-                              modalities=("color_gradient",), progress: Optional[bool] = False,
-                              stages: Optional[Dict[str, int]] = None) -> Dict[str, List[AccuracyRow]]:
+def synthetic_accuracy_stages(
+    mesh: Mesh,
+    class_id: str,
+    K: np.ndarray,
+    backgrounds: Sequence[np.ndarray],
+    n_sets: Sequence[int] = (100, 1000),
+    n_poses: int = 50,
+    radius: float = 0.6,
+    elevation=(10.0, 80.0),
+    seed: int = 0,
+    threshold: float = 70.0,
+    modalities=("color_gradient",),
+    progress: Optional[bool] = False,
+    stages: Optional[Dict[str, int]] = None,
+) -> Dict[str, List[AccuracyRow]]:
     """``synthetic_accuracy`` for several estimator stages at once, {stage name: rows}:
     ``stages`` maps a name to its ``edge_refine`` (default {"match": 0, "+edges": 2}). Each
     detector is trained once and each scene matched once for all stages
@@ -150,8 +193,18 @@ def synthetic_accuracy_stages(mesh: Mesh, class_id: str, K: np.ndarray, backgrou
                     tra[name].append(math.inf)
         t_est = time.perf_counter() - t0
         for name in stages:
-            out[name].append(AccuracyRow(int(n), res.added, math.degrees(accuracy_for_templates(int(n), band)),
-                                         np.array(rot[name]), np.array(tra[name]), t_train, t_est, nearest))
+            out[name].append(
+                AccuracyRow(
+                    int(n),
+                    res.added,
+                    math.degrees(accuracy_for_templates(int(n), band)),
+                    np.array(rot[name]),
+                    np.array(tra[name]),
+                    t_train,
+                    t_est,
+                    nearest,
+                )
+            )
     return out
 
 
@@ -159,15 +212,19 @@ def table(rows: Dict[str, List[AccuracyRow]]) -> str:
     """Markdown table: model / stage, sets, solid-angle prediction (max error, eq. 3.25)
     and the nearest training view's median error (the floor), detection rate, rotation
     quantiles, translation, timings."""
-    head = ("| model / stage | sets | predicted max deg | nearest view median deg | detected | rot median deg | "
-            "rot p90 deg | trans median mm | train s | est ms/frame |")
+    head = (
+        "| model / stage | sets | predicted max deg | nearest view median deg | detected | rot median deg | "
+        "rot p90 deg | trans median mm | train s | est ms/frame |"
+    )
     lines = [head, "|" + " --- |" * 10]
     for name, rs in rows.items():
         for r in rs:
             near = float(np.median(r.nearest_deg)) if r.nearest_deg is not None else float("nan")
-            lines.append(f"| {name} | {r.n_sets} | {r.predicted_deg:.2f} | {near:.2f} | {r.detected:.2f} | "
-                         f"{r.quantile(0.5):.2f} | {r.quantile(0.9):.2f} | {r.quantile(0.5, 'translation'):.1f} | "
-                         f"{r.train_seconds:.1f} | {1000 * r.estimate_seconds / max(1, len(r.rotation_deg)):.0f} |")
+            lines.append(
+                f"| {name} | {r.n_sets} | {r.predicted_deg:.2f} | {near:.2f} | {r.detected:.2f} | "
+                f"{r.quantile(0.5):.2f} | {r.quantile(0.9):.2f} | {r.quantile(0.5, 'translation'):.1f} | "
+                f"{r.train_seconds:.1f} | {1000 * r.estimate_seconds / max(1, len(r.rotation_deg)):.0f} |"
+            )
     return "\n".join(lines)
 
 
@@ -194,16 +251,30 @@ class OrientationErrors:
         out = {"n": self.n_templates, "predicted_deg": math.degrees(self.predicted)}
         for key in ("matched", "nearest", "rotation"):
             v = np.degrees(getattr(self, key))
-            out.update({f"{key}_mean_deg": float(v.mean()), f"{key}_median_deg": float(np.median(v)),
-                        f"{key}_max_deg": float(v.max())})
+            out.update(
+                {
+                    f"{key}_mean_deg": float(v.mean()),
+                    f"{key}_median_deg": float(np.median(v)),
+                    f"{key}_max_deg": float(v.max()),
+                }
+            )
         out["found_fraction"] = float(self.found.mean())
         return out
 
 
-def measured_orientation_error(mesh: Mesh, n_templates: int, n_test: int = 50, *, radius: float = 0.6,
-                               elevation_deg: Tuple[float, float] = (0.0, 90.0), K=LINEMOD_KINECT_K,
-                               size: Tuple[int, int] = (640, 480), modalities: Sequence[str] = DEFAULT_MODALITIES,
-                               seed: int = 0, num_threads: int = 1) -> OrientationErrors:
+def measured_orientation_error(
+    mesh: Mesh,
+    n_templates: int,
+    n_test: int = 50,
+    *,
+    radius: float = 0.6,
+    elevation_deg: Tuple[float, float] = (0.0, 90.0),
+    K=LINEMOD_KINECT_K,
+    size: Tuple[int, int] = (640, 480),
+    modalities: Sequence[str] = DEFAULT_MODALITIES,
+    seed: int = 0,
+    num_threads: int = 1,
+) -> OrientationErrors:
     """Train a detector on ``n_templates`` Fibonacci view directions over the hemisphere
     (elevations ``elevation_deg``, in-plane angle 0, distance ``radius`` metres), render
     ``n_test`` views from random directions (uniform over the same band, seeded) and measure
@@ -226,12 +297,13 @@ def measured_orientation_error(mesh: Mesh, n_templates: int, n_test: int = 50, *
     uses_depth = "depth_normal" in mods
     for T, r in zip(T_views, render_many(mesh, T_views, K, size, crop=True, normals=False)):
         c, d, msk = _frame(r)
-        det.add_template("object", c, msk, depth=d if uses_depth else None, K=_shifted(K, r) if uses_depth else None,
-                         T_cam_obj=T)
+        det.add_template(
+            "object", c, msk, depth=d if uses_depth else None, K=_shifted(K, r) if uses_depth else None, T_cam_obj=T
+        )
     rng = np.random.default_rng(seed)
     sin_el = rng.uniform(math.sin(lo), math.sin(hi), n_test)  # uniform over the band's area
     az = rng.uniform(-math.pi, math.pi, n_test)
-    cos_el = np.sqrt(1.0 - sin_el ** 2)
+    cos_el = np.sqrt(1.0 - sin_el**2)
     dirs = np.stack([cos_el * np.cos(az), cos_el * np.sin(az), sin_el], axis=1)
     T_test = np.stack([look_at_origin(radius * d, 0.0) for d in dirs]) @ shift
     template_dirs = view_directions(T_views)
@@ -243,8 +315,9 @@ def measured_orientation_error(mesh: Mesh, n_templates: int, n_test: int = 50, *
         c, d, _ = _frame(r)
         cos_all = np.clip(template_dirs @ dirs[i], -1.0, 1.0)
         nearest[i] = math.acos(cos_all.max())
-        ms = det.match(c, depth=d if uses_depth else None, K=_shifted(K, r) if uses_depth else None,
-                       threshold=0.0, nms=False)
+        ms = det.match(
+            c, depth=d if uses_depth else None, K=_shifted(K, r) if uses_depth else None, threshold=0.0, nms=False
+        )
         if ms:
             best = max(ms, key=lambda m: m.similarity)
             found[i] = True
@@ -263,8 +336,11 @@ def _frame(r):
     """A crop's colour, depth and mask padded by a margin (matching needs the box inside)."""
     m = _FRAME_MARGIN_PX
     pad = lambda a: np.pad(a, ((m, m), (m, m)) + ((0, 0),) * (a.ndim - 2))  # noqa: E731
-    return (np.ascontiguousarray(pad(r.color)), np.ascontiguousarray(pad(r.depth_mm)),
-            np.ascontiguousarray(pad(r.mask)))
+    return (
+        np.ascontiguousarray(pad(r.color)),
+        np.ascontiguousarray(pad(r.depth_mm)),
+        np.ascontiguousarray(pad(r.mask)),
+    )
 
 
 def _shifted(K: np.ndarray, r) -> np.ndarray:

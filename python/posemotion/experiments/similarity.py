@@ -24,9 +24,9 @@ standard deviations. Here the Kinect is replaced by a rendered scene:
   turns, so a fixed position would under-read the similarity. This is the similarity the
   detector itself reports, thresholds and ranks by: LINEMOD scores positions on its grid of
   T pixels (the spreading cell, ``Match.x = cx T + (T - 1) / 2``). Between grid positions
-  ``Detector.similarity`` can read a few points higher (``tests/benchmarks/
-  bench_experiments.py`` measures it: up to about 5 points on the driller), so the curves
-  carry a small grid-phase term as the box moves; a per-pixel search would cost ~100x.
+  ``Detector.similarity`` can read a few points higher (the experiments benchmark measures
+  it), so the curves carry a small grid-phase term as the box moves; a per-pixel search
+  would cost about T^2 times as much.
 
 The same loop runs the experiments recommended in section 3.6.2: similarity against the
 camera distance (:func:`similarity_vs_distance`), against roll about the camera's principal
@@ -36,13 +36,14 @@ the report's section 3.5.2), and for every non-empty combination of the modaliti
 
 Noise model: :class:`NoiseModel` documents its sources.
 """
+
 from __future__ import annotations
 
 import dataclasses
 import itertools
+import math
 import os
 from concurrent.futures import ThreadPoolExecutor
-import math
 from dataclasses import dataclass, field
 from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
@@ -56,8 +57,15 @@ from .detector_settings import DEFAULT_MODALITIES, check_mesh, check_modalities,
 from .noise import NoiseModel
 from .turntable import LINEMOD_KINECT_K, check_background, render_frames, search_window, turntable_pose
 
-__all__ = ["SimilarityCurve", "modality_combinations", "plot_similarity_curve", "similarity_curve",
-           "similarity_vs_distance", "similarity_vs_illumination", "similarity_vs_roll"]
+__all__ = [
+    "SimilarityCurve",
+    "modality_combinations",
+    "plot_similarity_curve",
+    "similarity_curve",
+    "similarity_vs_distance",
+    "similarity_vs_illumination",
+    "similarity_vs_roll",
+]
 
 
 @dataclass
@@ -102,8 +110,9 @@ class SimilarityCurve:
         return float(self.mean[k, i]), float(self.std[k, i])
 
 
-def plot_similarity_curve(curve: SimilarityCurve, ax=None, *, sigmas: float = 2.0, labels=None,
-                          mark_switches: bool = True):
+def plot_similarity_curve(
+    curve: SimilarityCurve, ax=None, *, sigmas: float = 2.0, labels=None, mark_switches: bool = True
+):
     """Mean similarity of every registered set with ``sigmas`` standard deviations as error
     bars (the report's figures 3.14-3.16 show 2 sigma), the registered positions as dotted
     lines and the switches of the recognised set as shaded bands. Returns the axes."""
@@ -111,11 +120,12 @@ def plot_similarity_curve(curve: SimilarityCurve, ax=None, *, sigmas: float = 2.
 
     if ax is None:
         ax = plt.gca()
-    unit = curve.x_label[curve.x_label.find("["):] if "[" in curve.x_label else ""
+    unit = curve.x_label[curve.x_label.find("[") :] if "[" in curve.x_label else ""
     for k in range(curve.mean.shape[0]):
         label = labels[k] if labels is not None else f"registered at {curve.registered[k]:g} {unit.strip('[]')}"
-        line = ax.errorbar(curve.x, curve.mean[k], yerr=sigmas * curve.std[k], fmt="o-", ms=3, lw=1,
-                           capsize=2, label=label)
+        line = ax.errorbar(
+            curve.x, curve.mean[k], yerr=sigmas * curve.std[k], fmt="o-", ms=3, lw=1, capsize=2, label=label
+        )
         ax.axvline(curve.registered[k], color=line[0].get_color(), ls=":", lw=1)
     if mark_switches:
         for s in curve.switch_x:
@@ -129,9 +139,19 @@ def plot_similarity_curve(curve: SimilarityCurve, ax=None, *, sigmas: float = 2.
     return ax
 
 
-def _run(settings: dict, mesh: Mesh, registered: List[Tuple[np.ndarray, np.ndarray]],
-         observed: List[Tuple[np.ndarray, np.ndarray]], K, size, background, noise: NoiseModel,
-         observations: int, seed: int, threads: int = 0) -> np.ndarray:
+def _run(
+    settings: dict,
+    mesh: Mesh,
+    registered: List[Tuple[np.ndarray, np.ndarray]],
+    observed: List[Tuple[np.ndarray, np.ndarray]],
+    K,
+    size,
+    background,
+    noise: NoiseModel,
+    observations: int,
+    seed: int,
+    threads: int = 0,
+) -> np.ndarray:
     """samples[k, i, j]: best similarity of registered set k with noisy copy j of view i."""
     if not isinstance(noise, NoiseModel):
         raise ValueError(f"noise: expected a NoiseModel, got {type(noise).__name__}")
@@ -175,18 +195,35 @@ def _run(settings: dict, mesh: Mesh, registered: List[Tuple[np.ndarray, np.ndarr
 
 
 def _curve(samples, x, registered_x, x_label, settings, mesh_name) -> SimilarityCurve:
-    return SimilarityCurve(x=np.asarray(x, dtype=np.float64), registered=np.asarray(registered_x, dtype=np.float64),
-                           mean=samples.mean(axis=2), std=samples.std(axis=2, ddof=1) if samples.shape[2] > 1
-                           else np.zeros(samples.shape[:2]), samples=samples, x_label=x_label,
-                           modalities=tuple(settings["modalities"]), object_name=mesh_name)
+    return SimilarityCurve(
+        x=np.asarray(x, dtype=np.float64),
+        registered=np.asarray(registered_x, dtype=np.float64),
+        mean=samples.mean(axis=2),
+        std=samples.std(axis=2, ddof=1) if samples.shape[2] > 1 else np.zeros(samples.shape[:2]),
+        samples=samples,
+        x_label=x_label,
+        modalities=tuple(settings["modalities"]),
+        object_name=mesh_name,
+    )
 
 
-def similarity_curve(det_or_settings=None, mesh: Mesh = None, registered_deg: Sequence[float] = (0.0, -10.0),
-                     observed_deg: Iterable[float] = range(-20, 21), observations: int = 100,
-                     camera_distance: float = 1.0, camera_height: float = 0.4, K=LINEMOD_KINECT_K,
-                     size: Tuple[int, int] = (640, 480), noise: NoiseModel = NoiseModel(),
-                     modalities: Optional[Sequence[str]] = None, background: Optional[np.ndarray] = None,
-                     seed: int = 0, name: str = "", threads: int = 0) -> SimilarityCurve:
+def similarity_curve(
+    det_or_settings=None,
+    mesh: Mesh = None,
+    registered_deg: Sequence[float] = (0.0, -10.0),
+    observed_deg: Iterable[float] = range(-20, 21),
+    observations: int = 100,
+    camera_distance: float = 1.0,
+    camera_height: float = 0.4,
+    K=LINEMOD_KINECT_K,
+    size: Tuple[int, int] = (640, 480),
+    noise: NoiseModel = NoiseModel(),
+    modalities: Optional[Sequence[str]] = None,
+    background: Optional[np.ndarray] = None,
+    seed: int = 0,
+    name: str = "",
+    threads: int = 0,
+) -> SimilarityCurve:
     """The turntable experiment of section 3.5 (module doc): similarity of the views at
     ``observed_deg`` with template sets registered at ``registered_deg`` (degrees), mean and
     standard deviation over ``observations`` noisy frames per angle. ``det_or_settings``
@@ -201,17 +238,39 @@ def similarity_curve(det_or_settings=None, mesh: Mesh = None, registered_deg: Se
     n = as_count(observations, "observations")
     K = validate_intrinsics(K)
     pose = lambda a: turntable_pose(mesh, a, camera_distance, camera_height)  # noqa: E731
-    samples = _run(settings, mesh, [pose(a) for a in reg], [pose(a) for a in obs], K, size,
-                   check_background(background, size), noise, n, seed, as_count(threads, "threads", 0))
+    samples = _run(
+        settings,
+        mesh,
+        [pose(a) for a in reg],
+        [pose(a) for a in obs],
+        K,
+        size,
+        check_background(background, size),
+        noise,
+        n,
+        seed,
+        as_count(threads, "threads", 0),
+    )
     return _curve(samples, obs, reg, "turntable angle [deg]", settings, name)
 
 
-def similarity_vs_distance(det_or_settings=None, mesh: Mesh = None, registered_m: Sequence[float] = (1.0,),
-                           observed_m: Iterable[float] = np.round(np.arange(0.6, 1.81, 0.1), 3),
-                           observations: int = 100, angle_deg: float = 0.0, elevation_deg: float = 23.578,
-                           K=LINEMOD_KINECT_K, size: Tuple[int, int] = (640, 480), noise: NoiseModel = NoiseModel(),
-                           modalities: Optional[Sequence[str]] = None, background: Optional[np.ndarray] = None,
-                           seed: int = 0, name: str = "", threads: int = 0) -> SimilarityCurve:
+def similarity_vs_distance(
+    det_or_settings=None,
+    mesh: Mesh = None,
+    registered_m: Sequence[float] = (1.0,),
+    observed_m: Iterable[float] = np.round(np.arange(0.6, 1.81, 0.1), 3),
+    observations: int = 100,
+    angle_deg: float = 0.0,
+    elevation_deg: float = 23.578,
+    K=LINEMOD_KINECT_K,
+    size: Tuple[int, int] = (640, 480),
+    noise: NoiseModel = NoiseModel(),
+    modalities: Optional[Sequence[str]] = None,
+    background: Optional[np.ndarray] = None,
+    seed: int = 0,
+    name: str = "",
+    threads: int = 0,
+) -> SimilarityCurve:
     """Section 3.6.2: similarity against the camera-object distance (metres) along a fixed line
     of sight (``elevation_deg`` above the table; the default is the turntable set-up's
     asin(0.4 / 1.0)), the object's orientation relative to the camera unchanged; template
@@ -227,17 +286,40 @@ def similarity_vs_distance(det_or_settings=None, mesh: Mesh = None, registered_m
     K = validate_intrinsics(K)
     s = math.sin(math.radians(elevation_deg))
     pose = lambda d: turntable_pose(mesh, angle_deg, d, d * s)  # noqa: E731
-    samples = _run(settings, mesh, [pose(d) for d in reg], [pose(d) for d in obs], K, size,
-                   check_background(background, size), noise, n, seed, as_count(threads, "threads", 0))
+    samples = _run(
+        settings,
+        mesh,
+        [pose(d) for d in reg],
+        [pose(d) for d in obs],
+        K,
+        size,
+        check_background(background, size),
+        noise,
+        n,
+        seed,
+        as_count(threads, "threads", 0),
+    )
     return _curve(samples, obs, reg, "camera distance [m]", settings, name)
 
 
-def similarity_vs_roll(det_or_settings=None, mesh: Mesh = None, registered_deg: Sequence[float] = (0.0,),
-                       observed_deg: Iterable[float] = range(-30, 31, 2), observations: int = 100,
-                       angle_deg: float = 0.0, camera_distance: float = 1.0, camera_height: float = 0.4,
-                       K=LINEMOD_KINECT_K, size: Tuple[int, int] = (640, 480), noise: NoiseModel = NoiseModel(),
-                       modalities: Optional[Sequence[str]] = None, background: Optional[np.ndarray] = None,
-                       seed: int = 0, name: str = "", threads: int = 0) -> SimilarityCurve:
+def similarity_vs_roll(
+    det_or_settings=None,
+    mesh: Mesh = None,
+    registered_deg: Sequence[float] = (0.0,),
+    observed_deg: Iterable[float] = range(-30, 31, 2),
+    observations: int = 100,
+    angle_deg: float = 0.0,
+    camera_distance: float = 1.0,
+    camera_height: float = 0.4,
+    K=LINEMOD_KINECT_K,
+    size: Tuple[int, int] = (640, 480),
+    noise: NoiseModel = NoiseModel(),
+    modalities: Optional[Sequence[str]] = None,
+    background: Optional[np.ndarray] = None,
+    seed: int = 0,
+    name: str = "",
+    threads: int = 0,
+) -> SimilarityCurve:
     """Section 3.6.2: similarity against roll of the camera about its principal (optical)
     axis, degrees; template sets registered at the rolls ``registered_deg``."""
     mesh = check_mesh(mesh)
@@ -247,18 +329,39 @@ def similarity_vs_roll(det_or_settings=None, mesh: Mesh = None, registered_deg: 
     n = as_count(observations, "observations")
     K = validate_intrinsics(K)
     pose = lambda r: turntable_pose(mesh, angle_deg, camera_distance, camera_height, roll_deg=r)  # noqa: E731
-    samples = _run(settings, mesh, [pose(r) for r in reg], [pose(r) for r in obs], K, size,
-                   check_background(background, size), noise, n, seed, as_count(threads, "threads", 0))
+    samples = _run(
+        settings,
+        mesh,
+        [pose(r) for r in reg],
+        [pose(r) for r in obs],
+        K,
+        size,
+        check_background(background, size),
+        noise,
+        n,
+        seed,
+        as_count(threads, "threads", 0),
+    )
     return _curve(samples, obs, reg, "camera roll about the optical axis [deg]", settings, name)
 
 
-def similarity_vs_illumination(det_or_settings=None, mesh: Mesh = None, gains: Iterable[float] = (0.4, 0.6, 0.8, 1.0,
-                                                                                          1.2, 1.4, 1.7, 2.0),
-                               observations: int = 100, angle_deg: float = 0.0, camera_distance: float = 1.0,
-                               camera_height: float = 0.4, K=LINEMOD_KINECT_K, size: Tuple[int, int] = (640, 480),
-                               noise: NoiseModel = NoiseModel(), modalities: Optional[Sequence[str]] = None,
-                               background: Optional[np.ndarray] = None, seed: int = 0, name: str = "",
-                               threads: int = 0) -> SimilarityCurve:
+def similarity_vs_illumination(
+    det_or_settings=None,
+    mesh: Mesh = None,
+    gains: Iterable[float] = (0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.7, 2.0),
+    observations: int = 100,
+    angle_deg: float = 0.0,
+    camera_distance: float = 1.0,
+    camera_height: float = 0.4,
+    K=LINEMOD_KINECT_K,
+    size: Tuple[int, int] = (640, 480),
+    noise: NoiseModel = NoiseModel(),
+    modalities: Optional[Sequence[str]] = None,
+    background: Optional[np.ndarray] = None,
+    seed: int = 0,
+    name: str = "",
+    threads: int = 0,
+) -> SimilarityCurve:
     """Section 3.5.2: similarity of the registered view (registered at gain 1) observed under a
     global brightness gain (``NoiseModel.gain``, the rest of ``noise`` unchanged; saturation
     clips at 255), one set registered at ``angle_deg``."""
@@ -273,14 +376,31 @@ def similarity_vs_illumination(det_or_settings=None, mesh: Mesh = None, gains: I
         raise ValueError(f"noise: expected a NoiseModel, got {type(noise).__name__}")
     pose = turntable_pose(mesh, angle_deg, camera_distance, camera_height)
     bg = check_background(background, size)
-    samples = np.concatenate([
-        _run(settings, mesh, [pose], [pose], K, size, bg, dataclasses.replace(noise, gain=float(gi)), n, seed + i,
-             as_count(threads, "threads", 0)) for i, gi in enumerate(g)], axis=1)
+    samples = np.concatenate(
+        [
+            _run(
+                settings,
+                mesh,
+                [pose],
+                [pose],
+                K,
+                size,
+                bg,
+                dataclasses.replace(noise, gain=float(gi)),
+                n,
+                seed + i,
+                as_count(threads, "threads", 0),
+            )
+            for i, gi in enumerate(g)
+        ],
+        axis=1,
+    )
     return _curve(samples, g, [1.0], "illumination gain [-]", settings, name)
 
 
-def modality_combinations(det_or_settings=None, mesh: Mesh = None,
-                          modalities: Sequence[str] = MODALITIES, **kwargs) -> Dict[Tuple[str, ...], SimilarityCurve]:
+def modality_combinations(
+    det_or_settings=None, mesh: Mesh = None, modalities: Sequence[str] = MODALITIES, **kwargs
+) -> Dict[Tuple[str, ...], SimilarityCurve]:
     """Section 3.6.2: :func:`similarity_curve` for every non-empty subset of ``modalities``
     (keyword arguments passed on), keyed by the subset."""
     mods = check_modalities(modalities)

@@ -18,8 +18,17 @@ from ..geometry import backproject
 from ..io.mesh import Mesh
 from ..render import look_at_origin, render_many
 
-__all__ = ["LINEMOD_KINECT_K", "TABLE_COLOR", "TurntableFrame", "check_background", "mesh_centre", "render_frames",
-           "search_window", "table_depth", "turntable_pose"]
+__all__ = [
+    "LINEMOD_KINECT_K",
+    "TABLE_COLOR",
+    "TurntableFrame",
+    "check_background",
+    "mesh_centre",
+    "render_frames",
+    "search_window",
+    "table_depth",
+    "turntable_pose",
+]
 
 # Intrinsics of the LINEMOD data set's Kinect (Hinterstoisser et al. ACCV 2012), 640x480.
 LINEMOD_KINECT_K = np.array([[572.4114, 0.0, 325.2611], [0.0, 573.5704, 242.0490], [0.0, 0.0, 1.0]])
@@ -39,8 +48,9 @@ def mesh_centre(mesh: Mesh) -> np.ndarray:
     return 0.5 * (np.asarray(lo) + np.asarray(hi))
 
 
-def turntable_pose(mesh: Mesh, angle_deg: float, camera_distance: float = 1.0, camera_height: float = 0.4,
-                   roll_deg: float = 0.0) -> Tuple[np.ndarray, np.ndarray]:
+def turntable_pose(
+    mesh: Mesh, angle_deg: float, camera_distance: float = 1.0, camera_height: float = 0.4, roll_deg: float = 0.0
+) -> Tuple[np.ndarray, np.ndarray]:
     """``(T_cam_obj, T_cam_table)`` of the turntable scene (module doc): the table frame has its
     origin at the centre of the object's bounding box, +z the turntable axis; the object is
     turned by ``angle_deg`` about it; the camera looks at the origin from ``camera_height``
@@ -58,8 +68,9 @@ def turntable_pose(mesh: Mesh, angle_deg: float, camera_distance: float = 1.0, c
     return T_cam_table @ T_table_obj, T_cam_table
 
 
-def table_depth(T_cam_table: np.ndarray, z_table: float, K: np.ndarray, size: Tuple[int, int],
-                 radius: float = 0.5) -> np.ndarray:
+def table_depth(
+    T_cam_table: np.ndarray, z_table: float, K: np.ndarray, size: Tuple[int, int], radius: float = 0.5
+) -> np.ndarray:
     """Depth (metres, camera z) of the table plane z = ``z_table`` (table frame), limited to a
     disc of ``radius`` metres about the axis; 0 elsewhere and behind the camera."""
     w, h = size
@@ -103,7 +114,7 @@ def render_frames(mesh: Mesh, poses: List[Tuple[np.ndarray, np.ndarray]], K, siz
     w, h = size
     out = []
     plane_cache: Dict[bytes, np.ndarray] = {}
-    for (T, T_cam_table), r in zip(poses, renders):
+    for (_T, T_cam_table), r in zip(poses, renders):
         if r.bbox[2] == 0 or r.bbox[3] == 0:
             raise ValueError("mesh: not visible from one of the requested views (check distances and K)")
         key = np.round(T_cam_table, 12).tobytes()

@@ -13,6 +13,7 @@ why the iteration stopped.
 >>> res = icp(source, target, T_init=np.eye(4), method="point_to_plane", max_distance=0.02)
 >>> res.T_target_source, res.converged, res.iterations, res.rmse, res.fitness
 """
+
 from __future__ import annotations
 
 from typing import Optional, Sequence
@@ -34,9 +35,16 @@ __all__ = [
 ]
 
 
-def estimate_normals(points_or_depth, k: int = 20, *, K=None, depth_scale: float = 0.001,
-                     viewpoint=(0.0, 0.0, 0.0), max_depth_jump: float = 0.05,
-                     num_threads: int = 0) -> np.ndarray:
+def estimate_normals(
+    points_or_depth,
+    k: int = 20,
+    *,
+    K=None,
+    depth_scale: float = 0.001,
+    viewpoint=(0.0, 0.0, 0.0),
+    max_depth_jump: float = 0.05,
+    num_threads: int = 0,
+) -> np.ndarray:
     """Unit surface normals facing ``viewpoint`` (default the origin, i.e. the camera).
 
     - ``(N, 3)`` points: PCA over the ``k`` nearest neighbours; returns ``(N, 3)``.
@@ -56,14 +64,23 @@ def estimate_normals(points_or_depth, k: int = 20, *, K=None, depth_scale: float
         return _core.estimate_normals_knn(arr, k, np.asarray(viewpoint, float), num_threads)
     raise ValueError(
         "points_or_depth: expected (N, 3) points, (H, W, 3) organized points or an HxW depth "
-        f"image with K, got shape {arr.shape}")
+        f"image with K, got shape {arr.shape}"
+    )
 
 
-def icp_multiscale(source, target, T_init=None, *, voxel_sizes: Sequence[float] = (0.004, 0.002, 0.0),
-                   max_distances: Sequence[float] = (0.02, 0.01, 0.005),
-                   max_iterations: Sequence[int] = (30, 30, 30), method: str = "point_to_plane",
-                   target_normals: Optional[np.ndarray] = None, normal_neighbours: int = 20,
-                   **options) -> IcpResult:
+def icp_multiscale(
+    source,
+    target,
+    T_init=None,
+    *,
+    voxel_sizes: Sequence[float] = (0.004, 0.002, 0.0),
+    max_distances: Sequence[float] = (0.02, 0.01, 0.005),
+    max_iterations: Sequence[int] = (30, 30, 30),
+    method: str = "point_to_plane",
+    target_normals: Optional[np.ndarray] = None,
+    normal_neighbours: int = 20,
+    **options,
+) -> IcpResult:
     """Coarse-to-fine ICP: one ``icp`` per level, each starting from the previous result.
 
     Level i downsamples both clouds to ``voxel_sizes[i]`` (0 keeps every point; given target
@@ -92,7 +109,16 @@ def icp_multiscale(source, target, T_init=None, *, voxel_sizes: Sequence[float] 
                 tgt = voxel_downsample(target, voxel)
         if nrm is None and method in ("point_to_plane", "symmetric"):
             nrm = estimate_normals(tgt, normal_neighbours)
-        res = icp(src, tgt, T, method=method, target_normals=nrm, max_iterations=iters,
-                  max_distance=dist, normal_neighbours=normal_neighbours, **options)
+        res = icp(
+            src,
+            tgt,
+            T,
+            method=method,
+            target_normals=nrm,
+            max_iterations=iters,
+            max_distance=dist,
+            normal_neighbours=normal_neighbours,
+            **options,
+        )
         T = res.T_target_source
     return res

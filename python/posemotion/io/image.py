@@ -4,6 +4,7 @@ Colour is ``HxWx3 uint8`` RGB, depth ``HxW uint16`` millimetres. Every problem (
 file, not an image, a depth file read as colour or an 8-bit file read as depth, a wrong
 array dtype or shape) raises ``ValueError`` naming the file or the argument.
 """
+
 from __future__ import annotations
 
 import os

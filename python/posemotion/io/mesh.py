@@ -5,6 +5,7 @@ and CAD models) into metres, posemotion's unit. Parsing and validation run in C+
 (``posemotion._core.Mesh``); corrupt files raise ``ValueError`` naming the file and the
 problem.
 """
+
 from __future__ import annotations
 
 import os
@@ -117,8 +118,7 @@ class Mesh:
         face = rng.choice(len(area), size=int(n), p=area / area.sum())
         r1, r2 = rng.random(int(n)), rng.random(int(n))
         s = np.sqrt(r1)
-        return ((1 - s)[:, None] * a[face] + (s * (1 - r2))[:, None] * b[face]
-                + (s * r2)[:, None] * c[face])
+        return (1 - s)[:, None] * a[face] + (s * (1 - r2))[:, None] * b[face] + (s * r2)[:, None] * c[face]
 
     @property
     def renderer(self) -> "_core.Renderer":
@@ -128,6 +128,8 @@ class Mesh:
         return self._renderer
 
     def __repr__(self) -> str:
-        return (f"Mesh({len(self._vertices)} vertices, {len(self._faces)} faces, "
-                f"normals={'yes' if self._normals is not None else 'no'}, "
-                f"colors={'yes' if self._colors is not None else 'no'})")
+        return (
+            f"Mesh({len(self._vertices)} vertices, {len(self._faces)} faces, "
+            f"normals={'yes' if self._normals is not None else 'no'}, "
+            f"colors={'yes' if self._colors is not None else 'no'})"
+        )

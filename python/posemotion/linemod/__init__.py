@@ -26,6 +26,7 @@ Example::
     for m in det.match(color2, depth=depth2, K=K, threshold=80.0):
         print(m.class_id, m.template_id, m.x, m.y, m.similarity)
 """
+
 from __future__ import annotations
 
 from .._core import LinemodDetector as Detector

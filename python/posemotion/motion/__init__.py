@@ -2,8 +2,8 @@
 
 The heavy lifting is in C++ (``cpp/geometry``, ``cpp/motion``); this package is its
 public face, with :mod:`~posemotion.motion.setpoints` (sampling and files) and
-:mod:`~posemotion.motion.tasks` (task sequences). A motion from ``H_start`` to ``H_end`` (4x4 homogeneous matrices, metres,
-world frame) follows the screw path
+:mod:`~posemotion.motion.tasks` (task sequences). A motion from ``H_start`` to ``H_end``
+(4x4 homogeneous matrices, metres, world frame) follows the screw path
 
     H(s) = exp(s log(H_end H_start^-1)) H_start,   s in [0, 1],
 
@@ -34,6 +34,7 @@ Conventions
 * ``se3_log`` picks the axis sign deterministically exactly at pi (largest component of
   the axis positive); it is continuous for angles in [0, pi).
 """
+
 from __future__ import annotations
 
 from .._core import (

@@ -7,6 +7,7 @@ twist ``wx wy wz vx vy vz`` (world frame: angular velocity, then the linear velo
 the set-point origin), as `MotionSequence.sample` returns them. Limits are read from JSON
 with the keyword names of `posemotion.MotionLimits`.
 """
+
 from __future__ import annotations
 
 import os
@@ -22,11 +23,16 @@ from ..io.files import load_json
 PathLike = Union[str, "os.PathLike[str]"]
 
 #: CSV header of `write_csv`.
-CSV_COLUMNS: List[str] = ["t"] + [f"H{i}{j}" for i in range(4) for j in range(4)] + [
-    "wx", "wy", "wz", "vx", "vy", "vz"]
+CSV_COLUMNS: List[str] = ["t"] + [f"H{i}{j}" for i in range(4) for j in range(4)] + ["wx", "wy", "wz", "vx", "vy", "vz"]
 
-LIMIT_KEYS = ("linear_velocity", "linear_acceleration", "linear_jerk",
-              "angular_velocity", "angular_acceleration", "angular_jerk")
+LIMIT_KEYS = (
+    "linear_velocity",
+    "linear_acceleration",
+    "linear_jerk",
+    "angular_velocity",
+    "angular_acceleration",
+    "angular_jerk",
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,8 +94,13 @@ def limits_from_dict(d: dict, where: str = "limits") -> "_core.MotionLimits":
     missing = [k for k in LIMIT_KEYS if k not in d]
     extra = [k for k in d if k not in LIMIT_KEYS]
     if missing or extra:
-        raise ValueError(f"{where}: " + "; ".join(
-            ([f"missing {', '.join(missing)}"] if missing else []) + ([f"unknown {', '.join(extra)}"] if extra else [])))
+        raise ValueError(
+            f"{where}: "
+            + "; ".join(
+                ([f"missing {', '.join(missing)}"] if missing else [])
+                + ([f"unknown {', '.join(extra)}"] if extra else [])
+            )
+        )
     try:
         return _core.MotionLimits(**{k: d[k] for k in LIMIT_KEYS})
     except (TypeError, RuntimeError) as exc:  # wrong JSON types: name the entry
@@ -150,5 +161,16 @@ def peak(values: np.ndarray, limit) -> float:
     return float((np.abs(values) / bound).max()) if len(values) else 0.0
 
 
-__all__ = ["CSV_COLUMNS", "LIMIT_KEYS", "SetPoints", "limits_from_dict", "limits_to_dict", "load_limits",
-           "load_poses", "peak", "read_csv", "sample", "write_csv"]
+__all__ = [
+    "CSV_COLUMNS",
+    "LIMIT_KEYS",
+    "SetPoints",
+    "limits_from_dict",
+    "limits_to_dict",
+    "load_limits",
+    "load_poses",
+    "peak",
+    "read_csv",
+    "sample",
+    "write_csv",
+]

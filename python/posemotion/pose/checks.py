@@ -77,8 +77,9 @@ class HypothesisChecks:
         """Depth-check tolerance in metres for a class."""
         return self.settings.depth_tolerance_for(self.diameter[class_id])
 
-    def feature_depth(self, class_id: str, g: TemplateGeometry, scene: Scene, corner: np.ndarray,
-                      roll: float) -> Tuple[float, float]:
+    def feature_depth(
+        self, class_id: str, g: TemplateGeometry, scene: Scene, corner: np.ndarray, roll: float
+    ) -> Tuple[float, float]:
         """(origin depth z in metres or NaN, fraction of features whose depth agrees) of the
         template placed at ``corner`` with ``roll`` (eq. 3.26)."""
         if scene.depth is None or not len(g.depth_xy):

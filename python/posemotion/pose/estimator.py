@@ -66,8 +66,7 @@ class PoseEstimator:
     overrides of its fields choose what each stage does.
     """
 
-    def __init__(self, detector, meshes: Mapping[str, Mesh], settings: Optional[EstimatorSettings] = None,
-                 **overrides):
+    def __init__(self, detector, meshes: Mapping[str, Mesh], settings: Optional[EstimatorSettings] = None, **overrides):
         self.meshes = _check_inputs(detector, meshes)
         self.detector = detector
         self.settings = dataclasses.replace(settings or EstimatorSettings(), **overrides)
@@ -81,9 +80,16 @@ class PoseEstimator:
         self.support = SupportPlaneRefinement(self.meshes, self.checks, self.edges, self.depth_refinement)
 
     # -- one frame ----------------------------------------------------------------------
-    def estimate(self, color: np.ndarray, depth: Optional[np.ndarray] = None, K=None, *, refine: bool = True,
-                 class_ids: Optional[Sequence[str]] = None,
-                 threshold: Optional[float] = None) -> List[PoseHypothesis]:
+    def estimate(
+        self,
+        color: np.ndarray,
+        depth: Optional[np.ndarray] = None,
+        K=None,
+        *,
+        refine: bool = True,
+        class_ids: Optional[Sequence[str]] = None,
+        threshold: Optional[float] = None,
+    ) -> List[PoseHypothesis]:
         """Pose hypotheses in one frame, best first (module doc). ``refine`` runs the depth
         refinement on the best ``max_refine`` hypotheses when ``depth`` is given."""
         scene = Scene(color, depth, K)
@@ -97,21 +103,37 @@ class PoseEstimator:
             hyps = self.suppress(hyps)
         return hyps
 
-    def estimate_stages(self, color: np.ndarray, depth: Optional[np.ndarray] = None, K=None, *,
-                        edge_refine: Sequence[int] = (0,), class_ids: Optional[Sequence[str]] = None,
-                        threshold: Optional[float] = None) -> Dict[int, List[PoseHypothesis]]:
+    def estimate_stages(
+        self,
+        color: np.ndarray,
+        depth: Optional[np.ndarray] = None,
+        K=None,
+        *,
+        edge_refine: Sequence[int] = (0,),
+        class_ids: Optional[Sequence[str]] = None,
+        threshold: Optional[float] = None,
+    ) -> Dict[int, List[PoseHypothesis]]:
         """Hypotheses before depth refinement for several ``edge_refine`` settings from one
         LINEMOD match and one corner + roll search per match: {k: list, best first}, each as
         ``estimate(..., refine=False)`` with ``edge_refine=k`` gives."""
         return self._stages(Scene(color, depth, K), edge_refine, class_ids, threshold)
 
-    def _stages(self, scene: Scene, edge_refine: Sequence[int], class_ids, threshold) -> Dict[int, List[PoseHypothesis]]:
+    def _stages(
+        self, scene: Scene, edge_refine: Sequence[int], class_ids, threshold
+    ) -> Dict[int, List[PoseHypothesis]]:
         s = self.settings
         thr = s.threshold if threshold is None else float(threshold)
         match_depth = scene.depth if "depth_normal" in self.detector.modalities else None
-        matches = self.detector.match(scene.color, depth=match_depth, K=scene.K if match_depth is not None else None,
-                                      threshold=thr, class_ids=list(class_ids) if class_ids else None)
-        first = [h for h in (self._hypothesis(m, scene, align=False) for m in matches[: s.max_matches]) if h is not None]
+        matches = self.detector.match(
+            scene.color,
+            depth=match_depth,
+            K=scene.K if match_depth is not None else None,
+            threshold=thr,
+            class_ids=list(class_ids) if class_ids else None,
+        )
+        first = [
+            h for h in (self._hypothesis(m, scene, align=False) for m in matches[: s.max_matches]) if h is not None
+        ]
         aligned: Dict[int, Optional[PoseHypothesis]] = {}  # per match: its corner + roll search
 
         def align(h: PoseHypothesis) -> Optional[PoseHypothesis]:
@@ -126,8 +148,11 @@ class PoseEstimator:
             # search, for the best seeds over all classes instead (several seeds per object,
             # NMS afterwards: the similarity is flat across neighbouring views, the dense
             # edge score is not)
-            seeds = (sorted(first, key=lambda h: -h.score)[: max(s.max_align, k)] if k
-                     else self.suppress(first)[: s.max_align])
+            seeds = (
+                sorted(first, key=lambda h: -h.score)[: max(s.max_align, k)]
+                if k
+                else self.suppress(first)[: s.max_align]
+            )
             hyps = [a for a in (align(h) for h in seeds) if a is not None]
             if k:
                 hyps.sort(key=lambda h: -h.score)
@@ -150,8 +175,16 @@ class PoseEstimator:
         if check and depth_fraction < self.settings.min_depth_fraction:  # False for NaN
             return None
         T = _core.pose_from_match(g.view, float(corner[0]), float(corner[1]), scene.K, roll, g.pivot, z)
-        h = PoseHypothesis(m.class_id, T, 0.0, int(m.template_id), similarity=float(m.similarity),
-                           depth_fraction=depth_fraction, roll=roll, match=m)
+        h = PoseHypothesis(
+            m.class_id,
+            T,
+            0.0,
+            int(m.template_id),
+            similarity=float(m.similarity),
+            depth_fraction=depth_fraction,
+            roll=roll,
+            match=m,
+        )
         h.color_fraction = self.checks.color_fraction(m.class_id, T, scene)
         if check and h.color_fraction < self.settings.min_color_fraction:
             return None
@@ -164,12 +197,14 @@ class PoseEstimator:
         uncertain by a pixel or two and a shifted sampling biases the roll by degrees: every
         corner within ``radius`` gets the roll by a fixed point, the corner whose unquantised
         orientations agree best wins."""
-        c, roll, _ = _core.align_corner_and_roll(scene.angles, g.grad_xy, g.grad_angle, g.pivot, corner, radius,
-                                                 ROLL_ITERATIONS)
+        c, roll, _ = _core.align_corner_and_roll(
+            scene.angles, g.grad_xy, g.grad_angle, g.pivot, corner, radius, ROLL_ITERATIONS
+        )
         return np.asarray(c, dtype=np.float64), float(roll)
 
-    def hypothesis_from_match(self, m, color: np.ndarray, depth: Optional[np.ndarray], K, check: bool = True,
-                              align: bool = True) -> Optional[PoseHypothesis]:
+    def hypothesis_from_match(
+        self, m, color: np.ndarray, depth: Optional[np.ndarray], K, check: bool = True, align: bool = True
+    ) -> Optional[PoseHypothesis]:
         """Pose, checks and score of one LINEMOD match; None when a check rejects it.
         ``align``: search the box corner and the roll; else the roll at the match's corner."""
         return self._hypothesis(m, Scene(color, depth, K), check, align)

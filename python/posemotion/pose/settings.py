@@ -67,8 +67,13 @@ class EstimatorSettings:
         _fraction("min_depth_fraction", self.min_depth_fraction)
         _fraction("min_color_fraction", self.min_color_fraction)
         _positive("nms_radius", self.nms_radius, "a positive fraction of the diameter")
-        for name, lo in (("max_matches", 1), ("max_align", 1), ("max_refine", 0), ("edge_refine", 0),
-                         ("refine_points", 10)):
+        for name, lo in (
+            ("max_matches", 1),
+            ("max_align", 1),
+            ("max_refine", 0),
+            ("edge_refine", 0),
+            ("refine_points", 10),
+        ):
             _integer(name, getattr(self, name), lo)
         for name in ("depth_tolerance", "icp_max_distance"):
             if getattr(self, name) is not None:
@@ -85,8 +90,14 @@ class EstimatorSettings:
             raise ValueError("support_plane: needs rest_axes ({class_id: axis in the object frame})")
         # frozen: normalised values are set through object.__setattr__
         object.__setattr__(self, "rest_axes", axes)
-        for name in ("threshold", "min_depth_fraction", "min_color_fraction", "nms_radius", "max_icp_rotation_deg",
-                     "max_support_tilt_deg"):
+        for name in (
+            "threshold",
+            "min_depth_fraction",
+            "min_color_fraction",
+            "nms_radius",
+            "max_icp_rotation_deg",
+            "max_support_tilt_deg",
+        ):
             object.__setattr__(self, name, float(getattr(self, name)))
         for name in ("max_matches", "max_align", "max_refine", "edge_refine", "refine_points"):
             object.__setattr__(self, name, int(getattr(self, name)))

@@ -95,8 +95,7 @@ def align_axis(R: np.ndarray, axis_obj: np.ndarray, normal: np.ndarray) -> Tuple
 class SupportPlaneRefinement:
     """The support-plane step (module doc, step 4) for classes with a known rest axis."""
 
-    def __init__(self, meshes: Mapping[str, Mesh], checks: HypothesisChecks, edges: EdgeSearch,
-                 depth: DepthRefinement):
+    def __init__(self, meshes: Mapping[str, Mesh], checks: HypothesisChecks, edges: EdgeSearch, depth: DepthRefinement):
         self.meshes = meshes
         self.checks = checks
         self.edges = edges

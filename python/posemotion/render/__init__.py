@@ -13,5 +13,14 @@ from . import solid_angle
 from .renderer import RenderResult, render, render_many
 from .views import ViewsInfo, look_at_origin, sample_views, view_directions, views_for_accuracy
 
-__all__ = ["RenderResult", "ViewsInfo", "look_at_origin", "render", "render_many", "sample_views", "solid_angle",
-           "view_directions", "views_for_accuracy"]
+__all__ = [
+    "RenderResult",
+    "ViewsInfo",
+    "look_at_origin",
+    "render",
+    "render_many",
+    "sample_views",
+    "solid_angle",
+    "view_directions",
+    "views_for_accuracy",
+]

@@ -18,12 +18,13 @@ Conventions (the C++ renderer, ``cpp/render/renderer.hpp``, has the details):
 * ``cull_back``: ``False`` (default, exact for any winding), ``True`` (drop triangles
   whose geometric normal points away from the camera), or ``"auto"``: cull only when the
   mesh is closed, consistently oriented and outward (``Mesh.is_closed`` and a positive
-  ``Mesh.volume``), where a camera outside it cannot see a back face first; 1.5-2x
-  faster for template rendering. (A self-intersecting closed mesh may still differ in
+  ``Mesh.volume``), where a camera outside it cannot see a back face first; faster
+  for template rendering. (A self-intersecting closed mesh may still differ in
   a few pixels; a camera inside the mesh sees nothing.)
 
 Renders are deterministic (same bits every run, whatever the thread count).
 """
+
 from __future__ import annotations
 
 from typing import List, Optional, Sequence, Tuple, Union
@@ -67,7 +68,7 @@ class RenderResult:
             x0, y0, w, h = self.bbox
             width, height = self.image_size
             full = np.zeros((height, width) + crop.shape[2:], dtype=crop.dtype)
-            full[y0:y0 + h, x0:x0 + w] = crop
+            full[y0 : y0 + h, x0 : x0 + w] = crop
             self._full[name] = full
         return full
 
@@ -119,9 +120,19 @@ def _mesh(mesh) -> Mesh:
     return mesh
 
 
-def render(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear: float = 0.01,
-           crop: bool = False, cull_back: Union[bool, str] = False, shade: bool = True, normals: bool = True,
-           color: bool = True) -> RenderResult:
+def render(
+    mesh: Mesh,
+    T_cam_obj,
+    K,
+    size: Sequence[int] = (640, 480),
+    *,
+    znear: float = 0.01,
+    crop: bool = False,
+    cull_back: Union[bool, str] = False,
+    shade: bool = True,
+    normals: bool = True,
+    color: bool = True,
+) -> RenderResult:
     """Render ``mesh`` at pose ``T_cam_obj`` (4x4, metres) with intrinsics ``K`` (3x3) into an
     image of ``size = (width, height)``. ``crop=True`` returns only the mask's bounding box
     (cheaper; see ``RenderResult.offset``). ``normals=False`` / ``color=False`` skip those
@@ -129,14 +140,26 @@ def render(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear:
     T = _matrix(T_cam_obj, (4, 4), "T_cam_obj")
     K = _matrix(K, (3, 3), "K")
     cull, auto = _culling(cull_back)
-    d = _mesh(mesh).renderer.render(T, K, _size(size), float(znear), cull, auto, bool(shade),
-                                    bool(normals), bool(color))
+    d = _mesh(mesh).renderer.render(
+        T, K, _size(size), float(znear), cull, auto, bool(shade), bool(normals), bool(color)
+    )
     return RenderResult(d, bool(crop))
 
 
-def render_many(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, znear: float = 0.01,
-                crop: bool = True, threads: int = 0, cull_back: Union[bool, str] = False, shade: bool = True,
-                normals: bool = True, color: bool = True) -> List[RenderResult]:
+def render_many(
+    mesh: Mesh,
+    T_cam_obj,
+    K,
+    size: Sequence[int] = (640, 480),
+    *,
+    znear: float = 0.01,
+    crop: bool = True,
+    threads: int = 0,
+    cull_back: Union[bool, str] = False,
+    shade: bool = True,
+    normals: bool = True,
+    color: bool = True,
+) -> List[RenderResult]:
     """Render every pose of ``T_cam_obj`` ((N, 4, 4)) in C++ on ``threads`` threads (0: all
     cores) with the GIL released. Crops by default (``crop=True``): a full frame of every
     output takes 6.7 MB. Results equal ``render`` bit for bit."""
@@ -147,7 +170,16 @@ def render_many(mesh: Mesh, T_cam_obj, K, size: Sequence[int] = (640, 480), *, z
         raise ValueError(f"threads: expected a non-negative integer, got {threads!r}")
     K = _matrix(K, (3, 3), "K")
     cull, auto = _culling(cull_back)
-    out = _mesh(mesh).renderer.render_many(np.ascontiguousarray(T), K, _size(size), float(znear),
-                                           cull, auto, bool(shade), bool(normals), bool(color),
-                                           int(threads))
+    out = _mesh(mesh).renderer.render_many(
+        np.ascontiguousarray(T),
+        K,
+        _size(size),
+        float(znear),
+        cull,
+        auto,
+        bool(shade),
+        bool(normals),
+        bool(color),
+        int(threads),
+    )
     return [RenderResult(d, bool(crop)) for d in out]

@@ -14,11 +14,11 @@ passing the error itself into it would double-count the half. A general solid an
 (a band of the hemisphere, the whole sphere) replaces 2 pi by Omega: N = Omega / (2 pi
 (1 - cos e)).
 
-Caveat, measured (tests/python/test_accuracy.py): the model assumes caps that tile the
-sphere perfectly. On a Fibonacci spiral of N = 1000 points the largest angle from a
-random direction to its nearest sample is about 1.6 times arccos(1 - 1/N); the mean
-is well below it.
+Caveat: the model assumes caps that tile the sphere perfectly. On a Fibonacci spiral the
+largest angle from a random direction to its nearest sample exceeds arccos(1 - 1/N) (the
+tests bound the factor); the mean error is well below it.
 """
+
 from __future__ import annotations
 
 import math

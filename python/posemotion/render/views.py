@@ -11,6 +11,7 @@ degrees in this module, distances in metres.
 
 Poses are ordered direction-major, then radius, then in-plane angle.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,12 +31,12 @@ __all__ = ["ViewsInfo", "look_at_origin", "sample_views", "view_directions", "vi
 class ViewsInfo:
     """Per-pose grouping of a view set (arrays of length N unless noted)."""
 
-    directions: np.ndarray       # (D, 3) distinct unit view directions (object -> camera)
+    directions: np.ndarray  # (D, 3) distinct unit view directions (object -> camera)
     direction_index: np.ndarray  # index into directions
-    radius: np.ndarray           # metres
-    inplane_deg: np.ndarray      # degrees
-    elevation_deg: np.ndarray    # degrees
-    azimuth_deg: np.ndarray      # degrees
+    radius: np.ndarray  # metres
+    inplane_deg: np.ndarray  # degrees
+    elevation_deg: np.ndarray  # degrees
+    azimuth_deg: np.ndarray  # degrees
 
 
 def _angles(values, name: str) -> list:
@@ -52,10 +53,16 @@ def _angles(values, name: str) -> list:
     return out
 
 
-def sample_views(n: Optional[int] = 1000, radius: Union[float, Sequence[float]] = 0.6,
-                 elevation: Tuple[float, float] = (0.0, 90.0), inplane: Union[float, Sequence[float]] = (0.0,),
-                 *, method: str = "fibonacci", subdivisions: Optional[int] = None,
-                 return_info: bool = False):
+def sample_views(
+    n: Optional[int] = 1000,
+    radius: Union[float, Sequence[float]] = 0.6,
+    elevation: Tuple[float, float] = (0.0, 90.0),
+    inplane: Union[float, Sequence[float]] = (0.0,),
+    *,
+    method: str = "fibonacci",
+    subdivisions: Optional[int] = None,
+    return_info: bool = False,
+):
     """Camera poses ``T_cam_obj`` ((N, 4, 4) float64) looking at the object origin.
 
     ``method="fibonacci"``: ``n`` directions spread evenly (equal area) over the band of
@@ -87,8 +94,9 @@ def sample_views(n: Optional[int] = 1000, radius: Union[float, Sequence[float]] 
         raise ValueError(f"elevation: expected (min_deg, max_deg), got {elevation!r}") from None
     radii = _angles(radius, "radius")
     angles = _angles(inplane, "inplane")
-    d = _core.sample_views(method, n_dirs, k, math.radians(lo), math.radians(hi), radii,
-                           [math.radians(a) for a in angles])
+    d = _core.sample_views(
+        method, n_dirs, k, math.radians(lo), math.radians(hi), radii, [math.radians(a) for a in angles]
+    )
     poses = d["T_cam_obj"]
     if not return_info:
         return poses
@@ -106,9 +114,14 @@ def sample_views(n: Optional[int] = 1000, radius: Union[float, Sequence[float]] 
     return poses, info
 
 
-def views_for_accuracy(theta_error: float, radius: Union[float, Sequence[float]] = 0.6,
-                       elevation: Tuple[float, float] = (0.0, 90.0),
-                       inplane: Union[float, Sequence[float]] = (0.0,), *, return_info: bool = False):
+def views_for_accuracy(
+    theta_error: float,
+    radius: Union[float, Sequence[float]] = 0.6,
+    elevation: Tuple[float, float] = (0.0, 90.0),
+    inplane: Union[float, Sequence[float]] = (0.0,),
+    *,
+    return_info: bool = False,
+):
     """Fibonacci views whose number of directions meets the orientation error
     ``theta_error`` (radians) by the report's solid-angle model (eq. 3.21, see
     ``posemotion.accuracy``), counted over the requested elevation band (the hemisphere

@@ -15,6 +15,7 @@ the GIL released: each thread renders a view and trains its template set, and th
 appended in view order, so the detector gets the same templates whatever the thread count.
 Python only hands over batches of ``batch`` views (for the progress bar).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -55,8 +56,10 @@ class TrainResult:
         return self.added / self.seconds if self.seconds > 0 else float("nan")
 
     def __repr__(self) -> str:
-        return (f"TrainResult(class_id={self.class_id!r}, added={self.added}, skipped={len(self.skipped)}, "
-                f"seconds={self.seconds:.2f}, rate={self.rate:.0f}/s)")
+        return (
+            f"TrainResult(class_id={self.class_id!r}, added={self.added}, skipped={len(self.skipped)}, "
+            f"seconds={self.seconds:.2f}, rate={self.rate:.0f}/s)"
+        )
 
 
 def _check_views(views) -> np.ndarray:
@@ -75,9 +78,19 @@ def _check_views(views) -> np.ndarray:
     return V
 
 
-def train_object(detector, mesh: Mesh, class_id: str, K, size: Sequence[int] = (640, 480),
-                 views=None, *, batch: int = 128, threads: int = 0, progress: Optional[bool] = None,
-                 stream: Optional[TextIO] = None) -> TrainResult:
+def train_object(
+    detector,
+    mesh: Mesh,
+    class_id: str,
+    K,
+    size: Sequence[int] = (640, 480),
+    views=None,
+    *,
+    batch: int = 128,
+    threads: int = 0,
+    progress: Optional[bool] = None,
+    stream: Optional[TextIO] = None,
+) -> TrainResult:
     """Render ``mesh`` at every pose of ``views`` and add one template set per view to
     ``detector`` (a :class:`posemotion.linemod.Detector`) under ``class_id``.
 
@@ -116,8 +129,17 @@ def train_object(detector, mesh: Mesh, class_id: str, K, size: Sequence[int] = (
 
     threads = int(threads)
     for lo in range(0, len(V), batch):
-        ids, reasons = _core.train_views(detector, mesh.renderer, class_id, K, size, V[lo:lo + batch],
-                                         threads=threads, pad_px=PAD_PX, auto_cull=True)
+        ids, reasons = _core.train_views(
+            detector,
+            mesh.renderer,
+            class_id,
+            K,
+            size,
+            V[lo : lo + batch],
+            threads=threads,
+            pad_px=PAD_PX,
+            auto_cull=True,
+        )
         for j, (tid, reason) in enumerate(zip(ids, reasons)):
             if tid < 0:
                 result.skipped.append((lo + j, reason))

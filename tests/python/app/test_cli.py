@@ -1,4 +1,5 @@
 """The `posemotion` command line: train, detect, plan, demo (evaluate: test_evaluation_cli.py)."""
+
 import importlib.util
 import json
 
@@ -6,10 +7,9 @@ import numpy as np
 import pytest
 
 import posemotion as pm
-from posemotion.motion import setpoints
 from posemotion.app.cli import main
-from posemotion.motion.tasks import BOTTLE_POSES
-from posemotion.motion.tasks import BOTTLE_LIMITS
+from posemotion.motion import setpoints
+from posemotion.motion.tasks import BOTTLE_LIMITS, BOTTLE_POSES
 
 SUBCOMMANDS = ["train", "detect", "plan", "evaluate", "demo"]
 
@@ -49,19 +49,37 @@ def test_usage_errors_are_one_line_exit_2(capsys):
 
 # ----------------------------------------------------------------------------- plan
 
+
 def _bottle_files(tmp_path):
     poses = tmp_path / "poses.json"
     poses.write_text(json.dumps({k: v.tolist() for k, v in BOTTLE_POSES.items()}))
     limits = tmp_path / "limits.json"
-    limits.write_text(json.dumps([setpoints.limits_to_dict(l) for l in BOTTLE_LIMITS.values()]))
+    limits.write_text(json.dumps([setpoints.limits_to_dict(lim) for lim in BOTTLE_LIMITS.values()]))
     return poses, limits
 
 
 def test_plan_writes_setpoints_through_the_poses(tmp_path, capsys):
     poses, limits = _bottle_files(tmp_path)
     csv, js = tmp_path / "sp.csv", tmp_path / "plan.json"
-    assert main(["plan", str(poses), "--limits", str(limits), "--rest", "1", "--rate", "200",
-                 "--csv", str(csv), "--json", str(js)]) == 0
+    assert (
+        main(
+            [
+                "plan",
+                str(poses),
+                "--limits",
+                str(limits),
+                "--rest",
+                "1",
+                "--rate",
+                "200",
+                "--csv",
+                str(csv),
+                "--json",
+                str(js),
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "H0->H1" in out and "rotation" in out
     summary = json.loads(js.read_text())
@@ -97,17 +115,23 @@ def test_plan_rejects_a_path_outside_the_reach(tmp_path, capsys):
     _one_line_error(capsys, "plan", "H2", "leaves the workspace")
 
 
-@pytest.mark.parametrize("poses, limits, needle", [
-    ("missing", None, "no such file"),
-    ("{not json", None, "malformed JSON"),
-    ([[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]], None, "at least 2 poses"),
-    ([np.eye(4).tolist(), [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]], None, "P1"),
-    ([np.eye(4).tolist(), np.eye(3).tolist()], None, "shape (3, 3)"),
-    ([np.eye(4).tolist(), np.eye(4).tolist()], {"linear_velocity": 1}, "missing"),
-    ([np.eye(4).tolist(), np.eye(4).tolist()], [{}, {}], "expected 1 limit objects"),
-    ([np.eye(4).tolist(), np.eye(4).tolist()],
-     dict(setpoints.limits_to_dict(BOTTLE_LIMITS["pour"]), linear_jerk=-1.0), "linear_jerk"),
-])
+@pytest.mark.parametrize(
+    "poses, limits, needle",
+    [
+        ("missing", None, "no such file"),
+        ("{not json", None, "malformed JSON"),
+        ([[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]], None, "at least 2 poses"),
+        ([np.eye(4).tolist(), [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]], None, "P1"),
+        ([np.eye(4).tolist(), np.eye(3).tolist()], None, "shape (3, 3)"),
+        ([np.eye(4).tolist(), np.eye(4).tolist()], {"linear_velocity": 1}, "missing"),
+        ([np.eye(4).tolist(), np.eye(4).tolist()], [{}, {}], "expected 1 limit objects"),
+        (
+            [np.eye(4).tolist(), np.eye(4).tolist()],
+            dict(setpoints.limits_to_dict(BOTTLE_LIMITS["pour"]), linear_jerk=-1.0),
+            "linear_jerk",
+        ),
+    ],
+)
 def test_plan_bad_input_is_one_line_exit_2(tmp_path, capsys, poses, limits, needle):
     p = tmp_path / "poses.json"
     if poses != "missing":
@@ -122,6 +146,7 @@ def test_plan_bad_input_is_one_line_exit_2(tmp_path, capsys, poses, limits, need
 
 # ----------------------------------------------------------------------------- detect
 
+
 @pytest.fixture(scope="module")
 def bearing_detector(tmp_path_factory):
     """A one-template detector of the bearing housing rendered at its ground-truth pose."""
@@ -133,8 +158,9 @@ def bearing_detector(tmp_path_factory):
     folder = tmp_path_factory.mktemp("det")
     det.save(str(folder / "bearing.pmd"))
     cam = folder / "camera.json"
-    cam.write_text(json.dumps({"fx": f.K[0, 0], "fy": f.K[1, 1], "cx": f.K[0, 2], "cy": f.K[1, 2],
-                               "width": 640, "height": 480}))
+    cam.write_text(
+        json.dumps({"fx": f.K[0, 0], "fy": f.K[1, 1], "cx": f.K[0, 2], "cy": f.K[1, 2], "width": 640, "height": 480})
+    )
     x0, y0, w, h = r.bbox
     return folder / "bearing.pmd", cam, (x0, y0, w, h), f
 
@@ -170,12 +196,32 @@ def test_detect_bad_input_is_one_line_exit_2(tmp_path, bearing_detector, capsys)
 
 # ----------------------------------------------------------------------------- train
 
+
 def test_train_bad_input_is_one_line_exit_2(tmp_path, capsys):
     f = pm.datasets.BearingFrame()
     assert main(["train", str(f.model_path), "--class-id", "b", "--output", str(tmp_path / "d.pmd")]) == 2
     _one_line_error(capsys, "train", "intrinsics")
-    assert main(["train", str(tmp_path / "none.ply"), "--class-id", "b", "--output", str(tmp_path / "d.pmd"),
-                 "--fx", "500", "--fy", "500", "--cx", "320", "--cy", "240"]) == 2
+    assert (
+        main(
+            [
+                "train",
+                str(tmp_path / "none.ply"),
+                "--class-id",
+                "b",
+                "--output",
+                str(tmp_path / "d.pmd"),
+                "--fx",
+                "500",
+                "--fy",
+                "500",
+                "--cx",
+                "320",
+                "--cy",
+                "240",
+            ]
+        )
+        == 2
+    )
     _one_line_error(capsys, "train", "none.ply")
     assert main(["train", str(f.model_path), "--output", "x"]) == 2  # --class-id is required
     _one_line_error(capsys, "train", "--class-id")
@@ -187,8 +233,27 @@ def test_train_writes_a_detector_that_detect_reads(tmp_path, capsys):
     cam = tmp_path / "camera.json"
     cam.write_text(json.dumps({"fx": f.K[0, 0], "fy": f.K[1, 1], "cx": f.K[0, 2], "cy": f.K[1, 2]}))
     det = tmp_path / "bearing.pmd"
-    assert main(["train", str(f.model_path), "--class-id", "bearing", "--output", str(det), "--views", "12",
-                 "--radius", "0.6", "--camera", str(cam), "--modalities", "color_gradient"]) == 0
+    assert (
+        main(
+            [
+                "train",
+                str(f.model_path),
+                "--class-id",
+                "bearing",
+                "--output",
+                str(det),
+                "--views",
+                "12",
+                "--radius",
+                "0.6",
+                "--camera",
+                str(cam),
+                "--modalities",
+                "color_gradient",
+            ]
+        )
+        == 0
+    )
     assert "templates; wrote" in capsys.readouterr().out
     loaded = pm.linemod.Detector.load(str(det))
     assert loaded.class_ids == ["bearing"] and 0 < loaded.num_templates("bearing") <= 12
@@ -196,6 +261,7 @@ def test_train_writes_a_detector_that_detect_reads(tmp_path, capsys):
 
 
 # ----------------------------------------------------------------------------- demo
+
 
 def test_demo_bad_input_is_one_line_exit_2(tmp_path, capsys):
     assert main(["demo", "--rate", "0"]) == 2
@@ -206,8 +272,10 @@ def test_demo_bad_input_is_one_line_exit_2(tmp_path, capsys):
     _one_line_error(capsys, "demo")
 
 
-@pytest.mark.skipif(importlib.util.find_spec("posemotion.pipelines") is None,
-                    reason="perception (posemotion.pipelines) is not on this branch")
+@pytest.mark.skipif(
+    importlib.util.find_spec("posemotion.pipelines") is None,
+    reason="perception (posemotion.pipelines) is not on this branch",
+)
 def test_demo_command_writes_its_files(tmp_path, capsys):
     assert main(["demo", "--output", str(tmp_path), "--quiet"]) == 0
     for name in ("setpoints.csv", "pose.json", "detection.png", "setpoint_profiles.png"):
@@ -218,9 +286,26 @@ def test_demo_command_writes_its_files(tmp_path, capsys):
 def test_detect_with_a_model_estimates_poses(tmp_path, bearing_detector, capsys):
     det, cam, _, f = bearing_detector
     out = tmp_path / "poses.json"
-    assert main(["detect", str(det), str(f.path / "img0.png"), "--depth", str(f.path / "depth0.png"),
-                 "--camera", str(cam), "--threshold", "60", "--model", f"bearing={f.model_path}",
-                 "--json", str(out)]) == 0
+    assert (
+        main(
+            [
+                "detect",
+                str(det),
+                str(f.path / "img0.png"),
+                "--depth",
+                str(f.path / "depth0.png"),
+                "--camera",
+                str(cam),
+                "--threshold",
+                "60",
+                "--model",
+                f"bearing={f.model_path}",
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
     poses = json.loads(out.read_text())["poses"]
     assert poses and poses[0]["class_id"] == "bearing"
     T = np.array(poses[0]["T_cam_obj"])

@@ -1,4 +1,5 @@
 """`posemotion demo`: pose errors, the robot cell, the output files; the real run when perception exists."""
+
 import importlib.util
 import json
 import struct
@@ -116,8 +117,12 @@ def test_demo_with_a_given_pose_writes_setpoints_pose_and_figures(tmp_path, bear
     r = demo.run_demo(tmp_path, T_cam_obj=T)
     out = capsys.readouterr().out
     assert "symmetry-aware" in out and "median depth residual" in out and "wrote" in out
-    assert set(p.name for p in tmp_path.iterdir()) == {"setpoints.csv", "pose.json", "detection.png",
-                                                       "setpoint_profiles.png"}
+    assert set(p.name for p in tmp_path.iterdir()) == {
+        "setpoints.csv",
+        "pose.json",
+        "detection.png",
+        "setpoint_profiles.png",
+    }
     assert _png_size(tmp_path / "detection.png") == (640, 480)
     w, h = _png_size(tmp_path / "setpoint_profiles.png")
     assert w > 600 and h > 500
@@ -145,7 +150,10 @@ def test_demo_with_a_given_pose_writes_setpoints_pose_and_figures(tmp_path, bear
         sel = (t >= s["start"]) & (t <= s["end"])
         assert np.linalg.norm(twist[sel, 3:], axis=1).max() <= s["limits"]["linear_velocity"] * (1 + 1e-6)
         assert np.linalg.norm(twist[sel, :3], axis=1).max() <= s["limits"]["angular_velocity"] * (1 + 1e-6)
-    assert r.errors.depth_residual_mm < r.errors.depth_residual_gt_mm - 20 and r.files["setpoints"] == tmp_path / "setpoints.csv"
+    assert (
+        r.errors.depth_residual_mm < r.errors.depth_residual_gt_mm - 20
+        and r.files["setpoints"] == tmp_path / "setpoints.csv"
+    )
 
 
 @pytest.mark.skipif(not HAS_PIPELINES, reason="perception (posemotion.pipelines) is not on this branch")

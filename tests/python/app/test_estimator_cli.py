@@ -1,5 +1,6 @@
 """`posemotion evaluate` with the LINEMOD pose estimator (small template budget: a smoke test;
 the real-frame figures come from tests/benchmarks/bench_pose_lmo.py)."""
+
 from pathlib import Path
 
 from posemotion.app.cli import main
@@ -25,8 +26,20 @@ def test_evaluate_rejects_bad_templates(tmp_path, capsys):
 
 
 def test_evaluate_splits_templates_over_distances(tmp_path, capsys):
-    args = ["evaluate", LMO, "--objects", "1", "--templates", "40", "--radius", "0.8", "1.1",
-            "--cache", str(tmp_path), "--quiet"]
+    args = [
+        "evaluate",
+        LMO,
+        "--objects",
+        "1",
+        "--templates",
+        "40",
+        "--radius",
+        "0.8",
+        "1.1",
+        "--cache",
+        str(tmp_path),
+        "--quiet",
+    ]
     assert main(args) == 0
     capsys.readouterr()
     assert main(["evaluate", LMO, "--objects", "1", "--radius", "-1", "--cache", str(tmp_path)]) == 2

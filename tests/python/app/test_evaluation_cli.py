@@ -1,4 +1,5 @@
 """`posemotion evaluate` with the debug oracle estimator."""
+
 import csv
 from pathlib import Path
 
@@ -9,7 +10,9 @@ LMO = str(Path(__file__).resolve().parents[3] / "tests/data/lmo_sample")
 
 def test_evaluate_oracle_prints_table_and_writes_csv(tmp_path, capsys):
     out_csv = tmp_path / "eval.csv"
-    assert main(["evaluate", LMO, "--estimator", "oracle", "--objects", "1", "11", "--csv", str(out_csv), "--quiet"]) == 0
+    assert (
+        main(["evaluate", LMO, "--estimator", "oracle", "--objects", "1", "11", "--csv", str(out_csv), "--quiet"]) == 0
+    )
     out = capsys.readouterr().out
     lines = out.splitlines()
     assert lines[0].split()[:2] == ["object", "metric"]

@@ -1,5 +1,6 @@
 """posemotion.datasets: the LINEMOD-Occluded sample (BOP format, no depth), a synthetic
 BOP scene with depth, and the bundled bearing frame."""
+
 import json
 import shutil
 from pathlib import Path
@@ -79,7 +80,9 @@ def make_scene(tmp_path, depth_scale=0.1, with_depth=True):
         if with_depth:
             (scene / "depth").mkdir(exist_ok=True)
             pm.imageio.write_png(scene / "depth" / f"{image_id:06d}.png", np.full((6, 8), 10000 + image_id, np.uint16))
-        gt[str(image_id)] = [{"cam_R_m2c": [1, 0, 0, 0, 0, -1, 0, 1, 0], "cam_t_m2c": [10, 20, 500 + image_id], "obj_id": 1}]
+        gt[str(image_id)] = [
+            {"cam_R_m2c": [1, 0, 0, 0, 0, -1, 0, 1, 0], "cam_t_m2c": [10, 20, 500 + image_id], "obj_id": 1}
+        ]
         cam[str(image_id)] = {"cam_K": [500, 0, 4, 0, 501, 3, 0, 0, 1], "depth_scale": depth_scale}
     (scene / "scene_gt.json").write_text(json.dumps(gt))
     (scene / "scene_camera.json").write_text(json.dumps(cam))
@@ -113,13 +116,17 @@ def test_bop_errors_name_the_file(tmp_path):
     ds = pm.datasets.BopScene(scene)
     with pytest.raises(ValueError, match="scene_gt.json: image 2, instance 0 cam_R_m2c: expected 9"):
         ds[0]
-    (scene / "scene_gt.json").write_text('{"2": [{"cam_R_m2c": [2, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_m2c": [0, 0, 1], "obj_id": 1}]}')
+    (scene / "scene_gt.json").write_text(
+        '{"2": [{"cam_R_m2c": [2, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_m2c": [0, 0, 1], "obj_id": 1}]}'
+    )
     with pytest.raises(ValueError, match="not a rotation"):
         pm.datasets.BopScene(scene)[0]
     (scene / "scene_gt.json").write_text('{"2": [')
     with pytest.raises(ValueError, match="scene_gt.json: malformed JSON"):
         pm.datasets.BopScene(scene)
-    (scene / "scene_gt.json").write_text('{"2": [{"cam_R_m2c": [1, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_m2c": [0, 0, 1], "obj_id": 1}]}')
+    (scene / "scene_gt.json").write_text(
+        '{"2": [{"cam_R_m2c": [1, 0, 0, 0, 1, 0, 0, 0, 1], "cam_t_m2c": [0, 0, 1], "obj_id": 1}]}'
+    )
     (scene / "depth" / "000002.png").write_bytes(b"not a png")
     with pytest.raises(ValueError, match="000002.png"):
         pm.datasets.BopScene(scene)[0]
@@ -130,8 +137,10 @@ def test_bop_errors_name_the_file(tmp_path):
 
 def test_read_ply_vertices_ascii_and_binary(tmp_path):
     X = np.array([[1.0, 2.0, 3.0], [-4.5, 5.25, 6.0]])
-    header = "ply\nformat {fmt} 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n" \
-             "property uchar red\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n"
+    header = (
+        "ply\nformat {fmt} 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+        "property uchar red\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n"
+    )
     (tmp_path / "a.ply").write_text(header.format(fmt="ascii") + "1 2 3 7\n-4.5 5.25 6 8\n")
     np.testing.assert_array_equal(pm.datasets.read_ply_vertices(tmp_path / "a.ply"), X)
     rec = np.zeros(2, dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("red", "u1")])

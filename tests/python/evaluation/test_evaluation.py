@@ -1,6 +1,7 @@
 """The evaluation runner on the LINEMOD-Occluded sample with estimators whose errors are
 known exactly: an oracle perturbed by set amounts, one that finds nothing, one that
 misses an object, and decoys with lower scores."""
+
 import csv
 import io
 from pathlib import Path

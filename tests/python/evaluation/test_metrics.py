@@ -1,5 +1,6 @@
 """posemotion.metrics against hand-computed cases (translations, a 90-degree rotation,
 symmetric objects) and against brute-force references."""
+
 from pathlib import Path
 
 import numpy as np
@@ -71,8 +72,12 @@ def test_rotation_error_is_accurate_for_tiny_and_half_turns():
 def square(a=0.04, per_edge=9):
     """Points on the edges of a square of half-side a in the z = 0 plane (4-fold symmetric)."""
     s = np.linspace(-a, a, per_edge)
-    edges = [np.c_[s, np.full_like(s, a)], np.c_[s, np.full_like(s, -a)],
-             np.c_[np.full_like(s, a), s], np.c_[np.full_like(s, -a), s]]
+    edges = [
+        np.c_[s, np.full_like(s, a)],
+        np.c_[s, np.full_like(s, -a)],
+        np.c_[np.full_like(s, a), s],
+        np.c_[np.full_like(s, -a), s],
+    ]
     xy = np.unique(np.round(np.concatenate(edges), 12), axis=0)
     return np.c_[xy, np.zeros(len(xy))]
 
@@ -160,8 +165,9 @@ def test_add_correct_and_recall():
 
 
 def test_recall_table_relative_to_diameter():
-    table = M.recall_table({1: [0.001, 0.012, np.inf], 5: [0.05]}, thresholds=[0.05, 0.1, 0.3],
-                           diameters={1: 0.1, 5: 0.2}, metric="MSSD")
+    table = M.recall_table(
+        {1: [0.001, 0.012, np.inf], 5: [0.05]}, thresholds=[0.05, 0.1, 0.3], diameters={1: 0.1, 5: 0.2}, metric="MSSD"
+    )
     np.testing.assert_allclose(table.recalls[1], [1 / 3, 1 / 3, 2 / 3])
     np.testing.assert_allclose(table.recalls[5], [0.0, 0.0, 1.0])
     np.testing.assert_allclose(table.overall(), [0.25, 0.25, 0.75])
@@ -199,9 +205,13 @@ def test_bad_input_raises_value_error_naming_the_argument(call, message):
 def random_rotation(rng):
     q = rng.normal(size=4)
     w, x, y, z = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def axis_angle(axis, angle_deg):

@@ -1,5 +1,6 @@
 """posemotion.experiments: the noise model, the turntable similarity curve (report 3.5),
 the 3.6.2 experiments and the measured orientation error, at small sizes."""
+
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,7 @@ def test_depth_noise_statistics_match_the_documented_model():
         sigma = 0.0012 + 0.0019 * (z - 0.4) ** 2  # Nguyen et al. 2012
         assert noise.sigma_z(z) == pytest.approx(sigma)
         # Rounding to whole millimetres adds (1 mm)^2 / 12 of variance.
-        assert out.std() == pytest.approx(np.sqrt(sigma ** 2 + 1e-6 / 12), rel=0.03)
+        assert out.std() == pytest.approx(np.sqrt(sigma**2 + 1e-6 / 12), rel=0.03)
         assert out.mean() == pytest.approx(z, abs=2e-4)
 
 
@@ -46,7 +47,7 @@ def test_depth_noise_keeps_holes_and_drops_edges_at_the_documented_rate():
     assert edge.sum() == 4 * 20 - 4  # the square's border ring
     out = noise.depth(d, 200, np.random.default_rng(2))
     assert np.all(out[:, d == 0] == 0)
-    dropped = (out == 0)
+    dropped = out == 0
     assert dropped[:, edge].mean() == pytest.approx(0.5, abs=0.03)
     assert dropped[:, (d > 0) & ~edge].mean() == 0.0
 
@@ -59,12 +60,13 @@ def test_colour_noise_has_the_documented_gain_and_pixel_noise():
     assert gains.mean() == pytest.approx(1.0, abs=0.01)
     assert gains.std() == pytest.approx(0.05, rel=0.12)
     residual = out - out.mean(axis=(1, 2, 3), keepdims=True)
-    assert residual.std() == pytest.approx(np.sqrt(2.5 ** 2 + 1 / 12), rel=0.03)
+    assert residual.std() == pytest.approx(np.sqrt(2.5**2 + 1 / 12), rel=0.03)
 
 
 def test_colour_noise_mean_gain():
-    out = ex.NoiseModel(color_sigma=0.0, gain_sigma=0.0, gain=0.5).color(np.full((4, 4, 3), 200, np.uint8), 2,
-                                                                         np.random.default_rng(0))
+    out = ex.NoiseModel(color_sigma=0.0, gain_sigma=0.0, gain=0.5).color(
+        np.full((4, 4, 3), 200, np.uint8), 2, np.random.default_rng(0)
+    )
     assert np.all(out == 100)
 
 
@@ -95,8 +97,7 @@ def test_turntable_pose_matches_the_report_setup(ape):
 @pytest.fixture(scope="module")
 def driller_curve(driller):
     angles = (-20, -15, -10, -8, -6, -4, -2, 0, 2, 5, 10, 15, 20)
-    return ex.similarity_curve(None, driller, registered_deg=(0.0, -10.0), observed_deg=angles, observations=6,
-                               seed=0)
+    return ex.similarity_curve(None, driller, registered_deg=(0.0, -10.0), observed_deg=angles, observations=6, seed=0)
 
 
 def test_similarity_peaks_at_the_registered_angle_and_falls_off(driller_curve):
@@ -163,8 +164,14 @@ def test_illumination_leaves_gradients_alone_but_moves_colour_names(driller):
 
 
 def test_modality_combinations_cover_every_subset(ape):
-    combos = ex.modality_combinations(None, ape, modalities=("color_gradient", "color_names"),
-                                      registered_deg=(0.0,), observed_deg=(0, 15), observations=2)
+    combos = ex.modality_combinations(
+        None,
+        ape,
+        modalities=("color_gradient", "color_names"),
+        registered_deg=(0.0,),
+        observed_deg=(0, 15),
+        observations=2,
+    )
     assert set(combos) == {("color_gradient",), ("color_names",), ("color_gradient", "color_names")}
     for subset, c in combos.items():
         assert c.modalities == subset and c.mean[0, 0] > 95.0
@@ -172,19 +179,22 @@ def test_modality_combinations_cover_every_subset(ape):
             assert c.mean[0, 0] > c.mean[0, 1] + 3.0
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(observed_deg=()), "observed_deg"),
-    (dict(registered_deg=[]), "registered_deg"),
-    (dict(observations=-1), "observations"),
-    (dict(observations=0), "observations"),
-    (dict(modalities=("color_gradient", "sonar")), "modalities"),
-    (dict(modalities=()), "modalities"),
-    (dict(observed_deg=(0, float("nan"))), "observed_deg"),
-    (dict(camera_height=2.0), "camera_height"),
-    (dict(K=np.eye(2)), "K"),
-    (dict(background=np.zeros((10, 10, 3), np.uint8)), "background"),
-    (dict(noise="kinect"), "noise"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(observed_deg=()), "observed_deg"),
+        (dict(registered_deg=[]), "registered_deg"),
+        (dict(observations=-1), "observations"),
+        (dict(observations=0), "observations"),
+        (dict(modalities=("color_gradient", "sonar")), "modalities"),
+        (dict(modalities=()), "modalities"),
+        (dict(observed_deg=(0, float("nan"))), "observed_deg"),
+        (dict(camera_height=2.0), "camera_height"),
+        (dict(K=np.eye(2)), "K"),
+        (dict(background=np.zeros((10, 10, 3), np.uint8)), "background"),
+        (dict(noise="kinect"), "noise"),
+    ],
+)
 def test_bad_input_raises_value_error(ape, kwargs, match):
     args = dict(registered_deg=(0.0,), observed_deg=(0,), observations=1)
     args.update(kwargs)

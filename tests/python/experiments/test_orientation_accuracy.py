@@ -2,6 +2,7 @@
 template sets, on renders composited over real lmo frames, RGB only, no ICP; both stages
 (template match alone, and with the dense edge search). The full table (8 models x 200
 poses x 100/300/1000/3000 sets): tests/benchmarks/bench_pose_accuracy.py."""
+
 from pathlib import Path
 
 import numpy as np
@@ -33,8 +34,9 @@ def test_test_poses_are_not_template_poses():
 @pytest.fixture(scope="module", params=["obj_000001", "obj_000009"])
 def stages(request, backgrounds):
     mesh = pm.Mesh.load(DATA / "models" / f"{request.param}.ply", scale=0.001)
-    return pose_accuracy.synthetic_accuracy_stages(mesh, request.param, K, backgrounds, n_sets=(100, 1000),
-                                                   n_poses=12, seed=5)
+    return pose_accuracy.synthetic_accuracy_stages(
+        mesh, request.param, K, backgrounds, n_sets=(100, 1000), n_poses=12, seed=5
+    )
 
 
 def test_error_falls_with_more_template_sets(stages):

@@ -1,5 +1,6 @@
 """se3_exp / se3_log / axis_angle through the Python API: curated angles near 0 and pi,
 the deterministic choice exactly at pi, and validation of the input pose."""
+
 import numpy as np
 import pytest
 

@@ -1,5 +1,6 @@
 """The Stanford bunny scans of tests/data/bunny_icp for the ICP tests: bun.conf poses,
 pose errors and the seeded starts of tests/benchmarks/icp_bench_common."""
+
 from pathlib import Path
 
 import numpy as np
@@ -9,9 +10,13 @@ DATA = Path(__file__).resolve().parents[2] / "data" / "bunny_icp"
 
 def quat_to_matrix(qx, qy, qz, qw):
     w, x, y, z = np.array([qw, qx, qy, qz]) / np.linalg.norm([qw, qx, qy, qz])
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def T_common(scan):

@@ -1,9 +1,10 @@
 """ICP and point-set helpers through the Python API (posemotion.icp)."""
+
 import numpy as np
 import pytest
+from bunny_data import DATA, T_common, errors  # tests/python/bunny_data.py
 
 import posemotion as pm
-from bunny_data import DATA, T_common, errors  # tests/python/bunny_data.py
 
 
 def perturb(T_gt, source, angle, offset, rng):
@@ -32,8 +33,9 @@ def test_bun045_onto_bun000_within_quarter_degree_and_half_millimetre(bunny):
     rng = np.random.default_rng(2024)
     for _ in range(5):
         T0 = perturb(T_gt, src, np.radians(10), 0.01, rng)
-        res = pm.icp(src, tgt, T_init=T0, method="point_to_plane", target_normals=tn,
-                     max_iterations=50, max_distance=0.01)
+        res = pm.icp(
+            src, tgt, T_init=T0, method="point_to_plane", target_normals=tn, max_iterations=50, max_distance=0.01
+        )
         rot, trans = errors(res.T_target_source, T_gt)
         assert rot < 0.25 and trans < 0.0005, (rot, trans, res)
         assert res.converged and res.iterations <= 50
@@ -57,8 +59,9 @@ def test_symmetric_and_point_to_point_and_multiscale(bunny):
     p2p = pm.icp(src, tgt, T0, method="point_to_point", max_distance=0.01, max_iterations=100)
     assert errors(p2p.T_target_source, T_gt)[0] < 2.0  # point-to-point is the slow, inexact one
     T_far = perturb(T_gt, src, np.radians(30), 0.01, np.random.default_rng(3))
-    ms = pm.icp_multiscale(src, tgt, T_far, voxel_sizes=(0.006, 0.003, 0.0),
-                           max_distances=(0.04, 0.015, 0.01), max_iterations=(40, 30, 30))
+    ms = pm.icp_multiscale(
+        src, tgt, T_far, voxel_sizes=(0.006, 0.003, 0.0), max_distances=(0.04, 0.015, 0.01), max_iterations=(40, 30, 30)
+    )
     rot, trans = errors(ms.T_target_source, T_gt)
     assert rot < 0.25 and trans < 0.0005, (rot, trans)
 
@@ -69,9 +72,14 @@ def test_pcl_pair_direction_and_accuracy():
     assert b0.normals is not None and b0.normals.shape == (397, 3) and b4.normals is None
     T_file = np.loadtxt(DATA / "bun0_to_bun4_groundtruth.txt")  # = T_bun4_bun0
     T_conf = np.linalg.inv(T_common("bun045.ply")) @ T_common("bun000.ply")
-    res = pm.icp(b0.points, b4.points, perturb(T_file, b0.points, np.radians(10), 0.01,
-                                               np.random.default_rng(0)),
-                 method="symmetric", max_distance=0.01, normal_neighbours=10)
+    res = pm.icp(
+        b0.points,
+        b4.points,
+        perturb(T_file, b0.points, np.radians(10), 0.01, np.random.default_rng(0)),
+        method="symmetric",
+        max_distance=0.01,
+        normal_neighbours=10,
+    )
     assert errors(res.T_target_source, T_conf)[0] < 0.5
     assert errors(res.T_target_source, T_file)[0] < 1.5
 
@@ -118,8 +126,10 @@ def test_voxel_downsample_and_reader(tmp_path):
     cloud = pm.read_point_cloud(str(DATA / "bun000.ply"))
     assert cloud.points.shape == (40256, 3) and cloud.normals is None and cloud.colors is None
     bad = tmp_path / "bad.ply"
-    bad.write_text("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                   "property float z\nend_header\n1 2 3\n")
+    bad.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+        "property float z\nend_header\n1 2 3\n"
+    )
     with pytest.raises(ValueError, match="bad.ply"):
         pm.read_point_cloud(str(bad))
     with pytest.raises(ValueError, match="unsupported"):
@@ -132,8 +142,12 @@ def test_projective_icp_recovers_pose_from_depth():
     v, u = np.mgrid[0:240, 0:320]
     x = (u - 159.5) / 525.0
     y = (v - 119.5) / 525.0
-    z = 0.8 + 0.3 * x + 0.05 * np.exp(-((x - 0.05) ** 2 + (y + 0.03) ** 2) / 0.002) \
+    z = (
+        0.8
+        + 0.3 * x
+        + 0.05 * np.exp(-((x - 0.05) ** 2 + (y + 0.03) ** 2) / 0.002)
         + 0.04 * np.exp(-((x + 0.1) ** 2 + (y - 0.08) ** 2) / 0.001)
+    )
     depth = z.astype(np.float32)
     scene = pm.depth_to_points(depth, K)
     T_true = np.eye(4)
@@ -148,28 +162,31 @@ def test_projective_icp_recovers_pose_from_depth():
     assert rot < 0.3 and trans < 0.002, (rot, trans, res)
 
 
-@pytest.mark.parametrize("call, match", [
-    (lambda s, t: pm.icp(np.empty((0, 3)), t), "source: empty"),
-    (lambda s, t: pm.icp(s, np.empty((0, 3))), "target: empty"),
-    (lambda s, t: pm.icp(np.where(np.arange(len(s))[:, None] == 3, np.nan, s), t), "source: point 3"),
-    (lambda s, t: pm.icp(s[:, :2], t), r"source: expected an \(N, 3\)"),
-    (lambda s, t: pm.icp(s, t, T_init=np.eye(3)), "T_init: expected a 4x4"),
-    (lambda s, t: pm.icp(s, t, T_init=np.diag([2.0, 1, 1, 1])), "T_init"),
-    (lambda s, t: pm.icp(s, t, method="magic"), "method"),
-    (lambda s, t: pm.icp(s, t, max_distance=-1), "max_distance"),
-    (lambda s, t: pm.icp(s, t, target_normals=np.ones((2, 3))), "target_normals"),
-    (lambda s, t: pm.icp(s, t, kernel="l3"), "kernel"),
-    (lambda s, t: pm.icp(s, t, num_threads=-2), "num_threads"),
-    (lambda s, t: pm.icp(s.astype(str), t), "source: expected a numeric"),
-    (lambda s, t: pm.depth_to_points(np.zeros((4, 4), np.uint8), np.eye(3)), "depth: expected dtype"),
-    (lambda s, t: pm.depth_to_points(np.zeros((4, 4, 3), np.uint16), np.eye(3)), "depth: expected a non-empty HxW"),
-    (lambda s, t: pm.depth_to_points(np.zeros((4, 4), np.uint16), np.zeros((3, 3))), "K:"),
-    (lambda s, t: pm.depth_to_points(np.zeros((4, 4), np.uint16), np.eye(3), depth_scale=0), "depth_scale"),
-    (lambda s, t: pm.estimate_normals(s, k=1), "k:"),
-    (lambda s, t: pm.estimate_normals(np.zeros((5,))), "points_or_depth"),
-    (lambda s, t: pm.voxel_downsample(s, -0.1), "voxel_size"),
-    (lambda s, t: pm.icp_projective(s, np.zeros((4, 4), np.uint16), np.eye(3), np.eye(4), window=-1), "window"),
-])
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda s, t: pm.icp(np.empty((0, 3)), t), "source: empty"),
+        (lambda s, t: pm.icp(s, np.empty((0, 3))), "target: empty"),
+        (lambda s, t: pm.icp(np.where(np.arange(len(s))[:, None] == 3, np.nan, s), t), "source: point 3"),
+        (lambda s, t: pm.icp(s[:, :2], t), r"source: expected an \(N, 3\)"),
+        (lambda s, t: pm.icp(s, t, T_init=np.eye(3)), "T_init: expected a 4x4"),
+        (lambda s, t: pm.icp(s, t, T_init=np.diag([2.0, 1, 1, 1])), "T_init"),
+        (lambda s, t: pm.icp(s, t, method="magic"), "method"),
+        (lambda s, t: pm.icp(s, t, max_distance=-1), "max_distance"),
+        (lambda s, t: pm.icp(s, t, target_normals=np.ones((2, 3))), "target_normals"),
+        (lambda s, t: pm.icp(s, t, kernel="l3"), "kernel"),
+        (lambda s, t: pm.icp(s, t, num_threads=-2), "num_threads"),
+        (lambda s, t: pm.icp(s.astype(str), t), "source: expected a numeric"),
+        (lambda s, t: pm.depth_to_points(np.zeros((4, 4), np.uint8), np.eye(3)), "depth: expected dtype"),
+        (lambda s, t: pm.depth_to_points(np.zeros((4, 4, 3), np.uint16), np.eye(3)), "depth: expected a non-empty HxW"),
+        (lambda s, t: pm.depth_to_points(np.zeros((4, 4), np.uint16), np.zeros((3, 3))), "K:"),
+        (lambda s, t: pm.depth_to_points(np.zeros((4, 4), np.uint16), np.eye(3), depth_scale=0), "depth_scale"),
+        (lambda s, t: pm.estimate_normals(s, k=1), "k:"),
+        (lambda s, t: pm.estimate_normals(np.zeros((5,))), "points_or_depth"),
+        (lambda s, t: pm.voxel_downsample(s, -0.1), "voxel_size"),
+        (lambda s, t: pm.icp_projective(s, np.zeros((4, 4), np.uint16), np.eye(3), np.eye(4), window=-1), "window"),
+    ],
+)
 def test_bad_input_raises_value_error_naming_the_argument(call, match):
     rng = np.random.default_rng(0)
     s = rng.normal(size=(50, 3)) * 0.01
@@ -183,10 +200,12 @@ def test_normal_angle_rejection(bunny):
     sub = src[::8]
     sn = pm.estimate_normals(sub, 20)
     # bun045's own normals face its scanner; mapped into bun000's frame they agree with the target's.
-    ok = pm.icp(sub, tgt, T_gt, target_normals=tn, source_normals=sn, max_normal_angle=np.radians(45),
-                max_distance=0.01)
+    ok = pm.icp(
+        sub, tgt, T_gt, target_normals=tn, source_normals=sn, max_normal_angle=np.radians(45), max_distance=0.01
+    )
     assert ok.converged and ok.fitness > 0.7
     # Flipped source normals disagree (almost) everywhere: nearly every correspondence is rejected.
-    flipped = pm.icp(sub, tgt, T_gt, target_normals=tn, source_normals=-sn,
-                     max_normal_angle=np.radians(45), max_distance=0.01)
+    flipped = pm.icp(
+        sub, tgt, T_gt, target_normals=tn, source_normals=-sn, max_normal_angle=np.radians(45), max_distance=0.01
+    )
     assert flipped.fitness < 0.1 * ok.fitness

@@ -1,10 +1,11 @@
 """Generalized ICP (method="gicp") through the Python API: the PCL bun0/bun4 pair, covariances
 given or estimated, and bad input."""
+
 import numpy as np
 import pytest
+from bunny_data import DATA, T_common, errors, perturbations  # tests/python/bunny_data.py
 
 import posemotion as pm
-from bunny_data import DATA, T_common, errors, perturbations  # tests/python/bunny_data.py
 
 
 @pytest.fixture(scope="module")
@@ -21,8 +22,17 @@ def test_pcl_pair_within_quarter_degree_and_half_millimetre_of_bun_conf(pair):
     # T_bun045_bun000 (the file's matrix is 0.78 deg off it, see tests/data/README.md).
     b0, b4, T_file, T_conf = pair
     for T0 in perturbations(T_file, b0, np.radians(10), 0.01, 5, seed=11):
-        res = pm.icp(b0, b4, T0, method="gicp", max_iterations=100, max_distance=0.01,
-                     covariance_neighbours=5, rotation_tolerance=1e-8, translation_tolerance=1e-8)
+        res = pm.icp(
+            b0,
+            b4,
+            T0,
+            method="gicp",
+            max_iterations=100,
+            max_distance=0.01,
+            covariance_neighbours=5,
+            rotation_tolerance=1e-8,
+            translation_tolerance=1e-8,
+        )
         rot, trans = errors(res.T_target_source, T_conf)
         assert rot < 0.25 and trans < 0.0005, (rot, trans, res)
         assert res.converged and res.fitness > 0.7, res
@@ -38,11 +48,17 @@ def test_estimated_covariances_are_planes_and_given_ones_are_used(pair):
     n = pm.estimate_normals(b0, 5)
     np.testing.assert_allclose(np.einsum("ni,nij,nj->n", n, cs, n), 1e-3, atol=1e-9)
     a = pm.icp(b0, b4, T_file, method="gicp", max_distance=0.01, covariance_neighbours=5)
-    b = pm.icp(b0, b4, T_file, method="gicp", max_distance=0.01, source_covariances=cs,
-               target_covariances=ct)
+    b = pm.icp(b0, b4, T_file, method="gicp", max_distance=0.01, source_covariances=cs, target_covariances=ct)
     np.testing.assert_array_equal(a.T_target_source, b.T_target_source)
-    c = pm.icp(b0, b4, T_file, method="gicp", max_distance=0.01, source_covariances=cs,
-               target_covariances=np.broadcast_to(np.eye(3), ct.shape))
+    c = pm.icp(
+        b0,
+        b4,
+        T_file,
+        method="gicp",
+        max_distance=0.01,
+        source_covariances=cs,
+        target_covariances=np.broadcast_to(np.eye(3), ct.shape),
+    )
     assert not np.array_equal(a.T_target_source, c.T_target_source)
 
 
@@ -106,7 +122,15 @@ def test_multiscale_gicp_on_the_full_scans():
     tgt = pm.read_point_cloud(str(DATA / "bun000.ply")).points
     T_gt = np.linalg.inv(T_common("bun000.ply")) @ T_common("bun045.ply")
     T0 = perturbations(T_gt, src, np.radians(10), 0.01, 1, seed=3)[0]
-    res = pm.icp_multiscale(src, tgt, T0, voxel_sizes=(0.004, 0.002), max_distances=(0.02, 0.01),
-                            max_iterations=(30, 30), method="gicp", covariance_neighbours=10)
+    res = pm.icp_multiscale(
+        src,
+        tgt,
+        T0,
+        voxel_sizes=(0.004, 0.002),
+        max_distances=(0.02, 0.01),
+        max_iterations=(30, 30),
+        method="gicp",
+        covariance_neighbours=10,
+    )
     rot, trans = errors(res.T_target_source, T_gt)
     assert rot < 0.25 and trans < 0.0005 and res.converged, (rot, trans, res)

@@ -1,4 +1,5 @@
 """posemotion.imageio: real files, round trips, and a ValueError for every bad input."""
+
 from pathlib import Path
 
 import numpy as np

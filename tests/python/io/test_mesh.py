@@ -1,4 +1,5 @@
 """pm.Mesh: loading PLY/OBJ with units, validation, diameter and bounds against BOP's models_info."""
+
 import json
 from pathlib import Path
 
@@ -27,8 +28,9 @@ def test_bop_models_in_metres_match_models_info():
         assert mesh.diameter == pytest.approx(obj["diameter"] * 1e-3, rel=0.01)
         lo, hi = mesh.bounds
         np.testing.assert_allclose(lo, [obj["min_x"] * 1e-3, obj["min_y"] * 1e-3, obj["min_z"] * 1e-3], atol=1e-6)
-        np.testing.assert_allclose(hi - lo, [obj["size_x"] * 1e-3, obj["size_y"] * 1e-3, obj["size_z"] * 1e-3],
-                                   atol=1e-6)
+        np.testing.assert_allclose(
+            hi - lo, [obj["size_x"] * 1e-3, obj["size_y"] * 1e-3, obj["size_z"] * 1e-3], atol=1e-6
+        )
 
 
 def test_scale_is_explicit_and_normals_are_unit():

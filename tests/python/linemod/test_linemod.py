@@ -1,10 +1,12 @@
 """posemotion.linemod: the Python face of the LINEMOD detector, on the repository's real frames."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 import pytest
+
 from posemotion import linemod
 from posemotion.io import image as imageio
 

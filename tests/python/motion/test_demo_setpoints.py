@@ -1,17 +1,21 @@
 """`posemotion.setpoints`: sampling at a rate, the CSV format, limits from JSON."""
+
 import numpy as np
 import pytest
 
 import posemotion as pm
 from posemotion.motion import setpoints
-from posemotion.motion.tasks import BOTTLE_POSES
-from posemotion.motion.tasks import BOTTLE_LIMITS
+from posemotion.motion.tasks import BOTTLE_LIMITS, BOTTLE_POSES
 
 
 @pytest.fixture(scope="module")
 def seq():
-    return pm.MotionSequence([BOTTLE_POSES["H3"], BOTTLE_POSES["H4"], BOTTLE_POSES["H5"]],
-                             [BOTTLE_LIMITS["lift"], BOTTLE_LIMITS["pour"]], rest=0.5, start_time=1.0)
+    return pm.MotionSequence(
+        [BOTTLE_POSES["H3"], BOTTLE_POSES["H4"], BOTTLE_POSES["H5"]],
+        [BOTTLE_LIMITS["lift"], BOTTLE_LIMITS["pour"]],
+        rest=0.5,
+        start_time=1.0,
+    )
 
 
 def test_sample_covers_the_sequence_at_the_rate_and_ends_on_the_last_pose(seq):

@@ -1,5 +1,6 @@
 """Motion set-points through the Python API (issue 3): the report's validation example
 (section 4.4.1), the API's shapes and conventions, sequences (appendix A) and errors."""
+
 import numpy as np
 import pytest
 
@@ -8,8 +9,14 @@ from posemotion.motion.tasks import BOTTLE_POSES as P
 
 
 def limits(v=0.2, w=1.0, a=0.5, j=2.0, aw=2.0, jw=10.0):
-    return pm.MotionLimits(linear_velocity=v, linear_acceleration=a, linear_jerk=j,
-                           angular_velocity=w, angular_acceleration=aw, angular_jerk=jw)
+    return pm.MotionLimits(
+        linear_velocity=v,
+        linear_acceleration=a,
+        linear_jerk=j,
+        angular_velocity=w,
+        angular_acceleration=aw,
+        angular_jerk=jw,
+    )
 
 
 def dense(m, n=20001):
@@ -23,6 +30,7 @@ def assert_starts_and_ends_at(m, H_a, H_b):
 
 # --- the report's validation example ------------------------------------------------
 
+
 def test_motion1_screw_pitch0_r065_peaks_at_03077():
     m = pm.plan_motion(P["H0"], P["H1"], limits(v=0.2, w=1.0))
     assert m.kind == "screw"
@@ -30,7 +38,7 @@ def test_motion1_screw_pitch0_r065_peaks_at_03077():
     assert np.linalg.norm(m.screw.r) == pytest.approx(0.65, abs=5e-4)
     w = np.linalg.norm(m.twist(dense(m))[:, :3], axis=1)
     v = np.linalg.norm(m.twist(dense(m))[:, 3:], axis=1)
-    assert w.max() == pytest.approx(0.3077, abs=5e-5)           # eq. 4.88
+    assert w.max() == pytest.approx(0.3077, abs=5e-5)  # eq. 4.88
     assert w.max() == pytest.approx(0.2 / np.linalg.norm(m.screw.r), rel=1e-9)
     assert v.max() <= 0.2 * (1 + 1e-12)
     assert_starts_and_ends_at(m, P["H0"], P["H1"])
@@ -41,7 +49,7 @@ def test_motion1_screw_pitch0_r065_peaks_at_03077():
 def test_motion2_screw_negative_pitch_peaks_at_05():
     m = pm.plan_motion(P["H1"], P["H2"], limits(v=2.0, w=0.5, a=5.0, j=20.0))
     assert m.kind == "screw"
-    assert m.screw.pitch == pytest.approx(-0.1018, abs=5e-5)   # signed (eq. 4.23)
+    assert m.screw.pitch == pytest.approx(-0.1018, abs=5e-5)  # signed (eq. 4.23)
     assert np.linalg.norm(m.screw.r) == pytest.approx(0.371, abs=5e-4)
     tw = m.twist(dense(m))
     assert np.linalg.norm(tw[:, :3], axis=1).max() == pytest.approx(0.5, rel=1e-12)
@@ -105,6 +113,7 @@ def test_report_screw_construction_matches_log_and_path_is_the_exponential():
 
 
 # --- API shapes and conventions ------------------------------------------------------
+
 
 def test_shapes_scalar_and_vector():
     m = pm.plan_motion(P["H0"], P["H1"], limits())
@@ -173,6 +182,7 @@ def test_limits_accessors():
 
 # --- errors -------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, np.inf, (1.0, 0.0, 1.0), (1.0, np.nan, 1.0)])
 def test_bad_limit_values(bad):
     with pytest.raises(ValueError, match="linear_jerk"):
@@ -209,10 +219,16 @@ def test_bad_poses():
 
 # --- sequences (appendix A) ----------------------------------------------------------
 
+
 def test_sequence_start_times_rests_and_continuity():
     poses = [P[f"H{i}"] for i in range(6)]
-    per_path = [limits(v=0.2, w=1.0), limits(v=2.0, w=0.5, a=5.0, j=20.0), limits(v=0.1),
-                limits(v=(0.03, 0.06, 0.02)), limits(w=(0.2, 0.3, 0.4))]
+    per_path = [
+        limits(v=0.2, w=1.0),
+        limits(v=2.0, w=0.5, a=5.0, j=20.0),
+        limits(v=0.1),
+        limits(v=(0.03, 0.06, 0.02)),
+        limits(w=(0.2, 0.3, 0.4)),
+    ]
     seq = pm.MotionSequence(poses, per_path, rest=2.0, start_time=1.0)
     assert [m.kind for m in seq.motions] == ["screw", "screw", "linear", "linear", "rotation"]
     ts = seq.start_times

@@ -5,6 +5,7 @@ POSEMOTION_PY_PROPERTY_CASES (default 300). Per case, with poses whose relative 
 end pose within 1e-9 m / 1e-9 rad, sampled velocity/acceleration/jerk within every limit
 (1e-9 relative), and twist/acceleration/jerk equal to numpy finite differences of the
 sampled poses/twists/accelerations (vectorised sampling)."""
+
 import os
 
 import numpy as np
@@ -25,16 +26,23 @@ def random_limit(rng):
 
 
 def random_case(rng):
-    angle = rng.choice([0.0, rng.uniform(0, 2e-12), np.pi - rng.uniform(0, 1e-12), np.pi,
-                        rng.uniform(0, np.pi), rng.uniform(0, np.pi)])
+    angle = rng.choice(
+        [0.0, rng.uniform(0, 2e-12), np.pi - rng.uniform(0, 1e-12), np.pi, rng.uniform(0, np.pi), rng.uniform(0, np.pi)]
+    )
     H_a = np.eye(4)
     H_a[:3, :3] = random_rotation(rng, rng.uniform(0, np.pi))
     H_a[:3, 3] = rng.uniform(-1, 1, 3)
     H_b = np.eye(4)
     H_b[:3, :3] = random_rotation(rng, angle) @ H_a[:3, :3]
     H_b[:3, 3] = H_a[:3, 3] + (0 if rng.random() < 0.2 else rng.uniform(-1, 1, 3))
-    names = ["linear_velocity", "linear_acceleration", "linear_jerk",
-             "angular_velocity", "angular_acceleration", "angular_jerk"]
+    names = [
+        "linear_velocity",
+        "linear_acceleration",
+        "linear_jerk",
+        "angular_velocity",
+        "angular_acceleration",
+        "angular_jerk",
+    ]
     raw = {n: random_limit(rng) for n in names}
     return H_a, H_b, raw
 
@@ -76,8 +84,11 @@ def test_random_motions():
         rho = np.linalg.norm(m.screw.r) if m.kind != "linear" else 0.0
         L = np.hypot(rho, m.screw.pitch) if m.kind != "linear" else 1.0
         rounding = 1e-15 * (T + 10) / h  # time-argument and value rounding amplified by 1/h
-        for fd, exact, scale in ((w_fd, m.twist(centres)[:, :3], V), (v_fd, m.twist(centres)[:, 3:], V * L),
-                                 (a_fd, m.acceleration(centres), A * L + V * V * rho + A),
-                                 (j_fd, m.jerk(centres), J * L + rho * (V ** 3 + 3 * V * A) + J)):
+        for fd, exact, scale in (
+            (w_fd, m.twist(centres)[:, :3], V),
+            (v_fd, m.twist(centres)[:, 3:], V * L),
+            (a_fd, m.acceleration(centres), A * L + V * V * rho + A),
+            (j_fd, m.jerk(centres), J * L + rho * (V**3 + 3 * V * A) + J),
+        ):
             err = np.abs(fd - exact).max()
             assert err <= 1e-6 * scale + rounding * (scale + 1), (k, m.kind, err, scale)

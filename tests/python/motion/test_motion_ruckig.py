@@ -1,6 +1,7 @@
 """The 1-DoF soft motion profile is time-optimal: its duration equals Ruckig's (an
 independent time-optimal jerk-limited solver, PyPI `ruckig`) for rest-to-rest moves with
 identical limits, to 1e-9 relative, on 1e4 random (D, V, A, J) over 6 decades each."""
+
 import os
 
 import numpy as np

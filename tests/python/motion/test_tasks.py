@@ -1,4 +1,5 @@
 """Task sequences: the report's bottle example, pick-and-place from a detection, the workspace."""
+
 import numpy as np
 import pytest
 
@@ -65,8 +66,14 @@ def test_gripper_event_lengthens_the_rest_after_the_linear_approach():
 
 
 def _limits(v=0.1, w=0.5):
-    return pm.MotionLimits(linear_velocity=v, linear_acceleration=0.3, linear_jerk=1.0,
-                           angular_velocity=w, angular_acceleration=1.0, angular_jerk=5.0)
+    return pm.MotionLimits(
+        linear_velocity=v,
+        linear_acceleration=0.3,
+        linear_jerk=1.0,
+        angular_velocity=w,
+        angular_acceleration=1.0,
+        angular_jerk=5.0,
+    )
 
 
 def test_pick_and_place_from_a_camera_detection():
@@ -78,8 +85,9 @@ def test_pick_and_place_from_a_camera_detection():
     T_obj_tool = np.diag([1.0, -1.0, -1.0, 1.0])  # tool z pointing down into the object
     H_start = np.eye(4)
     H_start[:3, 3] = [0.2, 0.0, 0.3]
-    task = tasks.plan_pick_and_place(T_base_cam, T_cam_obj, T_obj_tool, H_start, limits=_limits(),
-                                     slow_limits=_limits(v=0.03, w=0.2))
+    task = tasks.plan_pick_and_place(
+        T_base_cam, T_cam_obj, T_obj_tool, H_start, limits=_limits(), slow_limits=_limits(v=0.03, w=0.2)
+    )
     seq = task.build()
     names = [s.name for s in task.steps]
     assert names == ["approach", "linear approach", "lift", "move", "set down", "retreat"]

@@ -104,7 +104,7 @@ def check_package(root: Path, package: str) -> List[str]:
         stack.append(m)
         for n in sorted(graph[m]):
             if state.get(n) == 1:
-                problems.append("import circle: " + " -> ".join(stack[stack.index(n):] + [n]))
+                problems.append("import circle: " + " -> ".join(stack[stack.index(n) :] + [n]))
             elif n not in state:
                 visit(n)
         stack.pop()
@@ -123,8 +123,11 @@ def test_the_package_imports_run_one_way():
 
 def test_every_sub_package_has_a_layer():
     root = Path(posemotion.__file__).parent
-    tops = {p.stem if p.is_file() else p.name for p in root.iterdir()
-            if (p.suffix == ".py" or (p.is_dir() and (p / "__init__.py").exists()))}
+    tops = {
+        p.stem if p.is_file() else p.name
+        for p in root.iterdir()
+        if (p.suffix == ".py" or (p.is_dir() and (p / "__init__.py").exists()))
+    }
     assert tops - {"__init__"} <= set(LAYERS), sorted(tops - set(LAYERS))
 
 
@@ -136,17 +139,20 @@ def _write(root: Path, files: Dict[str, str]) -> None:
 
 
 def test_the_checker_finds_upward_imports_circles_and_the_facade(tmp_path):
-    _write(tmp_path / "pkg", {
-        "__init__.py": "from . import geometry, pose\n",
-        "_util.py": "",
-        "geometry.py": "from .pose import estimator\n",  # layer 1 -> layer 3
-        "io/__init__.py": "def f():\n    from ..render import x\n",  # lazy, upward
-        "render/__init__.py": "from ..io import y\n",
-        "linemod/__init__.py": "from ..render import z\n",  # same layer, other sub-package
-        "pose/__init__.py": "",
-        "pose/estimator.py": "import pkg\nfrom .checks import c\n",  # the facade
-        "pose/checks.py": "from .estimator import e\n",  # circle within pose
-    })
+    _write(
+        tmp_path / "pkg",
+        {
+            "__init__.py": "from . import geometry, pose\n",
+            "_util.py": "",
+            "geometry.py": "from .pose import estimator\n",  # layer 1 -> layer 3
+            "io/__init__.py": "def f():\n    from ..render import x\n",  # lazy, upward
+            "render/__init__.py": "from ..io import y\n",
+            "linemod/__init__.py": "from ..render import z\n",  # same layer, other sub-package
+            "pose/__init__.py": "",
+            "pose/estimator.py": "import pkg\nfrom .checks import c\n",  # the facade
+            "pose/checks.py": "from .estimator import e\n",  # circle within pose
+        },
+    )
     problems = "\n".join(check_package(tmp_path / "pkg", "pkg"))
     assert "pkg.geometry (layer 1) imports pkg.pose.estimator (layer 3)" in problems
     assert "pkg.io (layer 1) imports pkg.render (layer 2)" in problems

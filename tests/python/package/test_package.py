@@ -1,4 +1,5 @@
 """The package, its CLI and the boundary validation of poses."""
+
 import subprocess
 import sys
 from pathlib import Path

@@ -1,4 +1,5 @@
 """PoseEstimator: pose from a match (eq. 3.6-3.9, 3.26), checks, 3-D NMS, ICP refinement."""
+
 from pathlib import Path
 
 import numpy as np
@@ -91,7 +92,9 @@ def test_nms_keeps_one_per_object(trained):
     det, mesh, views, res = trained
     est = pm.PoseEstimator(det, {"ape": mesh}, threshold=70.0)
     color, _ = _scene(mesh, views[res.view_index[3]])
-    raw = [est.hypothesis_from_match(m, color, None, K, check=False) for m in det.match(color, threshold=70.0, nms=False)]
+    raw = [
+        est.hypothesis_from_match(m, color, None, K, check=False) for m in det.match(color, threshold=70.0, nms=False)
+    ]
     assert len(raw) > 1
     kept = est.suppress(raw)
     P = np.array([h.T_cam_obj[:3, 3] for h in kept])

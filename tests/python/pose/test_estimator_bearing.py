@@ -1,5 +1,6 @@
 """The bearing pipeline on the bundled RGB-D frame (the demo's headline): train (cached),
 estimate, refine; errors against the ArUco ground truth, symmetry-aware."""
+
 import numpy as np
 import pytest
 
@@ -15,10 +16,12 @@ def cache(tmp_path_factory):
 def test_views_cover_the_ground_truth_band():
     V = pipelines.bearing_views()
     frame = BearingFrame()
+
     # elevation of the camera above the plane normal to the symmetry axis (model y)
     def elevation(T):
         d = -T[:3, :3].T @ T[:3, 3]
         return np.degrees(np.arcsin(d[1] / np.linalg.norm(d)))
+
     els = np.array([elevation(T) for T in V])
     assert els.min() <= elevation(frame.T_cam_obj) <= els.max()
     assert len(V) == 21 * 4 * 19

@@ -1,8 +1,8 @@
 """Bindings of the pose primitives: roll, origin depth, pose from a match, 3-D NMS."""
+
 import numpy as np
 import pytest
 
-import posemotion as pm
 from posemotion import _core
 
 
@@ -58,6 +58,7 @@ def test_gradient_angle_image_equals_the_per_pixel_angles():
 
 def _align_reference(A, xy, ang, pivot, corner, radius, iterations=6):
     """The estimator's former pure-Python corner + roll search (section 3.4.3)."""
+
     def at(c, theta):
         co, si = np.cos(theta), np.sin(theta)
         d = xy - pivot
@@ -89,7 +90,9 @@ def _align_reference(A, xy, ang, pivot, corner, radius, iterations=6):
 
 def test_align_corner_and_roll_equals_the_reference_search_on_a_real_frame():
     from pathlib import Path
+
     from posemotion.io import image as imageio
+
     img = imageio.read_color(Path(__file__).resolve().parents[2] / "data" / "lmo_sample" / "rgb" / "000003.png")
     A = _core.gradient_angle_image(img, 10.0)
     rng = np.random.default_rng(4)
@@ -109,10 +112,14 @@ def test_align_corner_and_roll_equals_the_reference_search_on_a_real_frame():
 
 
 def test_gradient_angles_name_a_wrong_dtype():
-    for f in (lambda img: _core.gradient_angle_image(img), lambda img: _core.gradient_angles_at(img, np.array([[5, 5]]))):
+    for f in (
+        lambda img: _core.gradient_angle_image(img),
+        lambda img: _core.gradient_angles_at(img, np.array([[5, 5]])),
+    ):
         with pytest.raises(ValueError, match="color: expected an HxWx3 uint8 image, got dtype float32"):
             f(np.zeros((10, 10, 3), np.float32))
     # a non-contiguous view is accepted (copied) and gives the same angles
     img = np.random.default_rng(0).integers(0, 256, (20, 30, 3), dtype=np.uint8)
-    np.testing.assert_array_equal(_core.gradient_angle_image(img[:, ::-1].copy()),
-                                  _core.gradient_angle_image(img[:, ::-1]))
+    np.testing.assert_array_equal(
+        _core.gradient_angle_image(img[:, ::-1].copy()), _core.gradient_angle_image(img[:, ::-1])
+    )

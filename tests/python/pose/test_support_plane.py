@@ -1,5 +1,6 @@
 """Support-plane refinement: robust plane fit, minimal axis alignment, and the estimator's
 ``support_plane=True`` step on a synthetic tilted board with the bearing housing on it."""
+
 import math
 
 import numpy as np
@@ -7,9 +8,8 @@ import pytest
 
 import posemotion as pm
 from posemotion import _core, linemod
-from posemotion.pose import support_plane
 from posemotion.evaluation.datasets import BearingFrame
-from posemotion.pose import PoseHypothesis
+from posemotion.pose import PoseHypothesis, support_plane
 
 K = np.array([[600.0, 0.0, 320.0], [0.0, 600.0, 240.0], [0.0, 0.0, 1.0]])
 
@@ -22,7 +22,8 @@ def test_fit_plane_ignores_outliers_and_orients_towards_the_camera():
     rng = np.random.default_rng(1)
     n = np.array([0.1, -0.6, -0.79])
     n /= np.linalg.norm(n)
-    e1 = np.cross(n, [1.0, 0, 0]); e1 /= np.linalg.norm(e1)
+    e1 = np.cross(n, [1.0, 0, 0])
+    e1 /= np.linalg.norm(e1)
     e2 = np.cross(n, e1)
     c = np.array([0.0, 0.0, 0.7])
     uv = rng.uniform(-0.1, 0.1, (800, 2))
@@ -72,7 +73,8 @@ def test_support_plane_turns_a_tilted_estimate_upright():
     # a board tilted 35 deg towards the camera, the part upright on it (model y = normal)
     T = np.eye(4)
     T[:3, :3] = _core.rodrigues(np.array([1.0, 0, 0]), math.radians(180 - 35)) @ _core.rodrigues(
-        np.array([0, 1.0, 0]), 0.4)
+        np.array([0, 1.0, 0]), 0.4
+    )
     T[:3, 3] = [0.02, 0.01, 0.6]
     color, depth = _board_scene(mesh, T)
     det = linemod.Detector(modalities=("color_gradient",))
@@ -108,8 +110,9 @@ def test_support_plane_leaves_the_pose_alone_without_a_plane_or_beyond_the_tilt_
     T[:3, 3] = [0.0, 0.0, 0.6]
     color, depth = _board_scene(mesh, T)
     det = linemod.Detector(modalities=("color_gradient",))
-    est = pm.PoseEstimator(det, {"bearing": mesh}, support_plane=True, rest_axes={"bearing": [0, 1, 0]},
-                           max_support_tilt_deg=10.0)
+    est = pm.PoseEstimator(
+        det, {"bearing": mesh}, support_plane=True, rest_axes={"bearing": [0, 1, 0]}, max_support_tilt_deg=10.0
+    )
     far = T.copy()
     far[:3, :3] = _core.rodrigues(np.array([0.0, 0, 1.0]), math.radians(20.0)) @ T[:3, :3]
     h = est.refine_support(PoseHypothesis("bearing", far.copy(), 1.0, 0, similarity=100.0), color, depth, K)

@@ -1,4 +1,5 @@
 """pm.render / pm.render_many: contract, exactness on a plane, real BOP ground truth, errors."""
+
 import json
 from pathlib import Path
 
@@ -52,7 +53,7 @@ def test_crop_is_the_bbox_of_the_full_render(ape):
     ys, xs = np.nonzero(full.mask)
     assert (x0, y0, w, h) == (xs.min(), ys.min(), xs.max() - xs.min() + 1, ys.max() - ys.min() + 1)
     for name in ("depth", "depth_mm", "mask", "normals", "color"):
-        np.testing.assert_array_equal(getattr(full, name)[y0:y0 + h, x0:x0 + w], getattr(crop, name))
+        np.testing.assert_array_equal(getattr(full, name)[y0 : y0 + h, x0 : x0 + w], getattr(crop, name))
 
 
 def test_tilted_plane_depth_is_exact():
@@ -141,20 +142,23 @@ def test_nothing_visible():
     assert pm.render(plane, pose([0, 0, -1]), K_LM).mask.sum() == 0
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda m: pm.render(m, np.eye(3), K_LM), "T_cam_obj: expected a 4x4"),
-    (lambda m: pm.render(m, np.diag([2.0, 1, 1, 1]), K_LM), "T_cam_obj: rotation block"),
-    (lambda m: pm.render(m, pose([0, 0, np.nan]), K_LM), "T_cam_obj: pose contains NaN"),
-    (lambda m: pm.render(m, np.eye(4), np.eye(4)), "K: expected a 3x3"),
-    (lambda m: pm.render(m, np.eye(4), np.diag([-1.0, 1, 1])), "K: focal"),
-    (lambda m: pm.render(m, np.eye(4), K_LM, size=(0, 480)), "size"),
-    (lambda m: pm.render(m, np.eye(4), K_LM, size=640), "size"),
-    (lambda m: pm.render(m, np.eye(4), K_LM, znear=-1), "znear"),
-    (lambda m: pm.render("mesh.ply", np.eye(4), K_LM), "mesh: expected a posemotion.Mesh"),
-    (lambda m: pm.render_many(m, np.eye(4), K_LM), r"T_cam_obj: expected an \(N, 4, 4\)"),
-    (lambda m: pm.render_many(m, np.stack([np.eye(4), np.diag([1, 1, -1.0, 1])]), K_LM), r"T_cam_obj\[1\]"),
-    (lambda m: pm.render_many(m, np.eye(4)[None], K_LM, threads=-1), "threads"),
-])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda m: pm.render(m, np.eye(3), K_LM), "T_cam_obj: expected a 4x4"),
+        (lambda m: pm.render(m, np.diag([2.0, 1, 1, 1]), K_LM), "T_cam_obj: rotation block"),
+        (lambda m: pm.render(m, pose([0, 0, np.nan]), K_LM), "T_cam_obj: pose contains NaN"),
+        (lambda m: pm.render(m, np.eye(4), np.eye(4)), "K: expected a 3x3"),
+        (lambda m: pm.render(m, np.eye(4), np.diag([-1.0, 1, 1])), "K: focal"),
+        (lambda m: pm.render(m, np.eye(4), K_LM, size=(0, 480)), "size"),
+        (lambda m: pm.render(m, np.eye(4), K_LM, size=640), "size"),
+        (lambda m: pm.render(m, np.eye(4), K_LM, znear=-1), "znear"),
+        (lambda m: pm.render("mesh.ply", np.eye(4), K_LM), "mesh: expected a posemotion.Mesh"),
+        (lambda m: pm.render_many(m, np.eye(4), K_LM), r"T_cam_obj: expected an \(N, 4, 4\)"),
+        (lambda m: pm.render_many(m, np.stack([np.eye(4), np.diag([1, 1, -1.0, 1])]), K_LM), r"T_cam_obj\[1\]"),
+        (lambda m: pm.render_many(m, np.eye(4)[None], K_LM, threads=-1), "threads"),
+    ],
+)
 def test_bad_input_raises_value_error(ape, call, message):
     with pytest.raises(ValueError, match=message):
         call(ape)

@@ -1,4 +1,5 @@
 """The report's solid-angle accuracy model (eq. 3.19-3.25) and its use for view counts."""
+
 import math
 
 import numpy as np
@@ -37,22 +38,27 @@ def test_eq_3_21_uses_the_full_apex_angle():
 
 def test_solid_angle_generalisation():
     assert templates_for_accuracy(0.05, solid_angle=SPHERE) in (
-        2 * templates_for_accuracy(0.05), 2 * templates_for_accuracy(0.05) - 1)
+        2 * templates_for_accuracy(0.05),
+        2 * templates_for_accuracy(0.05) - 1,
+    )
     assert accuracy_for_templates(1, solid_angle=SPHERE) == pytest.approx(math.pi)
     assert accuracy_for_templates(1) == pytest.approx(math.pi / 2)
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda: templates_for_accuracy(0.0), "theta_error"),
-    (lambda: templates_for_accuracy(float("nan")), "theta_error"),
-    (lambda: templates_for_accuracy(-1.0), "theta_error"),
-    (lambda: templates_for_accuracy("0.1"), "theta_error"),
-    (lambda: accuracy_for_templates(0), "n:"),
-    (lambda: accuracy_for_templates(2.5), "n:"),
-    (lambda: accuracy_for_templates(float("inf")), "n:"),
-    (lambda: accuracy_for_templates("10"), "n:"),
-    (lambda: accuracy_for_templates(10, solid_angle=-1.0), "solid_angle"),
-])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: templates_for_accuracy(0.0), "theta_error"),
+        (lambda: templates_for_accuracy(float("nan")), "theta_error"),
+        (lambda: templates_for_accuracy(-1.0), "theta_error"),
+        (lambda: templates_for_accuracy("0.1"), "theta_error"),
+        (lambda: accuracy_for_templates(0), "n:"),
+        (lambda: accuracy_for_templates(2.5), "n:"),
+        (lambda: accuracy_for_templates(float("inf")), "n:"),
+        (lambda: accuracy_for_templates("10"), "n:"),
+        (lambda: accuracy_for_templates(10, solid_angle=-1.0), "solid_angle"),
+    ],
+)
 def test_bad_arguments(call, message):
     with pytest.raises(ValueError, match=message):
         call()
@@ -72,5 +78,5 @@ def test_views_for_accuracy_counts_and_measured_coverage():
     q[:, 2] = np.abs(q[:, 2])
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     nearest = np.arccos(np.clip((q @ info.directions.T).max(axis=1), -1, 1))
-    assert nearest.mean() < e            # typical error is within the model's bound
+    assert nearest.mean() < e  # typical error is within the model's bound
     assert 1.0 * e < nearest.max() < 1.8 * e  # the worst gap exceeds it (caps don't tile)

@@ -1,4 +1,5 @@
 """pm.sample_views: the poses, their conventions (up, elevation, in-plane) and errors."""
+
 import math
 
 import numpy as np
@@ -20,8 +21,7 @@ def test_issue_example_shape_and_rigidity():
 
 
 def test_info_elevation_band_and_camera_positions():
-    poses, info = pm.sample_views(n=300, radius=[0.4, 0.8], elevation=(20.0, 60.0), inplane=[0, 30],
-                                  return_info=True)
+    poses, info = pm.sample_views(n=300, radius=[0.4, 0.8], elevation=(20.0, 60.0), inplane=[0, 30], return_info=True)
     assert len(poses) == 300 * 2 * 2
     assert info.elevation_deg.min() >= 20.0 and info.elevation_deg.max() <= 60.0
     # camera centre in the object frame: -R^T t, at radius * direction
@@ -69,19 +69,22 @@ def test_render_of_sampled_views_centres_the_object():
         assert abs(xs.mean() - 319.5) < 40 and abs(ys.mean() - 239.5) < 40
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(n=0), "n:"),
-    (dict(n=10, radius=-0.5), "radius"),
-    (dict(n=10, radius=[]), "radius"),
-    (dict(n=10, elevation=(60, 10)), "elevation"),
-    (dict(n=10, elevation=(0, 120)), "elevation"),
-    (dict(n=10, elevation=5), "elevation"),
-    (dict(n=10, inplane=[float("nan")]), "inplane"),
-    (dict(n=10, method="grid"), "method"),
-    (dict(n=10, method="icosahedron"), "n:"),
-    (dict(n=None, method="icosahedron", subdivisions=12), "subdivisions"),
-    (dict(n=10, subdivisions=2), "subdivisions"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(n=0), "n:"),
+        (dict(n=10, radius=-0.5), "radius"),
+        (dict(n=10, radius=[]), "radius"),
+        (dict(n=10, elevation=(60, 10)), "elevation"),
+        (dict(n=10, elevation=(0, 120)), "elevation"),
+        (dict(n=10, elevation=5), "elevation"),
+        (dict(n=10, inplane=[float("nan")]), "inplane"),
+        (dict(n=10, method="grid"), "method"),
+        (dict(n=10, method="icosahedron"), "n:"),
+        (dict(n=None, method="icosahedron", subdivisions=12), "subdivisions"),
+        (dict(n=10, subdivisions=2), "subdivisions"),
+    ],
+)
 def test_bad_arguments(kwargs, message):
     with pytest.raises(ValueError, match=message):
         pm.sample_views(**kwargs)

@@ -1,4 +1,5 @@
 """train_object: one template set per rendered view, poses stored with the sets, skips counted."""
+
 from pathlib import Path
 
 import numpy as np
@@ -58,8 +59,9 @@ def test_templates_equal_add_template_and_do_not_depend_on_threads(ape, tmp_path
     ref.save(str(tmp_path / "ref.pmlm"))
     for threads, batch in ((1, 128), (2, 3), (2, 128)):
         det = linemod.Detector(modalities=mods)
-        res = pm.train_object(det, ape, "ape", K=K, size=(640, 480), views=views, threads=threads, batch=batch,
-                              progress=False)
+        res = pm.train_object(
+            det, ape, "ape", K=K, size=(640, 480), views=views, threads=threads, batch=batch, progress=False
+        )
         assert res.template_ids == list(range(len(views))) and not res.skipped
         det.save(str(tmp_path / "det.pmlm"))
         assert (tmp_path / "det.pmlm").read_bytes() == (tmp_path / "ref.pmlm").read_bytes(), (threads, batch)

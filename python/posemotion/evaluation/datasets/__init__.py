@@ -18,6 +18,7 @@ uint16`` millimetres or ``None`` when the data set has none (LINEMOD-Occluded's 
 
 PCD point clouds are read by ``posemotion.read_point_cloud`` (PCL), not here.
 """
+
 from __future__ import annotations
 
 import os
@@ -27,7 +28,16 @@ from .bearing import BEARING_DIR, BearingFrame
 from .bop import BopScene, read_ply_vertices
 from .records import Frame, GtPose, ModelInfo
 
-__all__ = ["BEARING_DIR", "BearingFrame", "BopScene", "Frame", "GtPose", "ModelInfo", "open_dataset", "read_ply_vertices"]
+__all__ = [
+    "BEARING_DIR",
+    "BearingFrame",
+    "BopScene",
+    "Frame",
+    "GtPose",
+    "ModelInfo",
+    "open_dataset",
+    "read_ply_vertices",
+]
 
 PathLike = Union[str, "os.PathLike[str]"]
 

@@ -99,5 +99,4 @@ class BearingFrame:
         lo = X.min(axis=0)
         diameter = Mesh.load(self.model_path, scale=MM).diameter
         axis = (np.array([0.0, 1.0, 0.0]), np.zeros(3))
-        return {self.obj_id: ModelInfo(self.obj_id, diameter, lo, X.max(axis=0) - lo,
-                                       symmetries_continuous=[axis])}
+        return {self.obj_id: ModelInfo(self.obj_id, diameter, lo, X.max(axis=0) - lo, symmetries_continuous=[axis])}

@@ -12,7 +12,7 @@ from ... import _core
 from ...geometry import validate_pose
 from ...io import read_color, read_depth
 from ...io.files import load_json
-from .parsing import camera_matrix, pixel_box, required, annotation_rotation, finite_numbers
+from .parsing import annotation_rotation, camera_matrix, finite_numbers, pixel_box, required
 from .records import Frame, GtPose, ModelInfo
 
 __all__ = ["BopScene", "read_ply_vertices"]
@@ -145,13 +145,15 @@ class BopScene:
             T[:3, 3] = finite_numbers(required(g, "cam_t_m2c", where), 3, where + " cam_t_m2c") * MM
             T = validate_pose(T, where)
             info = infos[i] if i < len(infos) else {}
-            out.append(GtPose(
-                obj_id=int(required(g, "obj_id", where)),
-                T_cam_obj=T,
-                bbox_visib=pixel_box(info.get("bbox_visib"), where + " bbox_visib"),
-                visib_fract=float(info["visib_fract"]) if "visib_fract" in info else None,
-                bbox_obj=pixel_box(info.get("bbox_obj"), where + " bbox_obj"),
-            ))
+            out.append(
+                GtPose(
+                    obj_id=int(required(g, "obj_id", where)),
+                    T_cam_obj=T,
+                    bbox_visib=pixel_box(info.get("bbox_visib"), where + " bbox_visib"),
+                    visib_fract=float(info["visib_fract"]) if "visib_fract" in info else None,
+                    bbox_obj=pixel_box(info.get("bbox_obj"), where + " bbox_obj"),
+                )
+            )
         return out
 
     def _image_file(self, folder: Path, image_id: int) -> Path:
@@ -222,5 +224,7 @@ def _model_info(obj_id: int, entry: dict, where: str) -> ModelInfo:
         axis = finite_numbers(required(s, "axis", w), 3, w + " axis")
         if np.linalg.norm(axis) == 0:
             raise ValueError(f"{w}: zero axis")
-        continuous.append((axis / np.linalg.norm(axis), finite_numbers(required(s, "offset", w), 3, w + " offset") * MM))
+        continuous.append(
+            (axis / np.linalg.norm(axis), finite_numbers(required(s, "offset", w), 3, w + " offset") * MM)
+        )
     return ModelInfo(obj_id, diameter, corner, size, discrete, continuous)

@@ -8,6 +8,7 @@ import numpy as np
 
 from ... import _core
 
+
 def required(entry: dict, key: str, where: str):
     if not isinstance(entry, dict) or key not in entry:
         raise ValueError(f"{where}: missing '{key}'")

@@ -8,10 +8,10 @@ object's model (``T_obj_tool``), and every step adds one motion with its own lim
 
 from __future__ import annotations
 
+from .bottle import BOTTLE_LIMITS, BOTTLE_POSES, BOTTLE_WORKSPACE, bottle_pouring_task
+from .pick import plan_pick_and_place
 from .sequence import TaskEvent, TaskSequence, TaskStep
 from .workspace import Workspace, WorkspaceError
-from .pick import plan_pick_and_place
-from .bottle import BOTTLE_LIMITS, BOTTLE_POSES, BOTTLE_WORKSPACE, bottle_pouring_task
 
 __all__ = [
     "BOTTLE_LIMITS",

@@ -12,6 +12,7 @@ screw of motion 2 bulges to 0.661 m from the shoulder on its way (the path, not 
 ends, is checked). The report could not see this; `bottle_pouring_task` therefore uses a
 70 cm ball by default, and `bottle_pouring_task(workspace=Workspace(0.65))` is rejected.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -33,16 +34,22 @@ BOTTLE_POSES: dict[str, np.ndarray] = {
 
 
 def _limits(v, w, a=0.5, j=2.0, alpha=1.0, jerk_w=5.0):
-    return _core.MotionLimits(linear_velocity=v, linear_acceleration=a, linear_jerk=j,
-                              angular_velocity=w, angular_acceleration=alpha, angular_jerk=jerk_w)
+    return _core.MotionLimits(
+        linear_velocity=v,
+        linear_acceleration=a,
+        linear_jerk=j,
+        angular_velocity=w,
+        angular_acceleration=alpha,
+        angular_jerk=jerk_w,
+    )
 
 
 #: Limits per motion: velocities from the report, accelerations and jerks chosen here.
 BOTTLE_LIMITS: dict[str, "_core.MotionLimits"] = {
-    "screw to side": _limits(v=0.2, w=1.0),                        # motion 1: w limited by v to 0.3077
-    "screw to pre-grasp": _limits(v=2.0, w=0.5),                   # motion 2: w at its 0.5 limit
-    "linear approach": _limits(v=0.05, w=0.5, a=0.2, j=1.0),       # motion 3
-    "lift": _limits(v=[0.03, 0.06, 0.02], w=0.5, a=0.1, j=0.5),    # motion 4: z at its 0.02 limit
+    "screw to side": _limits(v=0.2, w=1.0),  # motion 1: w limited by v to 0.3077
+    "screw to pre-grasp": _limits(v=2.0, w=0.5),  # motion 2: w at its 0.5 limit
+    "linear approach": _limits(v=0.05, w=0.5, a=0.2, j=1.0),  # motion 3
+    "lift": _limits(v=[0.03, 0.06, 0.02], w=0.5, a=0.1, j=0.5),  # motion 4: z at its 0.02 limit
     "pour": _limits(v=0.05, w=[0.2, 0.3, 0.4], alpha=0.5, jerk_w=2.0),  # motion 5: 0.3 rad/s about y
 }
 

@@ -1,4 +1,5 @@
 """A standard pick-and-place task from a camera detection (report chapter 1 goals 3-4)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -30,7 +31,8 @@ def plan_pick_and_place(
     ``slow_limits`` (default: ``limits``) the motions near and with the object.
     """
     T_base_obj = _core.validate_pose(np.asarray(T_base_cam, float), "T_base_cam") @ _core.validate_pose(
-        np.asarray(T_cam_obj, float), "T_cam_obj")
+        np.asarray(T_cam_obj, float), "T_cam_obj"
+    )
     slow = limits if slow_limits is None else slow_limits
     place = np.asarray(place_offset_base, dtype=float)
     task = TaskSequence(H_base_tool_start, limits, workspace=workspace, rest=rest)

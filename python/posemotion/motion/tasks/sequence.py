@@ -1,4 +1,5 @@
 """`TaskSequence`: build a robot task step by step, then get its `MotionSequence`."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -50,8 +51,15 @@ class TaskSequence:
     no motion: they lengthen the rest after the previous step and are reported as events.
     """
 
-    def __init__(self, H_base_tool_start: np.ndarray, limits: "_core.MotionLimits", *,
-                 workspace: Workspace | None = Workspace(), rest: float = 2.0, start_time: float = 0.0):
+    def __init__(
+        self,
+        H_base_tool_start: np.ndarray,
+        limits: "_core.MotionLimits",
+        *,
+        workspace: Workspace | None = Workspace(),
+        rest: float = 2.0,
+        start_time: float = 0.0,
+    ):
         self.H_start = _core.validate_pose(np.asarray(H_base_tool_start, dtype=float), "H_base_tool_start")
         if not isinstance(limits, _core.MotionLimits):
             raise ValueError("limits: expected a posemotion.MotionLimits")
@@ -94,16 +102,29 @@ class TaskSequence:
         self._extra_rest.append(0.0)
         return self
 
-    def approach(self, T_base_obj: np.ndarray, T_obj_tool: np.ndarray, clearance: float = 0.10,
-                 name: str = "approach", limits=None, rest: float | None = None) -> "TaskSequence":
+    def approach(
+        self,
+        T_base_obj: np.ndarray,
+        T_obj_tool: np.ndarray,
+        clearance: float = 0.10,
+        name: str = "approach",
+        limits=None,
+        rest: float | None = None,
+    ) -> "TaskSequence":
         """To the pre-grasp pose: the grasp pose backed off ``clearance`` metres along the tool's -z."""
         if not (np.isfinite(clearance) and clearance >= 0):
             raise ValueError(f"clearance: must be >= 0 metres, got {clearance!r}")
         H_grasp = self._grasp_pose(T_base_obj, T_obj_tool)
         return self.move_to(name, H_grasp @ _translation(np.array([0.0, 0.0, -clearance])), limits, rest)
 
-    def linear_approach(self, T_base_obj: np.ndarray, T_obj_tool: np.ndarray, name: str = "linear approach",
-                        limits=None, rest: float | None = None) -> "TaskSequence":
+    def linear_approach(
+        self,
+        T_base_obj: np.ndarray,
+        T_obj_tool: np.ndarray,
+        name: str = "linear approach",
+        limits=None,
+        rest: float | None = None,
+    ) -> "TaskSequence":
         """Straight to the grasp pose, keeping the current orientation if it already matches."""
         H_grasp = self._grasp_pose(T_base_obj, T_obj_tool)
         return self.move_to(name, H_grasp, limits, rest)
@@ -127,8 +148,9 @@ class TaskSequence:
             raise ValueError(f"{name}: offset must be 3 finite numbers (metres)")
         return self.move_to(name, _translation(d) @ self.current, limits, rest)
 
-    def rotate(self, axis_base: np.ndarray, angle: float, name: str = "rotate", limits=None,
-               rest: float | None = None) -> "TaskSequence":
+    def rotate(
+        self, axis_base: np.ndarray, angle: float, name: str = "rotate", limits=None, rest: float | None = None
+    ) -> "TaskSequence":
         """A pure rotation of the tool about its own origin, about a base-frame axis (radians)."""
         w = np.asarray(axis_base, dtype=float)
         if w.shape != (3,) or not np.all(np.isfinite(w)) or np.linalg.norm(w) == 0:
@@ -141,8 +163,9 @@ class TaskSequence:
         H_new[:3, :3] = R @ H[:3, :3]
         return self.move_to(name, H_new, limits, rest)
 
-    def retreat(self, distance: float = 0.10, name: str = "retreat", limits=None,
-                rest: float | None = None) -> "TaskSequence":
+    def retreat(
+        self, distance: float = 0.10, name: str = "retreat", limits=None, rest: float | None = None
+    ) -> "TaskSequence":
         """Back along the tool's -z axis by ``distance`` metres."""
         return self.move_to(name, self.current @ _translation(np.array([0.0, 0.0, -distance])), limits, rest)
 
@@ -177,8 +200,9 @@ class TaskSequence:
 
     def step_times(self, seq: "_core.MotionSequence") -> dict[str, tuple[float, float]]:
         """Start and end time (seconds) of every step's motion on ``seq``'s clock."""
-        return {s.name: (float(t0), float(t0 + m.duration))
-                for s, m, t0 in zip(self.steps, seq.motions, seq.start_times)}
+        return {
+            s.name: (float(t0), float(t0 + m.duration)) for s, m, t0 in zip(self.steps, seq.motions, seq.start_times)
+        }
 
     # -- helpers -------------------------------------------------------------------------------
     def _grasp_pose(self, T_base_obj: np.ndarray, T_obj_tool: np.ndarray) -> np.ndarray:

@@ -4,6 +4,7 @@ The report's arm reaches a half sphere of 65 cm about its shoulder (section 3.2.
 check is applied to every sampled set-point of a sequence, not only to its end poses: a
 screw motion between two reachable poses can bulge outside the sphere.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
