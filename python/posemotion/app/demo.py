@@ -247,7 +247,10 @@ def run_demo(
     with prog.step("pose errors against the ground truth and the measured depth"):
         err = pose_errors(T_est, frame.T_cam_obj, mesh, frame.K, frame.depth)
     prog.say(f"      T_cam_obj ({source}):\n{_fmt(T_est)}")
-    verdict = lambda ok: "ok" if ok else "FAIL"  # noqa: E731
+
+    def verdict(ok):
+        return "ok" if ok else "FAIL"
+
     prog.say(
         f"      rotation error, symmetry-aware (model y axes) {err.axis_rotation_deg:6.2f} deg  "
         f"(<= {MAX_ROTATION_DEG:g}: {verdict(err.axis_rotation_deg <= MAX_ROTATION_DEG)})"

@@ -239,7 +239,10 @@ class RecallTable:
         allr = self.overall()
         rows.append(["all", str(sum(self.counts.values()))] + [f"{r:.3f}" for r in allr] + [f"{allr.mean():.3f}"])
         widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
-        fmt = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
+
+        def fmt(cells):
+            return "  ".join(c.rjust(w) for c, w in zip(cells, widths))
+
         return "\n".join([f"recall of {self.metric}", fmt(head), *map(fmt, rows)])
 
 

@@ -124,7 +124,10 @@ def pose_errors(T_est, T_gt, mesh: Mesh, K, depth_mm: np.ndarray, axis=DEFAULT_A
     # compare the model's points after the spin that best explains the ground truth
     # (a 5-degree grid on a subset, then 0.05 degree steps around the best).
     sub = slice(None, None, max(1, len(X) // 2000))
-    spin = lambda phi: T_est @ se3_exp(np.r_[a * phi, 0.0, 0.0, 0.0])  # noqa: E731
+
+    def spin(phi):
+        return T_est @ se3_exp(np.r_[a * phi, 0.0, 0.0, 0.0])
+
     grid = np.radians(np.arange(0.0, 360.0, 5.0))
     best = grid[int(np.argmin([reprojection(spin(p), sub) for p in grid]))]
     fine = best + np.radians(np.arange(-5.0, 5.0001, 0.05))

@@ -205,7 +205,10 @@ class EvaluationResult:
             "AR MSPD",
             "ms/frame",
         ]
-        f = lambda x, d: "-" if not math.isfinite(x) else f"{x:.{d}f}"  # noqa: E731
+
+        def f(x, d):
+            return "-" if not math.isfinite(x) else f"{x:.{d}f}"
+
         rows = [
             [
                 str(s.obj_id),
@@ -222,7 +225,10 @@ class EvaluationResult:
             for s in self.summaries()
         ]
         widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head)]
-        line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))  # noqa: E731
+
+        def line(cells):
+            return "  ".join(c.rjust(w) for c, w in zip(cells, widths))
+
         return "\n".join([line(head), line(["-" * w for w in widths]), *map(line, rows)])
 
     def to_csv(self, path: Union[str, "os.PathLike[str]"], per_instance: bool = False) -> None:

@@ -335,7 +335,10 @@ _FRAME_MARGIN_PX = 16
 def _frame(r):
     """A crop's colour, depth and mask padded by a margin (matching needs the box inside)."""
     m = _FRAME_MARGIN_PX
-    pad = lambda a: np.pad(a, ((m, m), (m, m)) + ((0, 0),) * (a.ndim - 2))  # noqa: E731
+
+    def pad(a):
+        return np.pad(a, ((m, m), (m, m)) + ((0, 0),) * (a.ndim - 2))
+
     return (
         np.ascontiguousarray(pad(r.color)),
         np.ascontiguousarray(pad(r.depth_mm)),

@@ -194,6 +194,24 @@ def _run(
     return samples
 
 
+def _sweep(settings, mesh, pose, registered, observed, K, size, background, noise, observations, seed, threads):
+    """:func:`_run` with the sets registered at ``pose(x)`` for x in ``registered`` and the
+    views observed at ``pose(x)`` for x in ``observed``."""
+    return _run(
+        settings,
+        mesh,
+        [pose(x) for x in registered],
+        [pose(x) for x in observed],
+        K,
+        size,
+        check_background(background, size),
+        noise,
+        observations,
+        seed,
+        as_count(threads, "threads", 0),
+    )
+
+
 def _curve(samples, x, registered_x, x_label, settings, mesh_name) -> SimilarityCurve:
     return SimilarityCurve(
         x=np.asarray(x, dtype=np.float64),
@@ -237,20 +255,11 @@ def similarity_curve(
     obs = as_floats(observed_deg, "observed_deg")
     n = as_count(observations, "observations")
     K = validate_intrinsics(K)
-    pose = lambda a: turntable_pose(mesh, a, camera_distance, camera_height)  # noqa: E731
-    samples = _run(
-        settings,
-        mesh,
-        [pose(a) for a in reg],
-        [pose(a) for a in obs],
-        K,
-        size,
-        check_background(background, size),
-        noise,
-        n,
-        seed,
-        as_count(threads, "threads", 0),
-    )
+
+    def pose(a):
+        return turntable_pose(mesh, a, camera_distance, camera_height)
+
+    samples = _sweep(settings, mesh, pose, reg, obs, K, size, background, noise, n, seed, threads)
     return _curve(samples, obs, reg, "turntable angle [deg]", settings, name)
 
 
@@ -285,20 +294,11 @@ def similarity_vs_distance(
     n = as_count(observations, "observations")
     K = validate_intrinsics(K)
     s = math.sin(math.radians(elevation_deg))
-    pose = lambda d: turntable_pose(mesh, angle_deg, d, d * s)  # noqa: E731
-    samples = _run(
-        settings,
-        mesh,
-        [pose(d) for d in reg],
-        [pose(d) for d in obs],
-        K,
-        size,
-        check_background(background, size),
-        noise,
-        n,
-        seed,
-        as_count(threads, "threads", 0),
-    )
+
+    def pose(d):
+        return turntable_pose(mesh, angle_deg, d, d * s)
+
+    samples = _sweep(settings, mesh, pose, reg, obs, K, size, background, noise, n, seed, threads)
     return _curve(samples, obs, reg, "camera distance [m]", settings, name)
 
 
@@ -328,20 +328,11 @@ def similarity_vs_roll(
     obs = as_floats(observed_deg, "observed_deg")
     n = as_count(observations, "observations")
     K = validate_intrinsics(K)
-    pose = lambda r: turntable_pose(mesh, angle_deg, camera_distance, camera_height, roll_deg=r)  # noqa: E731
-    samples = _run(
-        settings,
-        mesh,
-        [pose(r) for r in reg],
-        [pose(r) for r in obs],
-        K,
-        size,
-        check_background(background, size),
-        noise,
-        n,
-        seed,
-        as_count(threads, "threads", 0),
-    )
+
+    def pose(r):
+        return turntable_pose(mesh, angle_deg, camera_distance, camera_height, roll_deg=r)
+
+    samples = _sweep(settings, mesh, pose, reg, obs, K, size, background, noise, n, seed, threads)
     return _curve(samples, obs, reg, "camera roll about the optical axis [deg]", settings, name)
 
 

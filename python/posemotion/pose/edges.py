@@ -102,7 +102,10 @@ class EdgeSearch:
         u = px[ok].astype(np.float64)
         tangent = np.stack([-np.sin(theta[ok]), np.cos(theta[ok])], 1)
         T_obj_cam = rigid_inverse(T_cam_obj)
-        lift = lambda uv: transform_points(T_obj_cam, backproject(uv, z[ok], scene.K))  # noqa: E731
+
+        def lift(uv):
+            return transform_points(T_obj_cam, backproject(uv, z[ok], scene.K))
+
         return float(c.mean()), EdgeModel(lift(u), lift(u + tangent), len(theta))
 
     def score(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> float:

@@ -108,7 +108,10 @@ def test_similarity_peaks_at_the_registered_angle_and_falls_off(driller_curve):
         peak = c.mean[k].max()
         assert c.mean[k, i] >= peak - 2 * c.std[k].max() - 1e-9  # the maximum, within noise
         assert c.mean[k, i] > 90.0  # an observation like the training view
-    m0 = lambda a: c.at(a, 0)[0]  # noqa: E731
+
+    def m0(a):
+        return c.at(a, 0)[0]
+
     assert m0(-20) < m0(-10) < m0(0) and m0(20) < m0(10) < m0(0)
     assert m0(0) - max(m0(-20), m0(20)) > 10.0
     assert np.all(c.std > 0)  # the noise does reach the similarity
