@@ -1,0 +1,182 @@
+"""The argument parser of the ``posemotion`` command line (the commands are in ``cli``)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Callable, Mapping
+
+import numpy as np
+
+from .. import _core
+
+__all__ = ["build_parser"]
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (``posemotion train: error: ...``), exit code 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _positive(kind):
+    def parse(text: str):
+        try:
+            v = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not (np.isfinite(v) and v > 0):
+            raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+        return v
+
+    return parse
+
+
+def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) -> argparse.ArgumentParser:
+    """The ``posemotion`` parser; ``commands`` maps each subcommand to the function that runs it."""
+    parser = _Parser(
+        prog="posemotion",
+        description="Pose estimation (LINEMOD + ICP) and jerk-limited motion set-points for robot arms.",
+    )
+    parser.add_argument("--version", action="version", version=f"posemotion {_core.__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    tr = sub.add_parser(
+        "train",
+        help="render LINEMOD templates of a mesh over a view hemisphere",
+        description="Render templates of MESH from views on a hemisphere and save the detector.",
+    )
+    tr.add_argument("mesh", metavar="MESH", help="PLY or OBJ model")
+    tr.add_argument("--class-id", required=True, metavar="ID", help="name of the object class")
+    tr.add_argument("--output", required=True, metavar="DETECTOR.pmd", help="detector file to write")
+    tr.add_argument("--views", type=int, default=300, metavar="N", help="view directions (default: %(default)s)")
+    tr.add_argument(
+        "--radius",
+        type=_positive(float),
+        default=0.6,
+        metavar="M",
+        help="camera distance, metres (default: %(default)s)",
+    )
+    tr.add_argument(
+        "--elevation",
+        type=float,
+        nargs=2,
+        default=(0.0, 90.0),
+        metavar=("MIN", "MAX"),
+        help="elevation band, degrees (default: 0 90)",
+    )
+    tr.add_argument(
+        "--scale",
+        type=_positive(float),
+        default=0.001,
+        help="model units to metres (default: %(default)s, a model in millimetres)",
+    )
+    tr.add_argument(
+        "--modalities",
+        nargs="+",
+        default=["color_gradient", "depth_normal"],
+        choices=["color_gradient", "depth_normal", "color_names"],
+        help="LINEMOD modalities",
+    )
+    tr.add_argument("--camera", metavar="CAMERA.json", help="intrinsics (fx fy cx cy [width height])")
+    for k in ("fx", "fy", "cx", "cy"):
+        tr.add_argument(f"--{k}", type=float, help=f"intrinsics {k} (pixels), instead of --camera")
+    tr.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="image size (default: camera's or 640 480)")
+    tr.set_defaults(func=commands["train"])
+
+    de = sub.add_parser(
+        "detect",
+        help="find trained objects in a colour (and depth) image",
+        description="Match a saved LINEMOD detector against COLOR (and DEPTH).",
+    )
+    de.add_argument("detector", metavar="DETECTOR", help="detector file written by `posemotion train`")
+    de.add_argument("color", metavar="COLOR.png", help="colour image")
+    de.add_argument("--depth", metavar="DEPTH.png", help="16-bit depth image, millimetres")
+    de.add_argument("--camera", metavar="CAMERA.json", help="intrinsics (needed with --depth)")
+    de.add_argument(
+        "--threshold", type=float, default=80.0, help="similarity threshold, percent (default: %(default)s)"
+    )
+    de.add_argument("--max", type=int, default=10, help="report at most this many matches (default: %(default)s)")
+    de.add_argument(
+        "--model",
+        action="append",
+        metavar="ID=MESH",
+        help="estimate poses of class ID with this mesh (repeatable; needs --camera)",
+    )
+    de.add_argument(
+        "--scale", type=_positive(float), default=0.001, help="mesh units to metres (default: %(default)s, millimetres)"
+    )
+    de.add_argument("--json", metavar="OUT.json", help="write the matches (and poses) as JSON")
+    de.set_defaults(func=commands["detect"])
+
+    pl = sub.add_parser(
+        "plan",
+        help="jerk-limited set-points through a list of poses",
+        description="Plan screw motions through the poses of POSES.json and sample the set-points. "
+        "POSES.json: a list of 4x4 matrices or an object {name: 4x4} (metres, in order). "
+        "LIMITS.json: one object with linear_/angular_ velocity, acceleration, jerk "
+        "(a number bounds the norm, 3 numbers each axis), or a list of one per motion.",
+    )
+    pl.add_argument("poses", metavar="POSES.json")
+    pl.add_argument("--limits", metavar="LIMITS.json", help="motion limits (default: posemotion's gentle defaults)")
+    pl.add_argument("--rest", type=float, default=2.0, help="seconds held between motions (default: %(default)s)")
+    pl.add_argument(
+        "--rate", type=_positive(float), default=1000.0, help="set-points per second (default: %(default)s)"
+    )
+    pl.add_argument(
+        "--reach",
+        type=_positive(float),
+        metavar="M",
+        help="reject paths leaving a ball of this radius about the base (e.g. 0.65)",
+    )
+    pl.add_argument("--csv", metavar="SETPOINTS.csv", help="write t, H00..H33, wx wy wz vx vy vz")
+    pl.add_argument("--json", metavar="OUT.json", help="write the motions' kinds, times and peaks")
+    pl.set_defaults(func=commands["plan"])
+
+    ev = sub.add_parser("evaluate", help="score the pose estimator on a data set (recall, errors, timing)")
+    ev.add_argument("dataset", help="a BOP scene or split folder, or 'bearing' for the bundled frame")
+    ev.add_argument("--objects", type=int, nargs="+", metavar="ID", help="object ids to evaluate (default: all)")
+    ev.add_argument("--scene", type=int, default=None, help="scene id inside a BOP split folder")
+    ev.add_argument("--csv", default=None, metavar="PATH", help="write the per-object table as CSV")
+    ev.add_argument("--quiet", action="store_true", help="no progress bar")
+    ev.add_argument(
+        "--templates",
+        type=int,
+        default=1000,
+        metavar="N",
+        help="template sets per object (views over the sphere; default: %(default)s)",
+    )
+    ev.add_argument(
+        "--radius",
+        type=float,
+        nargs="+",
+        default=[0.9],
+        metavar="M",
+        help="training distance(s) in metres; --templates are split over them (default: 0.9)",
+    )
+    ev.add_argument(
+        "--cache",
+        default=None,
+        metavar="DIR",
+        help="folder for trained detectors (default: $POSEMOTION_CACHE or ~/.cache/posemotion)",
+    )
+    ev.add_argument(
+        "--estimator", default="linemod", help=argparse.SUPPRESS
+    )  # 'oracle': debug, scores the ground truth
+    ev.set_defaults(func=commands["evaluate"])
+
+    demo = sub.add_parser(
+        "demo",
+        help="run the main job on the bundled bearing frame",
+        description="Estimate the bearing housing's pose in the bundled RGB-D frame, plan a "
+        "grasp, write setpoints.csv, pose.json and figures.",
+    )
+    demo.add_argument("--output", default="posemotion-demo", metavar="DIR", help="output folder (default: %(default)s)")
+    demo.add_argument("--cache-dir", metavar="DIR", help="where trained templates are kept (default: the pipeline's)")
+    demo.add_argument(
+        "--rate", type=_positive(float), default=1000.0, help="set-points per second (default: %(default)s)"
+    )
+    demo.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    demo.add_argument("--quiet", action="store_true", help="no progress output")
+    demo.set_defaults(func=commands["demo"])
+    return parser
