@@ -1,6 +1,7 @@
 # The two commands of the README:
 #   make demo   set up (system packages, .venv, posemotion) and run the main job
 #   make test   set up and run every test: C++ (ctest), Python (pytest), notebooks
+# `make lint` checks the style (ruff, clang-format); `make format` applies it.
 # Both are idempotent. `make sanitize` runs the C++ tests under ASan + UBSan.
 SHELL := /bin/bash
 JOBS ?= 2
@@ -8,7 +9,12 @@ export CMAKE_POLICY_VERSION_MINIMUM := 3.5
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 CMAKE_TEST_FLAGS := -DPOSEMOTION_BUILD_TESTS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
 
-.PHONY: setup demo test test-cpp test-python sanitize wheel clean format format-check
+.PHONY: setup demo test test-cpp test-python lint format sanitize wheel clean
+
+PY_SOURCES := python tests examples notebooks
+# The C++ sources under clang-format (.clang-format at the root; Debian's clang-format 14).
+CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'python/bindings/*.cpp' 'python/bindings/*.hpp' \
+  'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'tests/benchmarks/*.cpp')
 
 setup:
 	./scripts/setup.sh
@@ -26,21 +32,22 @@ test-cpp:
 test-python:
 	.venv/bin/python -m pytest tests/python
 
+# ruff (lint + format) and clang-format, as configured in pyproject.toml and .clang-format
+lint: setup
+	.venv/bin/ruff check $(PY_SOURCES)
+	.venv/bin/ruff format --check $(PY_SOURCES)
+	clang-format --dry-run --Werror $(CXX_SOURCES)
+
+format: setup
+	.venv/bin/ruff check --fix $(PY_SOURCES)
+	.venv/bin/ruff format $(PY_SOURCES)
+	clang-format -i $(CXX_SOURCES)
+
 sanitize:
 	cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOSEMOTION_SANITIZE=ON $(CMAKE_TEST_FLAGS)
 	cmake --build build/asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir build/asan --output-on-failure -j $(JOBS)
-
-# The C++ sources under clang-format (.clang-format at the root; clang-format 14).
-FORMAT_FILES = git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'python/bindings/*.cpp' 'python/bindings/*.hpp' \
-  'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'tests/benchmarks/*.cpp'
-
-format:
-	$(FORMAT_FILES) | xargs clang-format -i
-
-format-check:
-	$(FORMAT_FILES) | xargs clang-format --dry-run --Werror
 
 wheel:
 	mkdir -p dist && time .venv/bin/python -m pip wheel . -w dist --no-deps

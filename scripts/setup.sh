@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 SYSTEM_PACKAGES=(build-essential libopencv-dev libopencv-contrib-dev libeigen3-dev pybind11-dev
-                 libpcl-dev libgtest-dev libnanoflann-dev python3-venv)
+                 libpcl-dev libgtest-dev libnanoflann-dev python3-venv clang-format)
 missing=()
 for pkg in "${SYSTEM_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
@@ -28,4 +28,4 @@ export CMAKE_POLICY_VERSION_MINIMUM=3.5
 export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
 .venv/bin/python -m pip install -qq --upgrade pip
 echo "setup: building and installing posemotion into .venv"
-.venv/bin/python -m pip install -qq ".[test]"
+.venv/bin/python -m pip install -qq ".[test,lint]"
