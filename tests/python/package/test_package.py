@@ -63,3 +63,72 @@ def test_project_to_so3_gives_the_nearest_rotation():
     assert np.linalg.det(P) > 0
     assert np.abs(P - R).max() < 3e-3
     np.testing.assert_allclose(pm._core.project_to_so3(R), R, atol=1e-14)
+
+
+PUBLIC_NAMES = [
+    "PoseEstimator",
+    "PoseHypothesis",
+    "EstimatorSettings",
+    "icp",
+    "icp_projective",
+    "icp_multiscale",
+    "estimate_normals",
+    "estimate_covariances",
+    "depth_to_points",
+    "voxel_downsample",
+    "read_point_cloud",
+    "plan_motion",
+    "MotionLimits",
+    "MotionSequence",
+    "Motion",
+    "se3_exp",
+    "se3_log",
+    "so3_log",
+    "axis_angle",
+    "rodrigues",
+    "skew",
+    "vee",
+    "validate_pose",
+    "rigid_inverse",
+    "Mesh",
+    "render",
+    "render_many",
+    "sample_views",
+    "views_for_accuracy",
+    "train_object",
+    "TrainResult",
+]
+
+
+@pytest.mark.parametrize("name", PUBLIC_NAMES)
+def test_public_names_of_the_readme_are_callable(name):
+    assert callable(getattr(pm, name))
+
+
+def test_public_modules_keep_their_names():
+    assert pm.linemod.Detector is pm._core.LinemodDetector
+    assert pm.accuracy.templates_for_accuracy(0.05) > 0
+    assert pm.tasks.bottle_pouring_task is pm.motion.tasks.bottle_pouring_task
+    assert pm.metrics.add_s is pm.evaluation.metrics.add_s
+    assert pm.datasets.BearingFrame is pm.evaluation.datasets.BearingFrame
+    assert pm.imageio.read_color is pm.io.read_color
+    assert callable(pm.experiments.similarity_curve) and callable(pm.experiments.measured_orientation_error)
+
+
+@pytest.mark.parametrize(
+    "module, name",
+    [
+        ("posemotion.demo", "pose_errors"),
+        ("posemotion.setpoints", "write_csv"),
+        ("posemotion.report_example", "BOTTLE_POSES"),
+        ("posemotion.evaluation", "evaluate"),
+        ("posemotion.estimator", "PoseEstimator"),
+        ("posemotion.pipelines", "estimate_bearing_pose"),
+        ("posemotion.tasks", "BOTTLE_LIMITS"),
+        ("posemotion.support_plane", "fit_plane"),
+    ],
+)
+def test_import_paths_of_the_flat_layout_still_work(module, name):
+    import importlib
+
+    assert hasattr(importlib.import_module(module), name)
