@@ -103,6 +103,16 @@ void bind_geometry(py::module_& m) {
       "log of a rigid transform -> twist [w; v], |w| in [0, pi]. H is validated (a nearly "
       "orthonormal rotation is projected onto SO(3)).");
   m.def(
+      "validate_intrinsics",
+      [](const py::object& K, const std::string& name) {
+        const Eigen::Matrix3d Km = matrix_of<3, 3>(K, name);
+        validate_intrinsics(Km, name);
+        return Km;
+      },
+      py::arg("K"), py::arg("name") = "K",
+      "K as a float64 3x3 pinhole matrix [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with finite entries and "
+      "fx, fy > 0; ValueError naming `name` otherwise.");
+  m.def(
       "project_points",
       [](const py::object& points, const py::object& T_cam_obj, const py::object& K) {
         const Points3 P = rows_of<3>(points, "points", true);

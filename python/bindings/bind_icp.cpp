@@ -12,7 +12,6 @@
 #include "icp/covariance.hpp"
 #include "icp/icp.hpp"
 #include "icp/nearest.hpp"
-#include "icp/plane_fit.hpp"
 #include "icp/point_ops.hpp"
 
 namespace py = pybind11;
@@ -282,25 +281,6 @@ void bind_icp(py::module_& m) {
       py::arg("query"), py::arg("points"), py::arg("num_threads") = 0,
       "(N,) float64: for each query point the distance (m) to its nearest neighbour among points "
       "(k-d tree; inf when points is empty).");
-
-  m.def(
-      "fit_plane",
-      [](const py::object& points, double threshold, int iterations) -> py::object {
-        const Points P = rows_of<3>(points, "points", true);
-        std::optional<icp::PlaneFit> fit;
-        {
-          py::gil_scoped_release release;
-          fit = icp::fit_plane(P, threshold, iterations);
-        }
-        if (!fit) return py::none();
-        py::array_t<bool> inliers(static_cast<py::ssize_t>(fit->inliers.size()));
-        if (!fit->inliers.empty()) std::memcpy(inliers.mutable_data(), fit->inliers.data(), fit->inliers.size());
-        return py::make_tuple(Eigen::Vector3d(fit->normal), fit->d, inliers);
-      },
-      py::arg("points"), py::arg("threshold"), py::arg("iterations") = 300,
-      "Robust plane n.x + d = 0: PCL RANSAC (fixed seed), then two least-squares refits over the "
-      "points within threshold (m). Returns (unit normal with n_z < 0, d, (N,) bool inliers on the "
-      "final plane), or None with fewer than 3 points or no plane.");
 }
 
 }  // namespace posemotion::bindings

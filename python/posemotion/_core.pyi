@@ -2,7 +2,8 @@
 
 One section per binding file; each area edits only its own section.
 """
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -23,17 +24,15 @@ def so3_log(R: npt.ArrayLike) -> np.ndarray: ...
 def axis_angle(R: npt.ArrayLike) -> tuple[np.ndarray, float]: ...
 def se3_exp(xi: npt.ArrayLike) -> np.ndarray: ...
 def se3_log(H: npt.ArrayLike) -> np.ndarray: ...
-def project_points(points: npt.ArrayLike, T_cam_obj: npt.ArrayLike,
-                   K: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
+def validate_intrinsics(K: npt.ArrayLike, name: str = "K") -> npt.NDArray[np.float64]: ...
+def project_points(points: npt.ArrayLike, T_cam_obj: npt.ArrayLike, K: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
 def backproject_pixels(pixels: npt.ArrayLike, z: npt.ArrayLike, K: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
 def rotation_angle(R_a: npt.ArrayLike, R_b: npt.ArrayLike) -> float: ...
 def rotation_angles(R_a: npt.ArrayLike, R_b: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
-def rgb_to_hue_saturation(
-        rgb: npt.NDArray[np.uint8]) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def rgb_to_hue_saturation(rgb: npt.NDArray[np.uint8]) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def dilate_mask(mask: Union[npt.NDArray[np.bool_], npt.NDArray[np.uint8]], radius: int) -> npt.NDArray[np.bool_]: ...
 
 # --- motion (bind_motion.cpp) ---
-from typing import Sequence, Union, overload
 
 _Limit = Union[float, Sequence[float], npt.ArrayLike]
 _Times = Union[float, npt.ArrayLike]
@@ -41,8 +40,16 @@ MOTION_ANGLE_TOLERANCE: float
 MOTION_POSITION_TOLERANCE: float
 
 class MotionLimits:
-    def __init__(self, *, linear_velocity: _Limit, linear_acceleration: _Limit, linear_jerk: _Limit,
-                 angular_velocity: _Limit, angular_acceleration: _Limit, angular_jerk: _Limit) -> None: ...
+    def __init__(
+        self,
+        *,
+        linear_velocity: _Limit,
+        linear_acceleration: _Limit,
+        linear_jerk: _Limit,
+        angular_velocity: _Limit,
+        angular_acceleration: _Limit,
+        angular_jerk: _Limit,
+    ) -> None: ...
     @property
     def linear_velocity(self) -> float | np.ndarray: ...
     @property
@@ -115,8 +122,13 @@ class Motion:
 def plan_motion(H_start: npt.ArrayLike, H_end: npt.ArrayLike, limits: MotionLimits) -> Motion: ...
 
 class MotionSequence:
-    def __init__(self, poses: Sequence[npt.ArrayLike], limits: MotionLimits | Sequence[MotionLimits],
-                 rest: float | Sequence[float] = 2.0, start_time: float = 0.0) -> None: ...
+    def __init__(
+        self,
+        poses: Sequence[npt.ArrayLike],
+        limits: MotionLimits | Sequence[MotionLimits],
+        rest: float | Sequence[float] = 2.0,
+        start_time: float = 0.0,
+    ) -> None: ...
     motions: list[Motion]
     start_times: list[float]
     start_time: float
@@ -128,10 +140,12 @@ class MotionSequence:
     def jerk(self, t: _Times) -> np.ndarray: ...
     def sample(self, t: _Times) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 
-def benchmark_motion(H_start: npt.ArrayLike, H_end: npt.ArrayLike, limits: MotionLimits,
-                     plans: int = 100000, samples: int = 1000000) -> dict[str, float]: ...
-def benchmark_profile(distance: float, v_max: float, a_max: float, j_max: float,
-                      iterations: int = 1000000) -> tuple[float, float]: ...
+def benchmark_motion(
+    H_start: npt.ArrayLike, H_end: npt.ArrayLike, limits: MotionLimits, plans: int = 100000, samples: int = 1000000
+) -> dict[str, float]: ...
+def benchmark_profile(
+    distance: float, v_max: float, a_max: float, j_max: float, iterations: int = 1000000
+) -> tuple[float, float]: ...
 
 # --- linemod (bind_linemod.cpp) ---
 class LinemodMatch:
@@ -238,21 +252,45 @@ class Renderer:
     def face_count(self) -> int: ...
     @property
     def closed_outward(self) -> bool: ...
-    def render(self, T_cam_obj: npt.ArrayLike, K: npt.ArrayLike, size: Tuple[int, int], znear: float = 0.01,
-               cull_back: bool = False, auto_cull: bool = False, shade: bool = True, normals: bool = True,
-               color: bool = True) -> Dict[str, Any]: ...
-    def render_many(self, T_cam_obj: npt.ArrayLike, K: npt.ArrayLike, size: Tuple[int, int],
-                    znear: float = 0.01, cull_back: bool = False, auto_cull: bool = False, shade: bool = True,
-                    normals: bool = True,
-                    color: bool = True, threads: int = 0) -> List[Dict[str, Any]]: ...
+    def render(
+        self,
+        T_cam_obj: npt.ArrayLike,
+        K: npt.ArrayLike,
+        size: Tuple[int, int],
+        znear: float = 0.01,
+        cull_back: bool = False,
+        auto_cull: bool = False,
+        shade: bool = True,
+        normals: bool = True,
+        color: bool = True,
+    ) -> Dict[str, Any]: ...
+    def render_many(
+        self,
+        T_cam_obj: npt.ArrayLike,
+        K: npt.ArrayLike,
+        size: Tuple[int, int],
+        znear: float = 0.01,
+        cull_back: bool = False,
+        auto_cull: bool = False,
+        shade: bool = True,
+        normals: bool = True,
+        color: bool = True,
+        threads: int = 0,
+    ) -> List[Dict[str, Any]]: ...
 
 def icosphere_directions(subdivisions: int) -> np.ndarray: ...
 def look_at_origin(position: npt.ArrayLike, inplane: float = 0.0) -> np.ndarray: ...
-def sample_views(method: str, n: int, subdivisions: int, min_elevation: float, max_elevation: float,
-                 radii: Sequence[float], inplane: Sequence[float]) -> Dict[str, np.ndarray]: ...
+def sample_views(
+    method: str,
+    n: int,
+    subdivisions: int,
+    min_elevation: float,
+    max_elevation: float,
+    radii: Sequence[float],
+    inplane: Sequence[float],
+) -> Dict[str, np.ndarray]: ...
 
 # --- icp (bind_icp.cpp) ---
-from typing import Optional, Tuple, Union
 
 class IcpResult:
     @property
@@ -264,38 +302,65 @@ class IcpResult:
     num_correspondences: int
     reason: str
 
-def icp(source: npt.ArrayLike, target: npt.ArrayLike, T_init: Optional[npt.ArrayLike] = None,
-        method: str = "point_to_plane", target_normals: Optional[npt.ArrayLike] = None,
-        max_iterations: int = 50, max_distance: float = 0.02, *,
-        source_normals: Optional[npt.ArrayLike] = None, max_normal_angle: float = ...,
-        rotation_tolerance: float = 1e-6, translation_tolerance: float = 1e-6,
-        kernel: str = "none", kernel_scale: float = 0.01, min_correspondences: int = 10,
-        num_threads: int = 0, normal_neighbours: int = 20,
-        source_covariances: Optional[npt.ArrayLike] = None,
-        target_covariances: Optional[npt.ArrayLike] = None, covariance_neighbours: int = 20,
-        covariance_epsilon: float = 1e-3) -> IcpResult: ...
-def estimate_covariances(points: npt.ArrayLike, k: int = 20, epsilon: float = 1e-3,
-                         num_threads: int = 0) -> np.ndarray: ...
-def icp_projective(source: npt.ArrayLike, depth: np.ndarray, K: npt.ArrayLike, T_init: npt.ArrayLike,
-                   depth_scale: float = 0.001, method: str = "point_to_plane", window: int = 1,
-                   max_iterations: int = 30, max_distance: float = 0.02, *,
-                   source_normals: Optional[npt.ArrayLike] = None, max_normal_angle: float = ...,
-                   rotation_tolerance: float = 1e-6, translation_tolerance: float = 1e-6,
-                   kernel: str = "none", kernel_scale: float = 0.01, min_correspondences: int = 10,
-                   num_threads: int = 0) -> IcpResult: ...
-def depth_to_points(depth: np.ndarray, K: npt.ArrayLike, depth_scale: float = 0.001,
-                    organized: bool = False) -> np.ndarray: ...
-def estimate_normals_knn(points: npt.ArrayLike, k: int = 20, viewpoint: npt.ArrayLike = ...,
-                         num_threads: int = 0) -> np.ndarray: ...
-def estimate_normals_organized(points: np.ndarray, viewpoint: npt.ArrayLike,
-                               max_depth_jump: float = 0.05) -> np.ndarray: ...
-def voxel_downsample(points: npt.ArrayLike, voxel_size: float,
-                     normals: Optional[npt.ArrayLike] = None) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]: ...
-
-def nearest_distances(query: npt.ArrayLike, points: npt.ArrayLike,
-                      num_threads: int = 0) -> npt.NDArray[np.float64]: ...
-def fit_plane(points: npt.ArrayLike, threshold: float, iterations: int = 300
-              ) -> Optional[Tuple[npt.NDArray[np.float64], float, npt.NDArray[np.bool_]]]: ...
+def icp(
+    source: npt.ArrayLike,
+    target: npt.ArrayLike,
+    T_init: Optional[npt.ArrayLike] = None,
+    method: str = "point_to_plane",
+    target_normals: Optional[npt.ArrayLike] = None,
+    max_iterations: int = 50,
+    max_distance: float = 0.02,
+    *,
+    source_normals: Optional[npt.ArrayLike] = None,
+    max_normal_angle: float = ...,
+    rotation_tolerance: float = 1e-6,
+    translation_tolerance: float = 1e-6,
+    kernel: str = "none",
+    kernel_scale: float = 0.01,
+    min_correspondences: int = 10,
+    num_threads: int = 0,
+    normal_neighbours: int = 20,
+    source_covariances: Optional[npt.ArrayLike] = None,
+    target_covariances: Optional[npt.ArrayLike] = None,
+    covariance_neighbours: int = 20,
+    covariance_epsilon: float = 1e-3,
+) -> IcpResult: ...
+def estimate_covariances(
+    points: npt.ArrayLike, k: int = 20, epsilon: float = 1e-3, num_threads: int = 0
+) -> np.ndarray: ...
+def icp_projective(
+    source: npt.ArrayLike,
+    depth: np.ndarray,
+    K: npt.ArrayLike,
+    T_init: npt.ArrayLike,
+    depth_scale: float = 0.001,
+    method: str = "point_to_plane",
+    window: int = 1,
+    max_iterations: int = 30,
+    max_distance: float = 0.02,
+    *,
+    source_normals: Optional[npt.ArrayLike] = None,
+    max_normal_angle: float = ...,
+    rotation_tolerance: float = 1e-6,
+    translation_tolerance: float = 1e-6,
+    kernel: str = "none",
+    kernel_scale: float = 0.01,
+    min_correspondences: int = 10,
+    num_threads: int = 0,
+) -> IcpResult: ...
+def depth_to_points(
+    depth: np.ndarray, K: npt.ArrayLike, depth_scale: float = 0.001, organized: bool = False
+) -> np.ndarray: ...
+def estimate_normals_knn(
+    points: npt.ArrayLike, k: int = 20, viewpoint: npt.ArrayLike = ..., num_threads: int = 0
+) -> np.ndarray: ...
+def estimate_normals_organized(
+    points: np.ndarray, viewpoint: npt.ArrayLike, max_depth_jump: float = 0.05
+) -> np.ndarray: ...
+def voxel_downsample(
+    points: npt.ArrayLike, voxel_size: float, normals: Optional[npt.ArrayLike] = None
+) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]: ...
+def nearest_distances(query: npt.ArrayLike, points: npt.ArrayLike, num_threads: int = 0) -> npt.NDArray[np.float64]: ...
 
 # --- pose (bind_pose.cpp) ---
 class RollEstimate:
@@ -303,13 +368,20 @@ class RollEstimate:
     resultant: float
     inliers: int
 
-def estimate_inplane_roll(template_angles: npt.ArrayLike, scene_angles: npt.ArrayLike,
-                          inlier_band: float = 0.3927) -> RollEstimate: ...
+def estimate_inplane_roll(
+    template_angles: npt.ArrayLike, scene_angles: npt.ArrayLike, inlier_band: float = 0.3927
+) -> RollEstimate: ...
 def gradient_angles_at(color: np.ndarray, pixels: npt.ArrayLike, min_magnitude: float = 10.0) -> np.ndarray: ...
 def gradient_angle_image(color: np.ndarray, min_magnitude: float = 10.0) -> np.ndarray: ...
-def align_corner_and_roll(scene_angles: np.ndarray, feature_xy: npt.ArrayLike, feature_angles: Sequence[float],
-                          pivot: npt.ArrayLike, corner: npt.ArrayLike, radius: int = 3,
-                          roll_iterations: int = 6) -> Tuple[np.ndarray, float, float]: ...
+def align_corner_and_roll(
+    scene_angles: np.ndarray,
+    feature_xy: npt.ArrayLike,
+    feature_angles: Sequence[float],
+    pivot: npt.ArrayLike,
+    corner: npt.ArrayLike,
+    radius: int = 3,
+    roll_iterations: int = 6,
+) -> Tuple[np.ndarray, float, float]: ...
 
 class OriginDepth:
     z: float
@@ -317,8 +389,12 @@ class OriginDepth:
     inliers: int
     valid: int
 
-def depth_from_features(scene_depth_mm: npt.ArrayLike, template_feature_depth_mm: npt.ArrayLike,
-                        template_origin_depth_mm: float, tolerance_mm: float = 15.0) -> OriginDepth: ...
+def depth_from_features(
+    scene_depth_mm: npt.ArrayLike,
+    template_feature_depth_mm: npt.ArrayLike,
+    template_origin_depth_mm: float,
+    tolerance_mm: float = 15.0,
+) -> OriginDepth: ...
 
 class TemplateView:
     T_cam_obj: np.ndarray
@@ -326,18 +402,32 @@ class TemplateView:
     box_origin_px: np.ndarray
     def __init__(self, T_cam_obj: npt.ArrayLike, K: npt.ArrayLike, box_origin_px: npt.ArrayLike) -> None: ...
 
-def pose_from_match(view: TemplateView, x: float, y: float, K: npt.ArrayLike, roll: float = 0.0,
-                    pivot_px: npt.ArrayLike = ..., z_origin: float = ...) -> np.ndarray: ...
-def origin_pixel_from_match(view: TemplateView, x: float, y: float, roll: float = 0.0,
-                            pivot_px: npt.ArrayLike = ...) -> np.ndarray: ...
-def nms_3d(positions: npt.ArrayLike, scores: npt.ArrayLike, class_ids: npt.ArrayLike,
-           radius_per_class: npt.ArrayLike) -> list[int]: ...
+def pose_from_match(
+    view: TemplateView,
+    x: float,
+    y: float,
+    K: npt.ArrayLike,
+    roll: float = 0.0,
+    pivot_px: npt.ArrayLike = ...,
+    z_origin: float = ...,
+) -> np.ndarray: ...
+def origin_pixel_from_match(
+    view: TemplateView, x: float, y: float, roll: float = 0.0, pivot_px: npt.ArrayLike = ...
+) -> np.ndarray: ...
+def nms_3d(
+    positions: npt.ArrayLike, scores: npt.ArrayLike, class_ids: npt.ArrayLike, radius_per_class: npt.ArrayLike
+) -> list[int]: ...
 
 # --- io (bind_io.cpp: meshes, images, point sets) ---
 
 class Mesh:
-    def __init__(self, vertices: npt.ArrayLike, faces: npt.ArrayLike, normals: Optional[npt.ArrayLike] = None,
-                 colors: Optional[npt.ArrayLike] = None) -> None: ...
+    def __init__(
+        self,
+        vertices: npt.ArrayLike,
+        faces: npt.ArrayLike,
+        normals: Optional[npt.ArrayLike] = None,
+        colors: Optional[npt.ArrayLike] = None,
+    ) -> None: ...
     @staticmethod
     def load(path: str, scale: float = 1.0) -> Mesh: ...
     @property
@@ -373,7 +463,16 @@ class PointCloudData:
 def read_point_cloud(path: str) -> PointCloudData: ...
 
 # --- training (bind_training.cpp; cpp/training/train_views.hpp) ---
-def train_views(detector: LinemodDetector, renderer: Renderer, class_id: str, K: npt.ArrayLike,
-                size: Tuple[int, int], views: npt.ArrayLike, threads: int = 0, pad_px: int = 6,
-                cull_back: bool = False, auto_cull: bool = True,
-                shade: bool = True) -> Tuple[List[int], List[str]]: ...
+def train_views(
+    detector: LinemodDetector,
+    renderer: Renderer,
+    class_id: str,
+    K: npt.ArrayLike,
+    size: Tuple[int, int],
+    views: npt.ArrayLike,
+    threads: int = 0,
+    pad_px: int = 6,
+    cull_back: bool = False,
+    auto_cull: bool = True,
+    shade: bool = True,
+) -> Tuple[List[int], List[str]]: ...

@@ -77,7 +77,7 @@ def transform_points(T_b_a, points_a) -> np.ndarray:
 
 def project(points_obj, T_cam_obj, K) -> np.ndarray:
     """Pixels (N, 2) of object points (N, 3, metres) seen at ``T_cam_obj`` through ``K``;
-    points at or behind the camera (z <= 0) give ``inf``."""
+    points at or behind the camera (z <= 0) give NaN."""
     return _core.project_points(points_obj, T_cam_obj, K)
 
 

@@ -9,8 +9,8 @@ own few, noisy edges and depths. The steps:
 1. :func:`ring_pixels`: pixels of a ring around the object's rendered silhouette (the
    silhouette dilated by ``inner_px`` is excluded, so neither the object nor its depth
    shadow enters), inside the silhouette's box grown by ``outer_px``.
-2. :func:`fit_plane`: RANSAC then least squares over the inliers (``_core.fit_plane``),
-   robust to other objects and holes in the ring.
+2. :func:`fit_plane`: RANSAC then least squares over the inliers, robust to other objects
+   and holes in the ring.
 3. :func:`align_axis`: the minimal rotation (about ``a x n``) turning the object's rest axis
    onto the plane normal (the sign of the normal closest to the axis).
 4. :class:`SupportPlaneRefinement`: that rotation about the centroid of the visible surface
@@ -65,16 +65,45 @@ def scene_points(depth_mm: np.ndarray, K: np.ndarray, ys: np.ndarray, xs: np.nda
 
 
 def fit_plane(
-    P: np.ndarray, threshold: float = 0.004, iterations: int = 300
+    P: np.ndarray, threshold: float = 0.004, iterations: int = 300, seed: int = 0
 ) -> Optional[Tuple[np.ndarray, float, np.ndarray]]:
-    """Robust plane n.x + d = 0 through the points P ((N, 3), metres): RANSAC with inlier
-    distance ``threshold`` (metres), then least squares over the inliers, twice. Returns
-    (unit normal pointing towards the camera (n_z < 0), d, inlier mask), or None with fewer
-    than 3 points or no plane found."""
+    """Robust plane n.x + d = 0 through the points P ((N, 3), metres): RANSAC (``iterations``
+    samples of 3 points, seeded) with inlier distance ``threshold`` (metres), then least
+    squares (smallest singular vector) over the inliers, twice. Returns (unit normal
+    pointing towards the camera (n_z < 0), d, inlier mask), or None with fewer than 3 points
+    or no plane found.
+
+    Written here rather than taken from PCL's ``SampleConsensusModelPlane``: the consensus
+    of a noisy depth ring is not unique, so another sampler settles on another of the
+    equally supported planes and moves the bundled demo's pose."""
     P = np.asarray(P, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != 3 or len(P) < 3:
         return None
-    return _core.fit_plane(np.ascontiguousarray(P), float(threshold), int(iterations))
+    rng = np.random.default_rng(seed)
+    best, best_count = None, 0
+    for _ in range(iterations):
+        a, b, c = P[rng.choice(len(P), 3, replace=False)]
+        n = np.cross(b - a, c - a)
+        nn = np.linalg.norm(n)
+        if nn < 1e-12:
+            continue
+        n /= nn
+        count = int(np.count_nonzero(np.abs((P - a) @ n) <= threshold))
+        if count > best_count:
+            best, best_count = (n, -float(n @ a)), count
+    if best is None:
+        return None
+    n, d = best
+    for _ in range(2):
+        inl = np.abs(P @ n + d) <= threshold
+        if inl.sum() < 3:
+            return None
+        c = P[inl].mean(0)
+        n = np.linalg.svd(P[inl] - c, full_matrices=False)[2][-1]
+        d = -float(n @ c)
+    if n[2] > 0:
+        n, d = -n, -d
+    return n, d, np.abs(P @ n + d) <= threshold
 
 
 def align_axis(R: np.ndarray, axis_obj: np.ndarray, normal: np.ndarray) -> Tuple[np.ndarray, float]:

@@ -1,10 +1,10 @@
 """The thin C++ helpers of _core that replace numpy code: projection, rotation angles,
-hue/saturation, mask dilation, nearest distances and the RANSAC plane fit."""
+hue/saturation, mask dilation and nearest distances."""
+
 import numpy as np
 import pytest
 
 from posemotion import _core
-from posemotion import support_plane
 
 K = np.array([[572.4114, 0.0, 325.2611], [0.0, 573.57043, 242.04899], [0.0, 0.0, 1.0]])
 
@@ -29,25 +29,26 @@ def test_project_then_backproject_round_trip():
     assert np.isnan(behind).all()
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda: _core.project_points(np.zeros((3, 2)), np.eye(4), K), r"points: expected an \(N, 3\)"),
-    (lambda: _core.project_points([[0, 0, np.nan]], np.eye(4), K), "points: expected finite"),
-    (lambda: _core.project_points(np.zeros((1, 3)), np.eye(3), K), "T_cam_obj: expected a 4x4"),
-    (lambda: _core.project_points(np.zeros((1, 3)), np.eye(4), np.diag([-1.0, 1, 1])), "K: focal"),
-    (lambda: _core.backproject_pixels(np.zeros((2, 2)), np.ones(3), K), r"z: expected an \(N,\)"),
-    (lambda: _core.backproject_pixels(np.zeros((1, 2)), [np.inf], K), "z: expected finite"),
-    (lambda: _core.rotation_angle(np.eye(2), np.eye(3)), "R_a: expected a 3x3 rotation or a 4x4 pose"),
-    (lambda: _core.rotation_angle(np.eye(3), 2 * np.eye(3)), "R_b"),
-    (lambda: _core.rotation_angles(np.eye(3), np.eye(3)), r"R_a: expected an \(N, 3, 3\)"),
-    (lambda: _core.rotation_angles(np.stack([np.eye(3), -np.eye(3)]), np.eye(3)), r"R_a\[1\]"),
-    (lambda: _core.rotation_angles(np.stack([np.eye(3)] * 2), np.stack([np.eye(3)] * 3)), "R_b: expected 2"),
-    (lambda: _core.rgb_to_hue_saturation(np.zeros((4, 3))), r"rgb: expected an \(N, 3\) uint8"),
-    (lambda: _core.dilate_mask(np.zeros((4, 4), np.float32), 1), "mask: expected an HxW bool or uint8"),
-    (lambda: _core.dilate_mask(np.zeros((4, 4), bool), -1), "radius"),
-    (lambda: _core.nearest_distances(np.zeros((4, 2)), np.zeros((4, 3))), "query"),
-    (lambda: _core.fit_plane(np.zeros((4, 2)), 0.01), "points"),
-    (lambda: _core.fit_plane(np.zeros((4, 3)), 0.0), "threshold"),
-])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: _core.project_points(np.zeros((3, 2)), np.eye(4), K), r"points: expected an \(N, 3\)"),
+        (lambda: _core.project_points([[0, 0, np.nan]], np.eye(4), K), "points: expected finite"),
+        (lambda: _core.project_points(np.zeros((1, 3)), np.eye(3), K), "T_cam_obj: expected a 4x4"),
+        (lambda: _core.project_points(np.zeros((1, 3)), np.eye(4), np.diag([-1.0, 1, 1])), "K: focal"),
+        (lambda: _core.backproject_pixels(np.zeros((2, 2)), np.ones(3), K), r"z: expected an \(N,\)"),
+        (lambda: _core.backproject_pixels(np.zeros((1, 2)), [np.inf], K), "z: expected finite"),
+        (lambda: _core.rotation_angle(np.eye(2), np.eye(3)), "R_a: expected a 3x3 rotation or a 4x4 pose"),
+        (lambda: _core.rotation_angle(np.eye(3), 2 * np.eye(3)), "R_b"),
+        (lambda: _core.rotation_angles(np.eye(3), np.eye(3)), r"R_a: expected an \(N, 3, 3\)"),
+        (lambda: _core.rotation_angles(np.stack([np.eye(3), -np.eye(3)]), np.eye(3)), r"R_a\[1\]"),
+        (lambda: _core.rotation_angles(np.stack([np.eye(3)] * 2), np.stack([np.eye(3)] * 3)), "R_b: expected 2"),
+        (lambda: _core.rgb_to_hue_saturation(np.zeros((4, 3))), r"rgb: expected an \(N, 3\) uint8"),
+        (lambda: _core.dilate_mask(np.zeros((4, 4), np.float32), 1), "mask: expected an HxW bool or uint8"),
+        (lambda: _core.dilate_mask(np.zeros((4, 4), bool), -1), "radius"),
+        (lambda: _core.nearest_distances(np.zeros((4, 2)), np.zeros((4, 3))), "query"),
+    ],
+)
 def test_bad_input_raises_value_error(call, message):
     with pytest.raises(ValueError, match=message):
         call()
@@ -85,8 +86,9 @@ def test_hue_saturation_match_the_numpy_formula_on_the_16_cubed_grid():
     delta = mx - mn
     ref_sat = np.where(mx > 0, delta / np.where(mx > 0, mx, 1), 0.0)
     d = np.where(delta > 0, delta, 1)
-    ref_hue = np.where(mx == r, 60 * (((g - b) / d) % 6),
-                       np.where(mx == g, 60 * ((b - r) / d + 2), 60 * ((r - g) / d + 4)))
+    ref_hue = np.where(
+        mx == r, 60 * (((g - b) / d) % 6), np.where(mx == g, 60 * ((b - r) / d + 2), 60 * ((r - g) / d + 4))
+    )
     np.testing.assert_allclose(sat, ref_sat, atol=1e-4)
     chroma = delta > 0
     diff = np.abs(hue[chroma] - ref_hue[chroma]) % 360
@@ -100,7 +102,7 @@ def _dilate_reference(mask, r):
     H, W = mask.shape
     out = np.zeros_like(mask)
     for y, x in zip(*np.nonzero(mask)):
-        out[max(0, y - r):min(H, y + r + 1), max(0, x - r):min(W, x + r + 1)] = True
+        out[max(0, y - r) : min(H, y + r + 1), max(0, x - r) : min(W, x + r + 1)] = True
     return out
 
 
@@ -129,31 +131,3 @@ def test_nearest_distances_match_brute_force():
     for threads in (0, 1, 2):
         np.testing.assert_allclose(_core.nearest_distances(Q, P, num_threads=threads), brute, atol=1e-14)
     assert np.isinf(_core.nearest_distances(Q[:3], np.zeros((0, 3)))).all()
-
-
-def test_fit_plane_keeps_the_contract_of_the_numpy_version():
-    rng = np.random.default_rng(4)
-    n_true = np.array([0.1, -0.3, -1.0])
-    n_true /= np.linalg.norm(n_true)
-    a = np.cross(n_true, [1.0, 0, 0])
-    a /= np.linalg.norm(a)
-    b = np.cross(n_true, a)
-    plane = -0.7 * n_true + rng.uniform(-0.2, 0.2, (600, 1)) * a + rng.uniform(-0.2, 0.2, (600, 1)) * b
-    plane += rng.normal(0, 0.001, (600, 1)) * n_true
-    outliers = rng.uniform([-0.3, -0.3, 0.4], [0.3, 0.3, 1.0], (400, 3))
-    P = np.concatenate([plane, outliers])
-    fit = _core.fit_plane(P, 0.004)
-    ref = support_plane.fit_plane(P, 0.004)
-    assert fit is not None and ref is not None
-    n, d, inliers = fit
-    assert n.shape == (3,) and isinstance(d, float) and inliers.dtype == np.bool_ and inliers.shape == (1000,)
-    assert n[2] < 0 and abs(np.linalg.norm(n) - 1) < 1e-12
-    assert n @ n_true > np.cos(0.01) and d == pytest.approx(0.7, abs=2e-3)
-    np.testing.assert_array_equal(inliers, np.abs(P @ n + d) <= 0.004)
-    # Same inliers, hence the same least-squares plane, as the numpy RANSAC.
-    np.testing.assert_array_equal(inliers, ref[2])
-    np.testing.assert_allclose(n, ref[0], atol=1e-9)
-    assert d == pytest.approx(ref[1], abs=1e-9)
-    assert _core.fit_plane(P[:2], 0.004) is None
-    again = _core.fit_plane(P, 0.004)
-    np.testing.assert_array_equal(again[0], n)
