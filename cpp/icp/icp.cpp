@@ -1,3 +1,6 @@
+// Over 400 lines on purpose: the ICP loop of every method (point-to-point, point-to-plane,
+// symmetric, GICP, projective) shares its correspondence step, normal equations and stopping
+// tests, which would otherwise need an internal header of their own.
 #include "icp/icp.hpp"
 
 #include <Eigen/Cholesky>
@@ -7,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "geometry/camera.hpp"
 #include "geometry/rigid.hpp"
 #include "icp/gicp_terms.hpp"
 #include "icp/kdtree.hpp"
@@ -92,11 +96,7 @@ Eigen::Matrix4d translation(const Eigen::Vector3d& t) {
   return T;
 }
 
-double rotation_angle(const Eigen::Matrix3d& R) {
-  // atan2 form: accurate for tiny angles, unlike acos((tr R - 1) / 2).
-  const Eigen::Vector3d s = geometry::vee(R - R.transpose());  // = 2 sin(t) axis
-  return std::atan2(s.norm() / 2.0, (R.trace() - 1.0) / 2.0);
-}
+double rotation_angle(const Eigen::Matrix3d& R) { return geometry::rotation_angle(Eigen::Matrix3d::Identity(), R); }
 
 // The target side of ICP: points, optional normals and an association rule
 // associate(p, max_d2, &j, &d2) -> bool (j indexes target rows). With `reuse` (the

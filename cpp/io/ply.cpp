@@ -1,3 +1,5 @@
+// Over 400 lines on purpose: reading (ASCII and both binary byte orders) and writing PLY share
+// one header model (elements, properties, types); splitting them would expose it in a header.
 #include "io/ply.hpp"
 
 #include <algorithm>

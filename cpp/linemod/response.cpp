@@ -1,3 +1,5 @@
+// Over 400 lines on purpose: spreading, response maps and linearised memories each have scalar,
+// SSE2/SSSE3 and AVX2 versions that must stay bit-identical; they are kept side by side.
 #include "linemod/response.hpp"
 
 #include "geometry/cpu_features.hpp"

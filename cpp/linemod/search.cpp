@@ -1,3 +1,5 @@
+// Over 400 lines on purpose: the coarse search, the level refinement and the match output share
+// the per-thread preprocessing buffers and the packed-memory layout defined here.
 // The LINEMOD search (see search.hpp): preprocessing into linear memories per pyramid level,
 // then per template set a full search at the coarsest level and local refinement at the finer
 // levels (TPAMI 2012, sec. 2.5; report 3.3.5).
@@ -346,9 +348,8 @@ void refine_level(const Prepared& p, const Settings& s, const TemplateSet& set, 
     ry1 = std::max(ry1, w.cy0 + w.ny);
   }
   const size_t band_run = !parity && ry1 > ry0 ? static_cast<size_t>(ry1 - ry0 - 1) * lm.Gw + vx : 0;
-  // Cost model (measured with callgrind on the benchmark's templates, with the unpacked
-  // memories of the second round; not re-measured since packing, which halved the window
-  // loads): a window row costs one 8-byte load and add per feature, the band one 32-cell AVX2
+  // Cost model (from callgrind counts on the benchmark's templates; see cpp/linemod/README.md):
+  // a window row costs one 8-byte load and add per feature, the band one 32-cell AVX2
   // step per feature but it streams whole memories through the cache, so a window row is worth
   // about kWindowRowCells band cells. Either way the scores are the same.
   size_t window_rows = 0;

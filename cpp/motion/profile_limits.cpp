@@ -1,3 +1,5 @@
+// Over 400 lines on purpose: the velocity, acceleration and jerk caps of a screw (eq. 4.69-4.86,
+// with the centripetal terms) and the searches that combine them form one derivation.
 #include "motion/profile_limits.hpp"
 
 #include <algorithm>

@@ -59,17 +59,22 @@ struct Setup {
 inline bool pixel_box(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C, const RasterTarget& t,
                       Setup& s);
 
+// The pixel box to raster: the caller's (already clipped) or the triangle's own; false when empty.
+__attribute__((always_inline)) inline bool raster_box(const ScreenVertex& A, const ScreenVertex& B,
+                                                      const ScreenVertex& C, const RasterTarget& t, const Rect* box,
+                                                      Setup& s) {
+  if (!box) return pixel_box(A, B, C, t, s);
+  s.x0 = box->x0;
+  s.y0 = box->y0;
+  s.x1 = box->x1;
+  s.y1 = box->y1;
+  return true;
+}
+
 __attribute__((always_inline)) inline bool setup_triangle(const ScreenVertex& A, const ScreenVertex& B,
                                                           const ScreenVertex& C, const RasterTarget& t, const Rect* box,
                                                           Setup& s) {
-  if (box) {
-    s.x0 = box->x0;
-    s.y0 = box->y0;
-    s.x1 = box->x1;
-    s.y1 = box->y1;
-  } else if (!pixel_box(A, B, C, t, s)) {
-    return false;
-  }
+  if (!raster_box(A, B, C, t, box, s)) return false;
   if (!make_edge(B, C, A, s.e[0]) || !make_edge(C, A, B, s.e[1]) || !make_edge(A, B, C, s.e[2])) return false;
   const double du1 = B.u - A.u, dv1 = B.v - A.v, du2 = C.u - A.u, dv2 = C.v - A.v;
   s.area = du1 * dv2 - dv1 * du2;
@@ -152,14 +157,7 @@ __attribute__((target("avx2"))) void raster_avx2_impl(const ScreenVertex& A, con
                                                       const ScreenVertex& C, int32_t face_id, const RasterTarget& t,
                                                       Rect& touched, const Rect* box) {
   Setup s;
-  if (box) {
-    s.x0 = box->x0;
-    s.y0 = box->y0;
-    s.x1 = box->x1;
-    s.y1 = box->y1;
-  } else if (!pixel_box(A, B, C, t, s)) {
-    return;
-  }
+  if (!raster_box(A, B, C, t, box, s)) return;
   if (!make_edges_avx2(A, B, C, s)) return;
   {
     const double du1 = B.u - A.u, dv1 = B.v - A.v, du2 = C.u - A.u, dv2 = C.v - A.v;

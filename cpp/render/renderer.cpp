@@ -1,3 +1,5 @@
+// Over 400 lines on purpose: the depth pass, the back-face pass and the attribute pass share the
+// per-face set-up and the scratch buffers of one render.
 #include "render/renderer.hpp"
 
 #include <Eigen/Geometry>

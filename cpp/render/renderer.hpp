@@ -42,7 +42,7 @@ struct RenderOptions {
   bool cull_back = false;         // drop triangles whose geometric normal faces away
   // Cull back faces only when that cannot change the image for a camera outside the
   // mesh: the mesh is closed and consistently oriented with outward normals
-  // (io::is_closed_oriented and a positive signed volume). About 1.5-2x faster.
+  // (io::is_closed_oriented and a positive signed volume); faster for template rendering.
   bool auto_cull = false;
   bool shade = true;    // colour = vertex colour x Lambert headlight (else unlit)
   bool normals = true;  // compute the normal image

@@ -113,36 +113,11 @@ def composite(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, background: np.n
 
 
 def synthetic_accuracy(
-    mesh: Mesh,
-    class_id: str,
-    K: np.ndarray,
-    backgrounds: Sequence[np.ndarray],
-    n_sets: Sequence[int] = (100, 1000),
-    n_poses: int = 50,
-    radius: float = 0.6,
-    elevation=(10.0, 80.0),
-    seed: int = 0,
-    threshold: float = 70.0,
-    modalities=("color_gradient",),
-    progress: Optional[bool] = False,
-    edge_refine: int = 0,
+    mesh: Mesh, class_id: str, K: np.ndarray, backgrounds: Sequence[np.ndarray], *, edge_refine: int = 0, **options
 ) -> List[AccuracyRow]:
-    """One row per template-set count (see the module doc)."""
-    return synthetic_accuracy_stages(
-        mesh,
-        class_id,
-        K,
-        backgrounds,
-        n_sets=n_sets,
-        n_poses=n_poses,
-        radius=radius,
-        elevation=elevation,
-        seed=seed,
-        threshold=threshold,
-        modalities=modalities,
-        progress=progress,
-        stages={"": edge_refine},
-    )[""]
+    """One row per template-set count (see the module doc) for one estimator stage
+    (``edge_refine``); ``options`` as for :func:`synthetic_accuracy_stages`."""
+    return synthetic_accuracy_stages(mesh, class_id, K, backgrounds, stages={"": edge_refine}, **options)[""]
 
 
 def synthetic_accuracy_stages(
