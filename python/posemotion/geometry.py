@@ -40,6 +40,7 @@ __all__ = [
     "rodrigues",
     "rotation_angle",
     "rotation_angle_deg",
+    "rotation_angles",
     "se3_exp",
     "se3_log",
     "skew",
@@ -61,6 +62,11 @@ def rotation_angle(R_a, R_b) -> float:
     """Angle (radians, in [0, pi]) of the relative rotation ``R_a^T R_b``; 3x3 rotations or
     4x4 poses (their rotation blocks)."""
     return _core.rotation_angle(R_a, R_b)
+
+
+def rotation_angles(R_a, R_b) -> np.ndarray:
+    """:func:`rotation_angle` of each pair: ``R_a`` (N, 3, 3), ``R_b`` (N, 3, 3) or one (3, 3)."""
+    return _core.rotation_angles(R_a, R_b)
 
 
 def rotation_angle_deg(R_a, R_b) -> float:

@@ -12,7 +12,7 @@ from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..geometry import project
+from ..geometry import project, rotation_angles
 from ..motion.setpoints import SetPoints
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -121,9 +121,7 @@ def plot_setpoint_profiles(
     fig, axs = plt.subplots(4, 2, figsize=(11, 9), sharex=True)
     p = points.H[s, :3, 3]
     # angular "position": rotation angle from the start orientation (the screw's progress)
-    R0 = points.H[0, :3, :3]
-    Rrel = np.einsum("ji,njk->nik", R0, points.H[s, :3, :3])
-    angle = np.degrees(np.arccos(np.clip((np.trace(Rrel, axis1=1, axis2=2) - 1) / 2, -1, 1)))
+    angle = np.degrees(rotation_angles(np.ascontiguousarray(points.H[s, :3, :3]), points.H[0, :3, :3]))
     for k in range(3):
         axs[0, 0].plot(t, p[:, k], color=_AXIS_COLOURS[k], lw=1, label="xyz"[k])
     axs[0, 0].set_ylabel("position [m]")
@@ -154,6 +152,9 @@ def plot_setpoint_profiles(
         for _name, te in events:
             ax.axvline(te, color="#984ea3", lw=0.8, ls="-.")
         ax.grid(alpha=0.3)
+        # autoscaled limits to 12 digits: rounding noise in the samples (1e-16) must not move
+        # the drawing by a pixel
+        ax.set_ylim(*np.round(ax.get_ylim(), 12))
     for name, t0, _t1, _ in steps:
         axs[0, 0].annotate(
             name,
