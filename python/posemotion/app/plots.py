@@ -152,8 +152,9 @@ def plot_setpoint_profiles(
         for _name, te in events:
             ax.axvline(te, color="#984ea3", lw=0.8, ls="-.")
         ax.grid(alpha=0.3)
-        # autoscaled limits to 12 digits: rounding noise in the samples (1e-16) must not move
-        # the drawing by a pixel
+        # autoscaled limits to 12 digits: rounding noise in the samples and times (1e-15) must
+        # not move the drawing by a pixel
+        ax.set_xlim(*np.round(ax.get_xlim(), 12))
         ax.set_ylim(*np.round(ax.get_ylim(), 12))
     for name, t0, _t1, _ in steps:
         axs[0, 0].annotate(
