@@ -24,7 +24,7 @@ def _pyplot():
     try:
         import matplotlib
     except ImportError:  # pragma: no cover - the test extra installs it
-        raise ImportError("figures need matplotlib: pip install 'posemotion[plots]' (or run without figures)") from None
+        raise ImportError("figures need matplotlib: pip install matplotlib (or run without figures)") from None
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
 
