@@ -1,17 +1,16 @@
 """Small helpers shared by every layer: argument checks with errors that name the argument,
-an even subsample, and a terminal progress bar. Nothing here knows about poses or images."""
+an even subsample, and a terminal progress bar (tqdm). Nothing here knows about poses or images."""
 
 from __future__ import annotations
 
 import math
 import numbers
 import sys
-import time
 from typing import Optional, TextIO
 
 import numpy as np
 
-__all__ = ["ProgressBar", "as_count", "as_floats", "as_positive", "subsample_evenly"]
+__all__ = ["as_count", "as_floats", "as_positive", "progress_bar", "subsample_evenly"]
 
 
 def as_count(value, name: str, minimum: int = 1) -> int:
@@ -53,34 +52,14 @@ def subsample_evenly(items: np.ndarray, max_items: int) -> np.ndarray:
     return items[np.linspace(0, len(items) - 1, max_items).astype(int)]
 
 
-class ProgressBar:
-    """A dependency-free progress bar on stderr, shown only on a terminal unless forced."""
+def progress_bar(total: int, label: str = "", stream: Optional[TextIO] = None, enabled: Optional[bool] = None):
+    """A tqdm progress bar on ``stream`` (default stderr) with ``update(n)`` and ``close()``;
+    ``enabled=None`` shows it only when the stream is a terminal."""
+    from tqdm import tqdm
 
-    def __init__(
-        self,
-        total: int,
-        label: str = "",
-        stream: Optional[TextIO] = None,
-        enabled: Optional[bool] = None,
-        width: int = 30,
-    ):
-        self.total, self.label, self.width = max(int(total), 0), label, width
-        self.stream = stream if stream is not None else sys.stderr
-        isatty = getattr(self.stream, "isatty", lambda: False)
-        self.enabled = bool(enabled) if enabled is not None else bool(isatty())
-        self.count, self._start, self._last = 0, time.perf_counter(), -1.0
-
-    def update(self, n: int = 1) -> None:
-        self.count += n
-        now = time.perf_counter()
-        if self.enabled and (now - self._last >= 0.1 or self.count >= self.total):
-            self._last = now
-            filled = self.width * self.count // self.total if self.total else self.width
-            bar = "#" * filled + "-" * (self.width - filled)
-            self.stream.write(f"\r{self.label} [{bar}] {self.count}/{self.total} {now - self._start:.1f} s")
-            self.stream.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            self.stream.write("\n")
-            self.stream.flush()
+    stream = stream if stream is not None else sys.stderr
+    if enabled is None:
+        enabled = bool(getattr(stream, "isatty", lambda: False)())
+    return tqdm(
+        total=max(int(total), 0), desc=label, file=stream, disable=not enabled, mininterval=0.1, dynamic_ncols=True
+    )

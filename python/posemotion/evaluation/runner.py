@@ -23,7 +23,7 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Protocol, Sequ
 
 import numpy as np
 
-from .._util import ProgressBar, subsample_evenly
+from .._util import progress_bar, subsample_evenly
 from ..geometry import project, validate_pose
 from . import metrics
 from .datasets import Frame
@@ -158,7 +158,7 @@ def evaluate(
             diameters[obj] = info[obj].diameter
         return points[obj], symmetries[obj], info[obj]
 
-    bar = ProgressBar(len(dataset), "evaluate", stream=stream, enabled=progress)  # type: ignore[arg-type]
+    bar = progress_bar(len(dataset), "evaluate", stream=stream, enabled=progress)  # type: ignore[arg-type]
     instances: List[InstanceResult] = []
     frame_times: Dict[int, float] = {}
     frames_per_object: Dict[int, List[int]] = {o: [] for o in selected}

@@ -24,7 +24,7 @@ from typing import List, Optional, Sequence, TextIO, Tuple
 import numpy as np
 
 from .. import _core
-from .._util import ProgressBar
+from .._util import progress_bar
 from ..io.mesh import Mesh
 
 __all__ = ["TrainResult", "train_object", "PAD_PX"]
@@ -124,7 +124,7 @@ def train_object(
         _core.validate_pose(T, f"views[{i}]")
     size = (int(size[0]), int(size[1]))
     result = TrainResult(class_id)
-    bar = ProgressBar(len(V), f"train {class_id}", stream=stream, enabled=progress)
+    bar = progress_bar(len(V), f"train {class_id}", stream=stream, enabled=progress)
     start = time.perf_counter()
 
     threads = int(threads)
