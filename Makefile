@@ -9,7 +9,7 @@ export CMAKE_POLICY_VERSION_MINIMUM := 3.5
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 CMAKE_TEST_FLAGS := -DPOSEMOTION_BUILD_TESTS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
 
-.PHONY: setup demo test test-cpp test-python lint format sanitize wheel clean
+.PHONY: setup demo test test-cpp test-python check-install lint format sanitize wheel clean
 
 PY_SOURCES := python tests examples notebooks
 # The C++ sources under clang-format (.clang-format at the root; Debian's clang-format 14).
@@ -31,6 +31,10 @@ test-cpp:
 
 test-python:
 	.venv/bin/python -m pytest tests/python
+
+# a plain install outside the repository: the demo with the newest NumPy, a test subset with NumPy 1.26
+check-install: setup
+	./scripts/check_install.sh
 
 # ruff (lint + format) and clang-format, as configured in pyproject.toml and .clang-format
 lint: setup

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# What a user gets from a plain install, checked outside the repository:
+#  1. the wheel in a fresh venv with the newest NumPy: `posemotion demo` writes its outputs and
+#     `pip check` is clean;
+#  2. the same wheel with NumPy 1.26: a quick subset of the tests.
+# Needs `make setup` first (the wheel is built with .venv, reusing its C++ build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repo=$(pwd)
+export CMAKE_POLICY_VERSION_MINIMUM=3.5
+export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+echo "check-install: building the wheel"
+.venv/bin/python -m pip wheel -q . --no-deps -w "$work/dist"
+wheel=$(ls "$work"/dist/posemotion-*.whl)
+
+echo "check-install: fresh venv, newest NumPy, posemotion demo outside the repository"
+python3 -m venv "$work/venv"
+"$work/venv/bin/python" -m pip install -qq --upgrade pip
+"$work/venv/bin/python" -m pip install -qq "$wheel"
+"$work/venv/bin/python" -m pip check
+"$work/venv/bin/python" -c "import numpy, posemotion; print('check-install: numpy', numpy.__version__, 'posemotion', posemotion.__version__)"
+(cd "$work" && POSEMOTION_CACHE="$work/cache" "$work/venv/bin/posemotion" demo --output "$work/demo" --quiet)
+for f in setpoints.csv pose.json detection.png setpoint_profiles.png; do
+  test -s "$work/demo/$f" || { echo "check-install: the demo did not write $f" >&2; exit 1; }
+done
+
+echo "check-install: NumPy 1.26 with the same wheel, a quick subset of the tests"
+python3 -m venv "$work/venv-numpy1"
+"$work/venv-numpy1/bin/python" -m pip install -qq --upgrade pip
+"$work/venv-numpy1/bin/python" -m pip install -qq "numpy>=1.26,<2" "$wheel" pytest
+"$work/venv-numpy1/bin/python" -c "import numpy; assert numpy.__version__.startswith('1.'), numpy.__version__"
+(cd "$work" && "$work/venv-numpy1/bin/python" -m pytest -q -p no:cacheprovider --rootdir "$repo" \
+  "$repo/tests/python/geometry" "$repo/tests/python/motion/test_motion.py" "$repo/tests/python/linemod" \
+  "$repo/tests/python/pose/test_pose_primitives.py" "$repo/tests/python/io")
+echo "check-install: ok"
