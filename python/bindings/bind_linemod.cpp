@@ -24,33 +24,39 @@ py::array as_array(const py::object& o, const std::string& name) {
   return o.cast<py::array>();
 }
 
-cv::Mat color_mat(const py::object& o) {
+// An image over a numpy array's own buffer when that is C-contiguous (no copy); `keep` holds the
+// array (or the one contiguous copy of a strided one) and must outlive every use of `mat`.
+struct ImageView {
+  py::array keep;
+  cv::Mat mat;
+};
+
+ImageView view_of(const py::array& a, int type) {
+  py::array c = py::array::ensure(a, py::array::c_style);
+  return {c, cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), type, const_cast<void*>(c.data()))};
+}
+
+ImageView color_view(const py::object& o) {
   py::array a = as_array(o, "color");
   if (!a.dtype().is(py::dtype::of<uint8_t>()) || a.ndim() != 3 || a.shape(2) != 3)
     throw std::invalid_argument("color: expected an HxWx3 uint8 RGB array, got " + describe(a));
-  auto c = py::array_t<uint8_t, py::array::c_style>::ensure(a);
-  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8UC3, const_cast<uint8_t*>(c.data()))
-      .clone();
+  return view_of(a, CV_8UC3);
 }
 
-cv::Mat depth_mat(const py::object& o) {
+ImageView depth_view(const py::object& o) {
   if (o.is_none()) return {};
   py::array a = as_array(o, "depth");
   if (!a.dtype().is(py::dtype::of<uint16_t>()) || a.ndim() != 2)
     throw std::invalid_argument("depth: expected an HxW uint16 array in millimetres, got " + describe(a));
-  auto c = py::array_t<uint16_t, py::array::c_style>::ensure(a);
-  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_16U, const_cast<uint16_t*>(c.data()))
-      .clone();
+  return view_of(a, CV_16U);
 }
 
-cv::Mat mask_mat(const py::object& o) {
+ImageView mask_view(const py::object& o) {
   py::array a = as_array(o, "mask");
   const bool is_bool = a.dtype().is(py::dtype::of<bool>());
   if ((!is_bool && !a.dtype().is(py::dtype::of<uint8_t>())) || a.ndim() != 2)
     throw std::invalid_argument("mask: expected an HxW uint8 or bool array, got " + describe(a));
-  py::array c = py::array::ensure(a, py::array::c_style);
-  return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_8U, const_cast<void*>(c.data()))
-      .clone();
+  return view_of(a, CV_8U);  // bool is one byte, 0 or 1
 }
 
 template <int N>
@@ -59,8 +65,16 @@ std::optional<Eigen::Matrix<double, N, N>> matrix(const py::object& o, const std
   return matrix_of<N, N>(o, name);
 }
 
-Frame frame_of(const py::object& color, const py::object& depth, const py::object& K) {
-  return Frame{color_mat(color), depth_mat(depth), matrix<3>(K, "K")};
+// A frame over the caller's arrays; the views keep them alive (destroy it with the GIL held).
+struct FrameView {
+  ImageView color, depth;
+  Frame frame;
+};
+
+FrameView frame_of(const py::object& color, const py::object& depth, const py::object& K) {
+  FrameView v{color_view(color), depth_view(depth), {}};
+  v.frame = Frame{v.color.mat, v.depth.mat, matrix<3>(K, "K")};
+  return v;
 }
 
 py::array_t<uint16_t> to_numpy(const cv::Mat& m) {
@@ -144,6 +158,17 @@ void bind_linemod(py::module_& m) {
                ", template_id=" + std::to_string(r.template_id) + ", reason='" + r.reason + "')";
       });
   m.def("linemod_color_name", &color_name, py::arg("label"), "Name of a colour-name label (0..10).");
+  m.def(
+      "_linemod_image_address",
+      [](const py::object& image, const std::string& kind) {
+        const ImageView v = kind == "color"   ? color_view(image)
+                            : kind == "depth" ? depth_view(image)
+                                              : mask_view(image);
+        return reinterpret_cast<uintptr_t>(v.mat.data);
+      },
+      py::arg("image"), py::arg("kind"),
+      "For tests: the address of the pixels the detector reads for `image` (kind: color, depth or "
+      "mask); the array's own buffer when it is C-contiguous, else a copy's.");
 
   py::class_<Detector>(m, "LinemodDetector", "LINEMOD detector (see posemotion.linemod).")
       .def(py::init([](const std::vector<std::string>& modalities, const std::vector<int>& T, int num_features,
@@ -190,11 +215,11 @@ void bind_linemod(py::module_& m) {
           "add_template",
           [](Detector& d, const std::string& cls, const py::object& color, const py::object& mask,
              const py::object& depth, const py::object& K, const py::object& T_cam_obj) {
-            const Frame f = frame_of(color, depth, K);
-            const cv::Mat mk = mask_mat(mask);
+            const FrameView f = frame_of(color, depth, K);
+            const ImageView mk = mask_view(mask);
             const auto pose = matrix<4>(T_cam_obj, "T_cam_obj");
             py::gil_scoped_release release;
-            return d.add_template(cls, f, mk, pose);
+            return d.add_template(cls, f.frame, mk.mat, pose);
           },
           py::arg("class_id"), py::arg("color"), py::arg("mask"), py::arg("depth") = py::none(),
           py::arg("K") = py::none(), py::arg("T_cam_obj") = py::none())
@@ -202,10 +227,10 @@ void bind_linemod(py::module_& m) {
           "match",
           [](const Detector& d, const py::object& color, const py::object& depth, const py::object& K, float threshold,
              const py::object& class_ids, bool nms) {
-            const Frame f = frame_of(color, depth, K);
+            const FrameView f = frame_of(color, depth, K);
             const std::vector<std::string> cls = class_list(class_ids);
             py::gil_scoped_release release;
-            return d.match(f, threshold, cls, nms);
+            return d.match(f.frame, threshold, cls, nms);
           },
           py::arg("color"), py::arg("depth") = py::none(), py::arg("K") = py::none(), py::arg("threshold") = 80.0f,
           py::arg("class_ids") = py::none(), py::arg("nms") = true)
@@ -213,9 +238,9 @@ void bind_linemod(py::module_& m) {
           "similarity",
           [](const Detector& d, int id, const py::object& color, const py::object& depth, const py::object& K, int x,
              int y) {
-            const Frame f = frame_of(color, depth, K);
+            const FrameView f = frame_of(color, depth, K);
             py::gil_scoped_release release;
-            return d.similarity(id, f, x, y);
+            return d.similarity(id, f.frame, x, y);
           },
           py::arg("template_id"), py::arg("color"), py::arg("depth") = py::none(), py::arg("K") = py::none(),
           py::kw_only(), py::arg("x"), py::arg("y"))
@@ -223,11 +248,11 @@ void bind_linemod(py::module_& m) {
           "learn",
           [](Detector& d, const std::string& cls, const py::object& color, const py::object& mask,
              const py::object& depth, const py::object& K, float t_low, float t_high, const py::object& T_cam_obj) {
-            const Frame f = frame_of(color, depth, K);
-            const cv::Mat mk = mask_mat(mask);
+            const FrameView f = frame_of(color, depth, K);
+            const ImageView mk = mask_view(mask);
             const auto pose = matrix<4>(T_cam_obj, "T_cam_obj");
             py::gil_scoped_release release;
-            return d.learn(cls, f, mk, t_low, t_high, pose);
+            return d.learn(cls, f.frame, mk.mat, t_low, t_high, pose);
           },
           py::arg("class_id"), py::arg("color"), py::arg("mask"), py::arg("depth") = py::none(),
           py::arg("K") = py::none(), py::arg("t_low") = 70.0f, py::arg("t_high") = 90.0f,
@@ -235,8 +260,8 @@ void bind_linemod(py::module_& m) {
       .def(
           "quantize",
           [](const Detector& d, const py::object& color, const py::object& depth, const py::object& K) {
-            const Frame f = frame_of(color, depth, K);
-            const std::vector<cv::Mat> q = d.quantize(f);
+            const FrameView f = frame_of(color, depth, K);
+            const std::vector<cv::Mat> q = d.quantize(f.frame);
             py::dict out;
             for (size_t i = 0; i < q.size(); ++i) out[modality_name(d.settings().modalities[i])] = to_numpy(q[i]);
             return out;

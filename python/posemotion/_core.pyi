@@ -165,6 +165,7 @@ class LinemodLearnResult:
     reason: str
 
 def linemod_color_name(label: int) -> str: ...
+def _linemod_image_address(image: np.ndarray, kind: str) -> int: ...
 
 class LinemodDetector:
     def __init__(
