@@ -79,6 +79,8 @@ def fit_plane(
     P = np.asarray(P, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != 3 or len(P) < 3:
         return None
+    if not np.all(np.isfinite(P)):
+        raise ValueError("P: points contain NaN or infinity")
     rng = np.random.default_rng(seed)
     best, best_count = None, 0
     for _ in range(iterations):

@@ -131,3 +131,9 @@ def test_nearest_distances_match_brute_force():
     for threads in (0, 1, 2):
         np.testing.assert_allclose(_core.nearest_distances(Q, P, num_threads=threads), brute, atol=1e-14)
     assert np.isinf(_core.nearest_distances(Q[:3], np.zeros((0, 3)))).all()
+
+
+def test_a_huge_thread_count_is_capped_not_a_crash():
+    P = np.random.default_rng(9).normal(size=(300, 3))
+    np.testing.assert_array_equal(_core.nearest_distances(P, P, num_threads=100000), np.zeros(300))
+    assert _core.icp(P, P, np.eye(4), num_threads=100000).converged

@@ -120,3 +120,8 @@ def test_support_plane_leaves_the_pose_alone_without_a_plane_or_beyond_the_tilt_
     no_board = np.zeros_like(depth)  # no depth at all: no plane
     h = est.refine_support(PoseHypothesis("bearing", T.copy(), 1.0, 0, similarity=100.0), color, no_board, K)
     assert math.isnan(h.support_tilt_deg) and np.array_equal(h.T_cam_obj, T)
+
+
+def test_fit_plane_rejects_non_finite_points():
+    with pytest.raises(ValueError, match="NaN"):
+        support_plane.fit_plane(np.full((10, 3), np.nan))
