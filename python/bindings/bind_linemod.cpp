@@ -161,6 +161,8 @@ void bind_linemod(py::module_& m) {
   m.def(
       "_linemod_image_address",
       [](const py::object& image, const std::string& kind) {
+        if (kind != "color" && kind != "depth" && kind != "mask")
+          throw std::invalid_argument("kind: expected 'color', 'depth' or 'mask', got '" + kind + "'");
         const ImageView v = kind == "color"   ? color_view(image)
                             : kind == "depth" ? depth_view(image)
                                               : mask_view(image);

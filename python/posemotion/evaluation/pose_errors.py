@@ -24,6 +24,7 @@ import numpy as np
 from ..geometry import project, rotation_angle_deg, se3_exp, validate_intrinsics, validate_pose
 from ..io.mesh import Mesh
 from ..render import render
+from .metrics import translation_error
 
 __all__ = [
     "MAX_DEPTH_RESIDUAL_MM",
@@ -140,7 +141,7 @@ def pose_errors(T_est, T_gt, mesh: Mesh, K, depth_mm: np.ndarray, axis=DEFAULT_A
     return PoseErrors(
         rotation_deg=rotation_angle_deg(T_est, T_gt),
         axis_rotation_deg=axis_angle,
-        translation_mm=1000.0 * float(np.linalg.norm(T_est[:3, 3] - T_gt[:3, 3])),
+        translation_mm=1000.0 * translation_error(T_est, T_gt),
         reprojection_px=reproj,
         reprojection_plain_px=reproj_plain,
         depth_residual_mm=res,

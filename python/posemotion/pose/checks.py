@@ -109,16 +109,18 @@ class HypothesisChecks:
         x0, y0 = r.offset
         return color_agreement(scene.color[ys + y0, xs + x0], r.color[ys, xs])
 
-    def depth_agreement(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> Tuple[float, float]:
-        """(fraction of visible model pixels whose scene depth agrees within half the
+    def depth_agreement(
+        self, class_id: str, T_cam_obj: np.ndarray, depth: np.ndarray, K: np.ndarray
+    ) -> Tuple[float, float]:
+        """(fraction of visible model pixels whose depth (HxW uint16 mm) agrees within half the
         tolerance, median |residual| in metres over the agreeing ones) at ``T_cam_obj``."""
-        r = render_crop(self.meshes[class_id], T_cam_obj, scene.K, scene.size)
+        r = render_crop(self.meshes[class_id], T_cam_obj, K, (depth.shape[1], depth.shape[0]))
         ys, xs = np.nonzero(r.mask)
         if len(xs) == 0:
             return 0.0, float("nan")
         x0, y0 = r.offset
         zm = r.depth[ys, xs].astype(np.float64)
-        zs = scene.depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
+        zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
         res = np.abs(zs - zm)
         ok = (zs > 0) & (res <= 0.5 * self.tolerance(class_id))
         return float(ok.mean()), (float(np.median(res[ok])) if ok.any() else float("nan"))

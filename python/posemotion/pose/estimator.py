@@ -26,6 +26,7 @@ from typing import Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .. import _core
+from ..geometry import validate_intrinsics
 from ..io.mesh import Mesh
 from .checks import HypothesisChecks
 from .edges import EdgeSearch
@@ -216,8 +217,7 @@ class PoseEstimator:
 
     def depth_agreement(self, class_id: str, T_cam_obj: np.ndarray, depth: np.ndarray, K) -> tuple:
         """(fraction, median |residual| metres) of the dense depth check at ``T_cam_obj``."""
-        colorless = np.zeros(depth.shape + (3,), np.uint8)
-        return self.checks.depth_agreement(class_id, T_cam_obj, Scene(colorless, depth, K))
+        return self.checks.depth_agreement(class_id, T_cam_obj, depth, validate_intrinsics(K))
 
     def refine_support(self, h: PoseHypothesis, color: np.ndarray, depth: np.ndarray, K) -> PoseHypothesis:
         """The support-plane step on ``h`` (in place)."""

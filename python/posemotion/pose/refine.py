@@ -75,7 +75,7 @@ class DepthRefinement:
     def refine(self, h: PoseHypothesis, scene: Scene) -> PoseHypothesis:
         """Refine ``h`` in place against ``scene.depth`` (module doc) and re-score it."""
         T1 = self.ray_shift(h.class_id, h.T_cam_obj, scene)
-        frac1, _ = self.checks.depth_agreement(h.class_id, T1, scene)
+        frac1, _ = self.checks.depth_agreement(h.class_id, T1, scene.depth, scene.K)
         h.T_cam_obj, h.refined = T1, True
         src = self.visible_model_points(h.class_id, T1, scene.K, scene.size)
         if len(src) >= 10:
@@ -92,7 +92,7 @@ class DepthRefinement:
                 T = res.T_target_source
             if res is not None:
                 h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
-                frac2, _ = self.checks.depth_agreement(h.class_id, T, scene)
+                frac2, _ = self.checks.depth_agreement(h.class_id, T, scene.depth, scene.K)
                 turn = math.degrees(rotation_angle(T, T1))
                 if frac2 >= frac1 and turn <= self.settings.max_icp_rotation_deg:
                     h.T_cam_obj, frac1 = T, frac2

@@ -54,12 +54,8 @@ class Scene:
 
     def angles_at(self, px: np.ndarray) -> np.ndarray:
         """Scene gradient orientations at (N, 2) integer pixels (x, y); NaN where weak or outside."""
-        A = self.angles
-        x, y = px[:, 0], px[:, 1]
-        H, W = A.shape
-        inside = (x >= 0) & (x < W) & (y >= 0) & (y < H)
-        out = np.full(len(px), np.nan)
-        out[inside] = A[y[inside], x[inside]]
+        out, inside = sample_image(self.angles, px)
+        out[~inside] = np.nan
         return out
 
 

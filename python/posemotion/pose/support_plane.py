@@ -180,7 +180,7 @@ class SupportPlaneRefinement:
         es = self.edges.refine(h, scene, steps_deg=(2.0, 1.0, 0.5), steps_px=(2.0, 1.0, 0.5), axes=[n])
         if not math.isnan(h.edge_score):
             h.edge_score = es
-        frac, _ = self.checks.depth_agreement(h.class_id, h.T_cam_obj, scene)
+        frac, _ = self.checks.depth_agreement(h.class_id, h.T_cam_obj, scene.depth, scene.K)
         if not math.isnan(h.depth_fraction):
             h.depth_fraction = frac
         h.score = self.checks.score(h)
