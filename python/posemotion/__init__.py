@@ -14,6 +14,7 @@ is the pose of the object in the camera frame.
 
 from __future__ import annotations
 
+import logging as _logging
 import sys as _sys
 
 import numpy as _np
@@ -69,6 +70,9 @@ from .pose import EstimatorSettings, PoseEstimator, PoseHypothesis, support_plan
 from .render import RenderResult, render, render_many, sample_views, views, views_for_accuracy
 from .render import solid_angle as accuracy
 from .training import TrainResult, train_object
+
+# Library code logs and never prints; the application (or the CLI) decides what is shown.
+_logging.getLogger(__name__).addHandler(_logging.NullHandler())
 
 __version__: str = _core.__version__
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 from pathlib import Path
 from typing import Callable, Optional, Sequence
@@ -31,6 +32,9 @@ from ..training import train_object
 from . import demo
 from .cli_parser import build_parser as _build_parser
 from .dataset_estimator import dataset_estimator
+from .logs import cli_logging, verbosity_level
+
+log = logging.getLogger(__name__)
 
 
 class CliError(Exception):
@@ -69,9 +73,7 @@ def _write_json(path: str, data) -> None:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    demo.run_demo(
-        output_dir=args.output, cache_dir=args.cache_dir, rate=args.rate, figures=not args.no_figures, quiet=args.quiet
-    )
+    demo.run_demo(output_dir=args.output, cache_dir=args.cache_dir, rate=args.rate, figures=not args.no_figures)
     return 0
 
 
@@ -88,7 +90,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     mesh = Mesh.load(args.mesh, scale=args.scale)
     views = sample_views(args.views, radius=args.radius, elevation=tuple(args.elevation))
     det = Detector(modalities=tuple(args.modalities))
-    print(f"training {args.class_id!r}: {len(views)} views of {args.mesh} at {args.radius:g} m", flush=True)
+    log.info("training %r: %d views of %s at %g m", args.class_id, len(views), args.mesh, args.radius)
     train_object(det, mesh, args.class_id, K, size, views)
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
     det.save(args.output)
@@ -221,11 +223,12 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             radius=args.radius,
             objects=args.objects,
             cache_dir=args.cache,
-            progress=False if args.quiet else None,
+            progress=False if args.quiet or args.quiet_command else None,
         )
     else:
         raise CliError(f"--estimator: expected 'linemod' or 'oracle', got {args.estimator!r}")
-    result = evaluate(dataset, estimator, objects=args.objects, progress=False if args.quiet else None)
+    progress = False if args.quiet or args.quiet_command else None
+    result = evaluate(dataset, estimator, objects=args.objects, progress=progress)
     print(result.table())
     if args.csv:
         result.to_csv(args.csv)
@@ -253,12 +256,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     if func is None:
         parser.print_help()
         return 0
-    try:
-        return func(args)
-    except (CliError, ValueError, OSError, ImportError) as exc:  # ImportError: an optional part (matplotlib) is missing
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"posemotion {args.command}: error: {msg}", file=sys.stderr)
-        return 2
+    level = verbosity_level(args.verbose, args.quiet or getattr(args, "quiet_command", False))
+    with cli_logging(level):
+        try:
+            return func(args)
+        except (CliError, ValueError, OSError, ImportError) as exc:  # ImportError: an optional part is missing
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            print(f"posemotion {args.command}: error: {msg}", file=sys.stderr)
+            return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -39,6 +39,10 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
         description="Pose estimation (LINEMOD + ICP) and jerk-limited motion set-points for robot arms.",
     )
     parser.add_argument("--version", action="version", version=f"posemotion {_core.__version__}")
+    parser.add_argument(
+        "-v", "--verbose", action="count", default=0, help="also show debug records (stage timings, cache decisions)"
+    )
+    parser.add_argument("-q", "--quiet", action="store_true", help="show only warnings and errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     tr = sub.add_parser(
@@ -138,7 +142,7 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     ev.add_argument("--objects", type=int, nargs="+", metavar="ID", help="object ids to evaluate (default: all)")
     ev.add_argument("--scene", type=int, default=None, help="scene id inside a BOP split folder")
     ev.add_argument("--csv", default=None, metavar="PATH", help="write the per-object table as CSV")
-    ev.add_argument("--quiet", action="store_true", help="no progress bar")
+    ev.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress bar")
     ev.add_argument(
         "--templates",
         type=int,
@@ -177,6 +181,6 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
         "--rate", type=_positive(float), default=1000.0, help="set-points per second (default: %(default)s)"
     )
     demo.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    demo.add_argument("--quiet", action="store_true", help="no progress output")
+    demo.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress output")
     demo.set_defaults(func=commands["demo"])
     return parser

@@ -26,6 +26,7 @@ point-to-same-point reprojection distance are printed too.
 from __future__ import annotations
 
 import json
+import logging
 import time
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
@@ -177,23 +178,26 @@ class DemoResult:
     duration_s: float
 
 
+log = logging.getLogger(__name__)
+
+
 class _Progress:
+    """The demo's numbered steps and findings as log records (INFO, or DEBUG when quiet)."""
+
     def __init__(self, quiet: bool, total: int):
-        self.quiet, self.total, self.k = quiet, total, 0
+        self.level = logging.DEBUG if quiet else logging.INFO
+        self.total, self.k = total, 0
 
     @contextmanager
     def step(self, what: str) -> Iterator[None]:
         self.k += 1
         t0 = time.perf_counter()
-        if not self.quiet:
-            print(f"[{self.k}/{self.total}] {what} ...", flush=True)
+        log.log(self.level, "[%d/%d] %s ...", self.k, self.total, what)
         yield
-        if not self.quiet:
-            print(f"      done in {time.perf_counter() - t0:.2f} s", flush=True)
+        log.log(self.level, "      done in %.2f s", time.perf_counter() - t0)
 
     def say(self, text: str) -> None:
-        if not self.quiet:
-            print(text, flush=True)
+        log.log(self.level, "%s", text)
 
 
 def _json_value(v):
@@ -225,6 +229,8 @@ def run_demo(
 
     ``T_cam_obj``: skip perception and use this pose (tests, or a pose from elsewhere);
     ``cache_dir``: where the trained templates are kept (default: the pipeline's).
+    The steps and findings are logged to ``posemotion.app.demo`` at INFO (DEBUG with
+    ``quiet``); ``posemotion demo`` shows them on stderr.
     """
     t_start = time.perf_counter()
     out = Path(output_dir)

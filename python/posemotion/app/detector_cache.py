@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 from pathlib import Path
 from typing import Callable, Optional, Sequence
@@ -19,6 +20,8 @@ import numpy as np
 from ..linemod import Detector
 
 __all__ = ["cache_key", "cached_detector", "default_cache_dir"]
+
+log = logging.getLogger(__name__)
 
 
 def default_cache_dir() -> Path:
@@ -49,9 +52,13 @@ def cached_detector(
     path = cache / f"{name}-{cache_key(settings, K, mesh_paths)}.pmlm"
     if path.is_file():
         try:
-            return Detector.load(str(path))
-        except ValueError:
-            pass  # corrupt or from an older format: train again below
+            det = Detector.load(str(path))
+            log.debug("templates read from the cache: %s", path)
+            return det
+        except ValueError as exc:  # corrupt or from an older format: train again below
+            log.warning("cached templates unreadable, training again: %s", str(exc).splitlines()[0])
+    else:
+        log.info("no cached templates for %s; training (saved to %s)", name, path)
     det = train()
     cache.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")

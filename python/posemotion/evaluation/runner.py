@@ -16,6 +16,7 @@ The data set is anything iterable over :class:`posemotion.datasets.Frame` with
 from __future__ import annotations
 
 import hashlib
+import logging
 import math
 import time
 from dataclasses import dataclass
@@ -38,6 +39,8 @@ __all__ = [
     "evaluate",
     "OracleEstimator",
 ]
+
+log = logging.getLogger(__name__)
 
 
 @runtime_checkable
@@ -170,6 +173,7 @@ def evaluate(
             raw = estimate(frame.color, frame.depth, frame.K)
             elapsed = time.perf_counter() - start
             frame_times[frame.image_id] = elapsed
+            log.debug("image %d: estimated in %.1f ms", frame.image_id, 1e3 * elapsed)
             if raw is None:
                 raw = []
             try:

@@ -21,6 +21,8 @@ is its own object:
 from __future__ import annotations
 
 import dataclasses
+import logging
+import time
 from typing import Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
@@ -38,6 +40,8 @@ from .support_plane import SupportPlaneRefinement
 from .templates import TemplateGeometry, TemplateLibrary
 
 __all__ = ["PoseEstimator"]
+
+log = logging.getLogger(__name__)
 
 #: Fixed-point iterations of the roll estimate and the corner search radius (pixels).
 ROLL_ITERATIONS = 6
@@ -93,15 +97,24 @@ class PoseEstimator:
     ) -> List[PoseHypothesis]:
         """Pose hypotheses in one frame, best first (module doc). ``refine`` runs the depth
         refinement on the best ``max_refine`` hypotheses when ``depth`` is given."""
+        t0 = time.perf_counter()
         scene = Scene(color, depth, K)
         k = self.settings.edge_refine
         hyps = self._stages(scene, (k,), class_ids, threshold)[k]
+        t1 = time.perf_counter()
         if refine and scene.depth is not None:
             for h in hyps[: self.settings.max_refine]:
                 self.depth_refinement.refine(h, scene)
                 if self.settings.support_plane:
                     self.support.refine(h, scene)
             hyps = self.suppress(hyps)
+        if log.isEnabledFor(logging.DEBUG):
+            log.debug(
+                "estimate: %d hypotheses; matching + alignment %.1f ms, refinement %.1f ms",
+                len(hyps),
+                1e3 * (t1 - t0),
+                1e3 * (time.perf_counter() - t1),
+            )
         return hyps
 
     def estimate_stages(

@@ -18,6 +18,7 @@ Python only hands over batches of ``batch`` views (for the progress bar).
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 from typing import List, Optional, Sequence, TextIO, Tuple
 
@@ -28,6 +29,8 @@ from .._util import progress_bar
 from ..io.mesh import Mesh
 
 __all__ = ["TrainResult", "train_object", "PAD_PX"]
+
+log = logging.getLogger(__name__)
 
 # Rendered crops are padded with this many background pixels so that the silhouette's
 # gradients (the strongest features of a texture-less object) see the background: Sobel on
@@ -149,4 +152,12 @@ def train_object(
         bar.update(len(ids))
     bar.close()
     result.seconds = time.perf_counter() - start
+    log.debug(
+        "%s: %d templates from %d views in %.2f s (%d skipped)",
+        class_id,
+        len(result.template_ids),
+        len(V),
+        result.seconds,
+        len(result.skipped),
+    )
     return result

@@ -1,6 +1,5 @@
 """The `posemotion` command line: train, detect, plan, demo (evaluate: test_evaluation_cli.py)."""
 
-import importlib.util
 import json
 
 import numpy as np
@@ -227,7 +226,6 @@ def test_train_bad_input_is_one_line_exit_2(tmp_path, capsys):
     _one_line_error(capsys, "train", "--class-id")
 
 
-@pytest.mark.skipif(not hasattr(pm, "train_object"), reason="posemotion.train_object is not on this branch")
 def test_train_writes_a_detector_that_detect_reads(tmp_path, capsys):
     f = pm.datasets.BearingFrame()
     cam = tmp_path / "camera.json"
@@ -272,17 +270,12 @@ def test_demo_bad_input_is_one_line_exit_2(tmp_path, capsys):
     _one_line_error(capsys, "demo")
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("posemotion.pipelines") is None,
-    reason="perception (posemotion.pipelines) is not on this branch",
-)
 def test_demo_command_writes_its_files(tmp_path, capsys):
     assert main(["demo", "--output", str(tmp_path), "--quiet"]) == 0
     for name in ("setpoints.csv", "pose.json", "detection.png", "setpoint_profiles.png"):
         assert (tmp_path / name).is_file(), name
 
 
-@pytest.mark.skipif(not hasattr(pm, "PoseEstimator"), reason="posemotion.PoseEstimator is not on this branch")
 def test_detect_with_a_model_estimates_poses(tmp_path, bearing_detector, capsys):
     det, cam, _, f = bearing_detector
     out = tmp_path / "poses.json"

@@ -1,7 +1,7 @@
 """`posemotion demo`: pose errors, the robot cell, the output files; the real run when perception exists."""
 
-import importlib.util
 import json
+import logging
 import struct
 
 import numpy as np
@@ -11,8 +11,6 @@ import posemotion as pm
 from posemotion.app import demo
 from posemotion.motion import setpoints
 from posemotion.motion.tasks import WorkspaceError
-
-HAS_PIPELINES = importlib.util.find_spec("posemotion.pipelines") is not None
 
 
 @pytest.fixture(scope="module")
@@ -111,12 +109,14 @@ def _png_size(path):
     return struct.unpack(">II", head[16:24])
 
 
-def test_demo_with_a_given_pose_writes_setpoints_pose_and_figures(tmp_path, bearing, capsys):
+def test_demo_with_a_given_pose_writes_setpoints_pose_and_figures(tmp_path, bearing, capsys, caplog):
     f, _ = bearing
     T = _along_ray(f.T_cam_obj @ _spin(0.3), 0.037)  # a pose on the measured surface
-    r = demo.run_demo(tmp_path, T_cam_obj=T)
-    out = capsys.readouterr().out
-    assert "symmetry-aware" in out and "median depth residual" in out and "wrote" in out
+    with caplog.at_level(logging.INFO, logger="posemotion"):
+        r = demo.run_demo(tmp_path, T_cam_obj=T)
+    assert capsys.readouterr().out == ""  # the library logs, it does not print
+    logged = "\n".join(rec.getMessage() for rec in caplog.records if rec.name == "posemotion.app.demo")
+    assert "symmetry-aware" in logged and "median depth residual" in logged and "wrote" in logged
     assert set(p.name for p in tmp_path.iterdir()) == {
         "setpoints.csv",
         "pose.json",
@@ -156,7 +156,6 @@ def test_demo_with_a_given_pose_writes_setpoints_pose_and_figures(tmp_path, bear
     )
 
 
-@pytest.mark.skipif(not HAS_PIPELINES, reason="perception (posemotion.pipelines) is not on this branch")
 def test_demo_on_the_bearing_frame_meets_the_acceptance_figures(tmp_path, capsys):
     r = demo.run_demo(tmp_path / "out", figures=False)
     e = r.errors

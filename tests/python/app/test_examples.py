@@ -1,6 +1,5 @@
 """Each script in examples/ runs (fast options) and does what it says."""
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -48,19 +47,12 @@ def test_detect_and_grasp_from_a_pose_file(tmp_path):
     np.testing.assert_allclose(np.diff(t)[:-1], 0.01, atol=1e-9)
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("posemotion.pipelines") is None,
-    reason="perception (posemotion.pipelines) is not on this branch",
-)
 def test_detect_and_grasp_with_perception(tmp_path):
     r = _run("detect_and_grasp.py", "--output", tmp_path, "--rate", "100")
     assert r.returncode == 0, r.stderr
     assert "detected" in r.stdout and (tmp_path / "setpoints.csv").is_file()
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("posemotion.experiments") is None, reason="posemotion.experiments is not on this branch"
-)
 def test_similarity_curve_runs(tmp_path):
     r = _run("similarity_curve.py", "--step", "10", "--observations", "2", "--output", tmp_path)
     assert r.returncode == 0, r.stderr
