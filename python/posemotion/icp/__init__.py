@@ -10,6 +10,10 @@ given as ``source_covariances`` / ``target_covariances``, see ``estimate_covaria
 (``rotation_tolerance`` rad, ``translation_tolerance`` m); otherwise ``reason`` says
 why the iteration stopped.
 
+Point sets are ``(N, 3)`` arrays in metres, or Open3D / trimesh point clouds
+(``posemotion.io.interop``): an Open3D cloud's normals are used wherever the matching
+``*_normals`` argument is not given.
+
 >>> res = icp(source, target, T_init=np.eye(4), method="point_to_plane", max_distance=0.02)
 >>> res.T_target_source, res.converged, res.iterations, res.rmse, res.fitness
 """
@@ -21,7 +25,8 @@ from typing import Optional, Sequence
 import numpy as np
 
 from .. import _core
-from .._core import IcpResult, depth_to_points, estimate_covariances, icp, icp_projective, voxel_downsample
+from .._core import IcpResult, depth_to_points
+from ..io.interop import cloud_points_and_normals, points_of
 
 __all__ = [
     "IcpResult",
@@ -33,6 +38,58 @@ __all__ = [
     "icp_projective",
     "voxel_downsample",
 ]
+
+
+def icp(
+    source,
+    target,
+    T_init=None,
+    method: str = "point_to_plane",
+    target_normals=None,
+    max_iterations: int = 50,
+    max_distance: float = 0.02,
+    *,
+    source_normals=None,
+    **options,
+) -> IcpResult:
+    """Register ``source`` to ``target`` (``_core.icp``: methods, robust kernels and
+    tolerances are listed there); returns ``T_target_source``. Either cloud may be an
+    Open3D or trimesh point cloud; Open3D normals fill ``source_normals`` and
+    ``target_normals`` when they are not given."""
+    src, src_normals = cloud_points_and_normals(source, "source")
+    tgt, tgt_normals = cloud_points_and_normals(target, "target")
+    return _core.icp(
+        src,
+        tgt,
+        T_init,
+        method,
+        tgt_normals if target_normals is None else target_normals,
+        max_iterations,
+        max_distance,
+        source_normals=src_normals if source_normals is None else source_normals,
+        **options,
+    )
+
+
+def icp_projective(source, depth, K, T_init, *args, source_normals=None, **options) -> IcpResult:
+    """Register model points to a depth image by projective association
+    (``_core.icp_projective``); ``source`` may be an Open3D or trimesh cloud."""
+    src, src_normals = cloud_points_and_normals(source, "source")
+    normals = src_normals if source_normals is None else source_normals
+    return _core.icp_projective(src, depth, K, T_init, *args, source_normals=normals, **options)
+
+
+def voxel_downsample(points, voxel_size: float, normals=None):
+    """One point per occupied voxel of edge ``voxel_size`` metres (the centroid; with
+    ``normals``, also their normalised mean: returns ``(points, normals)``). ``points`` may
+    be an Open3D or trimesh cloud."""
+    return _core.voxel_downsample(points_of(points, "points"), voxel_size, normals)
+
+
+def estimate_covariances(points, k: int = 20, epsilon: float = 1e-3, num_threads: int = 0) -> np.ndarray:
+    """Per-point 3x3 covariances for GICP from ``k`` neighbours, regularised to eigenvalues
+    (``epsilon``, 1, 1) (``_core.estimate_covariances``); accepts Open3D or trimesh clouds."""
+    return _core.estimate_covariances(points_of(points, "points"), k, epsilon, num_threads)
 
 
 def estimate_normals(
@@ -53,7 +110,7 @@ def estimate_normals(
     - ``(H, W)`` depth image with ``K`` given: back-projected (see ``depth_to_points``),
       then as organized points.
     """
-    arr = np.asarray(points_or_depth)
+    arr = np.asarray(points_of(points_or_depth, "points_or_depth"))
     if K is not None:
         if arr.ndim != 2:
             raise ValueError(f"points_or_depth: with K given, expected an HxW depth image, got shape {arr.shape}")
@@ -91,8 +148,11 @@ def icp_multiscale(
     levels = len(voxel_sizes)
     if levels == 0 or len(max_distances) != levels or len(max_iterations) != levels:
         raise ValueError("voxel_sizes, max_distances, max_iterations: need the same non-zero length")
-    source = np.asarray(source, dtype=float)
+    source = np.asarray(points_of(source, "source"), dtype=float)
+    target, cloud_normals = cloud_points_and_normals(target, "target")
     target = np.asarray(target, dtype=float)
+    if target_normals is None:
+        target_normals = cloud_normals
     T = np.eye(4) if T_init is None else np.asarray(T_init, dtype=float)
     res = None
     for voxel, dist, iters in zip(voxel_sizes, max_distances, max_iterations):

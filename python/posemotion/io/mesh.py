@@ -71,6 +71,45 @@ class Mesh:
         mesh._init_core(_core.Mesh.load(os.fspath(path), float(scale)))
         return mesh
 
+    @classmethod
+    def from_trimesh(cls, mesh, scale: float = 1.0) -> "Mesh":
+        """A Mesh from a ``trimesh.Trimesh``: vertices times ``scale`` (``0.001`` for a model
+        in millimetres), faces, the vertex normals trimesh holds and the vertex colours (RGB;
+        alpha is dropped) when its visual is per vertex. A ``trimesh.Scene`` is refused: pick
+        one geometry or ``scene.to_mesh()`` first."""
+        kind = f"{type(mesh).__module__}.{type(mesh).__name__}"
+        if not kind.startswith("trimesh.") or not hasattr(mesh, "faces"):
+            raise ValueError(f"mesh: expected a trimesh.Trimesh, got {kind}")
+        s = float(scale)
+        if not (np.isfinite(s) and s > 0):
+            raise ValueError(f"scale: expected a positive number, got {scale!r}")
+        vertices = np.asarray(mesh.vertices, dtype=np.float64) * s
+        normals = colors = None
+        if len(mesh.faces):
+            normals = np.asarray(mesh.vertex_normals, dtype=np.float64)
+        visual = getattr(mesh, "visual", None)
+        if visual is not None and getattr(visual, "kind", None) == "vertex":
+            colors = np.asarray(visual.vertex_colors)[:, :3]
+        return cls(vertices, np.asarray(mesh.faces), normals=normals, colors=colors)
+
+    def to_trimesh(self, scale: float = 1.0):
+        """This mesh as a ``trimesh.Trimesh`` (vertices times ``scale``; ``1000`` gives
+        millimetres) with its normals and colours; trimesh's processing (merging, reordering)
+        is off, so vertex ``i`` stays vertex ``i``."""
+        from .interop import require
+
+        trimesh = require("trimesh", "Mesh.to_trimesh")
+        s = float(scale)
+        if not (np.isfinite(s) and s > 0):
+            raise ValueError(f"scale: expected a positive number, got {scale!r}")
+        return trimesh.Trimesh(
+            vertices=self._vertices * s,
+            faces=self._faces,
+            vertex_normals=self._normals,
+            vertex_colors=self._colors,
+            process=False,
+        )
+
     def save_ply(self, path: "str | os.PathLike[str]", binary: bool = True, scale: float = 1.0) -> None:
         """Write a PLY file; coordinates are divided by ``scale`` (0.001 writes millimetres)."""
         self._core.save_ply(os.fspath(path), bool(binary), float(scale))
