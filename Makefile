@@ -1,7 +1,8 @@
 # The two commands of the README:
 #   make demo   set up (system packages, .venv, posemotion) and run the main job
 #   make test   set up and run every test: C++ (ctest), Python (pytest), notebooks
-# `make lint` checks the style (ruff, clang-format); `make format` applies it.
+# `make lint` checks the style (ruff, clang-format) and the types (mypy on the package, its
+# stub and the examples); `make format` applies the style.
 # Both are idempotent. `make sanitize` runs the C++ tests under ASan + UBSan.
 SHELL := /bin/bash
 JOBS ?= 2
@@ -11,7 +12,7 @@ CMAKE_TEST_FLAGS := -DPOSEMOTION_BUILD_TESTS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
 
 .PHONY: setup demo test test-cpp test-python check-install lint format sanitize wheel clean
 
-PY_SOURCES := python tests examples notebooks
+PY_SOURCES := python tests examples notebooks scripts
 # The C++ sources under clang-format (.clang-format at the root; Debian's clang-format 14).
 CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'python/bindings/*.cpp' 'python/bindings/*.hpp' \
   'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'tests/benchmarks/*.cpp')
@@ -41,6 +42,7 @@ lint: setup
 	.venv/bin/ruff check $(PY_SOURCES)
 	.venv/bin/ruff format --check $(PY_SOURCES)
 	clang-format --dry-run --Werror $(CXX_SOURCES)
+	.venv/bin/mypy
 
 format: setup
 	.venv/bin/ruff check --fix $(PY_SOURCES)

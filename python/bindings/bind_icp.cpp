@@ -236,7 +236,8 @@ void bind_icp(py::module_& m) {
         py::gil_scoped_release release;
         return icp::estimate_normals_knn(P, k, vp, num_threads);
       },
-      py::arg("points"), py::arg("k") = 20, py::arg("viewpoint"), py::arg("num_threads") = 0);
+      py::arg("points"), py::arg("k") = 20, py::arg("viewpoint") = py::make_tuple(0.0, 0.0, 0.0),
+      py::arg("num_threads") = 0);
 
   m.def(
       "estimate_normals_organized",

@@ -9,11 +9,12 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = POSEMOTION_VERSION_STRING;
   m.attr("PYBIND11_VERSION") = PYBIND11_VERSION_MAJOR * 100 + PYBIND11_VERSION_MINOR;
   posemotion::bindings::bind_geometry(m);
+  // io before render and training: their signatures name the Mesh class bound there
+  posemotion::bindings::bind_io(m);
   posemotion::bindings::bind_motion(m);
   posemotion::bindings::bind_linemod(m);
   posemotion::bindings::bind_render(m);
   posemotion::bindings::bind_icp(m);
   posemotion::bindings::bind_pose(m);
-  posemotion::bindings::bind_io(m);
   posemotion::bindings::bind_training(m);
 }

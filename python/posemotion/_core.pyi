@@ -353,7 +353,7 @@ def depth_to_points(
     depth: np.ndarray, K: npt.ArrayLike, depth_scale: float = 0.001, organized: bool = False
 ) -> np.ndarray: ...
 def estimate_normals_knn(
-    points: npt.ArrayLike, k: int = 20, viewpoint: npt.ArrayLike = ..., num_threads: int = 0
+    points: npt.ArrayLike, k: int = 20, viewpoint: npt.ArrayLike = (0.0, 0.0, 0.0), num_threads: int = 0
 ) -> np.ndarray: ...
 def estimate_normals_organized(
     points: np.ndarray, viewpoint: npt.ArrayLike, max_depth_jump: float = 0.05
@@ -377,7 +377,7 @@ def gradient_angle_image(color: np.ndarray, min_magnitude: float = 10.0) -> np.n
 def align_corner_and_roll(
     scene_angles: np.ndarray,
     feature_xy: npt.ArrayLike,
-    feature_angles: Sequence[float],
+    feature_angles: npt.ArrayLike,
     pivot: npt.ArrayLike,
     corner: npt.ArrayLike,
     radius: int = 3,

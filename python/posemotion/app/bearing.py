@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import os
-from typing import Optional
+from typing import Optional, Union
 
 import numpy as np
 
@@ -86,7 +86,7 @@ def bearing_views(settings: dict = BEARING_SETTINGS) -> np.ndarray:
 
 
 def train_bearing_detector(
-    cache_dir: Optional[os.PathLike] = None,
+    cache_dir: Optional[Union[str, os.PathLike]] = None,
     *,
     frame: Optional[BearingFrame] = None,
     progress: Optional[bool] = None,

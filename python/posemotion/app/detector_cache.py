@@ -13,7 +13,7 @@ import json
 import logging
 import os
 from pathlib import Path
-from typing import Callable, Optional, Sequence
+from typing import Callable, Optional, Sequence, Union
 
 import numpy as np
 
@@ -45,7 +45,7 @@ def cached_detector(
     K: np.ndarray,
     mesh_paths: Sequence[os.PathLike],
     train: Callable[[], Detector],
-    cache_dir: Optional[os.PathLike] = None,
+    cache_dir: Optional[Union[str, os.PathLike]] = None,
 ) -> Detector:
     """The detector cached as ``{name}-{key}.pmlm`` in ``cache_dir``, or ``train()``'s, saved there."""
     cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()

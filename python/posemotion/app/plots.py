@@ -87,7 +87,7 @@ def plot_detection(
 
 def _limit_lines(ax, steps, attr: str, linear: bool) -> None:
     """A step-wise limit over each motion's time span: a float bounds the norm, 3 values each axis."""
-    label_done = set()
+    label_done: set[object] = set()
     for _name, t0, t1, lim in steps:
         v = np.asarray(getattr(lim, attr), float)
         if v.ndim == 0:

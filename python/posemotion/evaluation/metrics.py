@@ -227,7 +227,10 @@ class RecallTable:
         n = sum(self.counts.values())
         if n == 0:
             return np.zeros(len(self.thresholds))
-        return sum(self.recalls[k] * self.counts[k] for k in self.recalls) / n
+        total = np.zeros(len(self.thresholds))
+        for k in self.recalls:
+            total += self.recalls[k] * self.counts[k]
+        return total / n
 
     def to_text(self) -> str:
         unit = "xd" if self.relative_to_diameter else ""

@@ -74,6 +74,8 @@ def _object_id(value: Any, where: str) -> int:
 
 def as_hypothesis(h: Any, where: str = "hypothesis") -> Hypothesis:
     """Normalise an estimator's output: a Hypothesis-like object, a dict or (obj_id, T, score)."""
+    obj: Any
+    T: Any
     if isinstance(h, Hypothesis):
         obj, T, score = h.obj_id, h.T_cam_obj, h.score
     elif isinstance(h, dict):

@@ -61,7 +61,7 @@ class AccuracyRow:
     translation_mm: np.ndarray = field(repr=False)
     train_seconds: float = 0.0
     estimate_seconds: float = 0.0
-    nearest_deg: np.ndarray = field(default=None, repr=False)  # per pose: nearest_view_deg
+    nearest_deg: Optional[np.ndarray] = field(default=None, repr=False)  # per pose: nearest_view_deg
 
     @property
     def detected(self) -> float:
@@ -153,8 +153,8 @@ def synthetic_accuracy_stages(
         t_train = time.perf_counter() - t0
         est = PoseEstimator(det, {class_id: mesh}, threshold=threshold, max_matches=30, min_color_fraction=0.3)
         nearest = nearest_view_deg(poses, views)
-        rot = {name: [] for name in stages}
-        tra = {name: [] for name in stages}
+        rot: Dict[str, List[float]] = {name: [] for name in stages}
+        tra: Dict[str, List[float]] = {name: [] for name in stages}
         t0 = time.perf_counter()
         for T, img in zip(poses, scenes):
             by_k = est.estimate_stages(img, None, K, edge_refine=tuple(sorted(set(stages.values()))))

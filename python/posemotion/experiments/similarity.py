@@ -156,7 +156,7 @@ def _curve(samples, x, registered_x, x_label, settings, mesh_name) -> Similarity
 
 def similarity_curve(
     det_or_settings=None,
-    mesh: Mesh = None,
+    mesh: Optional[Mesh] = None,
     registered_deg: Sequence[float] = (0.0, -10.0),
     observed_deg: Iterable[float] = range(-20, 21),
     observations: int = 100,
@@ -194,7 +194,7 @@ def similarity_curve(
 
 def similarity_vs_distance(
     det_or_settings=None,
-    mesh: Mesh = None,
+    mesh: Optional[Mesh] = None,
     registered_m: Sequence[float] = (1.0,),
     observed_m: Iterable[float] = np.round(np.arange(0.6, 1.81, 0.1), 3),
     observations: int = 100,
@@ -233,7 +233,7 @@ def similarity_vs_distance(
 
 def similarity_vs_roll(
     det_or_settings=None,
-    mesh: Mesh = None,
+    mesh: Optional[Mesh] = None,
     registered_deg: Sequence[float] = (0.0,),
     observed_deg: Iterable[float] = range(-30, 31, 2),
     observations: int = 100,
@@ -267,7 +267,7 @@ def similarity_vs_roll(
 
 def similarity_vs_illumination(
     det_or_settings=None,
-    mesh: Mesh = None,
+    mesh: Optional[Mesh] = None,
     gains: Iterable[float] = (0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.7, 2.0),
     observations: int = 100,
     angle_deg: float = 0.0,
@@ -319,7 +319,7 @@ def similarity_vs_illumination(
 
 
 def modality_combinations(
-    det_or_settings=None, mesh: Mesh = None, modalities: Sequence[str] = MODALITIES, **kwargs
+    det_or_settings=None, mesh: Optional[Mesh] = None, modalities: Sequence[str] = MODALITIES, **kwargs
 ) -> Dict[Tuple[str, ...], SimilarityCurve]:
     """Section 3.6.2: :func:`similarity_curve` for every non-empty subset of ``modalities``
     (keyword arguments passed on), keyed by the subset."""

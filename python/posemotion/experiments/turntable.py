@@ -125,7 +125,8 @@ def render_frames(mesh: Mesh, poses: List[Tuple[np.ndarray, np.ndarray]], K, siz
         bg = background if background is not None else np.broadcast_to(np.array(TABLE_COLOR, np.uint8), (h, w, 3))
         color = np.where(m[..., None], r.color, bg).astype(np.uint8)
         depth = np.where(m, r.depth, plane).astype(np.float32)
-        out.append(TurntableFrame(color, depth, r.mask, tuple(int(v) for v in r.bbox)))
+        x, y, bw, bh = (int(v) for v in r.bbox)
+        out.append(TurntableFrame(color, depth, r.mask, (x, y, bw, bh)))
     return out
 
 

@@ -181,4 +181,5 @@ def icp_multiscale(
             **options,
         )
         T = res.T_target_source
+    assert res is not None  # levels >= 1
     return res

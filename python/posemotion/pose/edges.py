@@ -139,7 +139,7 @@ class EdgeSearch:
         rot_axes = [np.asarray(a, float) / np.linalg.norm(a) for a in (np.eye(3) if axes is None else axes)]
         for sd, sp in zip(steps_deg, steps_px):
             while model is not None:
-                moves = []
+                moves: list[tuple[float, int, np.ndarray]] = []
                 for k in range(len(rot_axes) + 2):
                     for sign in (1.0, -1.0):
                         C = T.copy()

@@ -54,6 +54,7 @@ class DepthRefinement:
 
     def ray_shift(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> np.ndarray:
         """``T_cam_obj`` moved along its viewing ray onto the measured visible surface (step 1)."""
+        depth = scene.require_depth("depth refinement")
         T = T_cam_obj.copy()
         for _ in range(2):
             r = render_crop(self.meshes[class_id], T, scene.K, scene.size)
@@ -61,7 +62,7 @@ class DepthRefinement:
             if len(xs) == 0:
                 break
             x0, y0 = r.offset
-            zs = scene.depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
+            zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
             zm = r.depth[ys, xs].astype(np.float64)
             ok = zs > 0
             if ok.sum() < 10:
@@ -74,8 +75,9 @@ class DepthRefinement:
 
     def refine(self, h: PoseHypothesis, scene: Scene) -> PoseHypothesis:
         """Refine ``h`` in place against ``scene.depth`` (module doc) and re-score it."""
+        depth = scene.require_depth("depth refinement")
         T1 = self.ray_shift(h.class_id, h.T_cam_obj, scene)
-        frac1, _ = self.checks.depth_agreement(h.class_id, T1, scene.depth, scene.K)
+        frac1, _ = self.checks.depth_agreement(h.class_id, T1, depth, scene.K)
         h.T_cam_obj, h.refined = T1, True
         src = self.visible_model_points(h.class_id, T1, scene.K, scene.size)
         if len(src) >= 10:
@@ -84,7 +86,7 @@ class DepthRefinement:
             for scale in ICP_GATE_SCHEDULE:
                 try:
                     res = _core.icp_projective(
-                        src, scene.depth, scene.K, T, max_distance=gate * scale, window=2, max_iterations=15
+                        src, depth, scene.K, T, max_distance=gate * scale, window=2, max_iterations=15
                     )
                 except ValueError:
                     res = None
@@ -92,7 +94,7 @@ class DepthRefinement:
                 T = res.T_target_source
             if res is not None:
                 h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
-                frac2, _ = self.checks.depth_agreement(h.class_id, T, scene.depth, scene.K)
+                frac2, _ = self.checks.depth_agreement(h.class_id, T, depth, scene.K)
                 turn = math.degrees(rotation_angle(T, T1))
                 if frac2 >= frac1 and turn <= self.settings.max_icp_rotation_deg:
                     h.T_cam_obj, frac1 = T, frac2

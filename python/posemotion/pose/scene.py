@@ -41,6 +41,12 @@ class Scene:
         self.K = validate_intrinsics(K)
         self._angles: Optional[np.ndarray] = None
 
+    def require_depth(self, what: str) -> np.ndarray:
+        """The depth image; ``ValueError`` naming ``what`` when the frame has none."""
+        if self.depth is None:
+            raise ValueError(f"{what}: needs a depth image")
+        return self.depth
+
     @property
     def size(self) -> Tuple[int, int]:
         """(width, height) in pixels."""

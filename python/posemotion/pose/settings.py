@@ -13,17 +13,18 @@ __all__ = ["EstimatorSettings"]
 
 
 def _integer(name: str, value, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or int(value) < minimum:
         raise ValueError(f"{name}: expected an integer >= {minimum}, got {value!r}")
 
 
 def _fraction(name: str, value) -> None:
-    if not (isinstance(value, numbers.Real) and 0 <= value <= 1):
+    if not (isinstance(value, numbers.Real) and 0 <= float(value) <= 1):
         raise ValueError(f"{name}: expected a fraction in [0, 1], got {value!r}")
 
 
 def _positive(name: str, value, what: str) -> None:
-    if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
+    if not (ok and float(value) > 0):
         raise ValueError(f"{name}: expected {what}, got {value!r}")
 
 

@@ -137,6 +137,7 @@ class SupportPlaneRefinement:
         """Normal (camera frame, towards the camera) of the plane fitted to the scene depth in
         a ring around the silhouette at ``T_cam_obj``; None when fewer than 200 ring points,
         or under half of them, lie on one plane."""
+        depth = scene.require_depth("support-plane refinement")
         W, H = scene.size
         r = render_crop(self.meshes[class_id], T_cam_obj, scene.K, scene.size)
         ys, xs = np.nonzero(r.mask)
@@ -147,7 +148,7 @@ class SupportPlaneRefinement:
         mask[ys + y0, xs + x0] = True
         size = max(ys.max() - ys.min(), xs.max() - xs.min()) + 1
         ry, rx = ring_pixels(mask, inner_px=max(4, size // 8), outer_px=max(20, size // 2))
-        P = subsample_evenly(scene_points(scene.depth, scene.K, ry, rx), MAX_RING_POINTS)
+        P = subsample_evenly(scene_points(depth, scene.K, ry, rx), MAX_RING_POINTS)
         fit = fit_plane(P, threshold=max(0.002, 0.25 * self.checks.tolerance(class_id)))
         if fit is None or fit[2].sum() < max(MIN_PLANE_INLIERS, 0.5 * len(P)):
             return None
@@ -164,7 +165,7 @@ class SupportPlaneRefinement:
         n = self.support_normal(h.class_id, h.T_cam_obj, scene)
         if n is None:
             return h
-        R, tilt = align_axis(h.T_cam_obj[:3, :3], axis, n)
+        R, tilt = align_axis(h.T_cam_obj[:3, :3], np.asarray(axis, dtype=np.float64), n)
         if tilt > self.settings.max_support_tilt_deg:
             return h
         h.support_tilt_deg = tilt
@@ -180,7 +181,8 @@ class SupportPlaneRefinement:
         es = self.edges.refine(h, scene, steps_deg=(2.0, 1.0, 0.5), steps_px=(2.0, 1.0, 0.5), axes=[n])
         if not math.isnan(h.edge_score):
             h.edge_score = es
-        frac, _ = self.checks.depth_agreement(h.class_id, h.T_cam_obj, scene.depth, scene.K)
+        depth = scene.require_depth("support-plane refinement")
+        frac, _ = self.checks.depth_agreement(h.class_id, h.T_cam_obj, depth, scene.K)
         if not math.isnan(h.depth_fraction):
             h.depth_fraction = frac
         h.score = self.checks.score(h)

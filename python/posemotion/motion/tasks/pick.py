@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from ... import _core
 from .sequence import TaskSequence
@@ -15,7 +16,7 @@ def plan_pick_and_place(
     T_obj_tool: np.ndarray,
     H_base_tool_start: np.ndarray,
     *,
-    place_offset_base: np.ndarray = (0.0, 0.10, 0.0),
+    place_offset_base: npt.ArrayLike = (0.0, 0.10, 0.0),
     clearance: float = 0.10,
     lift_height: float = 0.05,
     limits: "_core.MotionLimits",
