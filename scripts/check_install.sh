@@ -2,7 +2,9 @@
 # What a user gets from a plain install, checked outside the repository:
 #  1. the wheel in a fresh venv with the newest NumPy: `posemotion demo` writes its outputs and
 #     `pip check` is clean;
-#  2. the same wheel with NumPy 1.26: a quick subset of the tests.
+#  2. Pinocchio (PyPI `pin`) installed beside it is 3 or newer, keeps NumPy 2 and imports with
+#     posemotion in one process;
+#  3. the same wheel with NumPy 1.26: a quick subset of the tests.
 # Needs `make setup` first (the wheel is built with .venv, reusing its C++ build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,6 +28,17 @@ python3 -m venv "$work/venv"
 for f in setpoints.csv pose.json detection.png setpoint_profiles.png; do
   test -s "$work/demo/$f" || { echo "check-install: the demo did not write $f" >&2; exit 1; }
 done
+
+echo "check-install: pip install pin beside it"
+"$work/venv/bin/python" -m pip install -qq pin
+"$work/venv/bin/python" -m pip check
+"$work/venv/bin/python" - <<'PY'
+import numpy, pinocchio, posemotion
+major = int(pinocchio.__version__.split(".")[0])
+assert major >= 3, f"pip chose Pinocchio {pinocchio.__version__}, expected 3 or newer"
+assert numpy.__version__.split(".")[0] == "2", numpy.__version__
+print("check-install: pinocchio", pinocchio.__version__, "numpy", numpy.__version__, "posemotion", posemotion.__version__)
+PY
 
 echo "check-install: NumPy 1.26 with the same wheel, a quick subset of the tests"
 python3 -m venv "$work/venv-numpy1"
