@@ -61,6 +61,8 @@ plugins:
           # griffe reads the sources and the _core.pyi stub; nothing is imported or compiled
           paths: [python]
           options:
+            extensions:
+              - docs/griffe_rest.py:RestToMarkdown
             allow_inspection: false
             # free prose with the odd NumPy-style section (rendered as an admonition)
             docstring_style: numpy
