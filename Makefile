@@ -3,15 +3,16 @@
 #   make test   set up and run every test: C++ (ctest), Python (pytest), notebooks
 # `make lint` checks the style (ruff, clang-format); `make format` applies it.
 # Both are idempotent. `make sanitize` runs the C++ tests under ASan + UBSan.
+# `make docs` builds the API documentation site into docs/_build (mkdocs.yml).
 SHELL := /bin/bash
 JOBS ?= 2
 export CMAKE_POLICY_VERSION_MINIMUM := 3.5
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 CMAKE_TEST_FLAGS := -DPOSEMOTION_BUILD_TESTS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
 
-.PHONY: setup demo test test-cpp test-python check-install lint format sanitize wheel clean
+.PHONY: setup demo test test-cpp test-python check-install lint format docs sanitize wheel clean
 
-PY_SOURCES := python tests examples notebooks
+PY_SOURCES := python tests examples notebooks docs
 # The C++ sources under clang-format (.clang-format at the root; Debian's clang-format 14).
 CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'python/bindings/*.cpp' 'python/bindings/*.hpp' \
   'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'tests/benchmarks/*.cpp')
@@ -47,6 +48,16 @@ format: setup
 	.venv/bin/ruff format $(PY_SOURCES)
 	clang-format -i $(CXX_SOURCES)
 
+# The docs extra of pyproject.toml (without reinstalling posemotion), then the site: the API
+# reference from the docstrings and _core.pyi (read statically), the README, docs/architecture.md
+# and the notebooks, executed with the installed package. Warnings are errors (--strict).
+DOCS_REQUIREMENTS = .venv/bin/python -c 'import tomllib; \
+  print(*tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]["docs"], sep="\n")'
+
+docs: setup
+	.venv/bin/python -m pip install -qq -r <($(DOCS_REQUIREMENTS))
+	NO_MKDOCS_2_WARNING=1 .venv/bin/mkdocs build --strict
+
 sanitize:
 	cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOSEMOTION_SANITIZE=ON $(CMAKE_TEST_FLAGS)
 	cmake --build build/asan -j $(JOBS)
@@ -57,4 +68,4 @@ wheel:
 	mkdir -p dist && time .venv/bin/python -m pip wheel . -w dist --no-deps
 
 clean:
-	rm -rf build dist demo-output
+	rm -rf build dist demo-output docs/_build
