@@ -4,15 +4,16 @@
 # `make lint` checks the style (ruff, clang-format) and the types (mypy on the package, its
 # stub and the examples); `make format` applies the style.
 # Both are idempotent. `make sanitize` runs the C++ tests under ASan + UBSan.
+# `make docs` builds the API documentation site into docs/_build (mkdocs.yml).
 SHELL := /bin/bash
 JOBS ?= 2
 export CMAKE_POLICY_VERSION_MINIMUM := 3.5
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 CMAKE_TEST_FLAGS := -DPOSEMOTION_BUILD_TESTS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
 
-.PHONY: setup demo test test-cpp test-python check-install lint format sanitize wheel clean
+.PHONY: setup demo test test-cpp test-python check-install lint format docs sanitize wheel clean
 
-PY_SOURCES := python tests examples notebooks scripts
+PY_SOURCES := python tests examples notebooks scripts docs
 # The C++ sources under clang-format (.clang-format at the root; Debian's clang-format 14).
 CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'python/bindings/*.cpp' 'python/bindings/*.hpp' \
   'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'tests/benchmarks/*.cpp')
@@ -49,6 +50,16 @@ format: setup
 	.venv/bin/ruff format $(PY_SOURCES)
 	clang-format -i $(CXX_SOURCES)
 
+# The docs extra of pyproject.toml (without reinstalling posemotion), then the site: the API
+# reference from the docstrings and _core.pyi (read statically), the README, docs/architecture.md
+# and the notebooks, executed with the installed package. Warnings are errors (--strict).
+DOCS_REQUIREMENTS = .venv/bin/python -c 'import tomllib; \
+  print(*tomllib.load(open("pyproject.toml", "rb"))["project"]["optional-dependencies"]["docs"], sep="\n")'
+
+docs: setup
+	.venv/bin/python -m pip install -qq -r <($(DOCS_REQUIREMENTS))
+	NO_MKDOCS_2_WARNING=1 .venv/bin/mkdocs build --strict
+
 sanitize:
 	cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPOSEMOTION_SANITIZE=ON $(CMAKE_TEST_FLAGS)
 	cmake --build build/asan -j $(JOBS)
@@ -59,4 +70,4 @@ wheel:
 	mkdir -p dist && time .venv/bin/python -m pip wheel . -w dist --no-deps
 
 clean:
-	rm -rf build dist demo-output
+	rm -rf build dist demo-output docs/_build
