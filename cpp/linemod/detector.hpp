@@ -11,7 +11,8 @@
 // the lookup-table score (response.hpp) of the feature's label against the spread image at the
 // feature's position; similarity = 100 * raw / (sum of the features' maximum scores), percent.
 // A threshold keeps a match when similarity >= threshold, at every level. (Parity mode instead
-// reproduces OpenCV: its coarse-level threshold remapping to 50..100 % and its 16x16 local search.)
+// reproduces OpenCV: its coarse-level threshold remapping to 50..100 %, its coarse positions
+// that wrap around the right border into the next cell row, and its 16x16 local search.)
 //
 // Match position: the top-left of the template box at the centre of the T x T spreading cell,
 // x = cx * T + (T - 1) / 2 (OpenCV's convention), so similarity(id, ..., m.x, m.y) reproduces m.

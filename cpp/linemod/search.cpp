@@ -183,13 +183,48 @@ MaxBits local_max_bits(const uint16_t* c, long Gw, bool has_up, bool has_down, i
           static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(plateau[0], plateau[1])))};
 }
 
-// Candidates of one template set at the coarsest level: every valid cell is scored; default
-// mode keeps the local maxima reaching the threshold, parity mode OpenCV's remapped threshold.
+// Parity mode's coarse candidates, as OpenCV's similarity() and matchClass() find them: the
+// template slides over span_y * W + span_x + 1 consecutive cells of the linear memories (span =
+// cells per side minus the template's extent in cells), so in every row but the last it also
+// visits the columns where it wraps around into the next cell row; the refinement then clamps
+// such candidates back into the image, where they may become matches. Kept: a cell scoring
+// above the threshold remapped to [2n, 4n] (strict). Reads past the end of a memory, which
+// OpenCV makes outside its buffer, count 0.
+void parity_coarse_candidates(const Prepared& p, const Settings& s, const FeatureLayouts::Level& top,
+                              const CellRef* cells, float threshold, std::vector<Candidate>& cands,
+                              std::vector<uint16_t>& acc) {
+  const int L = static_cast<int>(s.T.size());
+  const LinearMemory& lm0 = p.lm[L - 1][0];
+  const int T = lm0.T;
+  const long W = lm0.Gw, H = lm0.Gh;
+  const long wf = (top.width - 1) / T + 1, hf = (top.height - 1) / T + 1;
+  const long positions = (H - hf) * W + (W - wf) + 1;
+  if (positions <= 0) return;
+  acc.assign(static_cast<size_t>(positions), 0);
+  for (size_t i = 0; i < top.count; ++i) {
+    const CellRef& c = cells[i];
+    if (c.dx >= W || c.dy >= H) continue;  // OpenCV skips a feature outside the image
+    const LinearMemory& lm = p.lm[L - 1][c.modality];
+    const uint8_t* mem = lm.memory(c.memory);
+    const long base = static_cast<long>(c.dy) * W + c.dx;
+    const long n = std::min(positions, static_cast<long>(lm.cells()) - base);
+    for (long j = 0; j < n; ++j) acc[j] = static_cast<uint16_t>(acc[j] + mem[base + j]);
+  }
+  const int n_top = static_cast<int>(top.count);
+  const int raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
+  for (long j = 0; j < positions; ++j)
+    if (acc[j] > raw_threshold)
+      cands.push_back(
+          {static_cast<int>(j % W) * T + cell_offset(T), static_cast<int>(j / W) * T + cell_offset(T), acc[j]});
+}
+
+// Candidates of one template set at the coarsest level: every valid cell is scored and the
+// local maxima reaching the threshold are kept (parity mode: parity_coarse_candidates).
 void coarse_candidates(const Prepared& p, const Settings& s, const FeatureLayouts::Level& top, const CellRef* cells,
                        float threshold, std::vector<Candidate>& cands, std::vector<uint16_t>& acc) {
   cands.clear();
+  if (s.opencv_parity) return parity_coarse_candidates(p, s, top, cells, threshold, cands, acc);
   const int L = static_cast<int>(s.T.size());
-  const bool parity = s.opencv_parity;
   // Coarsest level: every valid cell.
   const LinearMemory& lm0 = p.lm[L - 1][0];
   const int T = lm0.T;
@@ -212,65 +247,52 @@ void coarse_candidates(const Prepared& p, const Settings& s, const FeatureLayout
     rows[i] = lm.memory(c.memory) + static_cast<size_t>(c.dy) * lm.Gw + c.dx;
   }
   accumulate_features(sc, rows.data(), rows.size(), run, max_table_score(s));
-  const int n_top = static_cast<int>(top.count), max_top = top.max_raw;
-  // Parity: OpenCV remaps the percentage to [2n, 4n] at the coarsest level (strict >).
-  const int parity_raw_threshold = static_cast<int>(2 * n_top + (threshold / 100.f) * (2 * n_top) + 0.5f);
+  const int max_top = top.max_raw;
   const long Gw = lm0.Gw;
-  // Default mode: the smallest raw score passing `raw * 100 >= threshold * max` (evaluated in
-  // float exactly as below), so that rows can be skipped 8 cells at a time by an integer compare.
-  int min_pass = 0;
-  if (!parity) {
-    const auto passes = [&](int raw) {
-      return static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
-    };
-    min_pass = std::max(0, static_cast<int>(threshold * static_cast<float>(max_top) / 100.0f) - 2);
-    while (min_pass <= max_top && !passes(min_pass)) ++min_pass;
-    while (min_pass > 0 && passes(min_pass - 1)) --min_pass;
-  }
-  if (parity) {
-    for (int cy = 0; cy < ncy; ++cy)
-      for (int cx = 0; cx < ncx; ++cx) {
-        const int raw = sc[static_cast<size_t>(cy) * Gw + cx];
-        if (raw > parity_raw_threshold) cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), raw});
-      }
-  } else {
-    // Cells reaching min_pass found 16 at a time (a bit mask per block), and of those the local
-    // maxima of the coarse score map (also 16 at a time, local_max_bits): the refinement window
-    // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway. On a
-    // plateau (a maximum equal to a neighbour before it in raster order) a cell is kept unless
-    // an equal neighbour before it was kept: a plateau of any size (a periodic texture, a flat
-    // score over a uniform region) yields candidates at most 2 cells apart, so no part of it is
-    // lost, where keeping only its first cell would drop every match beyond that cell's window.
-    thread_local std::vector<uint8_t> kept;  // per cell of this row and the previous one
-    kept.assign(2 * static_cast<size_t>(ncx), 0);
-    for (int cy = 0; cy < ncy; ++cy) {
-      const uint16_t* row = sc + static_cast<size_t>(cy) * Gw;
-      uint8_t* kept_here = kept.data() + static_cast<size_t>(cy & 1) * ncx;
-      const uint8_t* kept_above = kept.data() + static_cast<size_t>((cy + 1) & 1) * ncx;
-      std::fill(kept_here, kept_here + ncx, uint8_t{0});
-      for (int bx = 0; bx < ncx; bx += 16) {
-        unsigned reach = cells_reaching(row + bx, min_pass);
-        if (ncx - bx < 16) reach &= (1u << (ncx - bx)) - 1;
-        if (!reach) continue;
-        const MaxBits mb = local_max_bits(row + bx, Gw, cy > 0, cy + 1 < ncy, bx, ncx);
-        const unsigned strict = reach & mb.strict;
-        unsigned bits = reach & mb.plateau;  // strict maxima are plateau maxima too
-        while (bits) {
-          const int q = __builtin_ctz(bits);
-          bits &= bits - 1;
-          const int cx = bx + q;
-          if (!((strict >> q) & 1)) {
-            // an equal neighbour before it (left, or the row above) that was kept covers it
-            const uint16_t v = row[cx];
-            bool covered = cx > 0 && kept_here[cx - 1] && row[cx - 1] == v;
-            if (cy > 0)
-              for (int dx = -1; dx <= 1 && !covered; ++dx)
-                covered = cx + dx >= 0 && cx + dx < ncx && kept_above[cx + dx] && row[cx + dx - Gw] == v;
-            if (covered) continue;
-          }
-          kept_here[cx] = 1;
-          cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), row[cx]});
+  // The smallest raw score passing `raw * 100 >= threshold * max` (evaluated in float exactly
+  // as below), so that rows can be skipped 8 cells at a time by an integer compare.
+  const auto passes = [&](int raw) {
+    return static_cast<float>(raw) * 100.0f >= threshold * static_cast<float>(max_top);
+  };
+  int min_pass = std::max(0, static_cast<int>(threshold * static_cast<float>(max_top) / 100.0f) - 2);
+  while (min_pass <= max_top && !passes(min_pass)) ++min_pass;
+  while (min_pass > 0 && passes(min_pass - 1)) --min_pass;
+  // Cells reaching min_pass found 16 at a time (a bit mask per block), and of those the local
+  // maxima of the coarse score map (also 16 at a time, local_max_bits): the refinement window
+  // of a cell (+-1 coarse cell and more) covers its neighbours' refinements anyway. On a
+  // plateau (a maximum equal to a neighbour before it in raster order) a cell is kept unless
+  // an equal neighbour before it was kept: a plateau of any size (a periodic texture, a flat
+  // score over a uniform region) yields candidates at most 2 cells apart, so no part of it is
+  // lost, where keeping only its first cell would drop every match beyond that cell's window.
+  thread_local std::vector<uint8_t> kept;  // per cell of this row and the previous one
+  kept.assign(2 * static_cast<size_t>(ncx), 0);
+  for (int cy = 0; cy < ncy; ++cy) {
+    const uint16_t* row = sc + static_cast<size_t>(cy) * Gw;
+    uint8_t* kept_here = kept.data() + static_cast<size_t>(cy & 1) * ncx;
+    const uint8_t* kept_above = kept.data() + static_cast<size_t>((cy + 1) & 1) * ncx;
+    std::fill(kept_here, kept_here + ncx, uint8_t{0});
+    for (int bx = 0; bx < ncx; bx += 16) {
+      unsigned reach = cells_reaching(row + bx, min_pass);
+      if (ncx - bx < 16) reach &= (1u << (ncx - bx)) - 1;
+      if (!reach) continue;
+      const MaxBits mb = local_max_bits(row + bx, Gw, cy > 0, cy + 1 < ncy, bx, ncx);
+      const unsigned strict = reach & mb.strict;
+      unsigned bits = reach & mb.plateau;  // strict maxima are plateau maxima too
+      while (bits) {
+        const int q = __builtin_ctz(bits);
+        bits &= bits - 1;
+        const int cx = bx + q;
+        if (!((strict >> q) & 1)) {
+          // an equal neighbour before it (left, or the row above) that was kept covers it
+          const uint16_t v = row[cx];
+          bool covered = cx > 0 && kept_here[cx - 1] && row[cx - 1] == v;
+          if (cy > 0)
+            for (int dx = -1; dx <= 1 && !covered; ++dx)
+              covered = cx + dx >= 0 && cx + dx < ncx && kept_above[cx + dx] && row[cx + dx - Gw] == v;
+          if (covered) continue;
         }
+        kept_here[cx] = 1;
+        cands.push_back({cx * T + cell_offset(T), cy * T + cell_offset(T), row[cx]});
       }
     }
   }

@@ -6,6 +6,8 @@
 
 #ifdef POSEMOTION_HAVE_CV_LINEMOD
 #include <opencv2/rgbd/linemod.hpp>
+#include <set>
+#include <tuple>
 
 using namespace posemotion::linemod;
 
@@ -122,6 +124,41 @@ TEST(LinemodParity, SameTemplatesGiveTheSameBestMatch) {
       EXPECT_NEAR(a.similarity, b.similarity, 1.0) << q;
     }
   }
+}
+
+// Every match, not only the best: OpenCV's coarse search also slides templates over positions
+// that wrap around the right border into the next cell row, and refines those candidates back
+// into the image, so it finds matches near the right border that a search over fully inside
+// positions misses. OpenCV has no NMS and may report a match twice: compared as sets.
+TEST(LinemodParity, SameTemplatesGiveEveryMatchExactly) {
+  Pair p;
+  p.cv = cv::linemod::getDefaultLINE();
+  const cv::Mat lmo = lmtest::read_rgb("tests/data/lmo_sample/rgb/000003.png");
+  const cv::Mat bearing = lmtest::read_rgb(std::string(lmtest::kBearing) + "img0.png");
+  for (int k = 0; k < 4; ++k) {
+    train_both(p, lmo, lmtest::ellipse_mask(lmo.size(), 160 + 60 * k, 200 + 15 * k, 50, 40), "lmo");
+    train_both(p, bearing, lmtest::ellipse_mask(bearing.size(), 200 + 40 * k, 180 + 20 * k, 60, 50), "bearing");
+  }
+  using Key = std::tuple<std::string, int, int, int, float>;
+  size_t compared = 0;
+  for (const std::string& q :
+       {std::string(lmtest::kBearing) + "img0.png", std::string("tests/data/lmo_sample/rgb/000494.png")}) {
+    const cv::Mat rgb = lmtest::read_rgb(q);
+    for (float threshold : {65.0f, 80.0f}) {
+      std::vector<cv::linemod::Match> theirs;
+      p.cv->match({to_bgr(rgb)}, threshold, theirs);
+      std::set<Key> a, b;
+      for (const cv::linemod::Match& m : theirs) a.emplace(m.class_id, m.template_id, m.x, m.y, m.similarity);
+      for (const Match& m : p.ours.match(Frame{rgb, {}, std::nullopt}, threshold, {}, false)) {
+        int per_class = 0;
+        for (int i = 0; i < m.template_id; ++i) per_class += p.ours.template_set(i).class_id == m.class_id;
+        b.emplace(m.class_id, per_class, m.x, m.y, m.similarity);
+      }
+      EXPECT_EQ(a, b) << q << " threshold " << threshold;
+      compared += b.size();
+    }
+  }
+  EXPECT_GT(compared, 100u);
 }
 
 #else
