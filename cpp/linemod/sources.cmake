@@ -12,5 +12,6 @@ set(COMPONENT_SOURCES
   search.cpp
   detector.cpp
   serialize.cpp
+  opencv_yaml.cpp
 )
 set(COMPONENT_DEPS geometry)
