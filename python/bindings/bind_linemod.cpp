@@ -10,6 +10,7 @@
 
 #include "bindings.hpp"
 #include "linemod/detector.hpp"
+#include "linemod/opencv_yaml.hpp"
 #include "linemod/quantize.hpp"
 
 namespace py = pybind11;
@@ -272,6 +273,27 @@ void bind_linemod(py::module_& m) {
       .def("template_info", &template_info, py::arg("template_id"))
       .def("save", &Detector::save, py::arg("path"))
       .def_static("load", &Detector::load, py::arg("path"))
+      .def("save_opencv", &save_opencv, py::arg("directory"),
+           "Writes the templates in the YAML layout of OpenCV's cv::linemod into `directory` (created when "
+           "missing): detector.yml (pyramid_levels, T, modalities, as Detector::write) and one "
+           "templates_<class_id>.yml per class (as writeClasses). cv2 reads them with "
+           "``fs = cv2.FileStorage(directory + '/detector.yml', cv2.FILE_STORAGE_READ)``, "
+           "``det = cv2.linemod.Detector(); det.read(fs.root())`` and "
+           "``det.readClasses(class_ids, directory + '/templates_%s.yml')`` (no '%' in `directory`), and then "
+           "finds the same matches with the same similarities as match(..., nms=False) (OpenCV has no NMS and "
+           "numbers templates per class). What "
+           "OpenCV's format lacks (class order, global template ids, offsets, T_cam_obj, K, feature angles and "
+           "depths, min_features, nms_iou, num_threads) is stored under keys named posemotion, which OpenCV "
+           "ignores. Only a parity-mode detector (opencv_parity=True) with the color_gradient modality is "
+           "representable; anything else, or a class id with a slash or backslash in it, raises ValueError.")
+      .def_static("load_opencv", &load_opencv, py::arg("directory"),
+                  "Reads a directory written by save_opencv, or by cv::linemod (Detector::write into "
+                  "detector.yml, writeClasses(directory + '/templates_%s.yml'); .yml.gz too), into a "
+                  "parity-mode detector. Classes: the list save_opencv stored, else every templates_*.yml "
+                  "sorted by class id (OpenCV's order), template ids numbered class after class. Sets "
+                  "written by OpenCV have offset (0, 0), no T_cam_obj or K, feature angles and depths 0. A "
+                  "missing or malformed file, a wrong type, an out-of-range value, or a modality other than "
+                  "ColorGradient raises ValueError naming the file and the entry.")
       .def("__len__", [](const Detector& d) { return d.num_templates(); });
 }
 }  // namespace posemotion::bindings

@@ -16,7 +16,21 @@ query image (the training view's ``template_info(id)["offset"]`` maps it back to
 image), ``width, height`` its size.
 
 ``Detector(..., opencv_parity=True)`` reproduces OpenCV's ``cv::linemod`` (score table 4..0,
-contour-ring features, its threshold remapping) for comparisons.
+contour-ring features, its threshold remapping) for comparisons. Such a detector (with the
+``color_gradient`` modality) exchanges templates with OpenCV: ``det.save_opencv(directory)``
+writes ``detector.yml`` and ``templates_<class_id>.yml`` per class in cv::linemod's YAML layout,
+which ``cv2.linemod`` loads and matches with the same results::
+
+    fs = cv2.FileStorage(directory + "/detector.yml", cv2.FILE_STORAGE_READ)
+    cv_det = cv2.linemod.Detector()
+    cv_det.read(fs.root())
+    cv_det.readClasses(class_ids, directory + "/templates_%s.yml")
+
+and ``Detector.load_opencv(directory)`` reads such a directory, also one written by OpenCV
+(``Detector::write`` into ``detector.yml``, ``writeClasses``), back into a parity-mode detector.
+OpenCV numbers templates per class, posemotion over all classes. Poses, ``K``, offsets and the
+other data OpenCV's format lacks are kept under ``posemotion`` keys that OpenCV ignores; sets
+written by OpenCV load without them (no pose, offset ``(0, 0)``).
 
 Example::
 
