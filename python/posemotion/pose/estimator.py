@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import numbers
 import time
 from typing import Dict, List, Mapping, Optional, Sequence
 
@@ -94,20 +95,30 @@ class PoseEstimator:
         refine: bool = True,
         class_ids: Optional[Sequence[str]] = None,
         threshold: Optional[float] = None,
+        targets: Optional[Mapping[str, int]] = None,
     ) -> List[PoseHypothesis]:
         """Pose hypotheses in one frame, best first (module doc). ``refine`` runs the depth
-        refinement on the best ``max_refine`` hypotheses when ``depth`` is given."""
+        refinement on the best ``max_refine`` hypotheses when ``depth`` is given.
+
+        ``targets={class_id: n}`` is the known-instances mode (BOP's task since 2019): only
+        the listed classes are searched, each keeps its own candidates (a strong match of one
+        class cannot crowd out another), and at most ``n`` hypotheses of each are returned,
+        every one of them refined when ``depth`` is given."""
         t0 = time.perf_counter()
         scene = Scene(color, depth, K)
+        wanted = self._targets(targets, class_ids)
         k = self.settings.edge_refine
-        hyps = self._stages(scene, (k,), class_ids, threshold)[k]
+        hyps = self._stages(scene, (k,), class_ids, threshold, wanted)[k]
         t1 = time.perf_counter()
         if refine and scene.depth is not None:
-            for h in hyps[: self.settings.max_refine]:
+            n_refine = self.settings.max_refine
+            if wanted is not None and n_refine > 0:
+                n_refine = max(n_refine, sum(wanted.values()))
+            for h in hyps[:n_refine]:
                 self.depth_refinement.refine(h, scene)
                 if self.settings.support_plane:
                     self.support.refine(h, scene)
-            hyps = self.suppress(hyps)
+            hyps = self._keep(self.suppress(hyps), wanted)
         if log.isEnabledFor(logging.DEBUG):
             log.debug(
                 "estimate: %d hypotheses; matching + alignment %.1f ms, refinement %.1f ms",
@@ -126,25 +137,84 @@ class PoseEstimator:
         edge_refine: Sequence[int] = (0,),
         class_ids: Optional[Sequence[str]] = None,
         threshold: Optional[float] = None,
+        targets: Optional[Mapping[str, int]] = None,
     ) -> Dict[int, List[PoseHypothesis]]:
         """Hypotheses before depth refinement for several ``edge_refine`` settings from one
         LINEMOD match and one corner + roll search per match: {k: list, best first}, each as
         ``estimate(..., refine=False)`` with ``edge_refine=k`` gives."""
-        return self._stages(Scene(color, depth, K), edge_refine, class_ids, threshold)
+        wanted = self._targets(targets, class_ids)
+        return self._stages(Scene(color, depth, K), edge_refine, class_ids, threshold, wanted)
+
+    def _targets(self, targets, class_ids) -> Optional[Dict[str, int]]:
+        """``targets`` checked against the detector's classes: {class_id: n >= 1} or None."""
+        if targets is None:
+            return None
+        if class_ids is not None:
+            raise ValueError("targets and class_ids: give one of them (targets names the classes)")
+        if not isinstance(targets, Mapping) or not targets:
+            raise ValueError(f"targets: expected a non-empty {{class_id: count}} mapping, got {targets!r}")
+        known = set(self.detector.class_ids)
+        out: Dict[str, int] = {}
+        for cid, n in targets.items():
+            if cid not in known:
+                raise ValueError(f"targets: class {cid!r} has no templates (known: {sorted(known)})")
+            if isinstance(n, bool) or not isinstance(n, numbers.Integral) or int(n) < 1:
+                raise ValueError(f"targets[{cid!r}]: expected a count >= 1, got {n!r}")
+            out[str(cid)] = int(n)
+        return out
+
+    @staticmethod
+    def _keep(hyps: List[PoseHypothesis], wanted: Optional[Mapping[str, int]]) -> List[PoseHypothesis]:
+        """At most ``wanted[c]`` hypotheses of each class c, order kept (all when None)."""
+        if wanted is None:
+            return hyps
+        taken: Dict[str, int] = {}
+        out = []
+        for h in hyps:
+            if taken.get(h.class_id, 0) < wanted[h.class_id]:
+                taken[h.class_id] = taken.get(h.class_id, 0) + 1
+                out.append(h)
+        return out
 
     def _stages(
-        self, scene: Scene, edge_refine: Sequence[int], class_ids, threshold
+        self,
+        scene: Scene,
+        edge_refine: Sequence[int],
+        class_ids,
+        threshold,
+        wanted: Optional[Mapping[str, int]] = None,
     ) -> Dict[int, List[PoseHypothesis]]:
         s = self.settings
         thr = s.threshold if threshold is None else float(threshold)
         match_depth = scene.depth if "depth_normal" in self.detector.modalities else None
+        searched = list(wanted) if wanted is not None else (list(class_ids) if class_ids else None)
         matches = self.detector.match(
             scene.color,
             depth=match_depth,
             K=scene.K if match_depth is not None else None,
             threshold=thr,
-            class_ids=list(class_ids) if class_ids else None,
+            class_ids=searched,
         )
+        if wanted is None:
+            return self._stages_of(matches, scene, edge_refine)
+        # known instances: every class goes through the stages with its own matches
+        by_class: Dict[str, list] = {c: [] for c in wanted}
+        for m in matches:
+            by_class[m.class_id].append(m)
+        out: Dict[int, List[PoseHypothesis]] = {int(k): [] for k in edge_refine}
+        for cid, ms in by_class.items():
+            for k, hyps in self._stages_of(ms, scene, edge_refine, minimum=wanted[cid]).items():
+                out[k] += hyps[: wanted[cid]]
+        for hyps in out.values():
+            hyps.sort(key=lambda h: -h.score)
+        return out
+
+    def _stages_of(
+        self, matches, scene: Scene, edge_refine: Sequence[int], minimum: int = 0
+    ) -> Dict[int, List[PoseHypothesis]]:
+        """Steps 1-5 of the module doc for ``matches`` (best first); ``minimum``: align at
+        least this many seeds."""
+        s = self.settings
         first = [
             h for h in (self._hypothesis(m, scene, align=False) for m in matches[: s.max_matches]) if h is not None
         ]
@@ -156,21 +226,18 @@ class PoseEstimator:
             a = aligned[id(h)]
             return None if a is None else a.copy()
 
+        n_align = max(s.max_align, minimum)
         out: Dict[int, List[PoseHypothesis]] = {}
         for k in (int(k) for k in edge_refine):
             # the corner + roll search only for the survivors of a first NMS; with the edge
             # search, for the best seeds over all classes instead (several seeds per object,
             # NMS afterwards: the similarity is flat across neighbouring views, the dense
             # edge score is not)
-            seeds = (
-                sorted(first, key=lambda h: -h.score)[: max(s.max_align, k)]
-                if k
-                else self.suppress(first)[: s.max_align]
-            )
+            seeds = sorted(first, key=lambda h: -h.score)[: max(n_align, k)] if k else self.suppress(first)[:n_align]
             hyps = [a for a in (align(h) for h in seeds) if a is not None]
             if k:
                 hyps.sort(key=lambda h: -h.score)
-                hyps = hyps[:k]
+                hyps = hyps[: max(k, minimum)]
                 for h in hyps:
                     h.edge_score = self.edges.refine(h, scene)
                     h.score = h.edge_score * (self.checks.score(h) / max(h.similarity / 100.0, 1e-9))
