@@ -5,8 +5,11 @@ Compares, in the same run and on the repository's real data:
   checking that both return the same pixels;
 * ``pm.metrics.add_s`` (k-d tree in C++) against a SciPy k-d tree
   (exact nearest neighbours) and a naive per-point NumPy loop, checking the values agree;
-* ``pm.metrics.mssd`` with the eggbox's symmetries, and one full ``evaluate`` run on the
-  LINEMOD-Occluded sample with the oracle estimator.
+* ``pm.metrics.mssd`` with the eggbox's symmetries;
+* ``evaluation.vsd.vsd`` (both poses rendered into the window the two poses cover) against
+  the same definition on full-frame renders, on the eggbox with a depth image rendered at
+  the ground truth;
+* one full ``evaluate`` run on the LINEMOD-Occluded sample with the oracle estimator.
 
 Run: ``.venv/bin/python tests/benchmarks/bench_evaluation.py`` (Pillow comes with
 matplotlib; SciPy is in the ``bench`` extra and skipped when missing).
@@ -107,6 +110,8 @@ def main():
     ref, w = best_of(loop2, 3)
     row(f"mssd, 500 points, {len(csyms)} syms (continuous)", ours, ref, "loop over symmetries", abs(v - w) < 1e-12)
 
+    bench_vsd(ds, frame, T_est, T_gt, info.diameter)
+
     t = time.perf_counter()
     oracle = evaluation.OracleEstimator(ds)
     result = evaluation.evaluate(ds, oracle, progress=False)
@@ -116,6 +121,33 @@ def main():
         f"{elapsed:.2f} s in all (incl. reading every frame twice); recall ADD 10 % = "
         f"{result.summary('all').recall_add:.3f}"
     )
+
+
+def bench_vsd(ds, frame, T_est, T_gt, diameter):
+    from posemotion.evaluation import vsd as V
+    from posemotion.render import render_many
+
+    mesh = pm.Mesh.load(ds.model_path(10), scale=0.001)
+    H, W = frame.color.shape[:2]
+    depth = render_many(mesh, T_gt[None], frame.K, (W, H), crop=False, normals=False, color=False)[0].depth_mm
+    T_off = T_est.copy()
+    T_off[:3, 3] += [0.004, 0.0, 0.01]
+    ours, v = best_of(lambda: V.vsd(T_off, T_gt, mesh, frame.K, depth, diameter), 10)
+
+    def full_frame():
+        est, gt = render_many(
+            mesh, np.stack([T_off, T_gt]), frame.K, (W, H), crop=False, shade=False, normals=False, color=False
+        )
+        f = V.distance_factors(frame.K, 0, 0, W, H)
+        de, dg, dt = est.depth * 1e3 * f, gt.depth * 1e3 * f, depth * f
+        vg = (dg > 0) & ((dg - dt <= 15) | (depth == 0))
+        ve = (de > 0) & ((de - dt <= 15) | (depth == 0) | vg)
+        inter, n = vg & ve, int((vg | ve).sum())
+        rel = np.abs(de[inter] - dg[inter]) / (1e3 * diameter)
+        return np.array([((rel >= t).sum() + n - inter.sum()) / n for t in V.BOP_VSD_TAUS])
+
+    ref, w = best_of(full_frame, 5)
+    row("vsd, eggbox, 10 taus (window)", ours, ref, "full-frame renders", bool(np.allclose(v, w, atol=2e-3)))
 
 
 if __name__ == "__main__":
