@@ -1,4 +1,5 @@
-"""Pose-error metrics: rotation and translation error, ADD, ADD-S, MSSD, MSPD, recall.
+"""Pose-error metrics: rotation and translation error, ADD, ADD-S, 2D projection, MSSD, MSPD,
+recall and BOP's average recall.
 
 Units: metres and degrees (MSPD in pixels). Every pose passes ``posemotion.validate_pose``
 (4x4 rigid, rotation projected onto SO(3)); model points must be a finite ``(N, 3)``
@@ -11,13 +12,20 @@ Definitions:
   ``|| T_est x - T_gt x ||``; the pose counts as correct when ADD <= 0.1 * diameter.
 * ADD-S (same paper, for symmetric objects): mean over x of the distance from
   ``T_est x`` to the *closest* point of ``T_gt X``.
+* 2D projection error (Brachmann et al., CVPR 2016): mean over x of the pixel distance
+  between the projections of ``T_est x`` and ``T_gt x``; correct below 5 px.
 * MSSD and MSPD (Hodan et al., "BOP challenge 2019/2020", ECCV workshops 2020):
   ``min over symmetries S of max over x`` of the 3D distance ``|| T_est x - T_gt S x ||``
   (MSSD) or the 2D distance of the projections with ``K`` (MSPD, pixels). The identity is
   always one of the symmetries.
 * Recall at a threshold is the fraction of errors strictly below it (BOP convention;
   a missing estimate is an infinite error). BOP's average recall is the mean recall over
-  its thresholds: 0.05..0.5 of the diameter for MSSD, 5..50 px (times width/640) for MSPD.
+  its thresholds: 0.05..0.5 of the diameter for MSSD, 5..50 px (times width/640) for MSPD,
+  and for VSD (:mod:`~posemotion.evaluation.vsd`) the mean over the 10 x 10 pairs of a
+  misalignment tolerance tau and a correctness threshold theta, both 0.05..0.5.
+* BOP's AR of a data set is the mean of AR_VSD, AR_MSSD and AR_MSPD, each a recall over all
+  instances of all objects (an object with more instances weighs more); without depth
+  images VSD is not computable and :func:`bop_average_recall` averages what is given.
 """
 
 from __future__ import annotations
@@ -36,19 +44,31 @@ __all__ = [
     "translation_error",
     "add",
     "add_s",
+    "proj_2d",
     "mssd",
     "mspd",
     "add_correct",
     "recall",
     "average_recall",
+    "vsd_recalls",
+    "vsd_average_recall",
+    "bop_average_recall",
     "recall_table",
     "RecallTable",
     "BOP_MSSD_THRESHOLDS",
+    "BOP_VSD_THRESHOLDS",
+    "PROJ_2D_THRESHOLD_PX",
     "bop_mspd_thresholds",
 ]
 
 #: MSSD thresholds of the BOP challenge, as fractions of the object diameter.
 BOP_MSSD_THRESHOLDS = np.arange(1, 11) * 0.05
+
+#: VSD correctness thresholds theta of the BOP challenge (VSD is a fraction of pixels).
+BOP_VSD_THRESHOLDS = np.arange(1, 11) * 0.05
+
+#: The 2D projection criterion: mean reprojection error below 5 pixels (Brachmann et al. 2016).
+PROJ_2D_THRESHOLD_PX = 5.0
 
 
 def bop_mspd_thresholds(image_width: int = 640) -> np.ndarray:
@@ -135,6 +155,21 @@ def add_s(T_est, T_gt, points, max_points: Optional[int] = None) -> float:
     return float(_core.nearest_distances(Q, X).mean())
 
 
+def proj_2d(T_est, T_gt, points, K) -> float:
+    """Mean pixel distance between the projections of the model points at the two poses
+    (Brachmann et al., CVPR 2016). Raises ``ValueError`` when a point lies at or behind the
+    camera under ``T_gt``; ``inf`` when that happens under the estimate."""
+    X = _points(points)
+    Km = validate_intrinsics(K)
+    T_gt_checked = _pose(T_gt, "T_gt")
+    if np.any(transform_points(T_gt_checked, X)[:, 2] <= 0):
+        raise ValueError("T_gt: model points lie at or behind the camera (z <= 0); cannot project")
+    T = _pose(T_est, "T_est")
+    if np.any(transform_points(T, X)[:, 2] <= 0):
+        return float("inf")
+    return float(np.linalg.norm(project(X, T, Km) - project(X, T_gt_checked, Km), axis=1).mean())
+
+
 def mssd(T_est, T_gt, points, symmetries=None) -> float:
     """Maximum symmetry-aware surface distance (BOP), metres."""
     X = _points(points)
@@ -207,6 +242,35 @@ def recall(errors, thresholds) -> np.ndarray:
 def average_recall(errors, thresholds) -> float:
     """BOP's average recall: the mean of ``recall(errors, thresholds)``."""
     return float(recall(errors, thresholds).mean())
+
+
+def vsd_recalls(errors, thresholds=BOP_VSD_THRESHOLDS) -> np.ndarray:
+    """Recall of VSD errors ``(N instances, T taus)`` at each correctness threshold theta:
+    a ``(T, len(thresholds))`` array, entry ``[i, j]`` the fraction of instances whose
+    error at tau ``i`` is strictly below theta ``j`` (no instances: recall 0)."""
+    e = np.asarray(errors, dtype=float)
+    if e.ndim != 2:
+        raise ValueError(f"errors: expected an (instances, taus) array, got shape {e.shape}")
+    if np.any(e < 0):
+        raise ValueError("errors: errors must be non-negative")
+    return np.stack([recall(e[:, i], thresholds) for i in range(e.shape[1])]) if e.shape[1] else np.zeros((0, 0))
+
+
+def vsd_average_recall(errors, thresholds=BOP_VSD_THRESHOLDS) -> float:
+    """BOP's AR_VSD: the mean of :func:`vsd_recalls` over every (tau, theta) pair."""
+    r = vsd_recalls(errors, thresholds)
+    if r.size == 0:
+        raise ValueError("errors: no misalignment tolerance (zero columns)")
+    return float(r.mean())
+
+
+def bop_average_recall(ar_vsd: Optional[float], ar_mssd: float, ar_mspd: float) -> float:
+    """BOP's AR: the mean of AR_VSD, AR_MSSD and AR_MSPD (Hodan et al. 2020). ``ar_vsd`` None
+    or NaN (no depth images) averages AR_MSSD and AR_MSPD only."""
+    parts = [ar_mssd, ar_mspd]
+    if ar_vsd is not None and np.isfinite(ar_vsd):
+        parts.append(ar_vsd)
+    return float(np.mean(parts))
 
 
 @dataclass
