@@ -20,7 +20,7 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from ..evaluation import OracleEstimator, evaluate
+from ..evaluation import OracleEstimator, evaluate, evaluate_results, read_bop_results
 from ..evaluation.datasets import open_dataset
 from ..io import Mesh, load_json, read_color, read_depth
 from ..linemod import Detector
@@ -214,25 +214,33 @@ def default_limits():
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
     dataset = open_dataset(args.dataset, args.scene)
-    if args.estimator == "oracle":
-        estimator = OracleEstimator(dataset)
-    elif args.estimator == "linemod":
-        estimator = dataset_estimator(
-            dataset,
-            templates=args.templates,
-            radius=args.radius,
-            objects=args.objects,
-            cache_dir=args.cache,
-            progress=False if args.quiet or args.quiet_command else None,
-        )
-    else:
-        raise CliError(f"--estimator: expected 'linemod' or 'oracle', got {args.estimator!r}")
     progress = False if args.quiet or args.quiet_command else None
-    result = evaluate(dataset, estimator, objects=args.objects, progress=progress)
+    if args.results:
+        estimates = read_bop_results(args.results)
+        result = evaluate_results(dataset, estimates, objects=args.objects, progress=progress)
+    else:
+        if args.estimator == "oracle":
+            estimator = OracleEstimator(dataset)
+        elif args.estimator == "linemod":
+            estimator = dataset_estimator(
+                dataset,
+                templates=args.templates,
+                radius=args.radius,
+                objects=args.objects,
+                cache_dir=args.cache,
+                progress=progress,
+            )
+        else:
+            raise CliError(f"--estimator: expected 'linemod' or 'oracle', got {args.estimator!r}")
+        result = evaluate(dataset, estimator, objects=args.objects, progress=progress)
     print(result.table())
     if args.csv:
         result.to_csv(args.csv)
         print(f"wrote {args.csv}")
+    if args.bop_csv:
+        Path(args.bop_csv).parent.mkdir(parents=True, exist_ok=True)
+        n = result.to_bop_csv(args.bop_csv)
+        print(f"wrote {n} estimates to {args.bop_csv} (BOP results format)")
     return 0
 
 

@@ -137,11 +137,29 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     pl.add_argument("--json", metavar="OUT.json", help="write the motions' kinds, times and peaks")
     pl.set_defaults(func=commands["plan"])
 
-    ev = sub.add_parser("evaluate", help="score the pose estimator on a data set (recall, errors, timing)")
+    ev = sub.add_parser(
+        "evaluate",
+        help="score the pose estimator on a data set (recall, errors, timing)",
+        description="Score the pose estimator (or a BOP results CSV) on DATASET: ADD(-S) and 2D-projection "
+        "recall, median errors, BOP's AR_VSD (needs depth), AR_MSSD, AR_MSPD and their mean AR, per object "
+        "and over all instances.",
+    )
     ev.add_argument("dataset", help="a BOP scene or split folder, or 'bearing' for the bundled frame")
     ev.add_argument("--objects", type=int, nargs="+", metavar="ID", help="object ids to evaluate (default: all)")
     ev.add_argument("--scene", type=int, default=None, help="scene id inside a BOP split folder")
     ev.add_argument("--csv", default=None, metavar="PATH", help="write the per-object table as CSV")
+    ev.add_argument(
+        "--bop-csv",
+        default=None,
+        metavar="PATH",
+        help="write the estimates as a BOP results CSV (scene_id,im_id,obj_id,score,R,t,time)",
+    )
+    ev.add_argument(
+        "--results",
+        default=None,
+        metavar="RESULTS.csv",
+        help="score this BOP results CSV (another method's estimates) instead of running the estimator",
+    )
     ev.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress bar")
     ev.add_argument(
         "--templates",

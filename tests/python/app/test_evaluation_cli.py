@@ -29,3 +29,28 @@ def test_evaluate_errors_are_one_line(tmp_path, capsys):
     assert "not a BOP scene" in capsys.readouterr().err
     assert main(["evaluate", LMO, "--estimator", "oracle", "--objects", "4"]) == 2
     assert "objects: [4] not annotated" in capsys.readouterr().err
+
+
+def test_evaluate_writes_bop_results_and_scores_them_back(tmp_path, capsys):
+    results = tmp_path / "posemotion_lmo-test.csv"
+    args = ["evaluate", LMO, "--objects", "1", "11", "--quiet"]
+    assert main([*args, "--estimator", "oracle", "--bop-csv", str(results)]) == 0
+    out = capsys.readouterr().out
+    table = out.split("wrote")[0]
+    head = table.splitlines()[0]
+    assert "AR VSD" in head and "AR MSSD" in head and "Proj 5px" in head
+    assert "VSD needs a depth image" in table  # LINEMOD-Occluded's sample has no depth
+    lines = results.read_text().splitlines()
+    assert lines[0] == "scene_id,im_id,obj_id,score,R,t,time" and len(lines) == 1 + 150  # every hypothesis
+    assert main([*args, "--results", str(results)]) == 0
+    assert capsys.readouterr().out == table  # the same scores, the same times
+
+
+def test_evaluate_bad_results_file_is_one_line(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("scene_id,im_id,obj_id,score,R,t,time\n2,3,1,0.5,1 0 0,0 0 500,1\n")
+    assert main(["evaluate", LMO, "--results", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "line 2 R: expected 9 finite numbers" in err
+    assert main(["evaluate", LMO, "--results", str(tmp_path / "missing.csv")]) == 2
+    assert "missing.csv" in capsys.readouterr().err
