@@ -232,7 +232,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             )
         else:
             raise CliError(f"--estimator: expected 'linemod' or 'oracle', got {args.estimator!r}")
-        result = evaluate(dataset, estimator, objects=args.objects, progress=progress)
+        result = evaluate(
+            dataset, estimator, objects=args.objects, progress=progress, known_instances=args.known_instances
+        )
     print(result.table())
     if args.csv:
         result.to_csv(args.csv)

@@ -160,6 +160,11 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
         metavar="RESULTS.csv",
         help="score this BOP results CSV (another method's estimates) instead of running the estimator",
     )
+    ev.add_argument(
+        "--known-instances",
+        action="store_true",
+        help="tell the estimator which objects each frame shows and how often (BOP's task since 2019)",
+    )
     ev.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress bar")
     ev.add_argument(
         "--templates",

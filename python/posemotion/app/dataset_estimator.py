@@ -27,7 +27,8 @@ def dataset_estimator(
     progress: Optional[bool] = None,
     edge_refine: int = 0,
 ):
-    """``estimate(color, depth, K)`` returning ``{"obj_id", "T_cam_obj", "score"}`` dicts.
+    """``estimate(color, depth, K, targets=None)`` returning ``{"obj_id", "T_cam_obj", "score"}``
+    dicts; ``targets={obj_id: count}`` runs the estimator's known-instances mode.
 
     The bundled bearing frame uses the bearing recipe. A BOP scene gets ``templates``
     template sets per object: Fibonacci views over the sphere, split evenly over the
@@ -37,10 +38,11 @@ def dataset_estimator(
     if isinstance(dataset, BearingFrame):
         est = bearing.bearing_estimator(cache_dir=cache_dir)
 
-        def run_bearing(color, depth, K):
+        def run_bearing(color, depth, K, targets=None):
+            known = None if targets is None else {"bearing": int(targets[dataset.obj_id])}
             return [
                 {"obj_id": dataset.obj_id, "T_cam_obj": h.T_cam_obj, "score": h.score}
-                for h in est.estimate(color, depth, K, refine=depth is not None)
+                for h in est.estimate(color, depth, K, refine=depth is not None, targets=known)
             ]
 
         return run_bearing
@@ -78,10 +80,11 @@ def dataset_estimator(
     det.num_threads = 2
     est = PoseEstimator(det, meshes, threshold=80.0, max_matches=100, edge_refine=int(edge_refine))
 
-    def run(color, depth, K):
+    def run(color, depth, K, targets=None):
+        known = None if targets is None else {f"obj_{int(o):06d}": int(n) for o, n in targets.items()}
         return [
             {"obj_id": int(h.class_id[4:]), "T_cam_obj": h.T_cam_obj, "score": h.score}
-            for h in est.estimate(color, depth, K, refine=depth is not None)
+            for h in est.estimate(color, depth, K, refine=depth is not None, targets=known)
         ]
 
     return run

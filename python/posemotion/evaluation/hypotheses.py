@@ -23,7 +23,8 @@ class PoseEstimator(Protocol):
 
     Each hypothesis has ``obj_id`` (or ``class_id``: an int, or a string ending in the
     object number such as ``"obj_000005"``), ``T_cam_obj`` (4x4, metres) and ``score``
-    (higher is better). A plain callable ``f(color, depth, K)`` works as well.
+    (higher is better). A plain callable ``f(color, depth, K)`` works as well. For
+    ``evaluate(..., known_instances=True)`` it also takes ``targets={obj_id: count}``.
     """
 
     def estimate(self, color: np.ndarray, depth: Optional[np.ndarray], K: np.ndarray) -> Sequence[Any]: ...
@@ -74,7 +75,7 @@ def as_hypothesis(h: Any, where: str = "hypothesis") -> Hypothesis:
     return Hypothesis(_object_id(obj, where), validate_pose(T, f"{where} T_cam_obj"), score)
 
 
-def _estimate_fn(estimator) -> Callable[[np.ndarray, Optional[np.ndarray], np.ndarray], Sequence[Any]]:
+def _estimate_fn(estimator) -> Callable[..., Sequence[Any]]:
     if hasattr(estimator, "estimate") and callable(estimator.estimate):
         return estimator.estimate
     if callable(estimator):
@@ -101,12 +102,15 @@ class OracleEstimator:
             self._gt[_frame_key(frame.color)] = Frame(frame.image_id, np.empty(0), None, frame.K, frame.gt)
         self.perturb = perturb
 
-    def estimate(self, color: np.ndarray, depth: Optional[np.ndarray], K: np.ndarray) -> List[Hypothesis]:
+    def estimate(self, color: np.ndarray, depth: Optional[np.ndarray], K: np.ndarray, targets=None) -> List[Hypothesis]:
+        """The frame's ground truth (only the objects of ``targets={obj_id: count}`` if given)."""
         frame = self._gt.get(_frame_key(color))
         if frame is None:
             return []
         out = []
         for gt in frame.gt:
+            if targets is not None and gt.obj_id not in targets:
+                continue
             T = gt.T_cam_obj if self.perturb is None else self.perturb(frame.image_id, gt.obj_id, gt.T_cam_obj)
             if T is not None:
                 out.append(Hypothesis(gt.obj_id, T, 1.0))

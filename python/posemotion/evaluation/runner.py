@@ -29,6 +29,7 @@ The data set is anything iterable over :class:`posemotion.datasets.Frame` with
 
 from __future__ import annotations
 
+import inspect
 import logging
 import math
 import time
@@ -97,6 +98,7 @@ def evaluate(
     max_model_points: int = 2000,
     stream: Optional[TextIO] = None,
     compute_vsd: bool = True,
+    known_instances: bool = False,
 ) -> EvaluationResult:
     """Run ``estimator`` on every frame of ``dataset`` and score it (see the module doc).
 
@@ -105,12 +107,26 @@ def evaluate(
     ``min_visib_fract`` are skipped (BOP uses 0.1); model points are sub-sampled
     deterministically to ``max_model_points`` for the point-based metrics; ``compute_vsd``
     renders VSD on frames with depth (two renders per instance).
+
+    ``known_instances``: BOP's task since 2019. The estimator is told which objects each
+    frame shows and how often: ``estimate(color, depth, K, targets={obj_id: count})`` over
+    the annotated instances of the evaluated objects (a frame without any is skipped).
     """
     estimate = _estimate_fn(estimator)
+    if known_instances and not _takes_targets(estimate):
+        raise ValueError("estimator: known_instances needs estimate(color, depth, K, targets={obj_id: count})")
+    wanted = None if objects is None else {_object_id(o, "objects") for o in objects}
 
     def run(frame: Frame) -> Tuple[Sequence[Any], float]:
         start = time.perf_counter()
-        raw = estimate(frame.color, frame.depth, frame.K)
+        if known_instances:
+            targets: Dict[int, int] = {}
+            for gt in frame.gt:
+                if wanted is None or gt.obj_id in wanted:
+                    targets[gt.obj_id] = targets.get(gt.obj_id, 0) + 1
+            raw = estimate(frame.color, frame.depth, frame.K, targets=targets) if targets else []
+        else:
+            raw = estimate(frame.color, frame.depth, frame.K)
         elapsed = time.perf_counter() - start
         log.debug("image %d: estimated in %.1f ms", frame.image_id, 1e3 * elapsed)
         return raw, elapsed
@@ -118,6 +134,14 @@ def evaluate(
     return _score(
         dataset, run, objects, progress, add_threshold, min_visib_fract, max_model_points, stream, compute_vsd
     )
+
+
+def _takes_targets(fn: Callable[..., Any]) -> bool:
+    try:
+        params = inspect.signature(fn).parameters.values()
+    except (TypeError, ValueError):  # no signature to read (a compiled callable): let it try
+        return True
+    return any(p.name == "targets" or p.kind is inspect.Parameter.VAR_KEYWORD for p in params)
 
 
 def evaluate_results(

@@ -172,3 +172,29 @@ def test_min_visib_fract_skips_occluded_instances(lmo):
     result = E.evaluate(lmo, lambda c, d, K: [], progress=False, min_visib_fract=0.5)
     expected = sum(1 for i in lmo.image_ids for g in lmo.ground_truth(i) if g.visib_fract >= 0.5)
     assert len(result.instances) == expected < 150
+
+
+def test_known_instances_tell_the_estimator_each_frames_objects(lmo):
+    seen = []
+
+    class Recorder:
+        def __init__(self):
+            self.oracle = E.OracleEstimator(lmo)
+
+        def estimate(self, color, depth, K, targets=None):
+            seen.append(dict(targets))
+            return self.oracle.estimate(color, depth, K, targets=targets)
+
+    result = E.evaluate(lmo, Recorder(), objects=[1, 5], progress=False, known_instances=True, max_model_points=200)
+    expected = []
+    for frame in lmo:
+        counts = {}
+        for gt in frame.gt:
+            if gt.obj_id in (1, 5):
+                counts[gt.obj_id] = counts.get(gt.obj_id, 0) + 1
+        if counts:
+            expected.append(counts)
+    assert seen == expected and len(seen) > 0
+    assert all(s.recall_add == 1.0 for s in result.summaries())
+    with pytest.raises(ValueError, match="known_instances needs"):
+        E.evaluate(lmo, lambda color, depth, K: [], progress=False, known_instances=True)
