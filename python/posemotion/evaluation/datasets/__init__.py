@@ -16,6 +16,11 @@ uint16`` millimetres or ``None`` when the data set has none (LINEMOD-Occluded's 
   37 mm in front of the measured depth (median over the visible points),
   so treat the ground-truth depth as approximate.
 
+* :func:`synthesize_scenes` writes synthetic RGB-D scenes in the BOP format (rendered
+  objects at rest on the support plane of real background frames, occluding each other,
+  with Kinect-like noise) for measuring an estimator on one's own objects; the background
+  frames are :class:`Background` objects (:func:`read_backgrounds`, :func:`bundled_backgrounds`).
+
 PCD point clouds are read by ``posemotion.read_point_cloud`` (PCL), not here.
 """
 
@@ -24,19 +29,35 @@ from __future__ import annotations
 import os
 from typing import Optional, Union
 
+from .backgrounds import (
+    BACKGROUNDS_DIR,
+    Background,
+    SupportPlane,
+    bundled_backgrounds,
+    find_support_plane,
+    read_backgrounds,
+)
 from .bearing import BEARING_DIR, BearingFrame
 from .bop import BopScene, read_ply_vertices
 from .records import Frame, GtPose, ModelInfo
+from .synthesize import synthesize_scenes
 
 __all__ = [
+    "BACKGROUNDS_DIR",
     "BEARING_DIR",
+    "Background",
     "BearingFrame",
     "BopScene",
     "Frame",
     "GtPose",
     "ModelInfo",
+    "SupportPlane",
+    "bundled_backgrounds",
+    "find_support_plane",
     "open_dataset",
+    "read_backgrounds",
     "read_ply_vertices",
+    "synthesize_scenes",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
