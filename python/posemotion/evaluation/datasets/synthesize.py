@@ -55,9 +55,16 @@ from ..._util import as_count, as_positive, progress_bar
 from ...io.mesh import Mesh
 from ...render import NoiseModel, render
 from . import bop_writer
-from .backgrounds import Background, SupportPlane, bundled_backgrounds, find_support_plane, plane_pixels
-from .bop import _model_info
-from .placement import BOX_AXES, Placement, place_objects
+from .backgrounds import Background, SupportPlane, find_support_plane, plane_pixels
+from .placement import Placement, place_objects
+from .synthesis_args import (
+    checked_backgrounds,
+    checked_meshes,
+    checked_output,
+    checked_rest_axes,
+    checked_symmetries,
+    interval,
+)
 
 __all__ = ["VISIBILITY_TOLERANCE", "synthesize_scenes"]
 
@@ -90,99 +97,6 @@ class _Instance:
     color: np.ndarray  # (H, W, 3) float32 lit colour
     px_count_all: int  # silhouette pixels, also outside the image
     bbox_obj: List[int]
-
-
-# ----------------------------------------------------------------------------- arguments
-
-
-def _interval(value, name: str, low: float, high: float, unit: str = "") -> Tuple[float, float]:
-    """(lo, hi) from a number (lo = hi) or a pair, with low <= lo <= hi <= high."""
-    if isinstance(value, numbers.Real) and not isinstance(value, bool):
-        value = (value, value)
-    try:
-        lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number or a (min, max) pair, got {value!r}") from None
-    where = f"[{low:g}, {high:g}]" + (f" {unit}" if unit else "")
-    if not (math.isfinite(lo) and math.isfinite(hi) and low <= lo <= hi <= high):
-        raise ValueError(f"{name}: expected min <= max within {where}, got {value!r}")
-    return lo, hi
-
-
-def _meshes(meshes) -> Dict[int, Mesh]:
-    if not isinstance(meshes, Mapping) or not meshes:
-        raise ValueError(
-            f"meshes: expected a non-empty mapping {{obj_id: posemotion.Mesh}}, got {type(meshes).__name__}"
-        )
-    out = {}
-    for k, m in meshes.items():
-        if isinstance(k, bool) or not isinstance(k, numbers.Integral) or k < 1:
-            raise ValueError(f"meshes: object ids must be positive integers (BOP), got {k!r}")
-        if not isinstance(m, Mesh):
-            raise ValueError(f"meshes: object {k} is a {type(m).__name__}, not a posemotion.Mesh")
-        if len(m.faces) == 0:
-            raise ValueError(f"meshes: object {k} has no faces")
-        out[int(k)] = m
-    return out
-
-
-def _rest_axes(rest_axes, ids) -> Dict[int, List[np.ndarray]]:
-    given = {} if rest_axes is None else rest_axes
-    if not isinstance(given, Mapping):
-        raise ValueError(f"rest_axes: expected a mapping {{obj_id: [axis, ...]}}, got {type(given).__name__}")
-    unknown = sorted(set(given) - set(ids))
-    if unknown:
-        raise ValueError(f"rest_axes: objects {unknown} are not in meshes")
-    out = {}
-    for obj_id in ids:
-        axes = given.get(obj_id, BOX_AXES)
-        try:
-            arr = np.asarray(axes, dtype=np.float64).reshape(-1, 3)
-        except (TypeError, ValueError):
-            raise ValueError(f"rest_axes: object {obj_id}: expected model-frame 3-vectors, got {axes!r}") from None
-        norms = np.linalg.norm(arr, axis=1)
-        if len(arr) == 0 or not np.all(np.isfinite(arr)) or np.any(norms < 1e-9):
-            raise ValueError(f"rest_axes: object {obj_id}: expected finite non-zero 3-vectors, got {axes!r}")
-        out[obj_id] = list(arr / norms[:, None])
-    return out
-
-
-def _symmetries(symmetries, ids) -> Dict[int, dict]:
-    given = {} if symmetries is None else symmetries
-    if not isinstance(given, Mapping):
-        raise ValueError(f"symmetries: expected a mapping {{obj_id: models_info entry}}, got {type(given).__name__}")
-    out = {}
-    for obj_id, entry in given.items():
-        if obj_id not in ids:
-            raise ValueError(f"symmetries: object {obj_id!r} is not in meshes")
-        keys = {"symmetries_discrete", "symmetries_continuous"}
-        if not isinstance(entry, Mapping) or not set(entry) <= keys:
-            raise ValueError(f"symmetries: object {obj_id}: expected only the keys {sorted(keys)} (BOP, millimetres)")
-        _model_info(obj_id, {"diameter": 1.0, **entry}, f"symmetries: object {obj_id}")  # checks the numbers
-        out[int(obj_id)] = {k: entry[k] for k in sorted(entry)}
-    return out
-
-
-def _backgrounds(backgrounds) -> List[Background]:
-    items = bundled_backgrounds() if backgrounds is None else list(backgrounds)
-    if not items:
-        raise ValueError("backgrounds: expected at least one Background")
-    for i, b in enumerate(items):
-        if not isinstance(b, Background):
-            raise ValueError(f"backgrounds[{i}]: expected a Background (see read_backgrounds), got {type(b).__name__}")
-    return items
-
-
-def _output(output, overwrite: bool) -> Path:
-    try:
-        root = Path(output)
-    except TypeError:
-        raise ValueError(f"output: expected a folder path, got {type(output).__name__}") from None
-    if root.exists() and not root.is_dir():
-        raise ValueError(f"output: {root} exists and is not a folder")
-    if root.is_dir() and any(root.iterdir()) and not overwrite:
-        raise ValueError(f"output: {root} is not empty (pass overwrite=True to write into it)")
-    return root
 
 
 # ----------------------------------------------------------------------------- one image
@@ -326,33 +240,33 @@ def synthesize_scenes(
     ``distance`` and the lighting ranges, and use background frames other than the ones
     the estimator was tuned on.
     """
-    mesh_map = _meshes(meshes)
+    mesh_map = checked_meshes(meshes)
     ids = sorted(mesh_map)
     n_scenes = as_count(n, "n", 1)
     n_images = as_count(images_per_scene, "images_per_scene", 1)
     if isinstance(objects_per_image, numbers.Integral) and not isinstance(objects_per_image, bool):
         objects_per_image = (int(objects_per_image), int(objects_per_image))
-    lo, hi = _interval(objects_per_image, "objects_per_image", 1, 100)
+    lo, hi = interval(objects_per_image, "objects_per_image", 1, 100)
     if lo != int(lo) or hi != int(hi):
         raise ValueError(f"objects_per_image: expected whole numbers, got {objects_per_image!r}")
     count_range = (int(lo), int(hi))
-    dist = _interval(distance, "distance", 0.05, 20.0, "metres")
+    dist = interval(distance, "distance", 0.05, 20.0, "metres")
     spread_m = as_positive(spread, "spread", "metres")
-    vis = _interval(min_visib_fract, "min_visib_fract", 0.0, 1.0)[0]
+    vis = interval(min_visib_fract, "min_visib_fract", 0.0, 1.0)[0]
     lighting = _Lighting(
-        brightness=_interval(brightness, "brightness", 0.0, 10.0),
-        white_balance=_interval(white_balance, "white_balance", 0.0, 10.0),
-        ambient=_interval(ambient, "ambient", 0.0, 1.0),
-        light_angle=math.radians(_interval(light_angle_deg, "light_angle_deg", 0.0, 90.0, "degrees")[0]),
+        brightness=interval(brightness, "brightness", 0.0, 10.0),
+        white_balance=interval(white_balance, "white_balance", 0.0, 10.0),
+        ambient=interval(ambient, "ambient", 0.0, 1.0),
+        light_angle=math.radians(interval(light_angle_deg, "light_angle_deg", 0.0, 90.0, "degrees")[0]),
     )
     if not isinstance(noise, NoiseModel):
         raise ValueError(f"noise: expected a posemotion.render.NoiseModel, got {type(noise).__name__}")
-    axes = _rest_axes(rest_axes, ids)
-    sym = _symmetries(symmetries, ids)
+    axes = checked_rest_axes(rest_axes, ids)
+    sym = checked_symmetries(symmetries, ids)
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-    bgs = _backgrounds(backgrounds)
-    root = _output(output, bool(overwrite))
+    bgs = checked_backgrounds(backgrounds)
+    root = checked_output(output, bool(overwrite))
 
     # the support plane and the candidate resting points of every background used
     used = sorted({s % len(bgs) for s in range(n_scenes)})
