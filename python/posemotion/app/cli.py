@@ -1,8 +1,9 @@
 """The ``posemotion`` command line: one subcommand per job.
 
 ``train`` (LINEMOD templates from a mesh), ``detect`` (templates in an image), ``plan``
-(set-points through poses), ``evaluate`` (score the estimator on a data set), ``demo``
-(everything on the bundled frame). Options are named alike everywhere: ``--output`` (a
+(set-points through poses), ``evaluate`` (score the estimator on a data set),
+``synthesize`` (BOP scenes of one's own models for ``evaluate``), ``demo`` (everything on
+the bundled frame). Options are named alike everywhere: ``--output`` (a
 file or folder written), ``--json`` / ``--csv`` (machine-readable results), ``--camera``
 (a camera JSON: ``fx fy cx cy`` as in BOP's ``camera.json``, optionally ``width height``),
 ``--threshold`` (percent similarity). Errors in the user's input end with a one-line
@@ -21,7 +22,7 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from ..evaluation import OracleEstimator, evaluate
-from ..evaluation.datasets import open_dataset
+from ..evaluation.datasets import open_dataset, read_backgrounds, synthesize_scenes
 from ..io import Mesh, load_json, read_color, read_depth
 from ..linemod import Detector
 from ..motion import setpoints
@@ -236,13 +237,66 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_synthesize(args: argparse.Namespace) -> int:
+    for option, value in (("--scenes", args.scenes), ("--images", args.images)):
+        if value < 1:
+            raise CliError(f"{option}: expected a positive count, got {value}")
+    folder = Path(args.models)
+    if not folder.is_dir():
+        raise CliError(f"{folder}: not a folder of models (obj_XXXXXX.ply)")
+    meshes = {}
+    for path in sorted(folder.glob("obj_*.ply")):
+        try:
+            obj_id = int(path.stem[4:])
+        except ValueError:
+            raise CliError(f"{path}: expected a name obj_<id>.ply") from None
+        meshes[obj_id] = Mesh.load(path, scale=args.scale)
+    if not meshes:
+        raise CliError(f"{folder}: no obj_<id>.ply model")
+    if args.objects:
+        missing = sorted(set(args.objects) - set(meshes))
+        if missing:
+            raise CliError(f"--objects: no model for {missing} in {folder}")
+        meshes = {k: meshes[k] for k in args.objects}
+    symmetries = {}
+    if (folder / "models_info.json").is_file():
+        for key, entry in load_json(folder / "models_info.json").items():
+            sym = {k: v for k, v in entry.items() if k.startswith("symmetries_")}
+            if sym and int(key) in meshes:
+                symmetries[int(key)] = sym
+    backgrounds = [b for d in args.backgrounds for b in read_backgrounds(d)] if args.backgrounds else None
+    scenes = synthesize_scenes(
+        meshes,
+        args.scenes,
+        output=args.output,
+        backgrounds=backgrounds,
+        images_per_scene=args.images,
+        objects_per_image=tuple(args.per_image),
+        distance=tuple(args.distance),
+        min_visib_fract=args.min_visib_fract,
+        symmetries=symmetries,
+        seed=args.seed,
+        overwrite=args.overwrite,
+        progress=False if args.quiet or args.quiet_command else None,
+    )
+    print(f"{len(scenes)} scenes of {args.images} images; wrote {args.output}")
+    return 0
+
+
 # ----------------------------------------------------------------------------- parser
 
 
 def build_parser():
     """The ``posemotion`` argument parser with its subcommands."""
     return _build_parser(
-        {"train": _cmd_train, "detect": _cmd_detect, "plan": _cmd_plan, "evaluate": _cmd_evaluate, "demo": _cmd_demo}
+        {
+            "train": _cmd_train,
+            "detect": _cmd_detect,
+            "plan": _cmd_plan,
+            "evaluate": _cmd_evaluate,
+            "synthesize": _cmd_synthesize,
+            "demo": _cmd_demo,
+        }
     )
 
 

@@ -169,6 +169,55 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     )  # 'oracle': debug, scores the ground truth
     ev.set_defaults(func=commands["evaluate"])
 
+    sy = sub.add_parser(
+        "synthesize",
+        help="write BOP scenes of your models over real RGB-D backgrounds (for `evaluate`)",
+        description="Render the models of MODELS_DIR (obj_<id>.ply, BOP layout; symmetries from its "
+        "models_info.json) at rest on the support plane of real RGB-D frames, with occlusion and Kinect-like "
+        "noise, and write a BOP data set with ground truth. Evaluate on settings other than the ones you "
+        "trained with: other distances, lighting and backgrounds.",
+    )
+    sy.add_argument("models", metavar="MODELS_DIR", help="folder of obj_<id>.ply models")
+    sy.add_argument("--scenes", type=int, required=True, metavar="N", help="number of scenes (one background each)")
+    sy.add_argument("--output", required=True, metavar="DIR", help="data-set folder to write")
+    sy.add_argument("--images", type=int, default=5, metavar="N", help="images per scene (default: %(default)s)")
+    sy.add_argument(
+        "--per-image",
+        type=int,
+        nargs=2,
+        default=[1, 4],
+        metavar=("MIN", "MAX"),
+        help="objects per image (default: 1 4)",
+    )
+    sy.add_argument(
+        "--distance",
+        type=float,
+        nargs=2,
+        default=[0.8, 1.8],
+        metavar=("MIN", "MAX"),
+        help="camera distance to the objects, metres (default: 0.8 1.8)",
+    )
+    sy.add_argument(
+        "--min-visib-fract", type=float, default=0.1, help="leave out less visible instances (default: %(default)s)"
+    )
+    sy.add_argument("--objects", type=int, nargs="+", metavar="ID", help="object ids to use (default: all)")
+    sy.add_argument(
+        "--backgrounds",
+        nargs="+",
+        metavar="DIR",
+        help="background folders (color/, depth/, camera.json; default: the bundled frames)",
+    )
+    sy.add_argument("--seed", type=int, default=0, help="random seed (default: %(default)s)")
+    sy.add_argument(
+        "--scale",
+        type=_positive(float),
+        default=0.001,
+        help="model units to metres (default: %(default)s, millimetres)",
+    )
+    sy.add_argument("--overwrite", action="store_true", help="write into a non-empty DIR")
+    sy.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress bar")
+    sy.set_defaults(func=commands["synthesize"])
+
     demo = sub.add_parser(
         "demo",
         help="run the main job on the bundled bearing frame",
