@@ -58,6 +58,7 @@ __all__ = [
     "BOP_MSSD_THRESHOLDS",
     "BOP_VSD_THRESHOLDS",
     "PROJ_2D_THRESHOLD_PX",
+    "PROJ_2D_LOOSE_THRESHOLD_PX",
     "bop_mspd_thresholds",
 ]
 
@@ -69,6 +70,8 @@ BOP_VSD_THRESHOLDS = np.arange(1, 11) * 0.05
 
 #: The 2D projection criterion: mean reprojection error below 5 pixels (Brachmann et al. 2016).
 PROJ_2D_THRESHOLD_PX = 5.0
+#: A looser 2D projection criterion (10 pixels), often quoted for RGB-only methods in clutter.
+PROJ_2D_LOOSE_THRESHOLD_PX = 10.0
 
 
 def bop_mspd_thresholds(image_width: int = 640) -> np.ndarray:

@@ -62,6 +62,7 @@ class ObjectSummary:
     ar_mspd: float
     ar: float  # BOP's AR: mean of AR_VSD, AR_MSSD, AR_MSPD (of the last two without VSD)
     mean_time_per_frame_ms: float
+    recall_proj_2d_loose: float = math.nan  # the same below 10 px
 
 
 def _median(values: List[float]) -> float:
@@ -102,6 +103,7 @@ class EvaluationResult:
             detection_recall=sum(r.detected for r in rows) / n,
             recall_add=sum(r.correct for r in rows) / n,
             recall_proj_2d=sum(r.proj_2d_px < metrics.PROJ_2D_THRESHOLD_PX for r in rows) / n,
+            recall_proj_2d_loose=sum(r.proj_2d_px < metrics.PROJ_2D_LOOSE_THRESHOLD_PX for r in rows) / n,
             median_rotation_error_deg=_median([r.rotation_error_deg for r in rows]),
             median_translation_error_mm=_median([1000 * r.translation_error for r in rows]),
             ar_vsd=ar_vsd,
@@ -146,6 +148,7 @@ class EvaluationResult:
             "detected",
             f"ADD {self.add_threshold:.0%}",
             f"Proj {metrics.PROJ_2D_THRESHOLD_PX:g}px",
+            f"Proj {metrics.PROJ_2D_LOOSE_THRESHOLD_PX:g}px",
             "med rot (deg)",
             "med trans (mm)",
             "AR VSD",
@@ -166,6 +169,7 @@ class EvaluationResult:
                 f(s.detection_recall, 3),
                 f(s.recall_add, 3),
                 f(s.recall_proj_2d, 3),
+                f(s.recall_proj_2d_loose, 3),
                 f(s.median_rotation_error_deg, 2),
                 f(s.median_translation_error_mm, 1),
                 f(s.ar_vsd, 3),

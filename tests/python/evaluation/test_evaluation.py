@@ -198,3 +198,17 @@ def test_known_instances_tell_the_estimator_each_frames_objects(lmo):
     assert all(s.recall_add == 1.0 for s in result.summaries())
     with pytest.raises(ValueError, match="known_instances needs"):
         E.evaluate(lmo, lambda color, depth, K: [], progress=False, known_instances=True)
+
+
+def test_2d_projection_recall_at_5_and_10_px(lmo):
+    fx = lmo.K[0, 0] if hasattr(lmo, "K") else next(iter(lmo)).K[0, 0]
+
+    def sideways(_i, _o, T):  # about 7.5 px of image motion for every model point
+        T2 = T.copy()
+        T2[0, 3] += 7.5 * T[2, 3] / fx
+        return T2
+
+    result = E.evaluate(lmo, E.OracleEstimator(lmo, sideways), progress=False, max_model_points=300)
+    overall = result.summaries()[-1]
+    assert overall.recall_proj_2d == 0.0 and overall.recall_proj_2d_loose == 1.0
+    assert "Proj 10px" in result.table()
