@@ -230,6 +230,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
                 objects=args.objects,
                 cache_dir=args.cache,
                 progress=progress,
+                edge_refine=args.edge_refine,
+                threshold=args.threshold,
             )
         else:
             raise CliError(f"--estimator: expected 'linemod' or 'oracle', got {args.estimator!r}")

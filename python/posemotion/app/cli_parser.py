@@ -32,6 +32,16 @@ def _positive(kind):
     return parse
 
 
+def _percent(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a percentage, got {text!r}") from None
+    if not (np.isfinite(v) and 0 < v <= 100):
+        raise argparse.ArgumentTypeError(f"expected a percentage in (0, 100], got {text!r}")
+    return v
+
+
 def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) -> argparse.ArgumentParser:
     """The ``posemotion`` parser; ``commands`` maps each subcommand to the function that runs it."""
     parser = _Parser(
@@ -186,6 +196,20 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
         default=None,
         metavar="DIR",
         help="folder for trained detectors (default: $POSEMOTION_CACHE or ~/.cache/posemotion)",
+    )
+    ev.add_argument(
+        "--threshold",
+        type=_percent,
+        default=80.0,
+        metavar="PCT",
+        help="LINEMOD similarity threshold in percent (default: %(default)s)",
+    )
+    ev.add_argument(
+        "--edge-refine",
+        type=int,
+        default=0,
+        metavar="K",
+        help="dense edge search on the best K hypotheses per frame (0: off; default: %(default)s)",
     )
     ev.add_argument(
         "--estimator", default="linemod", help=argparse.SUPPRESS

@@ -26,6 +26,7 @@ def dataset_estimator(
     cache_dir: Optional[os.PathLike] = None,
     progress: Optional[bool] = None,
     edge_refine: int = 0,
+    threshold: float = 80.0,
 ):
     """``estimate(color, depth, K, targets=None)`` returning ``{"obj_id", "T_cam_obj", "score"}``
     dicts; ``targets={obj_id: count}`` runs the estimator's known-instances mode.
@@ -34,7 +35,8 @@ def dataset_estimator(
     template sets per object: Fibonacci views over the sphere, split evenly over the
     distances ``radius`` (metres, one or several: LINEMOD matches at one scale) with
     in-plane 0 (the roll estimate covers small rolls), trained with the scene's camera and
-    cached. ``edge_refine``: the estimator's dense edge search on the best k hypotheses."""
+    cached. ``edge_refine``: the estimator's dense edge search on the best k hypotheses;
+    ``threshold``: its LINEMOD similarity threshold (percent)."""
     if isinstance(dataset, BearingFrame):
         est = bearing.bearing_estimator(cache_dir=cache_dir)
 
@@ -78,7 +80,7 @@ def dataset_estimator(
 
     det = cached_detector("bop", settings, K, [dataset.model_path(o) for o in ids], train, cache_dir)
     det.num_threads = 2
-    est = PoseEstimator(det, meshes, threshold=80.0, max_matches=100, edge_refine=int(edge_refine))
+    est = PoseEstimator(det, meshes, threshold=float(threshold), max_matches=100, edge_refine=int(edge_refine))
 
     def run(color, depth, K, targets=None):
         known = None if targets is None else {f"obj_{int(o):06d}": int(n) for o, n in targets.items()}

@@ -29,6 +29,17 @@ def test_evaluate_errors_are_one_line(tmp_path, capsys):
     assert "not a BOP scene" in capsys.readouterr().err
     assert main(["evaluate", LMO, "--estimator", "oracle", "--objects", "4"]) == 2
     assert "objects: [4] not annotated" in capsys.readouterr().err
+    assert main(["evaluate", LMO, "--threshold", "150"]) == 2
+    assert "percentage in (0, 100]" in capsys.readouterr().err
+    assert main(["evaluate", LMO, "--edge-refine", "-1", "--objects", "1", "--templates", "4", "--quiet"]) == 2
+    assert "edge_refine" in capsys.readouterr().err
+
+
+def test_evaluate_known_instances_with_the_oracle(capsys):
+    assert main(["evaluate", LMO, "--estimator", "oracle", "--known-instances", "--objects", "5", "--quiet"]) == 0
+    table = capsys.readouterr().out.splitlines()
+    row = next(line.split() for line in table if line.split()[:1] == ["5"])
+    assert row[3] == "1.000"  # every instance found: the oracle answers only the frame's targets
 
 
 def test_evaluate_writes_bop_results_and_scores_them_back(tmp_path, capsys):
