@@ -2,6 +2,7 @@
 with depth (VSD; results written and scored back) and on LINEMOD-Occluded (no depth)."""
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -69,9 +70,10 @@ def test_ar_per_object_and_pooled_over_instances():
     assert math.isnan(s.ar_vsd) and s.ar == pytest.approx((0.8 + 0.5) / 2)
     table = no_depth.table()
     assert "VSD needs a depth image" in table and not no_depth.vsd_computed
-    row = next(line.split() for line in table.splitlines() if line.split()[:1] == ["1"])
-    head = table.splitlines()[0]
-    assert "AR VSD" in head and row[8] == "-" and row[11] == "0.650"  # AR VSD, AR
+    head = re.split(r"\s{2,}", table.splitlines()[0].strip())  # columns are 2+ spaces apart
+    row = next(re.split(r"\s{2,}", line.strip()) for line in table.splitlines() if line.split()[:1] == ["1"])
+    cell = dict(zip(head, row))
+    assert cell["AR VSD"] == "-" and cell["AR"] == "0.650"
 
 
 # ----------------------------------------------------------------------------- the runner
