@@ -53,23 +53,50 @@ py::ssize_t first_non_rotation(const double* p, py::ssize_t n) {
   }
   return -1;
 }
+template <int N>
+Eigen::Matrix<double, N, 1> finite_vector(const py::object& obj, const std::string& name) {
+  const Eigen::Matrix<double, N, 1> v = vector_of<N>(obj, name);
+  require_finite(v.data(), N, name);
+  return v;
+}
+
+template <int R, int C>
+Eigen::Matrix<double, R, C> finite_matrix(const py::object& obj, const std::string& name) {
+  const Eigen::Matrix<double, R, C> M = matrix_of<R, C>(obj, name);
+  require_finite(M.data(), R * C, name);
+  return M;
+}
 }  // namespace
 
 void bind_geometry(py::module_& m) {
   using namespace posemotion::geometry;
   m.attr("ORTHONORMAL_TOLERANCE") = kOrthonormalTolerance;
-  m.def("skew", &skew, py::arg("w"), "3x3 skew-symmetric matrix with skew(w) @ x == cross(w, x).");
-  m.def("vee", &vee, py::arg("S"), "Inverse of skew on the skew-symmetric part of S.");
+  // NaN and infinity would pass through this maths silently: every entry point refuses them.
+  m.def(
+      "skew", [](const py::object& w) { return skew(finite_vector<3>(w, "w")); }, py::arg("w"),
+      "3x3 skew-symmetric matrix with skew(w) @ x == cross(w, x).");
+  m.def(
+      "vee", [](const py::object& S) { return vee(finite_matrix<3, 3>(S, "S")); }, py::arg("S"),
+      "Inverse of skew on the skew-symmetric part of S.");
   m.def("validate_pose", &validate_rigid, py::arg("H"), py::arg("name") = "H",
         "Check a 4x4 rigid transform; project a nearly orthonormal rotation onto SO(3). "
         "Raises ValueError naming the problem.");
-  m.def("project_to_so3", &project_to_so3, py::arg("M"),
-        "Nearest rotation matrix to a 3x3 matrix (Frobenius norm, det +1).");
-  m.def("rigid_inverse", &rigid_inverse, py::arg("H"), "Inverse of a rigid transform.");
+  m.def(
+      "project_to_so3", [](const py::object& M) { return project_to_so3(finite_matrix<3, 3>(M, "M")); }, py::arg("M"),
+      "Nearest rotation matrix to a 3x3 matrix (Frobenius norm, det +1).");
+  m.def(
+      "rigid_inverse",
+      [](const py::object& H) {
+        const Eigen::Matrix4d Hm = finite_matrix<4, 4>(H, "H");
+        validate_rigid(Hm, "H");  // refuses a matrix that is no rigid transform
+        return rigid_inverse(Hm);
+      },
+      py::arg("H"), "Inverse of a rigid transform (validated: finite, orthonormal rotation, last row 0 0 0 1).");
   m.def(
       "rodrigues",
       [](const py::object& axis, double angle) {
-        const Eigen::Vector3d n = vector_of<3>(axis, "axis");
+        const Eigen::Vector3d n = finite_vector<3>(axis, "axis");
+        if (!std::isfinite(angle)) throw std::invalid_argument("angle: expected a finite number of radians");
         const double len = n.norm();
         if (!(std::abs(len - 1.0) < 1e-9)) throw std::invalid_argument("axis: expected a unit vector");
         return rodrigues(n / len, angle);
@@ -95,7 +122,7 @@ void bind_geometry(py::module_& m) {
       "(unit axis, angle in [0, pi]) of a rotation. Exactly at pi the axis sign is chosen so "
       "that its largest component (by the diagonal of R) is positive; at 0 the axis is x.");
   m.def(
-      "se3_exp", [](const py::object& xi) { return se3_exp(vector_of<6>(xi, "xi")); }, py::arg("xi"),
+      "se3_exp", [](const py::object& xi) { return se3_exp(finite_vector<6>(xi, "xi")); }, py::arg("xi"),
       "exp of a twist xi = [w; v] (angular first) -> 4x4 rigid transform.");
   m.def(
       "se3_log", [](const py::object& H) { return se3_log(validate_rigid(matrix_of<4, 4>(H, "H"), "H")); },

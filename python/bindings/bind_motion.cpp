@@ -38,6 +38,7 @@ Eigen::Matrix4d pose_arg(const py::handle& obj, const std::string& name) {
 
 // A limit: a float (bound on the norm) or a length-3 sequence (bound per world axis).
 mo::Limit limit_arg(const py::handle& obj, const char* name) {
+  as_numeric_array(py::reinterpret_borrow<py::object>(obj), name);  // refuses bools and strings
   const Array a = as_array(obj, name);
   mo::Limit l;
   if (a.ndim() == 0) {
