@@ -32,9 +32,10 @@ from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from ..geometry import backproject, project, validate_intrinsics, validate_pose
+from ..geometry import backproject, project, validate_intrinsics
 from ..io.mesh import Mesh
 from ..render import render_many
+from .metrics import _pose
 
 __all__ = ["BOP_VSD_DELTA_MM", "BOP_VSD_TAUS", "distance_factors", "vsd"]
 
@@ -53,13 +54,6 @@ def distance_factors(K: np.ndarray, x0: int, y0: int, width: int, height: int) -
     return np.linalg.norm(rays, axis=1).reshape(height, width)
 
 
-def _pose(T, name: str) -> np.ndarray:
-    arr = np.asarray(T, dtype=float)
-    if arr.shape != (4, 4):
-        raise ValueError(f"{name}: expected a 4x4 pose, got shape {arr.shape}")
-    return validate_pose(arr, name)
-
-
 def _window(
     mesh: Mesh, poses: np.ndarray, K: np.ndarray, size: Tuple[int, int], znear: float
 ) -> Optional[Tuple[int, int, int, int]]:
@@ -67,7 +61,7 @@ def _window(
     box of its box's projected corners, clipped to the image; the whole image when a corner
     lies before the near plane; None when the box projects outside the image."""
     width, height = size
-    lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+    lo, hi = mesh.bounds
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     uv = []
     for T in poses:

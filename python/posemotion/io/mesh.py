@@ -14,6 +14,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from .. import _core
+from .._util import as_positive
 
 __all__ = ["Mesh"]
 
@@ -80,10 +81,7 @@ class Mesh:
         kind = f"{type(mesh).__module__}.{type(mesh).__name__}"
         if not kind.startswith("trimesh.") or not hasattr(mesh, "faces"):
             raise ValueError(f"mesh: expected a trimesh.Trimesh, got {kind}")
-        s = float(scale)
-        if not (np.isfinite(s) and s > 0):
-            raise ValueError(f"scale: expected a positive number, got {scale!r}")
-        vertices = np.asarray(mesh.vertices, dtype=np.float64) * s
+        vertices = np.asarray(mesh.vertices, dtype=np.float64) * as_positive(scale, "scale")
         normals = colors = None
         if len(mesh.faces):
             normals = np.asarray(mesh.vertex_normals, dtype=np.float64)
@@ -99,9 +97,7 @@ class Mesh:
         from .interop import require
 
         trimesh = require("trimesh", "Mesh.to_trimesh")
-        s = float(scale)
-        if not (np.isfinite(s) and s > 0):
-            raise ValueError(f"scale: expected a positive number, got {scale!r}")
+        s = as_positive(scale, "scale")
         return trimesh.Trimesh(
             vertices=self._vertices * s,
             faces=self._faces,
