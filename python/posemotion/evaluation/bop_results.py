@@ -97,27 +97,29 @@ def read_bop_results(path: PathLike) -> List[BopEstimate]:
     """The estimates of a BOP results file (the header is optional, blank lines are
     skipped). Problems raise ``ValueError`` naming the file and the line."""
     out: List[BopEstimate] = []
-    with open(path, encoding="utf-8") as fh:
-        for number, line in enumerate(fh, start=1):
-            if not line.strip() or (number == 1 and line.strip() == BOP_RESULTS_HEADER):
-                continue
-            where = f"{path}: line {number}"
-            fields = line.rstrip("\r\n").split(",")
-            if len(fields) != 7:
-                raise ValueError(
-                    f"{where}: expected 7 comma-separated fields, got {len(fields)} ({BOP_RESULTS_HEADER})"
-                )
-            ids = [_int(f, f"{where} {name}") for f, name in zip(fields[:3], ("scene_id", "im_id", "obj_id"))]
-            score = _floats(fields[3], 1, where + " score")[0]
-            R = _floats(fields[4], 9, where + " R").reshape(3, 3)
-            if float(np.abs(R.T @ R - np.eye(3)).max()) > ROTATION_TOLERANCE or np.linalg.det(R) <= 0:
-                raise ValueError(f"{where} R: not a rotation matrix")
-            T = np.eye(4)
-            T[:3, :3] = project_to_so3(R)
-            T[:3, 3] = _floats(fields[5], 3, where + " t") / MM_PER_M
-            time_s = _floats(fields[6], 1, where + " time")[0]
-            time_s = float(time_s) if time_s >= 0 else math.nan
-            out.append(BopEstimate(ids[0], ids[1], ids[2], float(score), validate_pose(T, where), time_s))
+    try:
+        with open(path, "rb") as fh:
+            text = fh.read().decode("utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a text file (not UTF-8), expected BOP results CSV") from None
+    for number, line in enumerate(text.split("\n"), start=1):
+        if not line.strip() or (number == 1 and line.strip() == BOP_RESULTS_HEADER):
+            continue
+        where = f"{path}: line {number}"
+        fields = line.rstrip("\r\n").split(",")
+        if len(fields) != 7:
+            raise ValueError(f"{where}: expected 7 comma-separated fields, got {len(fields)} ({BOP_RESULTS_HEADER})")
+        ids = [_int(f, f"{where} {name}") for f, name in zip(fields[:3], ("scene_id", "im_id", "obj_id"))]
+        score = _floats(fields[3], 1, where + " score")[0]
+        R = _floats(fields[4], 9, where + " R").reshape(3, 3)
+        if float(np.abs(R.T @ R - np.eye(3)).max()) > ROTATION_TOLERANCE or np.linalg.det(R) <= 0:
+            raise ValueError(f"{where} R: not a rotation matrix")
+        T = np.eye(4)
+        T[:3, :3] = project_to_so3(R)
+        T[:3, 3] = _floats(fields[5], 3, where + " t") / MM_PER_M
+        time_s = _floats(fields[6], 1, where + " time")[0]
+        time_s = float(time_s) if time_s >= 0 else math.nan
+        out.append(BopEstimate(ids[0], ids[1], ids[2], float(score), validate_pose(T, where), time_s))
     log.debug("read %d estimates from %s", len(out), path)
     return out
 

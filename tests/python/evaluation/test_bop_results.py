@@ -69,3 +69,10 @@ def test_bad_results_lines_name_the_file_and_line(tmp_path, line, message):
     path.write_text(B.BOP_RESULTS_HEADER + "\n" + line + "\n")
     with pytest.raises(ValueError, match=message):
         B.read_bop_results(path)
+
+
+def test_a_binary_file_is_refused_naming_it(tmp_path):
+    path = tmp_path / "results.csv"
+    path.write_bytes(bytes(range(128, 256)) * 4)
+    with pytest.raises(ValueError, match=r"results\.csv: not a text file"):
+        B.read_bop_results(path)
