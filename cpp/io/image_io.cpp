@@ -1,5 +1,8 @@
 #include "io/image_io.hpp"
 
+#include "io/file_bytes.hpp"
+#include "io/image_check.hpp"
+
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -19,23 +22,13 @@ std::string describe(const cv::Mat& m) {
          depth_names[m.depth()];
 }
 
-// Throws unless `path` names a readable regular file (imread cannot tell us which).
-void require_readable_file(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (path.empty()) throw std::invalid_argument("path: empty file name");
-  const auto status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) throw std::invalid_argument(path + ": no such file");
-  if (!fs::is_regular_file(status)) throw std::invalid_argument(path + ": not a regular file");
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) throw std::invalid_argument(path + ": cannot open for reading (" + std::strerror(errno) + ")");
-}
-
 cv::Mat read_unchanged(const std::string& path) {
-  require_readable_file(path);
+  const std::string bytes = read_file_bytes(path);
+  check_encoded_image(bytes, path);
   cv::Mat image;
   try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
+    const cv::Mat encoded(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data()));
+    image = cv::imdecode(encoded, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     throw std::invalid_argument(path + ": cannot decode image (" + e.msg + ")");
   }
@@ -90,11 +83,7 @@ void write_png(const std::string& path, const cv::Mat& image) {
     throw std::invalid_argument(path + ": PNG encoding failed (" + e.msg + ")");
   }
   if (!encoded) throw std::invalid_argument(path + ": PNG encoding failed");
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::invalid_argument(path + ": cannot open for writing (" + std::strerror(errno) + ")");
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw std::invalid_argument(path + ": write failed");
+  write_file_atomically(path, reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
 Eigen::MatrixXd read_opencv_yaml_matrix(const std::string& path, const std::string& key) {

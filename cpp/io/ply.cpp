@@ -506,10 +506,7 @@ std::string format_ply(const Mesh& mesh, PlyFormat format, double scale) {
 
 void write_ply(const Mesh& mesh, const std::string& path, PlyFormat format, double scale) {
   const std::string bytes = format_ply(mesh, format, scale);
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::invalid_argument(path + ": cannot open file for writing");
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (!out) throw std::invalid_argument(path + ": write error");
+  write_file_atomically(path, bytes);
 }
 
 }  // namespace posemotion::io

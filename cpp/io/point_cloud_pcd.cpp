@@ -1,16 +1,17 @@
 // PCD point-set reader through PCL's io (all of PCL's encodings).
 #include <stdexcept>
 
+#include "io/file_bytes.hpp"
+#include "io/pcd_header.hpp"
 #include "io/point_cloud.hpp"
 
 #ifdef POSEMOTION_WITH_PCL
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #endif
-
-#include <fstream>
 
 namespace posemotion::io {
 #ifdef POSEMOTION_WITH_PCL
@@ -27,10 +28,14 @@ void copy_rows(const pcl::PCLPointCloud2& blob, Matrix& out, Row row) {
 #endif
 
 PointCloudData read_pcd_points(const std::string& path) {
-  if (!std::ifstream(path).good()) throw std::invalid_argument(path + ": cannot open file");
+  // Our own check first: PCL's reader crashes on files whose header and data disagree.
+  check_pcd(read_file_bytes(path), path);
 #ifndef POSEMOTION_WITH_PCL
   throw std::invalid_argument(path + ": PCD reading needs PCL, which this build lacks");
 #else
+  // PCL reports on stderr (a missing curvature field, a defaulted HEIGHT); every problem that
+  // matters is an exception here, so its console stays quiet.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
   int status = -1;

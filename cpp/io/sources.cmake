@@ -1,8 +1,10 @@
 # Sources of the io component, relative to this folder, and the components it uses.
 set(COMPONENT_SOURCES
   image_io.cpp
+  image_check.cpp
   point_cloud.cpp
   point_cloud_pcd.cpp
+  pcd_header.cpp
   mesh.cpp
   ply.cpp
   obj.cpp

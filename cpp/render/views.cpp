@@ -56,6 +56,9 @@ std::vector<Eigen::Vector3d> icosphere_directions(int subdivisions) {
 
 std::vector<Eigen::Vector3d> fibonacci_directions(int n, double min_elevation, double max_elevation) {
   if (n <= 0) throw std::invalid_argument("n: number of views must be positive, got " + std::to_string(n));
+  if (n > kMaxViews)
+    throw std::invalid_argument("n: " + std::to_string(n) + " views are more than the budget of " +
+                                std::to_string(kMaxViews));
   const double z_lo = std::sin(min_elevation), z_hi = std::sin(max_elevation);
   const double golden_angle = kPi * (3.0 - std::sqrt(5.0));
   std::vector<Eigen::Vector3d> out;
@@ -117,6 +120,10 @@ ViewSet sample_views(const ViewSpec& spec) {
   for (double a : spec.inplane) {
     if (!std::isfinite(a)) throw std::invalid_argument("inplane: angles must be finite");
   }
+  const size_t per_direction = spec.radii.size() * spec.inplane.size();
+  if (per_direction > static_cast<size_t>(kMaxViews))
+    throw std::invalid_argument("radius, inplane: " + std::to_string(per_direction) +
+                                " poses per direction are more than the budget of " + std::to_string(kMaxViews));
   ViewSet set;
   if (spec.method == "fibonacci") {
     set.directions = fibonacci_directions(spec.n, lo, hi);
@@ -130,6 +137,9 @@ ViewSet sample_views(const ViewSpec& spec) {
   }
   const size_t total = set.directions.size() * spec.radii.size() * spec.inplane.size();
   set.T_cam_obj.reserve(total);
+  if (set.directions.size() * per_direction > static_cast<size_t>(kMaxViews))
+    throw std::invalid_argument("n: " + std::to_string(set.directions.size() * per_direction) +
+                                " views are more than the budget of " + std::to_string(kMaxViews));
   for (size_t d = 0; d < set.directions.size(); ++d) {
     for (size_t r = 0; r < spec.radii.size(); ++r) {
       for (size_t a = 0; a < spec.inplane.size(); ++a) {

@@ -23,6 +23,10 @@ std::vector<Eigen::Vector3d> icosphere_directions(int subdivisions);
 
 // n directions spread evenly (Fibonacci / golden-angle spiral, equal-area in z) over
 // the band of the sphere between the two elevations (radians).
+// Most views one call samples (directions x radii x in-plane angles): training renders every
+// one of them, and a million views already take hours.
+constexpr int kMaxViews = 1 << 20;
+
 std::vector<Eigen::Vector3d> fibonacci_directions(int n, double min_elevation, double max_elevation);
 
 // T_cam_obj of a camera at `position` (object frame, metres, not the origin) looking

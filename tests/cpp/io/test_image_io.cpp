@@ -123,7 +123,7 @@ TEST_F(ImageIo, WrongBitDepthIsRejectedWithAHint) {
 TEST_F(ImageIo, MissingAndCorruptFilesNameThePath) {
   expect_error([&] { read_color(tmp("absent.png")); }, "absent.png: no such file");
   expect_error([&] { read_depth(tmp("absent.png")); }, "no such file");
-  expect_error([&] { read_color(dir_.string()); }, "not a regular file");
+  expect_error([&] { read_color(dir_.string()); }, "is a directory, not a file");
   write_text(tmp("text.png"), "this is not a PNG");
   expect_error([&] { read_color(tmp("text.png")); }, "not an image");
   // A truncated PNG: the header is right, the data is missing.
@@ -131,7 +131,7 @@ TEST_F(ImageIo, MissingAndCorruptFilesNameThePath) {
   std::string bytes(200, '\0');
   in.read(&bytes[0], 200);
   std::ofstream(tmp("truncated.png"), std::ios::binary) << bytes;
-  expect_error([&] { read_color(tmp("truncated.png")); }, "truncated.png");
+  expect_error([&] { read_color(tmp("truncated.png")); }, "truncated.png: corrupt PNG file");
   expect_error([&] { read_color(""); }, "empty file name");
 }
 

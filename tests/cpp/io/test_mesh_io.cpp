@@ -143,7 +143,7 @@ TEST(Obj, PlainFacesPolygonAndColours) {
 }
 
 TEST(Errors, NameTheFileAndTheProblem) {
-  EXPECT_NE(error_of([] { load_mesh("/nonexistent/x.ply"); }).find("/nonexistent/x.ply: cannot open"),
+  EXPECT_NE(error_of([] { load_mesh("/nonexistent/x.ply"); }).find("/nonexistent/x.ply: no such file"),
             std::string::npos);
   EXPECT_NE(error_of([] { load_mesh("model.stl"); }).find("unknown mesh format"), std::string::npos);
   EXPECT_NE(error_of([] { load_mesh(data_path("tests/data/lmo_sample/models/obj_000001.ply"), -1.0); }).find("scale"),

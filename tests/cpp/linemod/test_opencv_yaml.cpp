@@ -159,11 +159,11 @@ TEST(LinemodOpenCVYaml, MalformedFilesRaiseNamingTheFileAndEntry) {
   expect_rejected(dir + "/missing", {"is not a directory", "does not exist"});
   with(det_text, cls_text);
   fs::remove(dir + "/detector.yml");
-  expect_rejected(dir, {"detector.yml", "cannot open"});
+  expect_rejected(dir, {"detector.yml", "no such file"});
   fs::remove(dir + "/templates_bearing.yml");
   with(det_text, cls_text);
   fs::remove(dir + "/templates_bearing.yml");
-  expect_rejected(dir, {"templates_bearing.yml", "cannot open"});
+  expect_rejected(dir, {"templates_bearing.yml", "no such file"});
   with("pyramid_levels: [1, 2\n  T: }\n", cls_text);
   expect_rejected(dir, {"detector.yml", "not a valid YAML file"});
   with(det_text.substr(0, det_text.size() / 2), cls_text);
