@@ -72,10 +72,10 @@ void Detector::set_num_threads(int n) {
 
 int Detector::add_template(const std::string& class_id, const Frame& frame, const cv::Mat& mask,
                            const std::optional<Eigen::Matrix4d>& T_cam_obj) {
-  if (class_id.empty()) throw std::invalid_argument("class_id: must not be empty");
+  if (const std::string why = class_id_problem(class_id); !why.empty()) throw std::invalid_argument("class_id: " + why);
   validate_frame(frame, settings_, &mask);
   std::optional<Eigen::Matrix4d> pose;
-  if (T_cam_obj) pose = geometry::validate_rigid(*T_cam_obj, "T_cam_obj");
+  if (T_cam_obj) pose = validate_template_pose(*T_cam_obj);
   TemplateSet set = train_template_set(settings_, class_id, frame, mask);
   if (pose) {
     set.has_pose = true;
@@ -102,6 +102,8 @@ std::vector<Match> Detector::match(const Frame& frame, float threshold, const st
   validate_frame(frame, settings_, nullptr);
   if (!(threshold >= 0.0f && threshold <= 100.0f))
     throw std::invalid_argument("threshold: expected a percentage in 0..100");
+  for (const std::string& id : class_ids)
+    if (num_templates(id) == 0) throw std::invalid_argument("class_ids: the detector has no class '" + id + "'");
   search::Prepared& p = search::thread_prepared();
   search::prepare(p, frame, settings_, static_cast<int>(settings_.T.size()));
   std::vector<int> ids;
@@ -177,8 +179,9 @@ LearnResult Detector::learn(const std::string& class_id, const Frame& frame, con
                             float t_high, const std::optional<Eigen::Matrix4d>& T_cam_obj) {
   if (!(t_low >= 0.0f && t_low <= t_high && t_high <= 100.0f))
     throw std::invalid_argument("t_low: expected 0 <= t_low <= t_high <= 100");
-  if (class_id.empty()) throw std::invalid_argument("class_id: must not be empty");
+  if (const std::string why = class_id_problem(class_id); !why.empty()) throw std::invalid_argument("class_id: " + why);
   validate_frame(frame, settings_, &mask);
+  if (T_cam_obj) validate_template_pose(*T_cam_obj);  // also when the frame adds no template
   LearnResult res;
   char buf[160];
   if (num_templates(class_id) == 0) {

@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "geometry/rigid.hpp"
+#include "io/file_bytes.hpp"
 
 namespace posemotion::linemod {
 namespace {
@@ -37,13 +38,7 @@ const char* const kNotRepresentable =
 
 // ---- writing ----
 
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw std::invalid_argument(path + ": cannot open for writing (" + std::strerror(errno) + ")");
-  f.write(text.data(), static_cast<std::streamsize>(text.size()));
-  f.close();
-  if (!f) throw std::invalid_argument(path + ": cannot write");
-}
+void write_file(const std::string& path, const std::string& text) { io::write_file_atomically(path, text); }
 
 cv::FileStorage memory_yaml() {
   return cv::FileStorage(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
@@ -210,9 +205,7 @@ class Reader {
 
 // Opens a YAML file for reading; parse errors of cv::FileStorage become the reader's failures.
 cv::FileStorage open_yaml(const Reader& r) {
-  std::ifstream probe(r.file(), std::ios::binary);
-  if (!probe) r.fail("", std::string("cannot open for reading (") + std::strerror(errno) + ")");
-  probe.close();
+  io::require_readable_file(r.file());
   cv::FileStorage in;
   try {
     in.open(r.file(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);

@@ -9,11 +9,15 @@
 // Every read is length-checked and every value range-checked: a truncated, bit-flipped or
 // foreign file raises std::invalid_argument naming the file and the problem, never a crash.
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
 
+#include "geometry/camera.hpp"
+#include "geometry/rigid.hpp"
+#include "io/file_bytes.hpp"
 #include "linemod/detector.hpp"
 #include "linemod/response.hpp"
 
@@ -24,20 +28,7 @@ constexpr char kMagic[8] = {'P', 'M', 'L', 'I', 'N', 'E', 'M', 'D'};
 constexpr std::uint32_t kVersion = 1;
 constexpr size_t kHeader = 8 + 4 + 8 + 4;
 
-std::uint32_t crc32(const std::uint8_t* p, size_t n) {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xFF] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
+std::uint32_t crc32(const std::uint8_t* p, size_t n) { return io::crc32(p, n); }
 
 struct Writer {
   std::vector<std::uint8_t> buf;
@@ -191,8 +182,8 @@ Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std:
   constexpr int kMaxExtent = 1 << 16;
   for (std::uint32_t k = 0; k < nsets; ++k) {
     TemplateSet ts;
-    ts.class_id = r.str("class_id", 4096);
-    if (ts.class_id.empty()) r.fail("empty class_id");
+    ts.class_id = r.str("class_id", kMaxClassIdBytes);
+    if (const std::string why = class_id_problem(ts.class_id); !why.empty()) r.fail("class_id " + why);
     ts.offset_x = r.get_int("offset_x", 0, kMaxExtent);
     ts.offset_y = r.get_int("offset_y", 0, kMaxExtent);
     ts.width = r.get_int("width", 0, kMaxExtent);
@@ -202,6 +193,22 @@ Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std:
     ts.has_K = r.get<std::uint8_t>("has_K") != 0;
     for (int i = 0; i < 9; ++i) ts.K(i / 3, i % 3) = r.get<double>("K");
     if (!ts.T_cam_obj.allFinite() || !ts.K.allFinite()) r.fail("non-finite pose or K");
+    // A set must satisfy what add_template checks: a rigid pose in front of the camera, and
+    // intrinsics of a pinhole camera.
+    if (ts.has_pose) {
+      try {
+        validate_template_pose(ts.T_cam_obj);
+      } catch (const std::invalid_argument& e) {
+        r.fail(e.what());
+      }
+    }
+    if (ts.has_K) {
+      try {
+        geometry::validate_intrinsics(ts.K, "K");
+      } catch (const std::invalid_argument& e) {
+        r.fail(e.what());
+      }
+    }
     const std::uint32_t nt = r.get<std::uint32_t>("number of templates");
     if (nt != L * M) r.fail("number of templates");
     std::vector<int> per_level(L, 0);
@@ -226,6 +233,7 @@ Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std:
         f.label = r.get<std::uint8_t>("feature label");
         if (f.label >= nl) r.fail("feature label");
         f.angle = r.get<float>("feature angle");
+        if (!std::isfinite(f.angle)) r.fail("non-finite feature angle");
         f.depth_mm = r.get_int("feature depth", 0, 65535);
         t.features.push_back(f);
       }
@@ -241,17 +249,12 @@ Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std:
 
 void Detector::save(const std::string& path) const {
   const std::vector<std::uint8_t> bytes = serialize();
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw std::invalid_argument("path: cannot open '" + path + "' for writing");
-  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!f) throw std::invalid_argument("path: cannot write '" + path + "'");
+  io::write_file_atomically(path, reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
 Detector Detector::load(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::invalid_argument("path: cannot open '" + path + "'");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  return deserialize(bytes.data(), bytes.size(), path);
+  const std::string bytes = io::read_file_bytes(path);
+  return deserialize(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), path);
 }
 
 }  // namespace posemotion::linemod

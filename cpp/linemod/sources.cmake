@@ -14,4 +14,4 @@ set(COMPONENT_SOURCES
   serialize.cpp
   opencv_yaml.cpp
 )
-set(COMPONENT_DEPS geometry)
+set(COMPONENT_DEPS geometry io)

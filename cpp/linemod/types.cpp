@@ -3,6 +3,10 @@
 
 #include "linemod/types.hpp"
 
+#include <sstream>
+
+#include "geometry/rigid.hpp"
+
 namespace posemotion::linemod {
 
 const char* modality_name(Modality m) {
@@ -60,6 +64,47 @@ void Settings::validate() const {
     // OpenCV accumulates 8 bits per feature score of at most 4.
     if (num_features > 63) throw std::invalid_argument("num_features: parity mode allows at most 63 (OpenCV's cap)");
   }
+}
+
+namespace {
+// Length of the UTF-8 sequence starting at s[i] (0 if it is not a valid, shortest-form one).
+size_t utf8_sequence_length(const std::string& s, size_t i) {
+  const auto byte = [&](size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = byte(i);
+  size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (size_t k = 1; k < n; ++k)
+    if ((byte(i + k) & 0xC0) != 0x80) return 0;
+  if (n == 2 && c < 0xC2) return 0;                          // overlong
+  if (n == 3 && c == 0xE0 && byte(i + 1) < 0xA0) return 0;   // overlong
+  if (n == 3 && c == 0xED && byte(i + 1) >= 0xA0) return 0;  // UTF-16 surrogate
+  if (n == 4 && (c > 0xF4 || (c == 0xF0 && byte(i + 1) < 0x90) || (c == 0xF4 && byte(i + 1) >= 0x90))) return 0;
+  return n;
+}
+}  // namespace
+
+std::string class_id_problem(const std::string& class_id) {
+  if (class_id.empty()) return "must not be empty";
+  if (class_id.size() > kMaxClassIdBytes)
+    return "is " + std::to_string(class_id.size()) + " bytes long, at most " + std::to_string(kMaxClassIdBytes) +
+           " are stored";
+  for (size_t i = 0; i < class_id.size();) {
+    if (class_id[i] == '\0') return "holds a NUL byte";
+    const size_t n = utf8_sequence_length(class_id, i);
+    if (n == 0) return "is not valid UTF-8 (at byte " + std::to_string(i) + ")";
+    i += n;
+  }
+  return "";
+}
+
+Eigen::Matrix4d validate_template_pose(const Eigen::Matrix4d& T_cam_obj) {
+  const Eigen::Matrix4d T = geometry::validate_rigid(T_cam_obj, "T_cam_obj");
+  if (!(T(2, 3) > 0.0)) {
+    std::ostringstream msg;
+    msg << "T_cam_obj: the object origin must lie in front of the camera (z > 0), got z = " << T(2, 3) << " m";
+    throw std::invalid_argument(msg.str());
+  }
+  return T;
 }
 
 }  // namespace posemotion::linemod

@@ -81,6 +81,18 @@ struct TemplateSet {
   Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
 };
 
+// Longest class id a detector file stores (bytes of UTF-8).
+constexpr size_t kMaxClassIdBytes = 4096;
+
+// Why `class_id` cannot name a template set ("" when it can): it must be non-empty, at most
+// kMaxClassIdBytes long, free of NUL bytes and valid UTF-8 (it is a Python str on the other
+// side), so that every id add_template accepts is one that save and load round-trip.
+std::string class_id_problem(const std::string& class_id);
+
+// Throws std::invalid_argument("T_cam_obj: ...") unless the template's pose is rigid and its
+// origin lies in front of the camera (z > 0): the pose of a view the camera saw.
+Eigen::Matrix4d validate_template_pose(const Eigen::Matrix4d& T_cam_obj);
+
 struct Match {
   int x = 0, y = 0;  // top-left of the template box in the query image (level 0)
   int width = 0, height = 0;

@@ -228,9 +228,9 @@ def test_malformed_files_raise_value_error_naming_file_and_entry(tmp_path, file,
 def test_missing_directory_and_files(tmp_path):
     with pytest.raises(ValueError, match="is not a directory"):
         linemod.Detector.load_opencv(str(tmp_path / "nowhere"))
-    with pytest.raises(ValueError, match=r"detector\.yml: cannot open"):
+    with pytest.raises(ValueError, match=r"detector\.yml: no such file"):
         linemod.Detector.load_opencv(str(tmp_path))
     trained().save_opencv(str(tmp_path))
     (tmp_path / "templates_lmo part.yml").unlink()
-    with pytest.raises(ValueError, match=r"templates_lmo part\.yml: cannot open"):
+    with pytest.raises(ValueError, match=r"templates_lmo part\.yml: no such file"):
         linemod.Detector.load_opencv(str(tmp_path))
