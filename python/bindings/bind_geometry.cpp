@@ -253,7 +253,7 @@ void bind_geometry(py::module_& m) {
         if ((!is_bool && !mask.dtype().is(py::dtype::of<uint8_t>())) || mask.ndim() != 2)
           throw std::invalid_argument("mask: expected an HxW bool or uint8 array, got " + describe(mask));
         if (radius < 0) throw std::invalid_argument("radius: must be >= 0, got " + std::to_string(radius));
-        if (mask.shape(0) > INT32_MAX || mask.shape(1) > INT32_MAX) throw std::invalid_argument("mask: too large");
+        require_image_budget(mask, "mask");
         const int H = static_cast<int>(mask.shape(0)), W = static_cast<int>(mask.shape(1));
         const auto m8 = py::array_t<uint8_t, py::array::c_style>::ensure(mask);  // bool is one byte 0/1
         py::array_t<bool> out({static_cast<py::ssize_t>(H), static_cast<py::ssize_t>(W)});

@@ -27,6 +27,7 @@ cv::Mat to_depth(const py::object& obj) {
   py::array a = as_numeric_array(obj, "depth");
   if (a.ndim() != 2 || a.shape(0) == 0 || a.shape(1) == 0)
     throw std::invalid_argument("depth: expected a non-empty HxW image, got " + describe(a));
+  require_image_budget(a, "depth");
   const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
   if (a.dtype().is(py::dtype::of<uint16_t>())) {
     auto d = py::array_t<uint16_t, py::array::c_style>::ensure(a);
@@ -79,7 +80,7 @@ icp::IcpOptions make_options(const std::string& method, int max_iterations, doub
   o.kernel = parse_kernel(kernel);
   o.kernel_scale = kernel_scale;
   o.min_correspondences = min_correspondences;
-  o.num_threads = num_threads;
+  o.num_threads = thread_count(num_threads);
   o.normal_neighbours = normal_neighbours;
   o.covariance_neighbours = covariance_neighbours;
   o.covariance_epsilon = covariance_epsilon;
@@ -178,7 +179,7 @@ void bind_icp(py::module_& m) {
         icp::Covariances C;
         {
           py::gil_scoped_release release;
-          C = icp::estimate_covariances_knn(P, k, epsilon, num_threads);
+          C = icp::estimate_covariances_knn(P, k, epsilon, thread_count(num_threads));
         }
         return covariances_to_array(C);
       },
@@ -234,7 +235,7 @@ void bind_icp(py::module_& m) {
         const Eigen::Vector3d vp =
             matrix_of<3, 1>(py::array(py::array::ensure(viewpoint)).attr("reshape")(3, 1), "viewpoint");
         py::gil_scoped_release release;
-        return icp::estimate_normals_knn(P, k, vp, num_threads);
+        return icp::estimate_normals_knn(P, k, vp, thread_count(num_threads));
       },
       py::arg("points"), py::arg("k") = 20, py::arg("viewpoint") = py::make_tuple(0.0, 0.0, 0.0),
       py::arg("num_threads") = 0);
@@ -245,6 +246,7 @@ void bind_icp(py::module_& m) {
         py::array a = as_numeric_array(points, "points");
         if (a.ndim() != 3 || a.shape(2) != 3)
           throw std::invalid_argument("points: expected an organized (H, W, 3) array, got " + describe(a));
+        require_image_budget(a, "points");
         const int H = static_cast<int>(a.shape(0)), W = static_cast<int>(a.shape(1));
         const Points P = rows_of<3>(a.attr("reshape")(-1, 3), "points");
         const Eigen::Vector3d vp =
@@ -277,7 +279,7 @@ void bind_icp(py::module_& m) {
       [](const py::object& query, const py::object& points, int num_threads) {
         const Points Q = rows_of<3>(query, "query", true), P = rows_of<3>(points, "points", true);
         py::gil_scoped_release release;
-        return icp::nearest_distances(Q, P, num_threads);
+        return icp::nearest_distances(Q, P, thread_count(num_threads));
       },
       py::arg("query"), py::arg("points"), py::arg("num_threads") = 0,
       "(N,) float64: for each query point the distance (m) to its nearest neighbour among points "

@@ -62,7 +62,7 @@ void write_png(const std::string& path, const py::array& image) {
     throw std::invalid_argument("image: expected HxWx3 uint8 (RGB), HxW uint8 or HxW uint16, got " + describe(image));
   if (image.shape(0) == 0 || image.shape(1) == 0)
     throw std::invalid_argument("image: empty image, nothing to write to " + path);
-  if (image.shape(0) > INT32_MAX || image.shape(1) > INT32_MAX) throw std::invalid_argument("image: too large");
+  require_image_budget(image, "image");
   if (is_u8) write_as<uint8_t>(path, image, rgb ? 3 : 1);
   else write_as<uint16_t>(path, image, 1);
 }

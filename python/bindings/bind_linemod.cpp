@@ -32,7 +32,8 @@ struct ImageView {
   cv::Mat mat;
 };
 
-ImageView view_of(const py::array& a, int type) {
+ImageView view_of(const py::array& a, int type, const std::string& name) {
+  posemotion::bindings::require_image_budget(a, name);
   py::array c = py::array::ensure(a, py::array::c_style);
   return {c, cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), type, const_cast<void*>(c.data()))};
 }
@@ -41,7 +42,7 @@ ImageView color_view(const py::object& o) {
   py::array a = as_array(o, "color");
   if (!a.dtype().is(py::dtype::of<uint8_t>()) || a.ndim() != 3 || a.shape(2) != 3)
     throw std::invalid_argument("color: expected an HxWx3 uint8 RGB array, got " + describe(a));
-  return view_of(a, CV_8UC3);
+  return view_of(a, CV_8UC3, "color");
 }
 
 ImageView depth_view(const py::object& o) {
@@ -49,7 +50,7 @@ ImageView depth_view(const py::object& o) {
   py::array a = as_array(o, "depth");
   if (!a.dtype().is(py::dtype::of<uint16_t>()) || a.ndim() != 2)
     throw std::invalid_argument("depth: expected an HxW uint16 array in millimetres, got " + describe(a));
-  return view_of(a, CV_16U);
+  return view_of(a, CV_16U, "depth");
 }
 
 ImageView mask_view(const py::object& o) {
@@ -57,7 +58,7 @@ ImageView mask_view(const py::object& o) {
   const bool is_bool = a.dtype().is(py::dtype::of<bool>());
   if ((!is_bool && !a.dtype().is(py::dtype::of<uint8_t>())) || a.ndim() != 2)
     throw std::invalid_argument("mask: expected an HxW uint8 or bool array, got " + describe(a));
-  return view_of(a, CV_8U);  // bool is one byte, 0 or 1
+  return view_of(a, CV_8U, "mask");  // bool is one byte, 0 or 1
 }
 
 template <int N>
@@ -87,7 +88,17 @@ py::array_t<uint16_t> to_numpy(const cv::Mat& m) {
 std::vector<std::string> class_list(const py::object& o) {
   if (o.is_none()) return {};
   if (py::isinstance<py::str>(o)) return {o.cast<std::string>()};
-  return o.cast<std::vector<std::string>>();
+  if (!py::isinstance<py::iterable>(o))
+    throw py::type_error("class_ids: expected a class-id string or a list of them, got " +
+                         py::str(py::type::of(o)).cast<std::string>());
+  std::vector<std::string> out;
+  for (const py::handle item : o) {
+    if (!py::isinstance<py::str>(item))
+      throw py::type_error("class_ids: expected class-id strings, got " + py::repr(item).cast<std::string>() + " of " +
+                           py::str(py::type::of(item)).cast<std::string>());
+    out.push_back(item.cast<std::string>());
+  }
+  return out;
 }
 
 py::dict template_info(const Detector& det, int id) {

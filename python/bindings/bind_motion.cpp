@@ -59,6 +59,15 @@ py::object limit_value(const mo::Limit& l) {
   return std::move(out);
 }
 
+// At most 2^24 times per call (the four outputs of `sample` take 544 bytes per time: 9 GiB);
+// longer runs are sampled in chunks.
+constexpr py::ssize_t kMaxSamples = py::ssize_t{1} << 24;
+void require_sample_budget(py::ssize_t n) {
+  if (n > kMaxSamples)
+    throw std::invalid_argument("t: " + std::to_string(n) + " times are more than the budget of " +
+                                std::to_string(kMaxSamples) + " per call; sample in chunks");
+}
+
 // Evaluate f at a scalar time or at every time of a 1-D array; out_shape is the shape of one
 // result (e.g. {4, 4} or {6}). Times are read before the GIL is released.
 template <class Fill>
@@ -69,6 +78,7 @@ py::object sample(const py::handle& t_obj, std::vector<py::ssize_t> out_shape, F
   for (auto s : out_shape) item *= s;
   const bool scalar = t.ndim() == 0;
   const py::ssize_t n = scalar ? 1 : t.shape(0);
+  require_sample_budget(n);
   std::vector<py::ssize_t> shape;
   if (!scalar) shape.push_back(n);
   shape.insert(shape.end(), out_shape.begin(), out_shape.end());
@@ -131,6 +141,7 @@ void bind_sampling(Cls& cls) {
               throw std::invalid_argument("t: expected a float or a 1-D array of times, got " + describe(t));
             const bool scalar = t.ndim() == 0;
             const py::ssize_t n = scalar ? 1 : t.shape(0);
+            require_sample_budget(n);
             auto shape = [&](std::vector<py::ssize_t> item) {
               if (!scalar) item.insert(item.begin(), n);
               return item;

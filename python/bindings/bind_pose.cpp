@@ -45,6 +45,7 @@ py::array_t<uint8_t, py::array::c_style> color_image(const py::array& a) {
   if (!a.dtype().is(py::dtype::of<uint8_t>()) || a.ndim() != 3 || a.shape(2) != 3 || a.shape(0) == 0 || a.shape(1) == 0)
     throw std::invalid_argument("color: expected an HxWx3 uint8 image, got dtype " + std::string(py::str(a.dtype())) +
                                 " and " + std::to_string(a.ndim()) + " dimensions");
+  require_image_budget(a, "color");
   return py::array_t<uint8_t, py::array::c_style>::ensure(a);
 }
 

@@ -35,6 +35,39 @@ inline std::string describe(const pybind11::array& a) {
   return s.str();
 }
 
+// Size budgets checked before anything is allocated or copied: a zero-stride view
+// (np.broadcast_to) can claim 40000x40000 pixels while holding one, and copying it would take
+// gigabytes. Images: 2^26 pixels (8192 x 8192, a 64-megapixel frame); point sets: 2^27 points
+// (3 GiB as float64).
+constexpr pybind11::ssize_t kMaxImagePixels = pybind11::ssize_t{1} << 26;
+constexpr pybind11::ssize_t kMaxPoints = pybind11::ssize_t{1} << 27;
+// Most worker threads one call may start (num_threads); 0 means "one per core".
+constexpr int kMaxThreads = 1024;
+
+// Throws "<name>: ... pixels, more than the budget" for an image array above kMaxImagePixels.
+inline void require_image_budget(const pybind11::array& a, const std::string& name) {
+  if (a.ndim() < 2) return;  // the shape check that follows names the problem
+  const pybind11::ssize_t h = a.shape(0), w = a.shape(1);
+  if (h > kMaxImagePixels || w > kMaxImagePixels || (w > 0 && h > kMaxImagePixels / w))
+    throw std::invalid_argument(name + ": image of " + std::to_string(h) + " x " + std::to_string(w) +
+                                " pixels is larger than the budget of " + std::to_string(kMaxImagePixels) + " pixels");
+}
+
+// Throws "<name>: N points, more than the budget" above kMaxPoints.
+inline void require_point_budget(pybind11::ssize_t n, const std::string& name) {
+  if (n > kMaxPoints)
+    throw std::invalid_argument(name + ": " + std::to_string(n) + " points are more than the budget of " +
+                                std::to_string(kMaxPoints));
+}
+
+// num_threads as given (0 = one per core), after checking 0 <= n <= kMaxThreads.
+inline int thread_count(int n, const std::string& name = "num_threads") {
+  if (n < 0 || n > kMaxThreads)
+    throw std::invalid_argument(name + ": expected 0 (one per core) to " + std::to_string(kMaxThreads) + ", got " +
+                                std::to_string(n));
+  return n;
+}
+
 // obj as an array of a numeric dtype (float, signed or unsigned integer).
 inline pybind11::array as_numeric_array(const pybind11::object& obj, const std::string& name) {
   pybind11::array a = pybind11::array::ensure(obj);
@@ -59,6 +92,7 @@ Eigen::Matrix<double, Eigen::Dynamic, C, Eigen::RowMajor> rows_of(const pybind11
   pybind11::array a = as_numeric_array(obj, name);
   if (a.ndim() != 2 || a.shape(1) != C)
     throw std::invalid_argument(name + ": expected an (N, " + std::to_string(C) + ") array, got " + describe(a));
+  require_point_budget(a.shape(0), name);
   const auto d = DoubleArray::ensure(a);
   Eigen::Matrix<double, Eigen::Dynamic, C, Eigen::RowMajor> M(static_cast<Eigen::Index>(d.shape(0)), C);
   if (M.rows() > 0) std::memcpy(M.data(), d.data(), sizeof(double) * static_cast<size_t>(M.size()));

@@ -10,6 +10,9 @@ import numpy.typing as npt
 
 __version__: str
 PYBIND11_VERSION: int
+MAX_IMAGE_PIXELS: int  # largest image an entry point accepts (pixels)
+MAX_POINTS: int  # largest point set an entry point accepts
+MAX_THREADS: int  # largest num_threads
 
 # --- geometry (bind_geometry.cpp) ---
 ORTHONORMAL_TOLERANCE: float

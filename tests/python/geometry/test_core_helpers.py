@@ -133,7 +133,16 @@ def test_nearest_distances_match_brute_force():
     assert np.isinf(_core.nearest_distances(Q[:3], np.zeros((0, 3)))).all()
 
 
-def test_a_huge_thread_count_is_capped_not_a_crash():
+def test_thread_counts_up_to_the_maximum_are_capped_to_the_work_and_beyond_it_refused():
     P = np.random.default_rng(9).normal(size=(300, 3))
-    np.testing.assert_array_equal(_core.nearest_distances(P, P, num_threads=100000), np.zeros(300))
-    assert _core.icp(P, P, np.eye(4), num_threads=100000).converged
+    np.testing.assert_array_equal(_core.nearest_distances(P, P, num_threads=_core.MAX_THREADS), np.zeros(300))
+    assert _core.icp(P, P, np.eye(4), num_threads=_core.MAX_THREADS).converged
+    for bad in (_core.MAX_THREADS + 1, 100000, -1):
+        with pytest.raises(ValueError, match=r"num_threads: expected 0 \(one per core\) to 1024"):
+            _core.nearest_distances(P, P, num_threads=bad)
+        with pytest.raises(ValueError, match="num_threads"):
+            _core.icp(P, P, np.eye(4), num_threads=bad)
+        with pytest.raises(ValueError, match="num_threads"):
+            _core.estimate_normals_knn(P, num_threads=bad)
+        with pytest.raises(ValueError, match="num_threads"):
+            _core.estimate_covariances(P, num_threads=bad)
