@@ -21,9 +21,11 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
+from .. import _core
+from .._util import as_count
 from ..evaluation import OracleEstimator, evaluate, evaluate_results, read_bop_results
 from ..evaluation.datasets import open_dataset, read_backgrounds, synthesize_scenes
-from ..io import Mesh, load_json, read_color, read_depth
+from ..io import Mesh, load_json, read_color, read_depth, write_atomically
 from ..linemod import Detector
 from ..motion import setpoints
 from ..motion.tasks import TaskSequence, Workspace
@@ -59,14 +61,20 @@ def _read_camera(path: str) -> tuple[np.ndarray, Optional[tuple[int, int]]]:
     if not all(np.isfinite([fx, fy, cx, cy])) or fx <= 0 or fy <= 0:
         raise CliError(f"{path}: fx and fy must be positive and all values finite")
     size = None
-    if "width" in cam and "height" in cam:
-        size = (int(cam["width"]), int(cam["height"]))
+    if ("width" in cam) != ("height" in cam):
+        raise CliError(f"{path}: give both width and height, or neither")
+    if "width" in cam:
+        try:
+            size = (as_count(cam["width"], "width"), as_count(cam["height"], "height"))
+        except ValueError as exc:
+            raise CliError(f"{path}: {exc}") from None
+        if size[0] * size[1] > _core.MAX_IMAGE_PIXELS:
+            raise CliError(f"{path}: a {size[0]} x {size[1]} image is larger than {_core.MAX_IMAGE_PIXELS} pixels")
     return np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]]), size
 
 
 def _write_json(path: str, data) -> None:
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(json.dumps(data, indent=2))
+    write_atomically(path, json.dumps(data, indent=2))
     print(f"wrote {path}")
 
 
@@ -93,6 +101,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
     det = Detector(modalities=tuple(args.modalities))
     log.info("training %r: %d views of %s at %g m", args.class_id, len(views), args.mesh, args.radius)
     train_object(det, mesh, args.class_id, K, size, views)
+    if det.num_templates(args.class_id) == 0:
+        raise CliError(
+            f"no view gave a template (the object is outside the {size[0]} x {size[1]} image or too small "
+            f"at {args.radius:g} m?); nothing written"
+        )
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
     det.save(args.output)
     print(f"{det.num_templates(args.class_id)} templates; wrote {args.output}")
@@ -326,10 +339,27 @@ def main(argv: Sequence[str] | None = None) -> int:
     with cli_logging(level):
         try:
             return func(args)
-        except (CliError, ValueError, OSError, ImportError) as exc:  # ImportError: an optional part is missing
-            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            print(f"posemotion {args.command}: error: {msg}", file=sys.stderr)
+        except (CliError, ValueError, TypeError, OSError, ImportError, MemoryError) as exc:
+            # the user's input or environment: a missing file, a bad value, an optional part
+            # not installed, a request larger than the memory
+            print(f"posemotion {args.command}: error: {_first_line(exc)}", file=sys.stderr)
             return 2
+        except KeyboardInterrupt:
+            print(f"posemotion {args.command}: interrupted", file=sys.stderr)
+            return 130
+        except Exception as exc:  # a bug of posemotion: one line and a hint, never a traceback
+            print(
+                f"posemotion {args.command}: internal error: {type(exc).__name__}: {_first_line(exc)} "
+                "(please report it with the command line; run with -v for details)",
+                file=sys.stderr,
+            )
+            logging.getLogger(__name__).debug("internal error", exc_info=True)
+            return 1
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc)
+    return text.splitlines()[0] if text.strip() else type(exc).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -32,6 +32,31 @@ def _positive(kind):
     return parse
 
 
+def _count(minimum: int = 1):
+    """An integer >= minimum; an integral number written as a float ("1e6") is accepted."""
+
+    def parse(text: str) -> int:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if not (np.isfinite(v) and v == int(v) and v >= minimum):
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {text!r}")
+        return int(v)
+
+    return parse
+
+
+def _fraction(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}") from None
+    if not (0.0 <= v <= 1.0):
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}")
+    return v
+
+
 def _percent(text: str) -> float:
     try:
         v = float(text)
@@ -63,7 +88,7 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     tr.add_argument("mesh", metavar="MESH", help="PLY or OBJ model")
     tr.add_argument("--class-id", required=True, metavar="ID", help="name of the object class")
     tr.add_argument("--output", required=True, metavar="DETECTOR.pmd", help="detector file to write")
-    tr.add_argument("--views", type=int, default=300, metavar="N", help="view directions (default: %(default)s)")
+    tr.add_argument("--views", type=_count(1), default=300, metavar="N", help="view directions (default: %(default)s)")
     tr.add_argument(
         "--radius",
         type=_positive(float),
@@ -95,7 +120,9 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     tr.add_argument("--camera", metavar="CAMERA.json", help="intrinsics (fx fy cx cy [width height])")
     for k in ("fx", "fy", "cx", "cy"):
         tr.add_argument(f"--{k}", type=float, help=f"intrinsics {k} (pixels), instead of --camera")
-    tr.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="image size (default: camera's or 640 480)")
+    tr.add_argument(
+        "--size", type=_count(1), nargs=2, metavar=("W", "H"), help="image size (default: camera's or 640 480)"
+    )
     tr.set_defaults(func=commands["train"])
 
     de = sub.add_parser(
@@ -108,9 +135,9 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     de.add_argument("--depth", metavar="DEPTH.png", help="16-bit depth image, millimetres")
     de.add_argument("--camera", metavar="CAMERA.json", help="intrinsics (needed with --depth)")
     de.add_argument(
-        "--threshold", type=float, default=80.0, help="similarity threshold, percent (default: %(default)s)"
+        "--threshold", type=_percent, default=80.0, help="similarity threshold, percent (default: %(default)s)"
     )
-    de.add_argument("--max", type=int, default=10, help="report at most this many matches (default: %(default)s)")
+    de.add_argument("--max", type=_count(1), default=10, help="report at most this many matches (default: %(default)s)")
     de.add_argument(
         "--model",
         action="append",
@@ -155,8 +182,8 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
         "and over all instances.",
     )
     ev.add_argument("dataset", help="a BOP scene or split folder, or 'bearing' for the bundled frame")
-    ev.add_argument("--objects", type=int, nargs="+", metavar="ID", help="object ids to evaluate (default: all)")
-    ev.add_argument("--scene", type=int, default=None, help="scene id inside a BOP split folder")
+    ev.add_argument("--objects", type=_count(1), nargs="+", metavar="ID", help="object ids to evaluate (default: all)")
+    ev.add_argument("--scene", type=_count(0), default=None, help="scene id inside a BOP split folder")
     ev.add_argument("--csv", default=None, metavar="PATH", help="write the per-object table as CSV")
     ev.add_argument(
         "--bop-csv",
@@ -178,14 +205,14 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     ev.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress bar")
     ev.add_argument(
         "--templates",
-        type=int,
+        type=_count(1),
         default=1000,
         metavar="N",
         help="template sets per object (views over the sphere; default: %(default)s)",
     )
     ev.add_argument(
         "--radius",
-        type=float,
+        type=_positive(float),
         nargs="+",
         default=[0.9],
         metavar="M",
@@ -206,7 +233,7 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     )
     ev.add_argument(
         "--edge-refine",
-        type=int,
+        type=_count(0),
         default=0,
         metavar="K",
         help="dense edge search on the best K hypotheses per frame (0: off; default: %(default)s)",
@@ -225,12 +252,14 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
         "trained with: other distances, lighting and backgrounds.",
     )
     sy.add_argument("models", metavar="MODELS_DIR", help="folder of obj_<id>.ply models")
-    sy.add_argument("--scenes", type=int, required=True, metavar="N", help="number of scenes (one background each)")
+    sy.add_argument(
+        "--scenes", type=_count(1), required=True, metavar="N", help="number of scenes (one background each)"
+    )
     sy.add_argument("--output", required=True, metavar="DIR", help="data-set folder to write")
-    sy.add_argument("--images", type=int, default=5, metavar="N", help="images per scene (default: %(default)s)")
+    sy.add_argument("--images", type=_count(1), default=5, metavar="N", help="images per scene (default: %(default)s)")
     sy.add_argument(
         "--per-image",
-        type=int,
+        type=_count(1),
         nargs=2,
         default=[1, 4],
         metavar=("MIN", "MAX"),
@@ -238,23 +267,23 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     )
     sy.add_argument(
         "--distance",
-        type=float,
+        type=_positive(float),
         nargs=2,
         default=[0.8, 1.8],
         metavar=("MIN", "MAX"),
         help="camera distance to the objects, metres (default: 0.8 1.8)",
     )
     sy.add_argument(
-        "--min-visib-fract", type=float, default=0.1, help="leave out less visible instances (default: %(default)s)"
+        "--min-visib-fract", type=_fraction, default=0.1, help="leave out less visible instances (default: %(default)s)"
     )
-    sy.add_argument("--objects", type=int, nargs="+", metavar="ID", help="object ids to use (default: all)")
+    sy.add_argument("--objects", type=_count(1), nargs="+", metavar="ID", help="object ids to use (default: all)")
     sy.add_argument(
         "--backgrounds",
         nargs="+",
         metavar="DIR",
         help="background folders (color/, depth/, camera.json; default: the bundled frames)",
     )
-    sy.add_argument("--seed", type=int, default=0, help="random seed (default: %(default)s)")
+    sy.add_argument("--seed", type=_count(0), default=0, help="random seed (default: %(default)s)")
     sy.add_argument(
         "--scale",
         type=_positive(float),

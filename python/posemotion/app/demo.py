@@ -46,6 +46,7 @@ from ..evaluation.pose_errors import (
     pose_errors,
 )
 from ..geometry import rigid_inverse, rotation_angle, se3_exp, validate_pose
+from ..io.files import write_atomically
 from ..io.mesh import Mesh
 from ..motion import MotionLimits, setpoints
 from ..motion.tasks import TaskSequence, Workspace, plan_pick_and_place
@@ -329,7 +330,7 @@ def run_demo(
                 if hasattr(hypothesis, k)
             }
         files["pose"] = out / "pose.json"
-        files["pose"].write_text(json.dumps(info, indent=2))
+        write_atomically(files["pose"], json.dumps(info, indent=2))
         if figures:
             from . import plots  # matplotlib is imported only when figures are asked for
 

@@ -61,7 +61,5 @@ def cached_detector(
         log.info("no cached templates for %s; training (saved to %s)", name, path)
     det = train()
     cache.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    det.save(str(tmp))
-    os.replace(tmp, path)
+    det.save(str(path))  # atomic: a temporary file renamed over the path
     return det

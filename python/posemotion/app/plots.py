@@ -6,6 +6,7 @@ backend (files only, no display needed).
 
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 from typing import Optional, Sequence, Tuple, Union
@@ -13,6 +14,7 @@ from typing import Optional, Sequence, Tuple, Union
 import numpy as np
 
 from ..geometry import project, rotation_angles
+from ..io.files import write_atomically
 from ..motion.setpoints import SetPoints
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -80,7 +82,7 @@ def plot_detection(
         ax.set_title(title, fontsize=8)
     fig.subplots_adjust(0, 0, 1, 0.95 if title else 1)
     out = Path(path)
-    fig.savefig(out, dpi=100)
+    _save_figure(fig, out, dpi=100)
     plt.close(fig)
     return out
 
@@ -178,9 +180,16 @@ def plot_setpoint_profiles(
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     out = Path(path)
-    fig.savefig(out, dpi=90)
+    _save_figure(fig, out, dpi=90)
     plt.close(fig)
     return out
 
 
 __all__ = ["plot_detection", "plot_setpoint_profiles", "project"]
+
+
+def _save_figure(fig, path: Path, dpi: int) -> None:
+    """``fig`` rendered in the format of ``path``'s suffix, written atomically."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, dpi=dpi, format=path.suffix.lstrip(".").lower() or "png")
+    write_atomically(path, buffer.getvalue())

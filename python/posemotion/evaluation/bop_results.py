@@ -25,6 +25,7 @@ from typing import Iterable, List, Union
 import numpy as np
 
 from ..geometry import project_to_so3, validate_pose
+from ..io.files import write_atomically
 
 __all__ = ["BOP_RESULTS_HEADER", "BopEstimate", "read_bop_results", "scene_id_of", "write_bop_results"]
 
@@ -70,8 +71,7 @@ def write_bop_results(path: PathLike, estimates: Iterable[BopEstimate]) -> int:
         t = " ".join(_number(v) for v in T[:3, 3] * MM_PER_M)
         time_s = -1.0 if not math.isfinite(e.time_s) else float(e.time_s)
         lines.append(f"{int(e.scene_id)},{int(e.im_id)},{int(e.obj_id)},{_number(e.score)},{R},{t},{_number(time_s)}")
-    with open(path, "w", encoding="utf-8", newline="\n") as fh:
-        fh.write("\n".join(lines) + "\n")
+    write_atomically(path, "\n".join(lines) + "\n")
     log.info("wrote %d estimates to %s", len(lines) - 1, path)
     return len(lines) - 1
 

@@ -12,6 +12,7 @@ row's AR_VSD is NaN (``-`` in the table) and AR is the mean of AR_MSSD and AR_MS
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 from dataclasses import asdict, dataclass, field
@@ -19,6 +20,7 @@ from typing import Dict, List, Optional, Tuple, Union
 
 import numpy as np
 
+from ..io.files import write_atomically
 from . import metrics
 from .bop_results import BopEstimate, write_bop_results
 
@@ -206,7 +208,8 @@ class EvaluationResult:
             if "vsd" in r:
                 r["vsd"] = " ".join(repr(float(v)) for v in r["vsd"])
         fields = list((InstanceResult if per_instance else ObjectSummary).__dataclass_fields__)
-        with open(path, "w", newline="", encoding="utf-8") as fh:
-            writer = csv.DictWriter(fh, fieldnames=fields)
-            writer.writeheader()
-            writer.writerows(rows)
+        buffer = io.StringIO(newline="")
+        writer = csv.DictWriter(buffer, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(rows)
+        write_atomically(path, buffer.getvalue())

@@ -7,7 +7,7 @@ point clouds are converted to metres by the caller's ``scale``. Every reader rai
 
 from __future__ import annotations
 
-from .files import load_json
+from .files import load_json, write_atomically
 from .image import read_color, read_depth, read_opencv_yaml_matrix, write_png
 from .mesh import Mesh
 from .point_cloud import PointCloudData, read_point_cloud
@@ -20,5 +20,6 @@ __all__ = [
     "read_depth",
     "read_opencv_yaml_matrix",
     "read_point_cloud",
+    "write_atomically",
     "write_png",
 ]

@@ -10,6 +10,7 @@ with the keyword names of `posemotion.MotionLimits`.
 
 from __future__ import annotations
 
+import io
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +19,7 @@ from typing import List, Union
 import numpy as np
 
 from .. import _core
-from ..io.files import load_json
+from ..io.files import load_json, write_atomically
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -49,13 +50,23 @@ class SetPoints:
         return len(self.t)
 
 
+#: Most set-points ``sample`` produces in one call (10 million: 2.7 GB of arrays).
+MAX_SETPOINTS = 10_000_000
+
+
 def sample(seq: "_core.MotionSequence", rate: float = 1000.0) -> SetPoints:
     """Sample ``seq`` from its start to its end at ``rate`` Hz (both ends included), in one C++ pass."""
     if not isinstance(seq, _core.MotionSequence):
         raise ValueError(f"seq: expected a posemotion.MotionSequence, got {type(seq).__name__}")
     if isinstance(rate, bool) or not np.isfinite(rate) or rate <= 0:
         raise ValueError(f"rate: expected a positive number of samples per second, got {rate!r}")
-    n = int(np.floor(seq.duration * rate + 1e-9)) + 1
+    count = np.floor(seq.duration * rate + 1e-9) + 1
+    if count > MAX_SETPOINTS:
+        raise ValueError(
+            f"rate: {rate:g} Hz over {seq.duration:g} s gives {count:.3g} set-points, more than "
+            f"{MAX_SETPOINTS:,}; lower the rate, or sample chunks of times with seq.sample(t)"
+        )
+    n = int(count)
     t = seq.start_time + np.arange(n) / float(rate)
     if t[-1] < seq.end_time - 1e-12:  # the final pose is always written
         t = np.append(t, seq.end_time)
@@ -65,13 +76,11 @@ def sample(seq: "_core.MotionSequence", rate: float = 1000.0) -> SetPoints:
 
 def write_csv(path: PathLike, points: SetPoints) -> Path:
     """Write ``points`` as CSV (`CSV_COLUMNS`); returns the path."""
-    p = Path(path)
-    if p.parent and not p.parent.exists():
-        p.parent.mkdir(parents=True, exist_ok=True)
     table = np.column_stack([points.t, points.H.reshape(len(points.t), 16), points.twist])
+    buffer = io.StringIO()
     # %.9g keeps nanometre / nano-radian resolution at these magnitudes.
-    np.savetxt(p, table, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.9g")
-    return p
+    np.savetxt(buffer, table, delimiter=",", header=",".join(CSV_COLUMNS), comments="", fmt="%.9g")
+    return write_atomically(path, buffer.getvalue())
 
 
 def read_csv(path: PathLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -32,7 +32,7 @@ def test_evaluate_errors_are_one_line(tmp_path, capsys):
     assert main(["evaluate", LMO, "--threshold", "150"]) == 2
     assert "percentage in (0, 100]" in capsys.readouterr().err
     assert main(["evaluate", LMO, "--edge-refine", "-1", "--objects", "1", "--templates", "4", "--quiet"]) == 2
-    assert "edge_refine" in capsys.readouterr().err
+    assert "--edge-refine: expected an integer >= 0" in capsys.readouterr().err
 
 
 def test_evaluate_known_instances_with_the_oracle(capsys):

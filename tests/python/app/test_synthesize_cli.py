@@ -24,6 +24,9 @@ def test_synthesize_errors_are_one_line(tmp_path, capsys):
     assert "no obj_<id>.ply model" in capsys.readouterr().err
     assert main(["synthesize", MODELS, "--scenes", "0", "--output", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("posemotion synthesize: error: --scenes:") and len(err.splitlines()) == 1
+    assert (
+        err.startswith("posemotion synthesize: error: argument --scenes: expected an integer >= 1")
+        and len(err.splitlines()) == 1
+    )
     assert main(["synthesize", MODELS, "--scenes", "1", "--objects", "4", "--output", str(tmp_path / "o")]) == 2
     assert "--objects: no model for [4]" in capsys.readouterr().err

@@ -87,7 +87,7 @@ def test_constructor_rejects_bad_arrays(kwargs, message):
 
 
 def test_bad_files_raise_value_error_naming_the_file(tmp_path):
-    with pytest.raises(ValueError, match="cannot open"):
+    with pytest.raises(ValueError, match="missing.ply: no such file"):
         pm.Mesh.load(tmp_path / "missing.ply")
     good = (MODELS / "obj_000001.ply").read_bytes()
     cut = tmp_path / "cut.ply"

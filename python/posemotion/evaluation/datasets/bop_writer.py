@@ -15,7 +15,7 @@ from typing import Dict, List, Mapping, Sequence
 
 import numpy as np
 
-from ...io import write_png
+from ...io import write_atomically, write_png
 from ...io.mesh import Mesh
 
 __all__ = ["bop_box", "gt_entry", "write_camera", "write_image", "write_masks", "write_models", "write_scene_files"]
@@ -33,7 +33,7 @@ def bop_box(xs: np.ndarray, ys: np.ndarray) -> List[int]:
 
 
 def _dump(path: Path, data) -> None:
-    path.write_text(json.dumps(data, indent=1, sort_keys=False) + "\n", encoding="utf-8")
+    write_atomically(path, json.dumps(data, indent=1, sort_keys=False) + "\n")
 
 
 def write_models(folder: Path, meshes: Mapping[int, Mesh], symmetries: Mapping[int, Mapping]) -> None:
