@@ -19,9 +19,19 @@ option(POSEMOTION_BUILD_TESTS "Build the GoogleTest suites" OFF)
 option(POSEMOTION_BUILD_BENCHMARKS "Build the C++ benchmark executables (compare with OpenCV/PCL)" OFF)
 option(POSEMOTION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(POSEMOTION_WITH_PCL "Use PCL for PCD reading" ON)
+option(POSEMOTION_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; implies ASan + UBSan)" OFF)
 
 if(POSEMOTION_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(POSEMOTION_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "POSEMOTION_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -47,6 +57,10 @@ endif()
 if(POSEMOTION_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+endif()
+
+if(POSEMOTION_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(POSEMOTION_BUILD_BENCHMARKS)

@@ -3,7 +3,8 @@
 #   make test   set up and run every test: C++ (ctest), Python (pytest), notebooks
 # `make lint` checks the style (ruff, clang-format) and the types (mypy on the package, its
 # stub and the examples); `make format` applies the style.
-# Both are idempotent. `make sanitize` runs the C++ tests under ASan + UBSan.
+# Both are idempotent. `make sanitize` runs the C++ tests under ASan + UBSan, `make fuzz` the
+# libFuzzer targets of the file readers (tests/fuzz) for FUZZ_SECONDS each.
 # `make docs` builds the API documentation site into docs/_build (mkdocs.yml).
 SHELL := /bin/bash
 JOBS ?= 2
@@ -11,12 +12,12 @@ export CMAKE_POLICY_VERSION_MINIMUM := 3.5
 export CMAKE_BUILD_PARALLEL_LEVEL := $(JOBS)
 CMAKE_TEST_FLAGS := -DPOSEMOTION_BUILD_TESTS=ON -DPOSEMOTION_BUILD_PYTHON=OFF
 
-.PHONY: setup demo test test-cpp test-python check-install lint format docs sanitize wheel clean
+.PHONY: setup demo test test-cpp test-python check-install lint format docs sanitize fuzz wheel clean
 
 PY_SOURCES := python tests examples notebooks scripts docs
 # The C++ sources under clang-format (.clang-format at the root; Debian's clang-format 14).
 CXX_SOURCES = $(shell git ls-files 'cpp/*.cpp' 'cpp/*.hpp' 'python/bindings/*.cpp' 'python/bindings/*.hpp' \
-  'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'tests/benchmarks/*.cpp')
+  'tests/cpp/*.cpp' 'tests/cpp/*.hpp' 'tests/benchmarks/*.cpp' 'tests/fuzz/*.cpp' 'tests/fuzz/*.hpp')
 
 setup:
 	./scripts/setup.sh
@@ -65,6 +66,11 @@ sanitize:
 	cmake --build build/asan -j $(JOBS)
 	ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir build/asan --output-on-failure -j $(JOBS)
+
+# libFuzzer targets of the readers (clang, ASan, UBSan) over tests/fuzz/corpus, FUZZ_SECONDS each
+FUZZ_SECONDS ?= 30
+fuzz:
+	JOBS=$(JOBS) ./scripts/fuzz.sh $(FUZZ_SECONDS)
 
 wheel:
 	mkdir -p dist && time .venv/bin/python -m pip wheel . -w dist --no-deps
