@@ -25,6 +25,8 @@ def _array(value, name: str, columns: int, kinds: str) -> np.ndarray:
         raise ValueError(f"{name}: expected an (N, {columns}) array, got shape {arr.shape}")
     if arr.dtype.kind not in kinds:
         raise ValueError(f"{name}: expected a numeric array of kind {kinds!r}, got dtype {arr.dtype}")
+    if arr.shape[0] > _core.MAX_POINTS:  # before any copy: a zero-stride view holds one row
+        raise ValueError(f"{name}: {arr.shape[0]} rows are more than the budget of {_core.MAX_POINTS}")
     return arr
 
 

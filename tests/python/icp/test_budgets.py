@@ -56,3 +56,12 @@ def test_a_broadcast_view_within_the_budget_is_read_correctly():
     view = np.broadcast_to(np.array([[0.1, 0.2, 0.3]]), (50, 3))
     down = pm.voxel_downsample(view, 0.01)
     np.testing.assert_allclose(np.asarray(down).reshape(-1, 3), [[0.1, 0.2, 0.3]])
+
+
+def test_meshes_above_the_budget_are_refused_before_any_copy():
+    faces = np.array([[0, 1, 2]])
+    with pytest.raises(ValueError, match="vertices: 2000000000 rows are more than the budget"):
+        pm.Mesh(HUGE_POINTS, faces)
+    huge_faces = np.broadcast_to(np.zeros((1, 3), np.int64), (2_000_000_000, 3))
+    with pytest.raises(ValueError, match="faces: 2000000000 rows are more than the budget"):
+        pm.Mesh(np.zeros((3, 3)), huge_faces)
