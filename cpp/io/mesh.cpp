@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -40,9 +41,12 @@ void validate_mesh(Mesh& mesh) {
     for (Eigen::Index i = 0; i < n; ++i) {
       const double length = mesh.normals.row(i).norm();
       // A zero normal means "unknown" (exporters write them for degenerate or unused
-      // vertices): it stays zero and the renderer falls back to the face normal.
-      if (length > 1e-12) mesh.normals.row(i) /= length;
-      else mesh.normals.row(i).setZero();
+      // vertices): it stays zero and the renderer falls back to the face normal. A normal
+      // already of unit length to rounding is kept as it is, so that a mesh built from
+      // another's arrays (a pickled mesh) gets its normals bit for bit: dividing by a length
+      // of 1 +- 1 ulp would move them by an ulp.
+      if (length <= 1e-12) mesh.normals.row(i).setZero();
+      else if (std::abs(length - 1.0) > 4 * std::numeric_limits<double>::epsilon()) mesh.normals.row(i) /= length;
     }
   }
   if (mesh.has_colors() && mesh.colors.rows() != n) {

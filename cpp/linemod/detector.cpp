@@ -97,6 +97,31 @@ void Detector::add_loaded_set(TemplateSet set) {
   }
 }
 
+void Detector::merge(const Detector& other) {
+  const Settings &a = settings_, &b = other.settings_;
+  const char* differs = nullptr;
+  if (a.modalities != b.modalities) differs = "modalities";
+  else if (a.T != b.T) differs = "T";
+  else if (a.num_features != b.num_features) differs = "num_features";
+  else if (a.min_features != b.min_features) differs = "min_features";
+  else if (a.weak_threshold != b.weak_threshold) differs = "weak_threshold";
+  else if (a.strong_threshold != b.strong_threshold) differs = "strong_threshold";
+  else if (a.max_depth_mm != b.max_depth_mm) differs = "max_depth_mm";
+  else if (a.depth_jump_mm != b.depth_jump_mm) differs = "depth_jump_mm";
+  else if (a.opencv_parity != b.opencv_parity) differs = "opencv_parity";
+  else if (a.nms_iou != b.nms_iou) differs = "nms_iou";
+  if (differs) throw std::invalid_argument(std::string("other: its ") + differs + " differ from this detector's");
+  // Built aside and swapped in: all or nothing, and `other` may be *this.
+  std::vector<TemplateSet> sets = sets_;
+  FeatureLayouts layouts = layouts_;
+  for (const TemplateSet& set : other.sets_) {
+    sets.push_back(set);
+    layouts.add(settings_, sets.back());
+  }
+  sets_.swap(sets);
+  layouts_ = std::move(layouts);
+}
+
 std::vector<Match> Detector::match(const Frame& frame, float threshold, const std::vector<std::string>& class_ids,
                                    bool nms) const {
   validate_frame(frame, settings_, nullptr);

@@ -78,6 +78,13 @@ class Detector {
   // Internal, exposed for the format reader and the training engine: appends a trained set.
   void add_loaded_set(TemplateSet set);
 
+  // Appends every template set of `other`, in its order (their ids continue after this
+  // detector's), so that sets trained apart (one detector per object, e.g. on other
+  // processes) merge into the detector that training them one after the other would give.
+  // Throws std::invalid_argument when the settings that shape templates differ (all but
+  // num_threads); `other` may be this detector.
+  void merge(const Detector& other);
+
  private:
   Settings settings_;
   std::vector<TemplateSet> sets_;

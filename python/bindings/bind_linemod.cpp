@@ -294,6 +294,26 @@ void bind_linemod(py::module_& m) {
                   "written by OpenCV have offset (0, 0), no T_cam_obj or K, feature angles and depths 0. A "
                   "missing or malformed file, a wrong type, an out-of-range value, or a modality other than "
                   "ColorGradient raises ValueError naming the file and the entry.")
+      .def("merge", &Detector::merge, py::arg("other"),
+           "Appends every template set of `other` in its order (ids continue after this detector's): "
+           "detectors trained apart, one per object, merge into the one that training them one after the "
+           "other gives. Raises ValueError when the settings that shape templates (all but num_threads) "
+           "differ.")
+      .def(
+          "copy",
+          [](const Detector& d, bool templates) { return templates ? Detector(d) : Detector(d.settings()); },
+          py::arg("templates") = true,
+          "A new detector with the same settings and, unless templates=False, the same template sets.")
+      .def(py::pickle(
+          [](const Detector& d) {
+            const std::vector<std::uint8_t> bytes = d.serialize();
+            return py::bytes(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+          },
+          [](const py::bytes& state) {
+            const std::string bytes = state;
+            return Detector::deserialize(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(),
+                                         "pickled LinemodDetector");
+          }))
       .def("__len__", [](const Detector& d) { return d.num_templates(); });
 }
 }  // namespace posemotion::bindings

@@ -106,6 +106,10 @@ class Mesh:
             process=False,
         )
 
+    def __reduce__(self):
+        # Pickled as its arrays (e.g. to ship it to Dask workers); the renderer is made anew there.
+        return (Mesh, (self._vertices, self._faces, self._normals, self._colors))
+
     def save_ply(self, path: "str | os.PathLike[str]", binary: bool = True, scale: float = 1.0) -> None:
         """Write a PLY file; coordinates are divided by ``scale`` (0.001 writes millimetres)."""
         self._core.save_ply(os.fspath(path), bool(binary), float(scale))

@@ -85,6 +85,11 @@ class PoseEstimator:
         self.depth_refinement = DepthRefinement(self.meshes, self.checks)
         self.support = SupportPlaneRefinement(self.meshes, self.checks, self.edges, self.depth_refinement)
 
+    def __reduce__(self):
+        # Pickled as what it is built from (the detector pickles its template sets, a mesh its
+        # arrays), e.g. to ship it to Dask workers once; the stages and their caches are made anew.
+        return (PoseEstimator, (self.detector, self.meshes, self.settings))
+
     # -- one frame ----------------------------------------------------------------------
     def estimate(
         self,

@@ -1,4 +1,5 @@
-// Save/load round trip and a seeded fuzz of the loader (truncations and bit flips).
+// Save/load round trip, a seeded fuzz of the loader (truncations and bit flips), and merging
+// detectors trained apart (the serialized bytes are the identity test).
 #include <cstdlib>
 #include <cstring>
 #include <random>
@@ -55,6 +56,34 @@ TEST(LinemodPersistence, RoundTripGivesIdenticalMatches) {
     EXPECT_EQ(a[i].template_id, b[i].template_id);
   }
   EXPECT_EQ(back.serialize(), det.serialize());
+}
+
+TEST(LinemodPersistence, MergeOfDetectorsTrainedApartEqualsTrainingOneAfterTheOther) {
+  const Detector together = trained();  // "obj" then "patch"
+  Detector first(together.settings()), second(together.settings());
+  first.add_loaded_set(together.template_set(0));
+  second.add_loaded_set(together.template_set(1));
+  first.merge(second);
+  EXPECT_EQ(first.serialize(), together.serialize());
+  ASSERT_EQ(first.num_templates(), 2);
+  EXPECT_EQ(first.template_set(1).class_id, "patch");
+
+  Detector self = trained();  // merging a detector into itself doubles it, in order
+  self.merge(self);
+  ASSERT_EQ(self.num_templates(), 4);
+  EXPECT_EQ(self.template_set(2).class_id, "obj");
+  EXPECT_EQ(self.template_set(3).class_id, "patch");
+
+  Settings other = together.settings();
+  other.num_features = 20;
+  Detector mismatched(other);
+  EXPECT_THROW(first.merge(mismatched), std::invalid_argument);
+  EXPECT_EQ(first.num_templates(), 2);  // unchanged
+  Settings threads = together.settings();
+  threads.num_threads = 3;  // not a template setting
+  Detector more_threads(threads);
+  more_threads.merge(second);
+  EXPECT_EQ(more_threads.num_templates(), 1);
 }
 
 TEST(LinemodPersistence, CorruptFilesRaiseNeverCrash) {
