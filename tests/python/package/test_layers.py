@@ -17,6 +17,7 @@ import posemotion
 LAYERS = {
     "_core": 0,
     "_util": 0,
+    "_distributed": 0,
     "geometry": 1,
     "io": 1,
     "icp": 2,
