@@ -36,18 +36,10 @@ def dataset_estimator(
     distances ``radius`` (metres, one or several: LINEMOD matches at one scale) with
     in-plane 0 (the roll estimate covers small rolls), trained with the scene's camera and
     cached. ``edge_refine``: the estimator's dense edge search on the best k hypotheses;
-    ``threshold``: its LINEMOD similarity threshold (percent)."""
+    ``threshold``: its LINEMOD similarity threshold (percent). The estimator pickles (with
+    its detector), so ``evaluate(..., workers=N)`` ships it to each Dask worker once."""
     if isinstance(dataset, BearingFrame):
-        est = bearing.bearing_estimator(cache_dir=cache_dir)
-
-        def run_bearing(color, depth, K, targets=None):
-            known = None if targets is None else {"bearing": int(targets[dataset.obj_id])}
-            return [
-                {"obj_id": dataset.obj_id, "T_cam_obj": h.T_cam_obj, "score": h.score}
-                for h in est.estimate(color, depth, K, refine=depth is not None, targets=known)
-            ]
-
-        return run_bearing
+        return _BearingEstimator(bearing.bearing_estimator(cache_dir=cache_dir), dataset.obj_id)
     if isinstance(templates, bool) or int(templates) != templates or templates < 1:
         raise ValueError(f"templates: expected a positive number of template sets per object, got {templates!r}")
     if isinstance(edge_refine, bool) or int(edge_refine) != edge_refine or edge_refine < 0:
@@ -81,12 +73,34 @@ def dataset_estimator(
     det = cached_detector("bop", settings, K, [dataset.model_path(o) for o in ids], train, cache_dir)
     det.num_threads = 2
     est = PoseEstimator(det, meshes, threshold=float(threshold), max_matches=100, edge_refine=int(edge_refine))
+    return _BopEstimator(est)
 
-    def run(color, depth, K, targets=None):
+
+class _BearingEstimator:
+    """The bearing recipe's estimator as ``estimate(color, depth, K, targets=None)`` dicts."""
+
+    def __init__(self, estimator: PoseEstimator, obj_id: int):
+        self.estimator = estimator
+        self.obj_id = obj_id
+
+    def __call__(self, color, depth, K, targets=None):
+        known = None if targets is None else {"bearing": int(targets[self.obj_id])}
+        return [
+            {"obj_id": self.obj_id, "T_cam_obj": h.T_cam_obj, "score": h.score}
+            for h in self.estimator.estimate(color, depth, K, refine=depth is not None, targets=known)
+        ]
+
+
+class _BopEstimator:
+    """A BOP scene's estimator (classes ``obj_XXXXXX``) as ``estimate(color, depth, K,
+    targets=None)`` dicts; it pickles with its detector, to be shipped to Dask workers."""
+
+    def __init__(self, estimator: PoseEstimator):
+        self.estimator = estimator
+
+    def __call__(self, color, depth, K, targets=None):
         known = None if targets is None else {f"obj_{int(o):06d}": int(n) for o, n in targets.items()}
         return [
             {"obj_id": int(h.class_id[4:]), "T_cam_obj": h.T_cam_obj, "score": h.score}
-            for h in est.estimate(color, depth, K, refine=depth is not None, targets=known)
+            for h in self.estimator.estimate(color, depth, K, refine=depth is not None, targets=known)
         ]
-
-    return run

@@ -8,21 +8,24 @@
 * :mod:`~posemotion.evaluation.pose_errors`: a symmetry-aware error report of one pose
   against the ground truth and the measured depth;
 * :func:`evaluate`: run an estimator over a data set and score every instance;
-  :func:`evaluate_results`: score estimates made elsewhere (a BOP results file).
+  :func:`evaluate_results`: score estimates made elsewhere (a BOP results file); both run
+  in-process or on Dask (``workers=N``, ``scheduler=ADDRESS``) and keep a frame log
+  (:mod:`~posemotion.evaluation.frame_log`) to resume from.
 """
 
 from __future__ import annotations
 
-from . import bop_results, datasets, metrics, pose_errors, vsd
+from . import bop_results, datasets, frame_log, metrics, pose_errors, vsd
 from .bop_results import BopEstimate, read_bop_results, write_bop_results
+from .hypotheses import as_hypothesis
 from .runner import (
     EvaluationResult,
+    FramesFailed,
     Hypothesis,
     InstanceResult,
     ObjectSummary,
     OracleEstimator,
     PoseEstimator,
-    as_hypothesis,
     evaluate,
     evaluate_results,
 )
@@ -30,6 +33,7 @@ from .runner import (
 __all__ = [
     "BopEstimate",
     "EvaluationResult",
+    "FramesFailed",
     "Hypothesis",
     "InstanceResult",
     "ObjectSummary",
@@ -40,6 +44,7 @@ __all__ = [
     "bop_results",
     "evaluate",
     "evaluate_results",
+    "frame_log",
     "metrics",
     "pose_errors",
     "read_bop_results",

@@ -25,6 +25,19 @@ times the file gives.
 
 The data set is anything iterable over :class:`posemotion.datasets.Frame` with
 ``models_info`` and ``model_points(obj_id)`` (``BopScene``, ``BearingFrame``).
+
+Where frames run (:mod:`posemotion._distributed`): by default in the calling process, one
+after the other; ``workers=N`` starts a local Dask cluster of N worker processes,
+``scheduler="tcp://host:8786"`` (or a ``distributed.Client``) uses an existing one. On Dask
+the estimator (with its detector), the data set and the scorer are shipped to every worker
+once; each frame is a task, read and scored on its worker, and the results are assembled in
+frame order: the same instances, estimates and tables as in-process (only the measured
+times differ, as between any two runs). The estimator must then pickle (``PoseEstimator``,
+the command line's estimator and plain functions do) and the data set be indexable
+(``len`` and ``[i]``). ``frames=PATH`` keeps a frame log (:mod:`~.frame_log`): each frame's
+score is written when it completes, and a re-run with the same file evaluates only the
+frames missing from it. A frame that raises does not stop the others: when all have run,
+:class:`~.frame_log.FramesFailed` names the failed frames' scene and image ids.
 """
 
 from __future__ import annotations
@@ -32,6 +45,7 @@ from __future__ import annotations
 import inspect
 import logging
 import math
+import os
 import time
 from typing import (
     Any,
@@ -48,15 +62,16 @@ from typing import (
 
 import numpy as np
 
-from .._util import progress_bar, subsample_evenly
-from ..geometry import project
-from ..io.mesh import Mesh
-from . import metrics
+from .._distributed import check_engine, dask_client
+from .._util import progress_bar
 from .bop_results import BopEstimate, scene_id_of
 from .datasets import Frame
-from .hypotheses import Hypothesis, OracleEstimator, PoseEstimator, _estimate_fn, _object_id, as_hypothesis
+from .frame_log import FrameLog, FramesFailed
+from .frame_runner import FrameJob, run_frames
+from .hypotheses import Hypothesis, OracleEstimator, PoseEstimator, _estimate_fn, _object_id
 from .results import EvaluationResult, InstanceResult, ObjectSummary
-from .vsd import BOP_VSD_DELTA_MM, BOP_VSD_TAUS, vsd
+from .scoring import FrameScorer
+from .vsd import BOP_VSD_DELTA_MM
 
 __all__ = [
     "PoseEstimator",
@@ -64,28 +79,51 @@ __all__ = [
     "InstanceResult",
     "ObjectSummary",
     "EvaluationResult",
+    "FramesFailed",
     "evaluate",
     "evaluate_results",
     "OracleEstimator",
 ]
 
-MM = 1e-3  # metres per millimetre (BOP's models are in millimetres)
-
 log = logging.getLogger(__name__)
 
-
-def _origin_in_box(T: np.ndarray, K: np.ndarray, box) -> bool:
-    if box is None:
-        return True  # no box annotated: a hypothesis of the right object counts
-    if T[2, 3] <= 0:
-        return False
-    u, v = project(np.zeros((1, 3)), T, K)[0]
-    x, y, w, h = box
-    return x <= u <= x + w and y <= v <= y + h
+PathLike = Union[str, "os.PathLike[str]"]
 
 
-#: What the scorer gets per frame: the raw hypotheses and the seconds they took (NaN: unknown).
-_Source = Callable[[Frame], Tuple[Sequence[Any], float]]
+class _EstimatorSource:
+    """Runs the estimator on a frame and times the call (picklable, for Dask workers)."""
+
+    def __init__(self, estimate: Callable[..., Sequence[Any]], known_instances: bool, wanted: Optional[set]):
+        self.estimate = estimate
+        self.known_instances = known_instances
+        self.wanted = wanted
+
+    def __call__(self, frame: Frame) -> Tuple[Sequence[Any], float]:
+        start = time.perf_counter()
+        if self.known_instances:
+            targets: Dict[int, int] = {}
+            for gt in frame.gt:
+                if self.wanted is None or gt.obj_id in self.wanted:
+                    targets[gt.obj_id] = targets.get(gt.obj_id, 0) + 1
+            raw = self.estimate(frame.color, frame.depth, frame.K, targets=targets) if targets else []
+        else:
+            raw = self.estimate(frame.color, frame.depth, frame.K)
+        elapsed = time.perf_counter() - start
+        log.debug("image %d: estimated in %.1f ms", frame.image_id, 1e3 * elapsed)
+        return raw, elapsed
+
+
+class _Replay:
+    """The estimates of a results file for a frame, with the file's time (NaN: unknown)."""
+
+    def __init__(self, by_image: Dict[int, List[BopEstimate]]):
+        self.by_image = by_image
+
+    def __call__(self, frame: Frame) -> Tuple[Sequence[Any], float]:
+        mine = self.by_image.get(frame.image_id, [])
+        times = [e.time_s for e in mine if math.isfinite(e.time_s)]
+        hyps = [Hypothesis(e.obj_id, e.T_cam_obj, e.score) for e in mine]
+        return hyps, (times[0] if times else math.nan)
 
 
 def evaluate(
@@ -99,40 +137,45 @@ def evaluate(
     stream: Optional[TextIO] = None,
     compute_vsd: bool = True,
     known_instances: bool = False,
+    *,
+    frames: Optional[PathLike] = None,
+    workers: Optional[int] = None,
+    scheduler: Any = None,
 ) -> EvaluationResult:
     """Run ``estimator`` on every frame of ``dataset`` and score it (see the module doc).
 
     ``objects`` restricts the evaluation to those object ids; ``progress`` shows a bar on
-    stderr (``None``: only on a terminal); instances with a visible fraction below
-    ``min_visib_fract`` are skipped (BOP uses 0.1); model points are sub-sampled
-    deterministically to ``max_model_points`` for the point-based metrics; ``compute_vsd``
-    renders VSD on frames with depth (two renders per instance).
+    stderr (``None``: only on a terminal) that counts completed frames; instances with a
+    visible fraction below ``min_visib_fract`` are skipped (BOP uses 0.1); model points are
+    sub-sampled deterministically to ``max_model_points`` for the point-based metrics;
+    ``compute_vsd`` renders VSD on frames with depth (two renders per instance).
 
     ``known_instances``: BOP's task since 2019. The estimator is told which objects each
     frame shows and how often: ``estimate(color, depth, K, targets={obj_id: count})`` over
     the annotated instances of the evaluated objects (a frame without any is skipped).
+
+    ``frames``: a frame log to write and resume from; ``workers`` / ``scheduler``: run the
+    frames on Dask (module doc; needs ``pip install "posemotion[distributed]"``).
     """
     estimate = _estimate_fn(estimator)
     if known_instances and not _takes_targets(estimate):
         raise ValueError("estimator: known_instances needs estimate(color, depth, K, targets={obj_id: count})")
     wanted = None if objects is None else {_object_id(o, "objects") for o in objects}
-
-    def run(frame: Frame) -> Tuple[Sequence[Any], float]:
-        start = time.perf_counter()
-        if known_instances:
-            targets: Dict[int, int] = {}
-            for gt in frame.gt:
-                if wanted is None or gt.obj_id in wanted:
-                    targets[gt.obj_id] = targets.get(gt.obj_id, 0) + 1
-            raw = estimate(frame.color, frame.depth, frame.K, targets=targets) if targets else []
-        else:
-            raw = estimate(frame.color, frame.depth, frame.K)
-        elapsed = time.perf_counter() - start
-        log.debug("image %d: estimated in %.1f ms", frame.image_id, 1e3 * elapsed)
-        return raw, elapsed
-
+    source = _EstimatorSource(estimate, bool(known_instances), wanted)
     return _score(
-        dataset, run, objects, progress, add_threshold, min_visib_fract, max_model_points, stream, compute_vsd
+        dataset,
+        source,
+        objects,
+        progress,
+        add_threshold,
+        min_visib_fract,
+        max_model_points,
+        stream,
+        compute_vsd,
+        {"source": "estimator", "known_instances": bool(known_instances)},
+        frames,
+        workers,
+        scheduler,
     )
 
 
@@ -154,6 +197,10 @@ def evaluate_results(
     max_model_points: int = 2000,
     stream: Optional[TextIO] = None,
     compute_vsd: bool = True,
+    *,
+    frames: Optional[PathLike] = None,
+    workers: Optional[int] = None,
+    scheduler: Any = None,
 ) -> EvaluationResult:
     """Score estimates made elsewhere (e.g. read from a BOP results file) on ``dataset``.
 
@@ -177,30 +224,26 @@ def evaluate_results(
     unknown = sorted(set(by_image) - images)
     if unknown:
         log.warning("results: %d image ids are not in the data set (e.g. %d); ignored", len(unknown), unknown[0])
-
-    def replay(frame: Frame) -> Tuple[Sequence[Any], float]:
-        mine = by_image.get(frame.image_id, [])
-        times = [e.time_s for e in mine if math.isfinite(e.time_s)]
-        hyps = [Hypothesis(e.obj_id, e.T_cam_obj, e.score) for e in mine]
-        return hyps, (times[0] if times else math.nan)
-
     return _score(
-        dataset, replay, objects, progress, add_threshold, min_visib_fract, max_model_points, stream, compute_vsd
+        dataset,
+        _Replay(by_image),
+        objects,
+        progress,
+        add_threshold,
+        min_visib_fract,
+        max_model_points,
+        stream,
+        compute_vsd,
+        {"source": "results", "results_scene": int(scene)},
+        frames,
+        workers,
+        scheduler,
     )
-
-
-def _model_mesh(dataset: Any, obj: int) -> Optional[Mesh]:
-    """The data set's mesh of an object in metres (BOP meshes are in millimetres), or None."""
-    where = getattr(dataset, "model_path", None)
-    if where is None:
-        return None
-    path = where(obj) if callable(where) else where
-    return Mesh.load(path, scale=MM)
 
 
 def _score(
     dataset: Iterable[Frame],
-    source: _Source,
+    source: Callable[[Frame], Tuple[Sequence[Any], float]],
     objects: Optional[Sequence[int]],
     progress: Optional[bool],
     add_threshold: float,
@@ -208,6 +251,10 @@ def _score(
     max_model_points: int,
     stream: Optional[TextIO],
     compute_vsd: bool,
+    log_settings: Dict[str, Any],
+    frames: Optional[PathLike],
+    workers: Optional[int],
+    scheduler: Any,
 ) -> EvaluationResult:
     if not (isinstance(max_model_points, (int, np.integer)) and max_model_points > 0):
         raise ValueError(f"max_model_points: expected a positive integer, got {max_model_points!r}")
@@ -215,6 +262,7 @@ def _score(
         raise ValueError(f"add_threshold: expected a fraction of the diameter, got {add_threshold}")
     if not (0 <= min_visib_fract <= 1):
         raise ValueError(f"min_visib_fract: expected a fraction in [0, 1], got {min_visib_fract}")
+    check_engine(workers, scheduler)
     info = dataset.models_info  # type: ignore[attr-defined]
     known = getattr(dataset, "objects", sorted(info))
     if objects is not None:
@@ -224,28 +272,29 @@ def _score(
             raise ValueError(f"objects: {unknown} not annotated in the data set (it has {list(known)})")
     selected = set(objects) if objects is not None else set(known)
     scene_id = scene_id_of(dataset)
-    points: Dict[int, np.ndarray] = {}
-    symmetries: Dict[int, np.ndarray] = {}
-    diameters: Dict[int, float] = {}
-    meshes: Dict[int, Optional[Mesh]] = {}
-
-    def model(obj: int):
-        if obj not in points:
-            if obj not in info:
-                raise ValueError(f"dataset: object {obj} has no entry in models_info")
-            points[obj] = subsample_evenly(dataset.model_points(obj), int(max_model_points))  # type: ignore[attr-defined]
-            symmetries[obj] = info[obj].symmetry_transforms()
-            diameters[obj] = info[obj].diameter
-        return points[obj], symmetries[obj], info[obj]
-
-    def mesh_of(obj: int) -> Optional[Mesh]:
-        if obj not in meshes:
-            meshes[obj] = _model_mesh(dataset, obj)
-            if meshes[obj] is None:
-                log.warning("object %d: the data set has no mesh; VSD not computed", obj)
-        return meshes[obj]
-
+    scorer = FrameScorer(dataset, selected, scene_id, add_threshold, min_visib_fract, max_model_points, compute_vsd)
+    frames_log = None
+    if frames is not None:
+        settings = {
+            "scene_id": int(scene_id),
+            "objects": sorted(int(o) for o in selected),
+            "add_threshold": float(add_threshold),
+            "min_visib_fract": float(min_visib_fract),
+            "max_model_points": int(max_model_points),
+            "compute_vsd": bool(compute_vsd),
+            **log_settings,
+        }
+        frames_log = FrameLog(frames, settings)
     bar = progress_bar(len(dataset), "evaluate", stream=stream, enabled=progress)  # type: ignore[arg-type]
+    try:
+        with dask_client(workers, scheduler) as client:
+            run = run_frames(FrameJob(dataset, source, scorer), scene_id, frames_log, bar, client)
+    finally:
+        bar.close()
+    if run.failures:
+        done = sum(1 for i in run.order if i in run.scores)
+        raise FramesFailed(run.failures, done, frames_log.path if frames_log else None) from run.first_error
+
     instances: List[InstanceResult] = []
     estimates: List[BopEstimate] = []
     frame_times: Dict[int, float] = {}
@@ -253,94 +302,16 @@ def _score(
     width = 640
     vsd_time_s = 0.0
     vsd_pairs = 0
-    try:
-        for frame in dataset:
-            width = frame.color.shape[1]
-            raw, elapsed = source(frame)
-            frame_times[frame.image_id] = elapsed
-            if raw is None:
-                raw = []
-            try:
-                raw = list(raw)
-            except TypeError:
-                raise ValueError(f"estimator: returned {type(raw).__name__}, expected a list of hypotheses") from None
-            hyps = [as_hypothesis(h, f"estimator: image {frame.image_id}, hypothesis {i}") for i, h in enumerate(raw)]
-            estimates += [BopEstimate(scene_id, frame.image_id, h.obj_id, h.score, h.T_cam_obj, elapsed) for h in hyps]
-            hyps.sort(key=lambda h: -h.score)
-            used = [False] * len(hyps)
-            seen = set()
-            with_vsd = compute_vsd and frame.depth is not None
-            for gt in frame.gt:
-                if gt.obj_id not in selected:
-                    continue
-                if gt.visib_fract is not None and gt.visib_fract < min_visib_fract:
-                    continue
-                if gt.obj_id not in seen:
-                    frames_per_object[gt.obj_id].append(frame.image_id)
-                    seen.add(gt.obj_id)
-                X, syms, obj_info = model(gt.obj_id)
-                mesh = mesh_of(gt.obj_id) if with_vsd else None
-                metric = "ADD-S" if obj_info.is_symmetric else "ADD"
-                pick = next((i for i, h in enumerate(hyps) if not used[i] and h.obj_id == gt.obj_id), None)
-                if pick is None:
-                    instances.append(
-                        InstanceResult(
-                            frame.image_id,
-                            gt.obj_id,
-                            False,
-                            False,
-                            metric,
-                            math.inf,
-                            False,
-                            math.nan,
-                            math.nan,
-                            math.inf,
-                            math.inf,
-                            math.nan,
-                            gt.visib_fract,
-                            elapsed,
-                            math.inf,
-                            tuple([1.0] * len(BOP_VSD_TAUS)) if mesh is not None else (),
-                        )
-                    )
-                    continue
-                used[pick] = True
-                T = hyps[pick].T_cam_obj
-                err = (metrics.add_s if obj_info.is_symmetric else metrics.add)(T, gt.T_cam_obj, X)
-                vsd_errors: Tuple[float, ...] = ()
-                if mesh is not None and frame.depth is not None:
-                    start = time.perf_counter()
-                    vsd_errors = tuple(
-                        float(v)
-                        for v in vsd(T, gt.T_cam_obj, mesh, frame.K, frame.depth, obj_info.diameter, BOP_VSD_TAUS)
-                    )
-                    vsd_time_s += time.perf_counter() - start
-                    vsd_pairs += 1
-                instances.append(
-                    InstanceResult(
-                        image_id=frame.image_id,
-                        obj_id=gt.obj_id,
-                        found=True,
-                        detected=_origin_in_box(T, frame.K, gt.bbox_obj),
-                        metric=metric,
-                        add_error=err,
-                        correct=metrics.add_correct(err, obj_info.diameter, add_threshold),
-                        # Symmetric objects: the smallest error over the model's symmetries (a spin
-                        # about an axis of revolution is invisible).
-                        rotation_error_deg=min(metrics.rotation_error_deg(T @ S, gt.T_cam_obj) for S in syms),
-                        translation_error=metrics.translation_error(T, gt.T_cam_obj),
-                        mssd=metrics.mssd(T, gt.T_cam_obj, X, syms),
-                        mspd=metrics.mspd(T, gt.T_cam_obj, X, frame.K, syms),
-                        score=hyps[pick].score,
-                        visib_fract=gt.visib_fract,
-                        time_s=elapsed,
-                        proj_2d_px=metrics.proj_2d(T, gt.T_cam_obj, X, frame.K),
-                        vsd=vsd_errors,
-                    )
-                )
-            bar.update()
-    finally:
-        bar.close()
+    for image_id in run.order:
+        score = run.scores[image_id]
+        width = score.width
+        frame_times[image_id] = score.time_s
+        instances += score.instances
+        estimates += score.estimates
+        for obj in score.objects:
+            frames_per_object[obj].append(image_id)
+        vsd_time_s += score.vsd_time_s
+        vsd_pairs += score.vsd_pairs
     if vsd_pairs:
         log.info(
             "VSD: %d pose pairs rendered (delta %g mm), %.1f ms per pair",
@@ -348,9 +319,7 @@ def _score(
             BOP_VSD_DELTA_MM,
             1e3 * vsd_time_s / vsd_pairs,
         )
-    for obj in selected:
-        if obj in info:
-            diameters.setdefault(obj, info[obj].diameter)
+    diameters = {obj: info[obj].diameter for obj in selected if obj in info}
     return EvaluationResult(
         instances,
         frame_times,
