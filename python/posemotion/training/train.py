@@ -28,7 +28,7 @@ from .. import _core
 from .._util import progress_bar
 from ..io.mesh import Mesh
 
-__all__ = ["TrainResult", "train_object", "PAD_PX"]
+__all__ = ["TrainResult", "check_training_args", "train_object", "PAD_PX"]
 
 log = logging.getLogger(__name__)
 
@@ -81,6 +81,30 @@ def _check_views(views) -> np.ndarray:
     return V
 
 
+def check_training_args(detector, mesh, class_id, K, views, batch, threads) -> Tuple[np.ndarray, np.ndarray]:
+    """The checks of :func:`train_object` on its arguments (ValueError naming the argument);
+    returns ``K`` and the views as float64 arrays."""
+    if not isinstance(mesh, Mesh):
+        raise ValueError(f"mesh: expected a posemotion.Mesh, got {type(mesh).__name__}")
+    if not isinstance(class_id, str) or not class_id:
+        raise ValueError(f"class_id: expected a non-empty string, got {class_id!r}")
+    if not hasattr(detector, "add_template"):
+        raise ValueError(f"detector: expected a posemotion.linemod.Detector, got {type(detector).__name__}")
+    if views is None:
+        raise ValueError("views: required (e.g. posemotion.sample_views(...))")
+    K = np.asarray(K, dtype=np.float64)
+    if K.shape != (3, 3) or not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0:
+        raise ValueError(f"K: expected a finite 3x3 camera matrix with positive focal lengths, got {K!r}")
+    if isinstance(batch, bool) or int(batch) != batch or batch < 1:
+        raise ValueError(f"batch: expected a positive integer, got {batch!r}")
+    if isinstance(threads, bool) or int(threads) != threads or threads < 0:
+        raise ValueError(f"threads: expected a non-negative integer (0: all cores), got {threads!r}")
+    V = _check_views(views)
+    for i, T in enumerate(V):  # every pose, before the first batch adds anything
+        _core.validate_pose(T, f"views[{i}]")
+    return K, V
+
+
 def train_object(
     detector,
     mesh: Mesh,
@@ -107,24 +131,7 @@ def train_object(
     """
     import time
 
-    if not isinstance(mesh, Mesh):
-        raise ValueError(f"mesh: expected a posemotion.Mesh, got {type(mesh).__name__}")
-    if not isinstance(class_id, str) or not class_id:
-        raise ValueError(f"class_id: expected a non-empty string, got {class_id!r}")
-    if not hasattr(detector, "add_template"):
-        raise ValueError(f"detector: expected a posemotion.linemod.Detector, got {type(detector).__name__}")
-    if views is None:
-        raise ValueError("views: required (e.g. posemotion.sample_views(...))")
-    K = np.asarray(K, dtype=np.float64)
-    if K.shape != (3, 3) or not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0:
-        raise ValueError(f"K: expected a finite 3x3 camera matrix with positive focal lengths, got {K!r}")
-    if isinstance(batch, bool) or int(batch) != batch or batch < 1:
-        raise ValueError(f"batch: expected a positive integer, got {batch!r}")
-    if isinstance(threads, bool) or int(threads) != threads or threads < 0:
-        raise ValueError(f"threads: expected a non-negative integer (0: all cores), got {threads!r}")
-    V = _check_views(views)
-    for i, T in enumerate(V):  # every pose, before the first batch adds anything
-        _core.validate_pose(T, f"views[{i}]")
+    K, V = check_training_args(detector, mesh, class_id, K, views, batch, threads)
     size = (int(size[0]), int(size[1]))
     result = TrainResult(class_id)
     bar = progress_bar(len(V), f"train {class_id}", stream=stream, enabled=progress)
