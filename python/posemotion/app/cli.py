@@ -21,6 +21,7 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
+from .._distributed import require_distributed
 from ..evaluation import OracleEstimator, evaluate, evaluate_results, read_bop_results
 from ..evaluation.datasets import open_dataset, read_backgrounds, synthesize_scenes
 from ..io import Mesh, load_json, read_color, read_depth
@@ -29,7 +30,7 @@ from ..motion import setpoints
 from ..motion.tasks import TaskSequence, Workspace
 from ..pose import PoseEstimator
 from ..render import sample_views
-from ..training import train_object
+from ..training import train_objects
 from . import demo
 from .cli_parser import build_parser as _build_parser
 from .dataset_estimator import dataset_estimator
@@ -88,15 +89,31 @@ def _cmd_train(args: argparse.Namespace) -> int:
     if args.size:
         size = tuple(args.size)
     size = size or (640, 480)
-    mesh = Mesh.load(args.mesh, scale=args.scale)
+    if len(args.class_id) != len(args.mesh):
+        raise CliError(f"--class-id: expected one id per mesh ({len(args.mesh)}), got {len(args.class_id)}")
+    _check_engine(args)
+    objects = {}
+    for cid, path in zip(args.class_id, args.mesh):
+        if cid in objects:
+            raise CliError(f"--class-id: {cid!r} given twice")
+        objects[cid] = Mesh.load(path, scale=args.scale)
     views = sample_views(args.views, radius=args.radius, elevation=tuple(args.elevation))
     det = Detector(modalities=tuple(args.modalities))
-    log.info("training %r: %d views of %s at %g m", args.class_id, len(views), args.mesh, args.radius)
-    train_object(det, mesh, args.class_id, K, size, views)
+    log.info("training %s: %d views at %g m", ", ".join(map(repr, objects)), len(views), args.radius)
+    progress = False if args.quiet else None
+    train_objects(det, objects, K, size, views, progress=progress, workers=args.workers, scheduler=args.scheduler)
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
     det.save(args.output)
-    print(f"{det.num_templates(args.class_id)} templates; wrote {args.output}")
+    if len(objects) > 1:
+        print(", ".join(f"{cid}: {det.num_templates(cid)}" for cid in objects))
+    print(f"{det.num_templates()} templates; wrote {args.output}")
     return 0
+
+
+def _check_engine(args: argparse.Namespace) -> None:
+    """Dask must be importable before any work when --workers or --scheduler is given."""
+    if args.workers is not None or args.scheduler is not None:
+        require_distributed()
 
 
 def _cmd_detect(args: argparse.Namespace) -> int:
@@ -214,11 +231,13 @@ def default_limits():
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
+    _check_engine(args)
     dataset = open_dataset(args.dataset, args.scene)
     progress = False if args.quiet or args.quiet_command else None
+    engine = {"frames": args.frames, "workers": args.workers, "scheduler": args.scheduler}
     if args.results:
         estimates = read_bop_results(args.results)
-        result = evaluate_results(dataset, estimates, objects=args.objects, progress=progress)
+        result = evaluate_results(dataset, estimates, objects=args.objects, progress=progress, **engine)
     else:
         if args.estimator == "oracle":
             estimator = OracleEstimator(dataset)
@@ -236,7 +255,12 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         else:
             raise CliError(f"--estimator: expected 'linemod' or 'oracle', got {args.estimator!r}")
         result = evaluate(
-            dataset, estimator, objects=args.objects, progress=progress, known_instances=args.known_instances
+            dataset,
+            estimator,
+            objects=args.objects,
+            progress=progress,
+            known_instances=args.known_instances,
+            **engine,
         )
     print(result.table())
     if args.csv:

@@ -42,6 +42,24 @@ def _percent(text: str) -> float:
     return v
 
 
+def _engine_options(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--workers`` and ``--scheduler``: where the tasks run (default: in this process)."""
+    engine = parser.add_mutually_exclusive_group()
+    engine.add_argument(
+        "--workers",
+        type=_positive(int),
+        default=None,
+        metavar="N",
+        help=f"run on a local Dask cluster of N worker processes ({what}; needs posemotion[distributed])",
+    )
+    engine.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run on an existing Dask cluster, e.g. tcp://host:8786 (its workers need posemotion and the files)",
+    )
+
+
 def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) -> argparse.ArgumentParser:
     """The ``posemotion`` parser; ``commands`` maps each subcommand to the function that runs it."""
     parser = _Parser(
@@ -57,11 +75,14 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
 
     tr = sub.add_parser(
         "train",
-        help="render LINEMOD templates of a mesh over a view hemisphere",
-        description="Render templates of MESH from views on a hemisphere and save the detector.",
+        help="render LINEMOD templates of meshes over a view hemisphere",
+        description="Render templates of each MESH from views on a hemisphere and save one detector. "
+        "With --workers or --scheduler each mesh is a Dask task; the detector is the same.",
     )
-    tr.add_argument("mesh", metavar="MESH", help="PLY or OBJ model")
-    tr.add_argument("--class-id", required=True, metavar="ID", help="name of the object class")
+    tr.add_argument("mesh", metavar="MESH", nargs="+", help="PLY or OBJ model(s)")
+    tr.add_argument(
+        "--class-id", required=True, nargs="+", metavar="ID", help="name of each mesh's object class, in order"
+    )
     tr.add_argument("--output", required=True, metavar="DETECTOR.pmd", help="detector file to write")
     tr.add_argument("--views", type=int, default=300, metavar="N", help="view directions (default: %(default)s)")
     tr.add_argument(
@@ -96,6 +117,7 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     for k in ("fx", "fy", "cx", "cy"):
         tr.add_argument(f"--{k}", type=float, help=f"intrinsics {k} (pixels), instead of --camera")
     tr.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="image size (default: camera's or 640 480)")
+    _engine_options(tr, "one task per mesh")
     tr.set_defaults(func=commands["train"])
 
     de = sub.add_parser(
@@ -175,6 +197,14 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
         action="store_true",
         help="tell the estimator which objects each frame shows and how often (BOP's task since 2019)",
     )
+    ev.add_argument(
+        "--frames",
+        default=None,
+        metavar="FRAMES.jsonl",
+        help="frame log: each frame's score is written when it completes; a re-run with the same file "
+        "evaluates only the frames missing from it",
+    )
+    _engine_options(ev, "one task per frame, the estimator shipped to each worker once")
     ev.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress bar")
     ev.add_argument(
         "--templates",
