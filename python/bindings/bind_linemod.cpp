@@ -300,8 +300,7 @@ void bind_linemod(py::module_& m) {
            "other gives. Raises ValueError when the settings that shape templates (all but num_threads) "
            "differ.")
       .def(
-          "copy",
-          [](const Detector& d, bool templates) { return templates ? Detector(d) : Detector(d.settings()); },
+          "copy", [](const Detector& d, bool templates) { return templates ? Detector(d) : Detector(d.settings()); },
           py::arg("templates") = true,
           "A new detector with the same settings and, unless templates=False, the same template sets.")
       .def(py::pickle(
