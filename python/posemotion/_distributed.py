@@ -9,7 +9,9 @@ two arguments, named alike in the library and on the command line:
   the job and closed after it;
 * ``scheduler="tcp://host:8786"``: an existing cluster (its workers need posemotion
   installed, and the data set's files at the same paths), or an open
-  ``distributed.Client`` (kept open afterwards).
+  ``distributed.Client`` (kept open afterwards). A worker's threads share what was shipped
+  to it, so give them one thread each (``dask worker --nthreads 1``) unless the estimator
+  may be called from several threads at once.
 
 What every task needs (the estimator with its trained detector, the data set, the trainer's
 settings) is scattered to the workers once, before the tasks, not pickled with each of them.

@@ -140,6 +140,35 @@ def test_two_workers_give_the_serial_results(lmo, estimator, serial, dask_client
     assert len(times) == len(lmo)
 
 
+class CountsUnpickling:
+    """An estimator that notes the process id in ``folder/revived`` every time it is unpickled."""
+
+    def __init__(self, inner, folder):
+        self.inner = inner
+        self.folder = str(folder)
+
+    def __reduce__(self):
+        return (_revive, (self.inner, self.folder))
+
+    def __call__(self, color, depth, K):
+        return self.inner(color, depth, K)
+
+
+def _revive(inner, folder):
+    with open(os.path.join(folder, "revived"), "a") as fh:
+        fh.write(f"{os.getpid()}\n")
+    return CountsUnpickling(inner, folder)
+
+
+def test_the_estimator_is_shipped_once_per_worker_not_per_frame(lmo, estimator, serial, dask_client, tmp_path):
+    counted = CountsUnpickling(estimator, tmp_path)
+    result = evaluate(lmo, counted, objects=OBJECTS, progress=False, scheduler=dask_client)
+    assert comparable(result) == comparable(serial)
+    pids = (tmp_path / "revived").read_text().split()
+    assert os.getpid() not in map(int, pids)  # it ran on the workers
+    assert len(pids) == len(set(pids)) <= 2 < len(lmo)  # once in each worker that ran frames
+
+
 def test_scoring_a_results_file_on_dask_equals_serial(lmo, serial, dask_client, tmp_path):
     serial.to_bop_csv(tmp_path / "est.csv")
     estimates = pm.evaluation.read_bop_results(tmp_path / "est.csv")
