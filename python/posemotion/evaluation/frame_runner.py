@@ -88,6 +88,8 @@ def run_frames(job: FrameJob, scene_id: int, frames_log: Optional[FrameLog], bar
             for i in todo:
                 _run_one(job, functools.partial(dataset.__getitem__, i), ids[i], scene_id, run, frames_log, bar)
         else:
+            workers = len(client.scheduler_info().get("workers", {}))
+            log.info("evaluating %d frames on Dask (%d workers now)", len(todo), workers)
             names = [f"posemotion-frame-{scene_id}-{ids[i]}" for i in todo]
             for k, score, exc in run_tasks(client, _frame_task, job, todo, names):
                 _record(run, ids[todo[k]], scene_id, score, exc, frames_log, bar)
