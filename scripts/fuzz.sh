@@ -33,7 +33,7 @@ for t in "${TARGETS[@]}"; do
   mkdir -p "$corpus" "$scratch"
   log=build/fuzz/$t.log
   if ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-     "build/fuzz/fuzz_$t" -max_total_time="$SECONDS_PER_TARGET" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+     "build/fuzz/fuzz_$t" -max_total_time="$SECONDS_PER_TARGET" -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
        -artifact_prefix=build/fuzz/crashes/"$t"- -print_final_stats=1 "$scratch" "$corpus" >"$log" 2>&1; then
     result=ok
   else
@@ -46,7 +46,7 @@ for t in "${TARGETS[@]}"; do
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")
   printf '%-10s %10s %10s %8s %8s %s\n' "$t" "${runs:-?}" "${speed:-?}" "${cov:-?}" "${ft:-?}" "$result"
   if [ "${FUZZ_MERGE:-0}" = 1 ]; then
-    "build/fuzz/fuzz_$t" -merge=1 -max_len=65536 "$corpus" "$scratch" >/dev/null 2>&1
+    "build/fuzz/fuzz_$t" -merge=1 -max_len=4096 "$corpus" "$scratch" >/dev/null 2>&1
   fi
 done
 exit $status

@@ -187,9 +187,11 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& source, size_t 
     for (const PcdField& f : h.fields) found += f.name == axis;
     if (found != 1) p.fail(fields_at, std::string("field ") + axis + (found ? " appears twice" : " is missing"));
   }
+  // PCL's writer always writes all three; its reader mis-sizes its buffers without them
+  // (a file without POINTS crashed it in fuzzing), so none may be missing.
   if (!have_width) p.fail(data_line, "no WIDTH line");
-  if (!have_height) h.height = 1;
-  if (!have_points) h.points = h.width * h.height;
+  if (!have_height) p.fail(data_line, "no HEIGHT line");
+  if (!have_points) p.fail(data_line, "no POINTS line");
   if (h.width == 0 || h.height == 0 || h.width > max_points / h.height || h.points != h.width * h.height)
     p.fail(data_line, "POINTS " + std::to_string(h.points) + " does not equal WIDTH " + std::to_string(h.width) +
                           " x HEIGHT " + std::to_string(h.height) + " (or is 0)");

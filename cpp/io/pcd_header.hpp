@@ -28,7 +28,7 @@ struct PcdHeader {
 // Parses and checks `bytes` (the whole file); throws std::invalid_argument("<source>: ...")
 // naming the byte offset of the first inconsistency:
 // - header lines: FIELDS, SIZE, TYPE (COUNT optional) of equal length, sizes 1/2/4/8,
-//   types F/I/U (F of size 4 or 8), WIDTH, HEIGHT (default 1), POINTS = WIDTH * HEIGHT,
+//   types F/I/U (F of size 4 or 8), WIDTH, HEIGHT and POINTS = WIDTH * HEIGHT all present,
 //   fields x, y and z present once each, and a DATA line within the first 64 KiB;
 // - data: binary holds POINTS * point size bytes; binary_compressed declares an
 //   uncompressed size equal to that and a compressed size within the file; ascii has POINTS

@@ -114,7 +114,7 @@ def test_train_that_gives_no_template_fails_and_writes_nothing(tmp_path, capfd):
         ]
     )
     assert code == 2
-    _one_line(capfd, "train", "no view gave a template", "nothing written")
+    _one_line(capfd, "train", "no view of 'ape' gave a template", "nothing written")
     assert not out.exists()
 
 

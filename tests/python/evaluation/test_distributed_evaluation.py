@@ -296,8 +296,8 @@ def test_dask_needs_an_indexable_dataset(lmo, dask_client):
 @pytest.mark.parametrize(
     "engine, message",
     [
-        ({"workers": 0}, "workers: expected a positive number"),
-        ({"workers": True}, "workers: expected a positive number"),
+        ({"workers": 0}, "workers: expected 1 to 256"),
+        ({"workers": True}, "workers: expected 1 to 256"),
         ({"scheduler": ""}, "scheduler: expected an address"),
         ({"scheduler": 8786}, "scheduler: expected an address .* got int"),
         ({"workers": 2, "scheduler": "tcp://localhost:8786"}, "not both"),

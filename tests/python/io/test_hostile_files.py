@@ -45,6 +45,8 @@ def _pcd(fields="x y z", sizes="4 4 4", types="F F F", width=2, height=1, points
         (_pcd(data="binary_compressed") + struct.pack("<II", 4, 999) + b"abcd", "uncompressed size 999"),
         (_pcd(data="binary_compressed") + struct.pack("<II", 99, 24) + b"abcd", "compressed size 99"),
         (_pcd(data="zip") + b"", "unknown DATA encoding 'zip'"),
+        (_pcd().replace(b"POINTS 2\n", b"") + b"0 0 0\n1 1 1\n", "no POINTS line"),
+        (_pcd().replace(b"HEIGHT 1\n", b"") + b"0 0 0\n1 1 1\n", "no HEIGHT line"),
         (_pcd(width=1 << 40) + b"", "exceeds 134217728"),
         (_pcd(extra="COLOR red\n") + b"0 0 0\n1 1 1\n", "unexpected header line 'COLOR red'"),
     ],
@@ -168,3 +170,12 @@ def test_a_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
         write_atomically(path, "new and longer")
     assert path.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["keep.txt"]
+
+
+def test_the_pcd_inputs_that_crashed_pcl_in_fuzzing_are_refused():
+    """Inputs the fuzzer found (tests/fuzz/corpus/pcd/regression-*): refused before PCL sees them."""
+    found = sorted((CORPUS / "pcd").glob("regression-*"))
+    assert found
+    for path in found:
+        with pytest.raises(ValueError, match="corrupt PCD file"):
+            pm.read_point_cloud(str(path))

@@ -78,7 +78,7 @@ def test_two_workers_give_the_serial_detector_byte_for_byte(meshes, views, dask_
         (["a"], {}, "objects: entry 0 is not a"),
         ("twice", {}, "objects: class ids given twice: \\['a'\\]"),
         ("ok", {"views": None}, "views: required"),
-        ("ok", {"workers": 0}, "workers: expected a positive number"),
+        ("ok", {"workers": 0}, "workers: expected 1 to 256"),
     ],
 )
 def test_bad_input_names_the_argument(meshes, views, objects, kwargs, message):
