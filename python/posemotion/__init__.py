@@ -96,6 +96,16 @@ for _old, _new in {
     _sys.modules.setdefault(f"{__name__}.{_old}", _new)
 del _old, _new
 
+
+def __getattr__(name: str):
+    """``posemotion.arm`` is imported on first use: it needs the optional extra ``[arm]`` (Pinocchio)."""
+    if name == "arm":
+        import importlib
+
+        return importlib.import_module(f"{__name__}.arm")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 __all__ = [
     "EstimatorSettings",
     "IcpResult",

@@ -6,8 +6,12 @@ The steps on the bundled frame (`posemotion.datasets.BearingFrame`):
    the CAD model (cached after the first run), detects the part, takes the pose of the
    matched template and refines it with ICP against the depth image;
 2. the pose is scored against the ground truth (`posemotion.evaluation.pose_errors`);
-3. a pick-and-place task is planned in the robot base frame (`plan_demo_task`);
-4. the set-points are sampled at 1 kHz and written with the pose and the figures.
+3. a pick-and-place task is planned in the robot base frame (`plan_demo_task`); with the
+   optional ``[arm]`` extra (Pinocchio) a Franka Panda hung at the shoulder (`demo_arm`)
+   tracks every set-point in joint space instead of the 65 cm reach sphere, and a step it
+   cannot follow ends the demo with `TaskInfeasibleError` naming the step and the reason;
+4. the set-points are sampled at 1 kHz and written with the pose and the figures, and the
+   Panda's joint trajectory beside them (``joints.csv``, ``joints.json``, ``joint_profiles.png``).
 
 Why these three acceptance measures: the frame's ground truth comes from an ArUco board.
 It reprojects onto the part well, but its depth is about 37 mm off the sensor's (the
@@ -31,7 +35,7 @@ import time
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Iterator, Optional, Union
+from typing import Any, Iterator, Optional, Union
 
 import numpy as np
 
@@ -48,7 +52,7 @@ from ..evaluation.pose_errors import (
 from ..geometry import rigid_inverse, rotation_angle, se3_exp, validate_pose
 from ..io.mesh import Mesh
 from ..motion import MotionLimits, setpoints
-from ..motion.tasks import TaskSequence, Workspace, plan_pick_and_place
+from ..motion.tasks import ArmCheck, TaskSequence, Workspace, plan_pick_and_place
 from . import bearing
 
 #: The housing's axis of revolution in its model frame.
@@ -140,6 +144,17 @@ def bearing_grasp(mesh: Mesh, T_base_obj: np.ndarray, H_base_tool_start: np.ndar
     return best
 
 
+def demo_arm():
+    """The demo's arm: a Franka Panda hung upside down with its shoulder joint at the shoulder
+    frame's origin (`posemotion.arm.hanging_at_shoulder`), tool at its fingertip centre.
+
+    Raises ImportError (saying what to install) without the ``[arm]`` extra.
+    """
+    from .. import arm
+
+    return arm.load("panda", H_world_base=arm.hanging_at_shoulder())
+
+
 def plan_demo_task(
     T_cam_obj: np.ndarray,
     mesh: Mesh,
@@ -147,8 +162,13 @@ def plan_demo_task(
     *,
     rest: float = 1.0,
     workspace: Optional[Workspace] = Workspace(radius=0.65),
+    arm: Optional[ArmCheck] = None,
 ) -> TaskSequence:
-    """Pick the part, lift it 5 cm, move it 10 cm to the left, set it down and retreat."""
+    """Pick the part, lift it 5 cm, move it 10 cm to the left, set it down and retreat.
+
+    ``arm`` (e.g. `demo_arm`): every step is tracked in joint space; a step the arm cannot
+    follow raises `posemotion.motion.tasks.TaskInfeasibleError`.
+    """
     T_base_obj = T_base_cam @ T_cam_obj
     T_obj_tool = bearing_grasp(mesh, T_base_obj, DEMO_START_POSE)
     return plan_pick_and_place(
@@ -163,6 +183,7 @@ def plan_demo_task(
         slow_limits=DEMO_SLOW_LIMITS,
         workspace=workspace,
         rest=rest,
+        arm=arm,
     )
 
 
@@ -176,6 +197,8 @@ class DemoResult:
     errors: PoseErrors
     files: dict
     duration_s: float
+    #: the Panda's `posemotion.arm.FollowResult` (None without the ``[arm]`` extra)
+    arm_result: Any = None
 
 
 log = logging.getLogger(__name__)
@@ -225,7 +248,9 @@ def run_demo(
     quiet: bool = False,
 ) -> DemoResult:
     """Run the demo; write ``setpoints.csv``, ``pose.json``, ``detection.png`` and
-    ``setpoint_profiles.png`` into ``output_dir``.
+    ``setpoint_profiles.png`` into ``output_dir``, and with the ``[arm]`` extra the Panda's
+    ``joints.csv`` (`posemotion.arm.JointTrajectory.write_csv`), ``joints.json`` (its placement
+    and `posemotion.arm.Feasibility`) and ``joint_profiles.png``.
 
     ``T_cam_obj``: skip perception and use this pose (tests, or a pose from elsewhere);
     ``cache_dir``: where the trained templates are kept (default: the pipeline's).
@@ -278,9 +303,18 @@ def run_demo(
     )
     prog.say(f"      translation error vs ground truth              {err.translation_mm:6.1f} mm")
 
-    with prog.step("grasp task in the robot base frame (approach, grasp, lift, move, set down, retreat)"):
+    try:
+        panda = demo_arm()
+    except ImportError as exc:
+        panda = None
+        prog.say(f"      no joint-space check ({exc}); the task is checked against the 65 cm reach")
+    what = "grasp task in the robot base frame (approach, grasp, lift, move, set down, retreat)"
+    with prog.step(what + (", tracked by the Panda in joint space" if panda is not None else "")):
         T_base_cam = demo_camera_mounting(frame)
-        task = plan_demo_task(T_est, mesh, T_base_cam)
+        if panda is None:
+            task = plan_demo_task(T_est, mesh, T_base_cam)
+        else:
+            task = plan_demo_task(T_est, mesh, T_base_cam, workspace=None, arm=panda)
         seq = task.build()
         events = task.events(seq)
         times = task.step_times(seq)
@@ -289,6 +323,10 @@ def run_demo(
         prog.say(f"      {s.name:16s} {m.kind:8s} {t0:6.2f} -> {t1:6.2f} s")
     for e in events:
         prog.say(f"      {e.name:16s} event    at {e.time:6.2f} s (after {e.after_step})")
+    followed = task.arm_result
+    if followed is not None:
+        prog.say("      the Panda's joint trajectory against its limits:")
+        prog.say("\n".join("      " + line for line in followed.feasibility.table().splitlines()))
 
     with prog.step(f"set-points at {rate:g} Hz, pose.json" + (", figures" if figures else "")):
         pts = setpoints.sample(seq, rate)
@@ -351,19 +389,56 @@ def run_demo(
                 [(e.name, e.time) for e in events],
                 title="bearing pick-and-place: set-point against its limits (dashed/dotted)",
             )
+        if followed is not None and panda is not None:
+            files.update(_write_joints(out, panda, followed, task, seq, events, figures))
     for f in files.values():
         prog.say(f"wrote {f}")
     total = time.perf_counter() - t_start
     prog.say(
         f"demo finished in {total:.1f} s" + ("" if err.passes() else "; the pose is outside the acceptance bounds")
     )
-    return DemoResult(out, T_est, err, files, total)
+    return DemoResult(out, T_est, err, files, total, followed)
+
+
+def _write_joints(out: Path, panda, followed, task: TaskSequence, seq, events, figures: bool) -> dict:
+    """The Panda's joint trajectory (CSV), its placement and report (JSON) and the joint figure."""
+    files = {"joints": followed.trajectory.write_csv(out / "joints.csv")}
+    times = task.step_times(seq)
+    info = {
+        "arm": panda.name,
+        "H_world_base": panda.H_world_base.tolist(),
+        "tool_frame": panda.tool_frame,
+        "joint_names": panda.joint_names,
+        "limits": {
+            "lower_rad": panda.limits.lower.tolist(),
+            "upper_rad": panda.limits.upper.tolist(),
+            "velocity_rad_s": panda.limits.velocity.tolist(),
+            "acceleration_rad_s2": [_json_value(v) for v in panda.limits.acceleration],
+        },
+        "joints": {"file": "joints.csv", "samples": len(followed.trajectory)},
+        "feasibility": followed.feasibility.to_dict(),
+    }
+    files["joints_report"] = out / "joints.json"
+    files["joints_report"].write_text(json.dumps(info, indent=2))
+    if figures:
+        from .joint_plots import plot_joint_profiles
+
+        files["joint_profiles"] = plot_joint_profiles(
+            out / "joint_profiles.png",
+            followed,
+            panda.limits,
+            [(s.name, *times[s.name]) for s in task.steps],
+            [(e.name, e.time) for e in events],
+            title="bearing pick-and-place: the Panda's joints against their limits (dashed)",
+        )
+    return files
 
 
 __all__ = [
     "DemoResult",
     "PoseErrors",
     "bearing_grasp",
+    "demo_arm",
     "demo_camera_mounting",
     "depth_residual_mm",
     "plan_demo_task",

@@ -23,6 +23,7 @@ LAYERS = {
     "linemod": 2,
     "motion": 2,
     "render": 2,
+    "arm": 3,
     "pose": 3,
     "training": 3,
     "evaluation": 4,

@@ -10,14 +10,16 @@ from __future__ import annotations
 
 from .bottle import BOTTLE_LIMITS, BOTTLE_POSES, BOTTLE_WORKSPACE, bottle_pouring_task
 from .pick import plan_pick_and_place
-from .sequence import TaskEvent, TaskSequence, TaskStep
+from .sequence import ArmCheck, TaskEvent, TaskInfeasibleError, TaskSequence, TaskStep
 from .workspace import Workspace, WorkspaceError
 
 __all__ = [
     "BOTTLE_LIMITS",
     "BOTTLE_POSES",
     "BOTTLE_WORKSPACE",
+    "ArmCheck",
     "TaskEvent",
+    "TaskInfeasibleError",
     "TaskSequence",
     "TaskStep",
     "Workspace",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Optional, Protocol, Sequence
 
 import numpy as np
 
@@ -29,6 +30,16 @@ class TaskEvent:
     time: float  # seconds, on the sequence's clock
 
 
+class TaskInfeasibleError(ValueError):
+    """The arm cannot follow a task's set-points; the message names the step and the reason."""
+
+
+class ArmCheck(Protocol):
+    """What a task needs of an arm model (`posemotion.arm.Arm`): tracking with a feasibility report."""
+
+    def follow(self, target: Any, q0: Any = None, *, steps: Optional[Sequence[str]] = None) -> Any: ...
+
+
 def _translation(d: np.ndarray) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = d
@@ -49,6 +60,11 @@ class TaskSequence:
     the default rest (seconds the set-point is held after the motion, appendix A: the
     impedance-controlled arm lags its set-point). Gripper actions (`grasp`, `release`) add
     no motion: they lengthen the rest after the previous step and are reported as events.
+
+    ``arm`` (a `posemotion.arm.Arm`): `build` also tracks the set-points with the arm from
+    joint angles ``q_start`` (None: inverse kinematics of the start pose) and raises
+    `TaskInfeasibleError` naming the first step that it cannot follow and why; the joint
+    trajectory and its report are then `arm_result`.
     """
 
     def __init__(
@@ -59,6 +75,8 @@ class TaskSequence:
         workspace: Workspace | None = Workspace(),
         rest: float = 2.0,
         start_time: float = 0.0,
+        arm: Optional[ArmCheck] = None,
+        q_start: Any = None,
     ):
         self.H_start = _core.validate_pose(np.asarray(H_base_tool_start, dtype=float), "H_base_tool_start")
         if not isinstance(limits, _core.MotionLimits):
@@ -68,6 +86,13 @@ class TaskSequence:
         self.default_rest = float(rest)
         self.start_time = float(start_time)
         self.workspace = workspace
+        if arm is not None and not callable(getattr(arm, "follow", None)):
+            raise ValueError("arm: expected a posemotion.arm.Arm (an object with a follow method)")
+        self.arm = arm
+        self.q_start = q_start
+        #: the arm's `FollowResult` of the last `build` (None without an arm)
+        self.arm_result: Any = None
+        self._arm_key: Any = None
         self.steps: list[TaskStep] = []
         self._extra_rest: list[float] = []  # gripper time added to each step's rest
         self._events: list[tuple[str, int]] = []  # (name, index of the step it follows)
@@ -188,7 +213,18 @@ class TaskSequence:
                         f"{step.name}: the path leaves the workspace at t = {t[k]:.3f} s "
                         f"(tool at {np.round(seq.pose(t[k])[:3, 3], 4).tolist()} m)"
                     )
+        if self.arm is not None:
+            self._check_arm(seq, rests)
         return seq
+
+    def _check_arm(self, seq: "_core.MotionSequence", rests: list[float]) -> None:
+        key = (tuple(s.name for s in self.steps), tuple(rests))
+        if self._arm_key != key:  # the same task is tracked once, however often it is built
+            self.arm_result = self.arm.follow(seq, self.q_start, steps=[s.name for s in self.steps])  # type: ignore[union-attr]
+            self._arm_key = key
+        report = self.arm_result.feasibility
+        if not report.ok:
+            raise TaskInfeasibleError(f"the arm cannot follow the task: {report.message}")
 
     def events(self, seq: "_core.MotionSequence") -> list[TaskEvent]:
         """Gripper events with their times on ``seq``'s clock (at the start of the held rest)."""
@@ -219,4 +255,4 @@ class TaskSequence:
         return self
 
 
-__all__ = ["TaskEvent", "TaskSequence", "TaskStep", "WorkspaceError"]
+__all__ = ["ArmCheck", "TaskEvent", "TaskInfeasibleError", "TaskSequence", "TaskStep", "WorkspaceError"]
