@@ -19,12 +19,13 @@ from typing import Optional
 import numpy as np
 
 from ._pin import INSTALL_HINT, pin
+from .arm import Arm
 from .feasibility import Failure, Feasibility
 from .follow import FollowResult, JointTrajectory, follow
 from .ik import IKResult, solve_ik
 from .limits import JointLimits
-from .model import Arm
-from .placement import PANDA_SHOULDER_HEIGHT, T_TCP_REPORT_TOOL, hanging_at_shoulder
+from .model import ArmModel
+from .placement import BOTTLE_H_WORLD_BASE, PANDA_SHOULDER_HEIGHT, T_TCP_REPORT_TOOL, hanging_at_shoulder
 from .robots import ROBOTS, acceleration_limits, robot_files
 
 
@@ -41,7 +42,9 @@ def load(
     (default: that frame itself, for the Panda the centre between its fingertips).
     """
     files = robot_files(name)
-    spec = ROBOTS[name.lower()]
+    spec = ROBOTS[name.lower()] if isinstance(name, str) and name.lower() in ROBOTS else None
+    if spec is None:
+        raise ValueError(f"name: expected one of {', '.join(ROBOTS)}, got {name!r}")
     return Arm.from_urdf(
         files.urdf,
         spec.tool_frame,
@@ -55,11 +58,13 @@ def load(
 
 
 __all__ = [
+    "BOTTLE_H_WORLD_BASE",
     "INSTALL_HINT",
     "PANDA_SHOULDER_HEIGHT",
     "ROBOTS",
     "T_TCP_REPORT_TOOL",
     "Arm",
+    "ArmModel",
     "Failure",
     "Feasibility",
     "FollowResult",

@@ -27,7 +27,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, List, Optional, Sequence, Tuple, Union
+from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -36,10 +36,8 @@ from ..motion import MotionSequence
 from ..motion.setpoints import SetPoints, sample
 from ._pin import pin
 from .feasibility import Failure, Feasibility, StepClock
-from .ik import _errors
-
-if TYPE_CHECKING:
-    from .model import Arm
+from .ik import _errors, solve_ik
+from .model import ArmModel
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -144,7 +142,7 @@ def _setpoints_and_steps(target, rate: float, steps) -> Tuple[SetPoints, List[Tu
     raise ValueError(f"target: expected a posemotion.MotionSequence or SetPoints, got {type(target).__name__}")
 
 
-def _correct(arm: "Arm", q: np.ndarray, target: "pin.SE3", lo: np.ndarray, hi: np.ndarray):
+def _correct(arm: "ArmModel", q: np.ndarray, target: "pin.SE3", lo: np.ndarray, hi: np.ndarray):
     """Newton-correct ``q`` onto ``target``; returns q, its local Jacobian and its errors (m, rad)."""
     n = len(q)
     for it in range(CORRECTIONS + 1):
@@ -174,7 +172,7 @@ def _correct(arm: "Arm", q: np.ndarray, target: "pin.SE3", lo: np.ndarray, hi: n
     raise AssertionError("unreachable")  # pragma: no cover
 
 
-def _log_manipulability_gradient(arm: "Arm", q: np.ndarray, J: np.ndarray, h: float = 1e-6) -> np.ndarray:
+def _log_manipulability_gradient(arm: "ArmModel", q: np.ndarray, J: np.ndarray, h: float = 1e-6) -> np.ndarray:
     base = np.linalg.slogdet(J @ J.T)[1]
     g = np.empty(len(q))
     for i in range(len(q)):
@@ -186,7 +184,7 @@ def _log_manipulability_gradient(arm: "Arm", q: np.ndarray, J: np.ndarray, h: fl
 
 
 def follow(
-    arm: "Arm",
+    arm: "ArmModel",
     target: "MotionSequence | SetPoints",
     q0: Optional[npt.ArrayLike] = None,
     *,
@@ -204,7 +202,7 @@ def follow(
 ) -> FollowResult:
     """Track ``target`` (a `MotionSequence`, sampled at ``rate`` Hz, or `SetPoints`) with ``arm``.
 
-    ``q0``: the joint angles at the first set-point (rad); None solves `Arm.ik` for it from the
+    ``q0``: the joint angles at the first set-point (rad); None solves `solve_ik` for it from the
     default posture. ``steps``: names of the sequence's motions (default ``motion 1``, ...), or
     for SetPoints ``(name, start, end)`` triples, used to say where a failure happens.
     Bounds: tracking error at most ``position_tolerance`` (m) and ``rotation_tolerance`` (rad),
@@ -238,7 +236,7 @@ def follow(
 
     # -- the start ---------------------------------------------------------------------------
     if q0 is None:
-        res = arm.ik(pts.H[0])
+        res = solve_ik(arm, pts.H[0])
         q = res.q.copy()
         if not res.success:
             failures.append(
@@ -291,8 +289,8 @@ def follow(
             # N z = z - J^+ J z with J^+ = J^T (J J^T)^-1 (J has full row rank away from singularities)
             qd_null = z_filtered - J.T @ np.linalg.lstsq(JJt, J @ z_filtered, rcond=1e-12)[0]
 
-    qd = np.gradient(Q, t, axis=0) if count > 1 else np.zeros_like(Q)
-    qdd = np.gradient(qd, t, axis=0) if count > 1 else np.zeros_like(Q)
+    qd: np.ndarray = np.asarray(np.gradient(Q, t, axis=0)) if count > 1 else np.zeros_like(Q)
+    qdd: np.ndarray = np.asarray(np.gradient(qd, t, axis=0)) if count > 1 else np.zeros_like(Q)
     traj = JointTrajectory(t, Q, qd, qdd, arm.joint_names)
 
     # -- the checks ----------------------------------------------------------------------------

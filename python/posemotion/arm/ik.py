@@ -19,16 +19,14 @@ an exception; bad arguments raise ValueError naming them.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Optional
+from typing import Optional
 
 import numpy as np
 import numpy.typing as npt
 
-from ..geometry import validate_pose
+from ._checks import as_pose
 from ._pin import pin
-
-if TYPE_CHECKING:
-    from .model import Arm
+from .model import ArmModel
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,7 +79,7 @@ def _limited_step(J: np.ndarray, e: np.ndarray, q: np.ndarray, lower: np.ndarray
 
 
 def solve_ik(
-    arm: "Arm",
+    arm: "ArmModel",
     H_world_tool: np.ndarray,
     q_seed: Optional[npt.ArrayLike] = None,
     *,
@@ -98,7 +96,7 @@ def solve_ik(
     position error is at most ``position_tolerance`` (m) and the rotation error at most
     ``rotation_tolerance`` (rad), after ``max_iterations``, or when it stops improving.
     """
-    H = validate_pose(np.asarray(H_world_tool, dtype=float), "H_world_tool")
+    H = as_pose(H_world_tool, "H_world_tool")
     q0 = arm.q_default.copy() if q_seed is None else arm.check_q(q_seed, "q_seed")
     for name, v in (("position_tolerance", position_tolerance), ("rotation_tolerance", rotation_tolerance)):
         if isinstance(v, bool) or not (np.isfinite(v) and v > 0):
@@ -124,6 +122,12 @@ def solve_ik(
             if cost < best[0]:
                 best = (cost, q.copy(), dp, dr)
             if dp <= position_tolerance and dr <= rotation_tolerance:
+                # one more Newton step costs little and takes the error far below the tolerance
+                e = pin.log6(M.actInv(target)).vector
+                q_polished = _limited_step(J, e, q, lo, hi, 0.5 * float(e @ e) + DAMPING)
+                dp2, dr2 = _errors(arm._tool_in_base(q_polished), target)
+                if dp2 + dr2 < dp + dr:
+                    q, dp, dr = q_polished, dp2, dr2
                 return IKResult(True, q.copy(), dp, dr, total, attempt)
             stall = stall + 1 if cost > 0.999 * last_cost else 0
             if stall >= 5:  # stuck at a joint limit or a local minimum: restart

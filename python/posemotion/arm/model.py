@@ -1,4 +1,4 @@
-"""`Arm`: a serial arm from URDF (and SRDF) through Pinocchio, placed in the task's world frame.
+"""`ArmModel`: a serial arm from URDF (and SRDF) through Pinocchio, placed in the task's world frame.
 
 Everything kinematic is Pinocchio's: the model and the collision geometry come from its URDF
 loaders, the collision pairs from the SRDF (`pinocchio.removeCollisionPairs`), poses and
@@ -23,7 +23,7 @@ from typing import List, Optional, Sequence, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
-from ..geometry import validate_pose
+from ._checks import as_pose
 from ._pin import pin
 from .limits import JointLimits
 
@@ -47,10 +47,11 @@ def _urdf_text(path: Path) -> str:
     return ET.tostring(tree.getroot(), encoding="unicode")
 
 
-class Arm:
+class ArmModel:
     """A serial arm: Pinocchio model, collision model, tool frame, base placement and joint limits.
 
-    Build one with `Arm.from_urdf` or `posemotion.arm.load`. Joint vectors ``q`` hold one angle
+    `posemotion.arm.Arm` adds inverse kinematics and tracking; build one with `Arm.from_urdf`
+    or `posemotion.arm.load`. Joint vectors ``q`` hold one angle
     (rad) per joint, in `joint_names` order.
     """
 
@@ -74,9 +75,7 @@ class Arm:
         self._source_model = model  # without the tool frame, for the copies of `_copy`
         self.model = pin.Model(model)
         self.tool_frame = tool_frame
-        self.T_frame_tool = (
-            np.eye(4) if T_frame_tool is None else validate_pose(np.asarray(T_frame_tool, float), "T_frame_tool")
-        )
+        self.T_frame_tool = np.eye(4) if T_frame_tool is None else as_pose(T_frame_tool, "T_frame_tool")
         parent = self.model.frames[self.model.getFrameId(tool_frame)]
         placement = parent.placement * pin.SE3(self.T_frame_tool)
         self._tool = self.model.addFrame(
@@ -87,9 +86,7 @@ class Arm:
         self.data = self.model.createData()
         self.geometry = geometry
         self.geometry_data = pin.GeometryData(geometry) if geometry is not None else None
-        self.H_world_base = (
-            np.eye(4) if H_world_base is None else validate_pose(np.asarray(H_world_base, float), "H_world_base")
-        )
+        self.H_world_base = np.eye(4) if H_world_base is None else as_pose(H_world_base, "H_world_base")
         self._H_base_world = np.linalg.inv(self.H_world_base)
         self._R_world_base = self.H_world_base[:3, :3].copy()
         if len(limits) != self.model.nq:
@@ -114,7 +111,7 @@ class Arm:
         H_world_base: Optional[np.ndarray] = None,
         acceleration: Optional[npt.ArrayLike] = None,
         name: str = "",
-    ) -> "Arm":
+    ):
         """Load an arm from ``path`` (URDF) with its tool at ``tool_frame``.
 
         ``srdf``: the robot's SRDF; its ``disable_collisions`` pairs are removed from the
@@ -157,7 +154,7 @@ class Arm:
             np.array(model.lowerPositionLimit, float),
             np.array(model.upperPositionLimit, float),
             np.array(model.velocityLimit, float),
-            np.full(n, np.inf) if acceleration is None else acceleration,
+            np.full(n, np.inf) if acceleration is None else np.asarray(acceleration, dtype=float),
         )
         if not np.all(limits.velocity > 0):
             raise ValueError(f"path: {p.name} gives a velocity limit <= 0; pass limits with Arm.with_limits")
@@ -172,8 +169,8 @@ class Arm:
             name=name or p.stem,
         )
 
-    def _copy(self, **changes) -> "Arm":
-        kw = dict(
+    def _copy(self, **changes):
+        kw: dict = dict(
             limits=self.limits,
             T_frame_tool=self.T_frame_tool,
             H_world_base=self.H_world_base,
@@ -181,7 +178,7 @@ class Arm:
             name=self.name,
         )
         kw.update(changes)
-        return Arm(self._source_model, self.geometry, self.tool_frame, **kw)
+        return type(self)(self._source_model, self.geometry, self.tool_frame, **kw)
 
     def with_limits(
         self,
@@ -190,18 +187,18 @@ class Arm:
         upper: Optional[npt.ArrayLike] = None,
         velocity: Optional[npt.ArrayLike] = None,
         acceleration: Optional[npt.ArrayLike] = None,
-    ) -> "Arm":
+    ):
         """The same arm with some joint limits replaced (a number applies to every joint)."""
         lim = self.limits.overridden(lower=lower, upper=upper, velocity=velocity, acceleration=acceleration)
         return self._copy(limits=lim, q_default=np.clip(self.q_default, lim.lower, lim.upper))
 
-    def placed(self, H_world_base: np.ndarray) -> "Arm":
+    def placed(self, H_world_base: np.ndarray):
         """The same arm with its base at ``H_world_base`` (4x4, metres)."""
-        return self._copy(H_world_base=validate_pose(np.asarray(H_world_base, float), "H_world_base"))
+        return self._copy(H_world_base=as_pose(H_world_base, "H_world_base"))
 
-    def with_tool(self, T_frame_tool: np.ndarray) -> "Arm":
+    def with_tool(self, T_frame_tool: np.ndarray):
         """The same arm with the tool frame at ``T_frame_tool`` on the URDF's tool frame."""
-        return self._copy(T_frame_tool=validate_pose(np.asarray(T_frame_tool, float), "T_frame_tool"))
+        return self._copy(T_frame_tool=as_pose(T_frame_tool, "T_frame_tool"))
 
     # -- basics ------------------------------------------------------------------------------------
     @property
@@ -284,22 +281,9 @@ class Arm:
     def __repr__(self) -> str:
         return f"Arm({self.name!r}, {self.dof} joints, tool {self.tool_frame!r})"
 
-    # -- inverse kinematics and tracking (see ik.py, follow.py) ----------------------------------
-    def ik(self, H_world_tool: np.ndarray, q_seed: Optional[npt.ArrayLike] = None, **options):
-        """Joint angles that put the tool at ``H_world_tool``: see `posemotion.arm.ik.solve_ik`."""
-        from .ik import solve_ik
-
-        return solve_ik(self, H_world_tool, q_seed, **options)
-
-    def follow(self, target, q0: Optional[npt.ArrayLike] = None, **options):
-        """Track set-points in joint space: see `posemotion.arm.follow.follow`."""
-        from .follow import follow
-
-        return follow(self, target, q0, **options)
-
 
 def _manipulability(J: np.ndarray) -> float:
     return float(np.sqrt(max(np.linalg.det(J @ J.T), 0.0)))
 
 
-__all__ = ["TOOL_FRAME", "Arm"]
+__all__ = ["TOOL_FRAME", "ArmModel"]

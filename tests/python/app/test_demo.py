@@ -10,7 +10,7 @@ import pytest
 import posemotion as pm
 from posemotion.app import demo
 from posemotion.motion import setpoints
-from posemotion.motion.tasks import WorkspaceError
+from posemotion.motion.tasks import TaskInfeasibleError, WorkspaceError
 
 
 @pytest.fixture(scope="module")
@@ -122,6 +122,9 @@ def test_demo_with_a_given_pose_writes_setpoints_pose_and_figures(tmp_path, bear
         "pose.json",
         "detection.png",
         "setpoint_profiles.png",
+        "joints.csv",  # the Panda's joint trajectory, its report and figure (the [arm] extra)
+        "joints.json",
+        "joint_profiles.png",
     }
     assert _png_size(tmp_path / "detection.png") == (640, 480)
     w, h = _png_size(tmp_path / "setpoint_profiles.png")
@@ -154,6 +157,27 @@ def test_demo_with_a_given_pose_writes_setpoints_pose_and_figures(tmp_path, bear
         r.errors.depth_residual_mm < r.errors.depth_residual_gt_mm - 20
         and r.files["setpoints"] == tmp_path / "setpoints.csv"
     )
+    # the Panda follows every set-point: one joint row per set-point, the tool on the set-point
+    joints = np.loadtxt(tmp_path / "joints.csv", delimiter=",", skiprows=1)
+    header = (tmp_path / "joints.csv").read_text().splitlines()[0].split(",")
+    assert header[:2] == ["t", "q_panda_joint1"] and len(header) == 1 + 3 * 7
+    np.testing.assert_allclose(joints[:, 0], t, atol=1e-9)
+    panda = demo.demo_arm()
+    for k in range(0, len(t), 997):
+        np.testing.assert_allclose(panda.fk(joints[k, 1:8]), H[k], atol=1e-6)  # %.9g of the angles
+    report = json.loads((tmp_path / "joints.json").read_text())
+    assert report["feasibility"]["ok"] and report["feasibility"]["max_position_error_m"] <= 1e-5
+    np.testing.assert_allclose(report["H_world_base"], pm.arm.hanging_at_shoulder())
+    assert "panda_joint4" in logged and "result: ok" in logged
+    w, h = _png_size(tmp_path / "joint_profiles.png")
+    assert w > 600 and h > 600 and r.arm_result.ok
+
+
+def test_demo_task_the_panda_cannot_follow_names_the_step(bearing):
+    f, mesh = bearing
+    slow_panda = demo.demo_arm().with_limits(velocity=0.05)  # rad/s: the approach is too fast for it
+    with pytest.raises(TaskInfeasibleError, match=r"^the arm cannot follow the task: approach: panda_joint\d needs"):
+        demo.plan_demo_task(f.T_cam_obj, mesh, demo.demo_camera_mounting(f), workspace=None, arm=slow_panda)
 
 
 def test_demo_on_the_bearing_frame_meets_the_acceptance_figures(tmp_path, capsys):

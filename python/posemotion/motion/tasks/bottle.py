@@ -15,10 +15,12 @@ ends, is checked). The report could not see this; `bottle_pouring_task` therefor
 
 from __future__ import annotations
 
+from typing import Any, Optional
+
 import numpy as np
 
 from ... import _core
-from .sequence import TaskSequence
+from .sequence import ArmCheck, TaskSequence
 from .workspace import Workspace
 
 #: The report's six tool poses H0..H5 (H_world_tool in the robot base (shoulder) frame,
@@ -58,11 +60,20 @@ BOTTLE_LIMITS: dict[str, "_core.MotionLimits"] = {
 BOTTLE_WORKSPACE = Workspace(radius=0.70)
 
 
-def bottle_pouring_task(rest: float = 2.0, workspace: Workspace | None = BOTTLE_WORKSPACE) -> TaskSequence:
-    """H0 -> H1 -> ... -> H5 with the report's limits and a grasp after the linear approach."""
+def bottle_pouring_task(
+    rest: float = 2.0,
+    workspace: Workspace | None = BOTTLE_WORKSPACE,
+    arm: Optional[ArmCheck] = None,
+    q_start: Any = None,
+) -> TaskSequence:
+    """H0 -> H1 -> ... -> H5 with the report's limits and a grasp after the linear approach.
+
+    ``arm``: `TaskSequence.build` also tracks the task in joint space (see `TaskSequence`);
+    ``posemotion.arm.BOTTLE_H_WORLD_BASE`` places a Panda where it can.
+    """
     P = BOTTLE_POSES
     names = list(BOTTLE_LIMITS)
-    task = TaskSequence(P["H0"], BOTTLE_LIMITS[names[0]], workspace=workspace, rest=rest)
+    task = TaskSequence(P["H0"], BOTTLE_LIMITS[names[0]], workspace=workspace, rest=rest, arm=arm, q_start=q_start)
     for name, key in zip(names, ["H1", "H2", "H3", "H4", "H5"]):
         task.move_to(name, P[key], limits=BOTTLE_LIMITS[name])
         if name == "linear approach":
