@@ -4,7 +4,7 @@
 
 Runs ``posemotion demo`` (full perception) and the bottle example, and keeps small PNGs:
 ``demo_detection.png`` (cropped around the part), ``demo_setpoint_profiles.png`` and
-``bottle_profiles.png``.
+``bottle_profiles.png`` (and with the ``[arm]`` extra ``demo_joint_profiles.png``).
 """
 
 import argparse
@@ -42,6 +42,8 @@ def main(argv=None) -> int:
             title=f"{e.axis_rotation_deg:.1f} deg, {e.reprojection_px:.1f} px, {e.depth_residual_mm:.1f} mm",
         )
         shutil.copy(r.files["profiles"], out / "demo_setpoint_profiles.png")
+        if "joint_profiles" in r.files:  # the [arm] extra: the Panda's joints against their limits
+            shutil.copy(r.files["joint_profiles"], out / "demo_joint_profiles.png")
         subprocess.run(
             [sys.executable, str(HERE / "grasp_bottle.py"), "--output", tmp], check=True, stdout=subprocess.DEVNULL
         )

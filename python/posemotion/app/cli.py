@@ -172,10 +172,17 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     else:
         limits = [default_limits()] * n
     workspace = Workspace(radius=args.reach) if args.reach else None
-    task = TaskSequence(poses[0], limits[0], workspace=workspace, rest=args.rest)
+    if args.joints and not args.arm:
+        raise CliError("--joints needs --arm")
+    robot = None
+    if args.arm:
+        from .. import arm  # the optional extra: ImportError says what to install
+
+        robot = arm.load(args.arm)
+    task = TaskSequence(poses[0], limits[0], workspace=workspace, rest=args.rest, arm=robot)
     for name, H, lim in zip(names[1:], poses[1:], limits):
         task.move_to(name, H, limits=lim)
-    seq = task.build()
+    seq = task.build()  # with --arm, raises TaskInfeasibleError (a ValueError) naming the motion
     pts = setpoints.sample(seq, args.rate)
     times = task.step_times(seq)
     summary = []
@@ -200,6 +207,11 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             }
         )
     print(f"total {seq.duration:.3f} s, {len(pts)} set-points at {args.rate:g} Hz")
+    if task.arm_result is not None:
+        print(f"{args.arm}: joint trajectory against its limits")
+        print(task.arm_result.feasibility.table())
+        if args.joints:
+            print(f"wrote {task.arm_result.trajectory.write_csv(args.joints)}")
     if args.csv:
         setpoints.write_csv(args.csv, pts)
         print(f"wrote {args.csv}")

@@ -143,6 +143,13 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
         metavar="M",
         help="reject paths leaving a ball of this radius about the base (e.g. 0.65)",
     )
+    pl.add_argument(
+        "--arm",
+        choices=["panda", "kinova", "ur5"],
+        help="track the set-points with this arm (base at the poses' origin; needs posemotion[arm]); "
+        "a motion it cannot follow ends the command with exit code 2, naming the motion and the reason",
+    )
+    pl.add_argument("--joints", metavar="JOINTS.csv", help="with --arm: write t, q, qd, qdd of every joint (1 kHz)")
     pl.add_argument("--csv", metavar="SETPOINTS.csv", help="write t, H00..H33, wx wy wz vx vy vz")
     pl.add_argument("--json", metavar="OUT.json", help="write the motions' kinds, times and peaks")
     pl.set_defaults(func=commands["plan"])

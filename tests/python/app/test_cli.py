@@ -306,3 +306,34 @@ def test_detect_with_a_model_estimates_poses(tmp_path, bearing_detector, capsys)
     assert np.linalg.norm(T[:3, 3] - f.T_cam_obj[:3, 3]) < 0.08
     assert main(["detect", str(det), str(f.path / "img0.png"), "--camera", str(cam), "--model", "nomesh"]) == 2
     _one_line_error(capsys, "detect", "CLASS_ID=MESH")
+
+
+def _panda_line_poses(tmp_path, far):
+    """Two poses of the Panda's tool (base frame): 5 cm down from a posture in reach, then ``far`` metres out."""
+    pytest.importorskip("pinocchio")
+    from posemotion import arm
+
+    H0 = arm.load("panda").fk([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.8])
+    H1, H2 = H0.copy(), H0.copy()
+    H1[2, 3] -= 0.05
+    H2[:3, 3] = H1[:3, 3] + [far, 0.0, 0.0]
+    poses = tmp_path / "poses.json"
+    poses.write_text(json.dumps({"start": H0.tolist(), "down": H1.tolist(), "out": H2.tolist()}))
+    return poses
+
+
+def test_plan_with_an_arm_writes_its_joint_trajectory(tmp_path, capsys):
+    poses = _panda_line_poses(tmp_path, 0.1)
+    joints = tmp_path / "joints.csv"
+    assert main(["plan", str(poses), "--rest", "0.5", "--arm", "panda", "--joints", str(joints)]) == 0
+    out = capsys.readouterr().out
+    assert "panda_joint7" in out and "result: ok" in out
+    assert joints.read_text().startswith("t,q_panda_joint1")
+
+
+def test_plan_with_an_arm_names_the_motion_it_cannot_follow(tmp_path, capsys):
+    poses = _panda_line_poses(tmp_path, 1.0)
+    assert main(["plan", str(poses), "--rest", "0.5", "--arm", "panda"]) == 2
+    _one_line_error(capsys, "plan", "the arm cannot follow the task: out:")
+    assert main(["plan", str(poses), "--joints", str(tmp_path / "j.csv")]) == 2
+    _one_line_error(capsys, "plan", "--joints needs --arm")

@@ -66,3 +66,14 @@ def test_similarity_curve_runs(tmp_path):
 def test_examples_bad_option_exits_2():
     r = _run("grasp_bottle.py", "--rate", "x")
     assert r.returncode == 2 and "--rate" in r.stderr
+
+
+def test_bottle_on_panda_prints_every_margin(tmp_path):
+    pytest.importorskip("pinocchio")
+    r = _run("bottle_on_panda.py", "--output", tmp_path, "--rate", "250")
+    assert r.returncode == 0, r.stderr
+    for j in range(1, 8):
+        assert f"panda_joint{j}" in r.stdout
+    assert "tracking error" in r.stdout and "result: ok" in r.stdout and "within its limits" in r.stdout
+    assert (tmp_path / "bottle_joint_profiles.png").stat().st_size > 10_000
+    assert (tmp_path / "bottle_joints.csv").read_text().startswith("t,q_panda_joint1")
