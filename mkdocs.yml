@@ -29,6 +29,7 @@ nav:
       - posemotion: api/posemotion.md
       - posemotion.geometry: api/geometry.md
       - posemotion.motion: api/motion.md
+      - posemotion.arm: api/arm.md
       - posemotion.linemod: api/linemod.md
       - posemotion.icp: api/icp.md
       - posemotion.render: api/render.md

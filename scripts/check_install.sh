@@ -3,7 +3,8 @@
 #  1. the wheel in a fresh venv with the newest NumPy: `posemotion demo` writes its outputs and
 #     `pip check` is clean;
 #  2. Pinocchio (PyPI `pin`) installed beside it is 3 or newer, keeps NumPy 2 and imports with
-#     posemotion in one process;
+#     posemotion in one process; with example-robot-data too (the [arm] extra) the demo also
+#     writes the Panda's joint trajectory and leaves the set-points as they were;
 #  3. the same wheel with NumPy 1.26: a quick subset of the tests.
 # Needs `make setup` first (the wheel is built with .venv, reusing its C++ build).
 set -euo pipefail
@@ -28,6 +29,7 @@ python3 -m venv "$work/venv"
 for f in setpoints.csv pose.json detection.png setpoint_profiles.png; do
   test -s "$work/demo/$f" || { echo "check-install: the demo did not write $f" >&2; exit 1; }
 done
+test ! -e "$work/demo/joints.csv" || { echo "check-install: joints.csv without the [arm] extra" >&2; exit 1; }
 
 echo "check-install: pip install pin beside it"
 "$work/venv/bin/python" -m pip install -qq pin
@@ -39,6 +41,15 @@ assert major >= 3, f"pip chose Pinocchio {pinocchio.__version__}, expected 3 or 
 assert numpy.__version__.split(".")[0] == "2", numpy.__version__
 print("check-install: pinocchio", pinocchio.__version__, "numpy", numpy.__version__, "posemotion", posemotion.__version__)
 PY
+
+echo "check-install: the [arm] extra (pin, example-robot-data): the demo tracks its task with the Panda"
+"$work/venv/bin/python" -m pip install -qq example-robot-data
+"$work/venv/bin/python" -m pip check
+(cd "$work" && POSEMOTION_CACHE="$work/cache" "$work/venv/bin/posemotion" demo --output "$work/demo-arm" --quiet)
+for f in joints.csv joints.json joint_profiles.png; do
+  test -s "$work/demo-arm/$f" || { echo "check-install: the demo with the [arm] extra did not write $f" >&2; exit 1; }
+done
+cmp "$work/demo/setpoints.csv" "$work/demo-arm/setpoints.csv" || { echo "check-install: the arm changed setpoints.csv" >&2; exit 1; }
 
 echo "check-install: NumPy 1.26 with the same wheel, a quick subset of the tests"
 python3 -m venv "$work/venv-numpy1"

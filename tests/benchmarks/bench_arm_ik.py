@@ -37,6 +37,8 @@ def run(panda, Hs, seeds, label):
         "failed": int((~ok).sum()),
         "pos": pos[ok].max() if ok.any() else np.nan,
         "rot": rot[ok].max() if ok.any() else np.nan,
+        "pos50": np.median(pos[ok]) if ok.any() else np.nan,
+        "rot50": np.median(rot[ok]) if ok.any() else np.nan,
         "its": np.median(its),
         "its99": np.percentile(its, 99),
         "restarted": (restarts > 0).mean(),
@@ -61,11 +63,13 @@ def main() -> None:
     print(f"Panda IK, {a.poses} random reachable poses (FK of random q within the limits), seed {a.seed}")
     print(
         f"{'seed':16s} {'solved':>8s} {'failed':>6s} {'max pos err m':>13s} {'max rot err rad':>15s} "
+        f"{'median pos m':>12s} {'median rot rad':>14s} "
         f"{'median it':>9s} {'p99 it':>6s} {'restarted':>9s} {'ms/pose':>7s} {'in limits':>9s}"
     )
     for r in rows:
         print(
             f"{r['label']:16s} {r['solved']:8.2%} {r['failed']:6d} {r['pos']:13.2e} {r['rot']:15.2e} "
+            f"{r['pos50']:12.2e} {r['rot50']:14.2e} "
             f"{r['its']:9.0f} {r['its99']:6.0f} {r['restarted']:9.1%} {r['ms']:7.2f} {str(r['inside']):>9s}"
         )
     good = all(r["solved"] >= 0.995 and r["pos"] <= 1e-6 and r["rot"] <= 1e-6 for r in rows)

@@ -145,3 +145,18 @@ def _shift(x, y, z):
     T = np.eye(4)
     T[:3, 3] = [x, y, z]
     return T
+
+
+def test_step_clock_names_motions_and_rests():
+    from posemotion.arm.feasibility import StepClock
+
+    clock = StepClock([("approach", 0.0, 1.5), ("lift", 2.5, 3.0)])
+    assert [clock.name(t) for t in (0.0, 1.5, 2.0, 2.5, 2.9, 3.5)] == [
+        "approach",
+        "approach",
+        "rest after approach",
+        "lift",
+        "lift",
+        "rest after lift",
+    ]
+    assert StepClock([]).name(1.0) == "set-points"

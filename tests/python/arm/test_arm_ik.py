@@ -6,10 +6,10 @@ import pytest
 
 def test_random_reachable_poses_are_solved_within_the_limits(panda):
     rng = np.random.default_rng(7)
-    q_true = panda.random_q(rng, 200)
+    q_true = panda.random_q(rng, 300)
     results = [panda.ik(panda.fk(q)) for q in q_true]
     solved = [r for r in results if r.success]
-    assert len(solved) >= 199, [r.reason for r in results if not r.success]  # >= 99.5 %
+    assert len(solved) >= 299, [r.reason for r in results if not r.success]  # >= 99.5 %
     assert max(r.position_error for r in solved) <= 1e-6
     assert max(r.rotation_error for r in solved) <= 1e-6
     for r in solved:
