@@ -49,6 +49,11 @@ void MotionLimits::validate() const {
   check(angular_velocity, "angular_velocity");
   check(angular_acceleration, "angular_acceleration");
   check(angular_jerk, "angular_jerk");
+  if (!point.allFinite()) {
+    std::ostringstream msg;
+    msg << "point: must be finite, got (" << point.x() << ", " << point.y() << ", " << point.z() << ")";
+    throw std::invalid_argument(msg.str());
+  }
 }
 
 }  // namespace posemotion::motion

@@ -1,9 +1,10 @@
 #pragma once
 // Limits of a motion (report eq. 4.69-4.86). Each of the six limits is either a bound on
 // the norm of the world-frame vector (a scalar) or a bound on each world axis component
-// (a 3-vector). Linear limits apply to the set-point origin, angular limits to the
-// frame's angular velocity, acceleration and jerk. Units: m/s, m/s^2, m/s^3, rad/s,
-// rad/s^2, rad/s^3.
+// (a 3-vector). Linear limits apply to one point fixed to the moving frame, `point`, given
+// in that frame (metres; the set-point origin by default, e.g. the tip of a tool or the
+// centre of a grasped cup otherwise); angular limits to the frame's angular velocity,
+// acceleration and jerk. Units: m/s, m/s^2, m/s^3, rad/s, rad/s^2, rad/s^3.
 #include <Eigen/Core>
 #include <string>
 
@@ -26,8 +27,10 @@ struct Limit {
 struct MotionLimits {
   Limit linear_velocity, linear_acceleration, linear_jerk;
   Limit angular_velocity, angular_acceleration, angular_jerk;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // limited point in the moving frame (m)
 
-  // Throws std::invalid_argument("<name>: ...") when a value is not finite and > 0.
+  // Throws std::invalid_argument("<name>: ...") when a value is not finite and > 0, or the
+  // point is not finite.
   void validate() const;
 };
 

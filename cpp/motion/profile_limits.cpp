@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "motion/jerk_profile.hpp"
 #include "motion/soft_motion_profile.hpp"
 
 namespace posemotion::motion {
@@ -501,6 +502,67 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
     out.velocity = c.V;
     out.acceleration = c.A;
     out.jerk = c.J;
+  }
+  return out;
+}
+
+ProfileLimits choose_profile_limits_for_state(const PathGeometry& path, const MotionLimits& limits, double v0,
+                                              double a0, double target, const ProfileLimits* hint) {
+  constexpr double kSafeSlack = 1e-12;
+  // The state may need V a little above V_top where it was planned on the same helix
+  // computed from other poses (rounding, 1e-15): such a state counts as safe at V_top.
+  constexpr double kHelixSlack = 1e-10;
+  PathGeometry sized = path;
+  sized.screw.angle = std::abs(target);
+  sized.length = std::abs(target);
+  const ProfileLimits rest = choose_profile_limits(sized, limits);
+  if (path.kind != MotionKind::Screw) return rest;  // the whole feasible box
+  const Eigen::Vector3d& n = path.screw.axis;
+  const Caps caps{limits.angular_velocity.along(n), limits.angular_acceleration.along(n), limits.angular_jerk.along(n)};
+  // A choice is kept when it is feasible on the helix (for a zero distance the rest-to-rest
+  // search has nothing to minimise and may return the bare angular caps) and the state is
+  // safe under it; the fastest plan wins.
+  auto feasible = [&](double V, double A, double J) {
+    return V > 0.0 && A > 0.0 && J > 0.0 && V <= caps.V * (1.0 + kSafeSlack) && A <= caps.A * (1.0 + kSafeSlack) &&
+           J <= caps.J * (1.0 + kSafeSlack) && helix_within_limits(path.screw, limits, V, A, J, kSafeSlack);
+  };
+  ProfileLimits out = rest;
+  double best = kInf;
+  auto consider = [&](double V, double A, double J, double slack) {
+    if (!feasible(V, A, J) || !state_is_safe(v0, a0, {V, A, J}, slack)) return false;
+    const double T = plan_to_rest(0.0, v0, a0, target, {V, A, J}).duration();
+    if (T < best) {
+      best = T;
+      out.velocity = V;
+      out.acceleration = A;
+      out.jerk = J;
+    }
+    return true;
+  };
+  if (consider(rest.velocity, rest.acceleration, rest.jerk, kSafeSlack)) return out;
+  out.searched = true;
+  // Bounds the state was planned under are safe for it: no search needed.
+  if (hint && consider(hint->velocity, hint->acceleration, hint->jerk, kSafeSlack)) return out;
+  const Helix h = make_helix(path.screw);
+  const SearchContext ctx{h, limits, caps, std::abs(target)};
+  const double V_top = std::min({caps.V, velocity_cap(h, limits.linear_velocity),
+                                 centripetal_velocity_cap(h, limits.linear_acceleration, limits.linear_jerk)});
+  const double v_min = std::min(std::abs(v0), V_top), a_min = std::abs(a0);
+  if (!(V_top >= std::abs(v0) * (1.0 - kHelixSlack))) return out;
+  // The feasible set is closed downwards in each bound (every helix bound grows with V, A
+  // and J), so the grid runs from the state's own needs up to the largest values.
+  constexpr int kV = 16, kA = 8;
+  for (int i = 0; i <= kV; ++i) {
+    const double V_hi = std::max(v_min, V_top * (1.0 - 1e-12));
+    const double V = v_min + (V_hi - v_min) * i / kV;
+    if (!(V > 0.0)) continue;
+    const double A_top = ctx.A_hi(V);
+    if (!(A_top >= a_min * (1.0 - kHelixSlack))) continue;
+    const double A_hi = std::max(std::min(a_min, A_top), A_top * (1.0 - 1e-12));
+    for (int k = a_min > 0.0 ? 0 : 1; k <= kA; ++k) {
+      const double A = a_min + (A_hi - a_min) * k / kA;
+      consider(V, A, ctx.J_of(V, A), kHelixSlack);
+    }
   }
   return out;
 }

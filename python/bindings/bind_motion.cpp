@@ -14,6 +14,7 @@
 
 #include "bindings.hpp"
 #include "geometry/rigid.hpp"
+#include "motion/jerk_profile.hpp"
 #include "motion/motion.hpp"
 #include "motion/motion_sequence.hpp"
 #include "motion/soft_motion_profile.hpp"
@@ -154,7 +155,7 @@ void bind_sampling(Cls& cls) {
 }
 
 mo::MotionLimits make_limits(const py::object& lv, const py::object& la, const py::object& lj, const py::object& wv,
-                             const py::object& wa, const py::object& wj) {
+                             const py::object& wa, const py::object& wj, const py::object& point) {
   mo::MotionLimits l;
   l.linear_velocity = limit_arg(lv, "linear_velocity");
   l.linear_acceleration = limit_arg(la, "linear_acceleration");
@@ -162,6 +163,7 @@ mo::MotionLimits make_limits(const py::object& lv, const py::object& la, const p
   l.angular_velocity = limit_arg(wv, "angular_velocity");
   l.angular_acceleration = limit_arg(wa, "angular_acceleration");
   l.angular_jerk = limit_arg(wj, "angular_jerk");
+  if (!point.is_none()) l.point = vector_of<3>(point, "point");
   l.validate();
   return l;
 }
@@ -174,10 +176,14 @@ void bind_motion(py::module_& m) {
   py::class_<mo::MotionLimits>(m, "MotionLimits",
                                "Velocity, acceleration and jerk limits, linear (set-point origin, m/s, "
                                "m/s^2, m/s^3) and angular (rad/s, rad/s^2, rad/s^3). Each is a float "
-                               "(bound on the norm) or 3 values (bound per world axis).")
+                               "(bound on the norm) or 3 values (bound per world axis). The linear limits "
+                               "hold for `point` (3 values in the moving frame, m; default the origin).")
       .def(py::init(&make_limits), py::kw_only(), py::arg("linear_velocity"), py::arg("linear_acceleration"),
            py::arg("linear_jerk"), py::arg("angular_velocity"), py::arg("angular_acceleration"),
-           py::arg("angular_jerk"))
+           py::arg("angular_jerk"), py::arg("point") = py::none())
+      .def_property_readonly(
+          "point", [](const mo::MotionLimits& l) { return Eigen::Vector3d(l.point); },
+          "Point of the moving frame (in that frame, m) whose linear velocity, acceleration and jerk are limited.")
       .def_property_readonly("linear_velocity",
                              [](const mo::MotionLimits& l) { return limit_value(l.linear_velocity); })
       .def_property_readonly("linear_acceleration",
@@ -198,7 +204,7 @@ void bind_motion(py::module_& m) {
         return "MotionLimits(linear_velocity=" + f(l.linear_velocity) +
                ", linear_acceleration=" + f(l.linear_acceleration) + ", linear_jerk=" + f(l.linear_jerk) +
                ", angular_velocity=" + f(l.angular_velocity) + ", angular_acceleration=" + f(l.angular_acceleration) +
-               ", angular_jerk=" + f(l.angular_jerk) + ")";
+               ", angular_jerk=" + f(l.angular_jerk) + ", point=" + f(mo::Limit::axes(l.point)) + ")";
       });
 
   py::class_<mo::ScrewParameters>(m, "ScrewParameters",
@@ -289,17 +295,93 @@ void bind_motion(py::module_& m) {
           },
           "No profile within the limits is faster (screws: centripetal terms dropped; otherwise the duration itself).")
       .def_property_readonly("start_pose", &mo::Motion::start_pose)
-      .def_property_readonly("end_pose", &mo::Motion::end_pose);
+      .def_property_readonly("end_pose", &mo::Motion::end_pose)
+      .def_property_readonly("limits", &mo::Motion::limits, "The MotionLimits it was planned under.")
+      .def_property_readonly(
+          "starts_at_rest", &mo::Motion::starts_at_rest,
+          "False for a motion planned from a moving state (stop_at, replan, plan_motion(twist=...)).")
+      .def(
+          "stop_at", [](const mo::Motion& m, double t) { return m.stop_at(t); }, py::arg("t"),
+          "The shortest jerk-limited stop from the state at time t (clamped to [0, duration]), on this path "
+          "under this motion's bounds. Its time 0 is this motion's time t.")
+      .def(
+          "replan",
+          [](const mo::Motion& m, double t, const py::object& H_goal) {
+            return m.replan(t, pose_arg(H_goal, "H_goal"));
+          },
+          py::arg("t"), py::arg("H_goal"),
+          "Re-plan from the state at time t to H_goal under the same limits (plan_motion with twist and "
+          "acceleration): H_goal must lie on this motion's screw path, ahead or behind.");
   bind_sampling<mo::Motion>(motion);
 
   m.def(
       "plan_motion",
-      [](const py::object& H_start, const py::object& H_end, const mo::MotionLimits& limits) {
+      [](const py::object& H_start, const py::object& H_end, const mo::MotionLimits& limits, const py::object& twist,
+         const py::object& acceleration) {
         const Eigen::Matrix4d A = pose_arg(H_start, "H_start"), B = pose_arg(H_end, "H_end");
-        return mo::Motion(A, B, limits);
+        if (twist.is_none() && acceleration.is_none()) return mo::Motion(A, B, limits);
+        const geometry::Vector6d tw = twist.is_none() ? geometry::Vector6d::Zero() : vector_of<6>(twist, "twist");
+        const geometry::Vector6d acc =
+            acceleration.is_none() ? geometry::Vector6d::Zero() : vector_of<6>(acceleration, "acceleration");
+        return mo::Motion::from_state(A, B, limits, tw, acc);
       },
-      py::arg("H_start"), py::arg("H_end"), py::arg("limits"),
-      "Plan the motion from H_start to H_end (4x4, metres) under limits.");
+      py::arg("H_start"), py::arg("H_end"), py::arg("limits"), py::kw_only(), py::arg("twist") = py::none(),
+      py::arg("acceleration") = py::none(),
+      "Plan the motion from H_start to H_end (4x4, metres) under limits, starting at rest or, with twist "
+      "and acceleration ([angular; linear of the origin], world frame), from that moving state along the "
+      "screw path from H_start to H_end (ValueError naming the argument when the state leaves it).");
+
+  py::class_<mo::JerkProfile> jp(m, "JerkProfile",
+                                 "A 1-DoF profile of constant-jerk segments from a state (p0, v0, a0): see "
+                                 "plan_profile_to_rest and plan_profile_stop. Times are clamped to [0, duration].");
+  jp.def_property_readonly("duration", &mo::JerkProfile::duration)
+      .def_property_readonly("switch_times", &mo::JerkProfile::switch_times)
+      .def_property_readonly("jerks", [](const mo::JerkProfile& p) {
+        std::vector<double> j;
+        for (const auto& s : p.segments()) j.push_back(s.jerk);
+        return j;
+      });
+  using JP = mo::JerkProfile;
+  jp.def(
+        "position",
+        [](const JP& p, const py::object& t) {
+          return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).position; });
+        },
+        py::arg("t"))
+      .def(
+          "velocity",
+          [](const JP& p, const py::object& t) {
+            return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).velocity; });
+          },
+          py::arg("t"))
+      .def(
+          "acceleration",
+          [](const JP& p, const py::object& t) {
+            return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).acceleration; });
+          },
+          py::arg("t"))
+      .def(
+          "jerk",
+          [](const JP& p, const py::object& t) {
+            return sample(t, {}, [&](double ti, double* d) { *d = p.evaluate(ti).jerk; });
+          },
+          py::arg("t"));
+  m.def(
+      "plan_profile_to_rest",
+      [](double p0, double v0, double a0, double target, double v_max, double a_max, double j_max) {
+        return mo::plan_to_rest(p0, v0, a0, target, {v_max, a_max, j_max});
+      },
+      py::arg("p0"), py::arg("v0"), py::arg("a0"), py::arg("target"), py::arg("v_max"), py::arg("a_max"),
+      py::arg("j_max"),
+      "Time-optimal jerk-limited profile from (p0, v0, a0) to target at rest under |v| <= v_max, "
+      "|a| <= a_max, |j| <= j_max.");
+  m.def(
+      "plan_profile_stop",
+      [](double p0, double v0, double a0, double v_max, double a_max, double j_max) {
+        return mo::plan_stop(p0, v0, a0, {v_max, a_max, j_max});
+      },
+      py::arg("p0"), py::arg("v0"), py::arg("a0"), py::arg("v_max"), py::arg("a_max"), py::arg("j_max"),
+      "Shortest jerk-limited stop from (p0, v0, a0) under the same bounds.");
 
   py::class_<mo::MotionSequence> seq(m, "MotionSequence",
                                      "Motions through a list of poses with rests between them (report "
