@@ -147,15 +147,18 @@ TEST(ReplanProperty, MovingStatesStayContinuousAndWithinLimits) {
     const double T = mo.duration();
     const double t = gen.pick(20) == 0 ? 0.0 : gen.uniform(0.0, T);
     const int action = static_cast<int>(k % 4);
-    std::ostringstream desc;
-    desc.precision(17);
-    desc << "case " << k << " kind " << m::to_string(mo.kind()) << " action " << action << " t " << t << " of " << T
-         << "\nH_B=\n"
-         << H_B << "\nH_E=\n"
-         << H_E << "\npoint " << lim.point.transpose();
+    auto describe = [&] {  // only on failure: formatting every case would dominate the run time
+      std::ostringstream desc;
+      desc.precision(17);
+      desc << "case " << k << " kind " << m::to_string(mo.kind()) << " action " << action << " t " << t << " of " << T
+           << "\nH_B=\n"
+           << H_B << "\nH_E=\n"
+           << H_E << "\npoint " << lim.point.transpose();
+      return desc.str();
+    };
     bool ok = true;
     auto fail = [&](const std::string& what) {
-      if (ok) ADD_FAILURE() << what << "\n" << desc.str();
+      if (ok) ADD_FAILURE() << what << "\n" << describe();
       ok = false;
     };
     const m::ProfileState q = mo.coordinate_state(t);
