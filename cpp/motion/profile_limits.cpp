@@ -541,8 +541,8 @@ ProfileLimits choose_profile_limits_for_state(const PathGeometry& path, const Mo
   };
   if (consider(rest.velocity, rest.acceleration, rest.jerk, kSafeSlack)) return out;
   out.searched = true;
-  // Bounds the state was planned under are safe for it: no search needed.
-  if (hint && consider(hint->velocity, hint->acceleration, hint->jerk, kSafeSlack)) return out;
+  // Bounds the state was planned under are safe for it; the grid below may find faster ones.
+  if (hint) consider(hint->velocity, hint->acceleration, hint->jerk, kSafeSlack);
   const Helix h = make_helix(path.screw);
   const SearchContext ctx{h, limits, caps, std::abs(target)};
   const double V_top = std::min({caps.V, velocity_cap(h, limits.linear_velocity),
@@ -551,7 +551,7 @@ ProfileLimits choose_profile_limits_for_state(const PathGeometry& path, const Mo
   if (!(V_top >= std::abs(v0) * (1.0 - kHelixSlack))) return out;
   // The feasible set is closed downwards in each bound (every helix bound grows with V, A
   // and J), so the grid runs from the state's own needs up to the largest values.
-  constexpr int kV = 16, kA = 8;
+  constexpr int kV = 8, kA = 4;
   for (int i = 0; i <= kV; ++i) {
     const double V_hi = std::max(v_min, V_top * (1.0 - 1e-12));
     const double V = v_min + (V_hi - v_min) * i / kV;

@@ -61,11 +61,11 @@ ProfileLimits choose_profile_limits(const PathGeometry& path, const MotionLimits
 // and ends at rest at coordinate target (relative to the state). The rest-to-rest choice for
 // the distance |target| is kept when it is feasible and the state is safe under it
 // (jerk_profile.hpp: state_is_safe). Otherwise (screws only: for linear motions and
-// rotations the choice is the whole feasible box) hint is kept when it is (the bounds the
-// state was planned under), and failing both, feasible bounds under which the state is safe
-// are searched on a grid of V >= |v0| and A >= |a0| (J then at its largest feasible value)
-// and the fastest plan is kept; when none exists the state itself is beyond the limits and
-// the rest-to-rest choice is returned (the profile then brakes).
+// rotations the choice is the whole feasible box) the fastest plan is kept among hint (the
+// bounds the state was planned under) and feasible bounds on a grid of V >= |v0| and
+// A >= |a0| (J then at its largest feasible value) under which the state is safe; when none
+// exists the state itself is beyond the limits and the rest-to-rest choice is returned (the
+// profile then brakes).
 ProfileLimits choose_profile_limits_for_state(const PathGeometry& path, const MotionLimits& limits, double v0,
                                               double a0, double target, const ProfileLimits* hint = nullptr);
 

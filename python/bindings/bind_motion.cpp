@@ -270,7 +270,17 @@ void bind_motion(py::module_& m) {
   motion.def_property_readonly("kind", [](const mo::Motion& x) { return mo::to_string(x.kind()); })
       .def_property_readonly("duration", &mo::Motion::duration)
       .def_property_readonly("screw", [](const mo::Motion& x) { return x.screw(); })
-      .def_property_readonly("profile", [](const mo::Motion& x) { return x.profile(); })
+      .def_property_readonly(
+          "profile", [](const mo::Motion& x) { return x.profile(); },
+          "The rest-to-rest 1-DoF profile (zero length for a motion planned from a moving state).")
+      .def_property_readonly(
+          "switch_times",
+          [](const mo::Motion& x) {
+            if (!x.starts_at_rest()) return x.jerk_profile().switch_times();
+            const auto s = x.profile().switch_times();
+            return std::vector<double>(s.begin(), s.end());
+          },
+          "Times (s) where the jerk of the path coordinate switches, from 0 to duration.")
       .def_property_readonly(
           "twist_log", [](const mo::Motion& x) { return x.path().twist; },
           "log(H_end H_start^-1) = [theta w-hat; v] (the path's twist).")
@@ -291,9 +301,11 @@ void bind_motion(py::module_& m) {
       .def_property_readonly(
           "duration_lower_bound",
           [](const mo::Motion& x) {
-            return x.kind() == mo::MotionKind::Screw ? x.profile_limits().duration_lower_bound : x.duration();
+            if (x.kind() != mo::MotionKind::Screw) return x.duration();
+            return x.starts_at_rest() ? x.profile_limits().duration_lower_bound : 0.0;
           },
-          "No profile within the limits is faster (screws: centripetal terms dropped; otherwise the duration itself).")
+          "No profile within the limits is faster (screws: centripetal terms dropped, 0 when planned from a "
+          "moving state; otherwise the duration itself, which is time-optimal).")
       .def_property_readonly("start_pose", &mo::Motion::start_pose)
       .def_property_readonly("end_pose", &mo::Motion::end_pose)
       .def_property_readonly("limits", &mo::Motion::limits, "The MotionLimits it was planned under.")
