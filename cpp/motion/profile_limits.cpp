@@ -512,9 +512,11 @@ ProfileLimits choose_profile_limits_for_state(const PathGeometry& path, const Mo
   // The state may need V a little above V_top where it was planned on the same helix
   // computed from other poses (rounding, 1e-15): such a state counts as safe at V_top.
   constexpr double kHelixSlack = 1e-10;
+  // The rest-to-rest choice for the distance to the target (for a zero distance, where any
+  // choice is as fast and the search has nothing to minimise, for 1 rad).
   PathGeometry sized = path;
-  sized.screw.angle = std::abs(target);
-  sized.length = std::abs(target);
+  sized.screw.angle = target != 0.0 ? std::abs(target) : 1.0;
+  sized.length = sized.screw.angle;
   const ProfileLimits rest = choose_profile_limits(sized, limits);
   if (path.kind != MotionKind::Screw) return rest;  // the whole feasible box
   const Eigen::Vector3d& n = path.screw.axis;
@@ -551,19 +553,35 @@ ProfileLimits choose_profile_limits_for_state(const PathGeometry& path, const Mo
   if (!(V_top >= std::abs(v0) * (1.0 - kHelixSlack))) return out;
   // The feasible set is closed downwards in each bound (every helix bound grows with V, A
   // and J), so the grid runs from the state's own needs up to the largest values.
-  constexpr int kV = 8, kA = 4;
-  for (int i = 0; i <= kV; ++i) {
-    const double V_hi = std::max(v_min, V_top * (1.0 - 1e-12));
-    const double V = v_min + (V_hi - v_min) * i / kV;
-    if (!(V > 0.0)) continue;
+  // V on an even grid first. The window of safe V can be narrow: from |v_stop| up to V_A,
+  // where the centripetal terms leave no acceleration bound above |a0| (a state planned at
+  // both its velocity and acceleration bound sits at its top). When the even grid finds
+  // nothing, V_A is found by bisection (the acceleration cap falls with V) and V is tried on a
+  // geometric grid up to it.
+  constexpr int kV = 8, kA = 4, kVGeometric = 40;
+  const double V_hi = std::max(v_min, V_top * (1.0 - 1e-12));
+  auto try_V = [&](double V) {
+    if (!(V > 0.0)) return;
     const double A_top = ctx.A_hi(V);
-    if (!(A_top >= a_min * (1.0 - kHelixSlack))) continue;
+    if (!(A_top >= a_min * (1.0 - kHelixSlack))) return;
     const double A_hi = std::max(std::min(a_min, A_top), A_top * (1.0 - 1e-12));
     for (int k = a_min > 0.0 ? 0 : 1; k <= kA; ++k) {
       const double A = a_min + (A_hi - a_min) * k / kA;
       consider(V, A, ctx.J_of(V, A), kHelixSlack);
     }
+  };
+  for (int i = 0; i <= kV; ++i) try_V(v_min + (V_hi - v_min) * i / kV);
+  if (best < kInf) return out;
+  double lo = v_min, hi = V_hi;
+  if (!(ctx.A_hi(lo) >= a_min * (1.0 - kHelixSlack))) return out;
+  if (ctx.A_hi(hi) >= a_min * (1.0 - kHelixSlack)) lo = hi;
+  for (int it = 0; it < 100 && hi - lo > 1e-16 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (ctx.A_hi(mid) >= a_min * (1.0 - kHelixSlack) ? lo : hi) = mid;
   }
+  const double V_A = lo;
+  for (int k = 0; k <= kVGeometric; ++k) try_V(V_A - (V_A - v_min) * std::ldexp(1.0, -k));
+  try_V(V_A);
   return out;
 }
 

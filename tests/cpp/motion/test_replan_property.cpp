@@ -4,7 +4,9 @@
 // POSEMOTION_PROPERTY_SEED. For every random motion (linear, rotation, screw; limits norm
 // or per axis over 6 decades; the limited point the origin or up to 0.5 m away) and random
 // time t on it, one of: the shortest stop, the same goal again, a new goal on the path
-// (ahead or behind), the current pose as goal. Then:
+// (ahead or behind), the current pose as goal (Motion::replan), and from the sampled state
+// alone (Motion::from_state, the path derived again from the poses) a goal on the path or
+// the current pose. Then:
 //   - pose, twist and acceleration at the new motion's start equal the old motion's at t
 //     (1e-9 relative, 1e-9 m and rad);
 //   - it ends at the goal (1e-9 m and rad) at rest;
@@ -137,7 +139,7 @@ class Generator {
 TEST(ReplanProperty, MovingStatesStayContinuousAndWithinLimits) {
   const long cases = env_long("POSEMOTION_PROPERTY_CASES", kDefaultCases);
   Generator gen(static_cast<unsigned long>(env_long("POSEMOTION_PROPERTY_SEED", 20261216)));
-  long failures = 0, counts[4] = {0, 0, 0, 0}, screws = 0, point_cases = 0;
+  long failures = 0, counts[6] = {0, 0, 0, 0, 0, 0}, screws = 0, point_cases = 0;
   double worst_limit = -1.0, worst_cont = 0.0, worst_end = 0.0, worst_fd = 0.0;
   for (long k = 0; k < cases && failures < 5; ++k) {
     Eigen::Matrix4d H_B, H_E;
@@ -146,7 +148,7 @@ TEST(ReplanProperty, MovingStatesStayContinuousAndWithinLimits) {
     const m::Motion mo(H_B, H_E, lim);
     const double T = mo.duration();
     const double t = gen.pick(20) == 0 ? 0.0 : gen.uniform(0.0, T);
-    const int action = static_cast<int>(k % 4);
+    const int action = static_cast<int>(k % 6);
     auto describe = [&] {  // only on failure: formatting every case would dominate the run time
       std::ostringstream desc;
       desc.precision(17);
@@ -175,10 +177,28 @@ TEST(ReplanProperty, MovingStatesStayContinuousAndWithinLimits) {
           nm = mo.replan(t, goal);
           break;
         }
-        default:
+        case 3:
           goal = mo.pose(t);
           nm = mo.replan(t, goal);
           break;
+        case 4: {
+          // From the sampled state alone (the path derived again from the poses), to a goal
+          // on the path at least 0.05 of it (or 0.1 rad) away.
+          const bool lin = mo.kind() == m::MotionKind::Linear;
+          const double span = lin ? 1.5 * q_end : 0.9 * kPi, gap = lin ? 0.05 * q_end : 0.1;
+          const double d = gen.uniform(gap, span) * (gen.pick(2) ? 1.0 : -1.0);
+          goal = mo.pose_at_coordinate(q.position + d);
+          const m::SetPoint s = mo.sample(t);
+          nm = m::Motion::from_state(s.pose, goal, lim, s.twist, s.acceleration);
+          break;
+        }
+        default: {
+          // From the sampled state alone, to the current pose: the path is the twist's screw.
+          const m::SetPoint s = mo.sample(t);
+          goal = s.pose;
+          nm = m::Motion::from_state(s.pose, goal, lim, s.twist, s.acceleration);
+          break;
+        }
       }
     } catch (const std::exception& e) {
       fail(std::string("re-planning threw: ") + e.what());
@@ -288,11 +308,13 @@ TEST(ReplanProperty, MovingStatesStayContinuousAndWithinLimits) {
     if (!ok) ++failures;
   }
   std::printf(
-      "replan property: %ld stops, %ld same goal, %ld goal on the path, %ld current pose (%ld screws, %ld "
-      "with an offset point); worst limit excess %.2e, continuity %.2e, end %.2e m/rad, point FD %.2e\n",
-      counts[0], counts[1], counts[2], counts[3], screws, point_cases, worst_limit, worst_cont, worst_end, worst_fd);
+      "replan property: %ld stops, %ld same goal, %ld goal on the path, %ld current pose, from the state "
+      "alone %ld to a goal on the path and %ld to the current pose (%ld screws, %ld with an offset point); "
+      "worst limit excess %.2e, continuity %.2e, end %.2e m/rad, point FD %.2e\n",
+      counts[0], counts[1], counts[2], counts[3], counts[4], counts[5], screws, point_cases, worst_limit, worst_cont,
+      worst_end, worst_fd);
   EXPECT_EQ(failures, 0);
-  EXPECT_EQ(counts[0] + counts[1] + counts[2] + counts[3], cases);
+  EXPECT_EQ(counts[0] + counts[1] + counts[2] + counts[3] + counts[4] + counts[5], cases);
 }
 
 TEST(ReplanProperty, PointOffTheAxisOfARotationIsLimited) {
