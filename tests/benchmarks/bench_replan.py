@@ -15,8 +15,11 @@ in pose, twist and acceleration. Stop-and-go is ``Motion.stop_at(t)`` (the short
 jerk-limited stop) followed by a fresh rest-to-rest ``plan_motion`` from where it stopped.
 Both are under the same limits; the table gives the time from t to arriving at the goal
 (median over the cases), the time saved by re-planning (median, 10th and 90th percentile,
-and as a share of stop-and-go), the share of cases where re-planning is faster, and the
-planning time of one call from Python (median).
+and as a share of stop-and-go), the shares of cases where re-planning is faster and where it
+is slower (by more than 1 ns), the least saving, and the planning time of one call from
+Python (median). Re-planning can be slower on a screw (or a rotation limited at a point off
+its axis): it keeps bounds under which the moving state is safe, which may be slower than
+the bounds a fresh plan picks for the remaining distance after a full stop.
 
 Usage: .venv/bin/python tests/benchmarks/bench_replan.py [--cases N] [--seed S]
 """
@@ -139,6 +142,7 @@ def main() -> None:
                     np.percentile(saved, 90),
                     100 * np.median(saved / s),
                     100 * np.mean(saved > 1e-9),
+                    100 * np.mean(saved < -1e-9),
                     np.min(saved),
                     np.median(plan_us),
                     np.median(stop_us),
@@ -146,16 +150,16 @@ def main() -> None:
             )
     head = (
         f"{'kind':9s} {'goal':7s} {'cases':>6s} {'stop+go s':>10s} {'replan s':>9s} {'saved s':>8s} "
-        f"{'p10':>7s} {'p90':>7s} {'saved %':>8s} {'faster %':>9s} {'min saved':>10s} {'replan us':>10s} "
-        f"{'stop+go us':>11s}"
+        f"{'p10':>7s} {'p90':>7s} {'saved %':>8s} {'faster %':>9s} {'slower %':>9s} {'min saved':>10s} "
+        f"{'replan us':>10s} {'stop+go us':>11s}"
     )
     print("Re-planning from a moving state vs stop-and-go (times from the moment of the new goal to arrival)")
     print(head)
     print("-" * len(head))
-    for k, w, n, s, r, sv, p10, p90, pct, faster, mn, pu, su in rows:
+    for k, w, n, s, r, sv, p10, p90, pct, faster, slower, mn, pu, su in rows:
         print(
             f"{k:9s} {w:7s} {n:6d} {s:10.3f} {r:9.3f} {sv:8.3f} {p10:7.3f} {p90:7.3f} {pct:8.1f} {faster:9.1f} "
-            f"{mn:10.2e} {pu:10.1f} {su:11.1f}"
+            f"{slower:9.1f} {mn:10.2e} {pu:10.1f} {su:11.1f}"
         )
 
 
