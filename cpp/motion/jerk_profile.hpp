@@ -13,8 +13,15 @@
 //   cruise  at v_p for t_c >= 0, only when |v_p| = V;
 //   stop    the time-optimal velocity change from (v_p, 0) to (0, 0).
 // The peak velocity v_p in [-V, V] is the free parameter: every v_p whose distance equals the
-// target distance (and the two cruises at +-V, where they fit) is a candidate, and the
-// fastest is kept. When the state is safe (|v0| <= V, |a0| <= A, |v_stop| <= V) the limits hold
+// target distance (and the two cruises at +-V, where they fit) is a candidate. A second
+// family has no such peak: the acceleration is moved towards zero for t_1 < |a0|/J without
+// reaching it, then the shortest stop follows (the acceleration keeps its sign throughout);
+// it covers distances between the shortest stop's and the v_p = v_stop member's. Every t_1
+// whose distance fits is a candidate too, and the fastest of all is kept. Both families
+// are bang-bang in jerk with plateaus only on a bound (|a| = A, or |v| = V with a = 0), the
+// structure the maximum principle gives for a time-optimal triple integrator; the
+// candidates match Ruckig's time-optimal solutions to 1e-9 (tests/python/motion/
+// test_jerk_profile_ruckig.py). When the state is safe (|v0| <= V, |a0| <= A, |v_stop| <= V) the limits hold
 // throughout; from an unsafe state the first part brings it back as fast as the jerk allows,
 // and V is exceeded only while the state itself forces it.
 #include <array>
