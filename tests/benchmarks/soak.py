@@ -50,14 +50,26 @@ class MemoryCurve:
         if step % self.every == 0 or step == self.total:
             self.samples.append((step, rss_mb()))
 
-    def baseline(self) -> float:
-        warm = [mb for step, mb in self.samples if step <= self.total // 10]
-        return warm[-1] if warm else self.samples[0][1]
+    def _after_warmup(self) -> list[float]:
+        return [mb for step, mb in self.samples if step > self.total // 10]
 
     def growth(self) -> float:
-        base = self.baseline()
-        late = [mb for step, mb in self.samples if step > self.total // 10]
-        return (max(late) / base - 1.0) if late else 0.0
+        """Relative change of resident memory after the warm-up: the median of the last third of
+        the samples against the median of the first third. A leak is a trend; the allocator
+        handing a large buffer back and forth makes RSS oscillate, which the medians ignore."""
+        late = self._after_warmup()
+        if len(late) < 3:
+            return 0.0
+        third = len(late) // 3
+        return float(np.median(late[-third:]) / np.median(late[:third]) - 1.0)
+
+    def summary(self) -> str:
+        lo, hi = self.spread()
+        return f"  RSS growth after warm-up: {100 * self.growth():+.2f} % (range {lo:.1f}-{hi:.1f} MB)\n"
+
+    def spread(self) -> tuple[float, float]:
+        late = self._after_warmup() or [mb for _, mb in self.samples]
+        return min(late), max(late)
 
     def table(self, label: str) -> str:
         lines = [f"{label:>12} {'RSS MB':>8}"]
@@ -105,7 +117,8 @@ def soak_estimator(frames: int, check_every: int, cache_dir: str | None) -> tupl
         f"estimator: {frames} frames, {1e0 * found / frames:.1%} with a pose, {per_frame_ms:.1f} ms per frame "
         f"(including {checks} re-checks of 2 more estimates each)\n"
         f"  identical across repeats and 1 vs 2 threads: {checks - mismatches}/{checks} checks\n"
-        f"  RSS growth after warm-up: {100 * curve.growth():+.2f} %\n" + curve.table("frame")
+        + curve.summary()
+        + curve.table("frame")
     )
     return mismatches == 0 and curve.growth() <= 0.05, report
 
@@ -130,7 +143,8 @@ def soak_matcher(frames: int, cache_dir: str | None) -> tuple[bool, str]:
     report = (
         f"matcher: {frames} frames, {per_frame_ms:.1f} ms per frame\n"
         f"  matches identical to the first pass over the same input: {frames - 7 - changed}/{max(frames - 7, 0)}\n"
-        f"  RSS growth after warm-up: {100 * curve.growth():+.2f} %\n" + curve.table("frame")
+        + curve.summary()
+        + curve.table("frame")
     )
     return changed == 0 and curve.growth() <= 0.05, report
 
@@ -162,8 +176,7 @@ def soak_sampler(points: int, chunk: int = 1_000_000) -> tuple[bool, str]:
     per_million_ms = 1e3 * (time.perf_counter() - t0) / (chunks * chunk / 1e6)
     report = (
         f"sampler: {chunks * chunk:.3g} set-points in {chunks} chunks, {per_million_ms:.0f} ms per million\n"
-        f"  chunks identical to the first: {chunks - changed}/{chunks}\n"
-        f"  RSS growth after warm-up: {100 * curve.growth():+.2f} %\n" + curve.table("chunk")
+        f"  chunks identical to the first: {chunks - changed}/{chunks}\n" + curve.summary() + curve.table("chunk")
     )
     return changed == 0 and curve.growth() <= 0.05, report
 

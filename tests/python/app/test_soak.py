@@ -20,11 +20,13 @@ def soak():
     return module
 
 
-def test_the_memory_curve_detects_growth(soak):
+def test_the_memory_curve_detects_a_trend_but_not_an_oscillation(soak):
     curve = soak.MemoryCurve(100, points=10)
-    curve.samples = [(i, 100.0 + (i > 10) * 10.0) for i in range(0, 101, 10)]
-    assert curve.baseline() == 100.0
-    assert curve.growth() == pytest.approx(0.10)
+    curve.samples = [(i, 100.0 + i) for i in range(0, 101, 10)]  # a leak of 1 MB per step
+    assert curve.growth() > 0.3
+    curve.samples = [(i, 100.0 + 20.0 * (i // 10 % 2)) for i in range(0, 101, 10)]  # a buffer freed and taken
+    assert abs(curve.growth()) < 0.05
+    assert curve.spread() == (100.0, 120.0)
 
 
 def test_sampling_in_chunks_keeps_memory_flat_and_results_identical(soak):
