@@ -25,6 +25,7 @@ LAYERS = {
     "render": 2,
     "pose": 3,
     "training": 3,
+    "calibration": 4,
     "evaluation": 4,
     "experiments": 4,
     "app": 5,
