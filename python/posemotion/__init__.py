@@ -4,7 +4,7 @@ The performance-critical parts (LINEMOD matching, rendering, ICP, the motion set
 evaluator) live in the C++ extension ``posemotion._core``; the sub-packages mirror its
 components and compose them. Imports run one way, from the applications down to the core::
 
-    app -> experiments, evaluation -> pose, training -> linemod, render, icp, motion
+    app -> experiments, evaluation, calibration -> pose, training -> linemod, render, icp, motion
         -> geometry, io -> _core, _util
 
 This module only gathers the public names. Units: metres, radians and seconds unless a
@@ -28,7 +28,7 @@ if int(_np.__version__.split(".")[0]) >= 2 and _core.PYBIND11_VERSION < 212:
         "install numpy<2 (pip install 'numpy<2')"
     )
 
-from . import app, evaluation, experiments, geometry, io, linemod, motion, pose, training
+from . import app, calibration, evaluation, experiments, geometry, io, linemod, motion, pose, training
 from .app import bearing as pipelines
 from .app import demo, plots
 from .evaluation import datasets, metrics
@@ -114,6 +114,7 @@ __all__ = [
     "accuracy",
     "app",
     "axis_angle",
+    "calibration",
     "datasets",
     "depth_to_points",
     "estimate_covariances",

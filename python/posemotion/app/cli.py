@@ -2,7 +2,8 @@
 
 ``train`` (LINEMOD templates from a mesh), ``detect`` (templates in an image), ``plan``
 (set-points through poses), ``evaluate`` (score the estimator on a data set),
-``synthesize`` (BOP scenes of one's own models for ``evaluate``), ``demo`` (everything on
+``synthesize`` (BOP scenes of one's own models for ``evaluate``), ``register`` (templates
+from RGB-D frames of an object on a calibration board), ``demo`` (everything on
 the bundled frame). Options are named alike everywhere: ``--output`` (a
 file or folder written), ``--json`` / ``--csv`` (machine-readable results), ``--camera``
 (a camera JSON: ``fx fy cx cy`` as in BOP's ``camera.json``, optionally ``width height``),
@@ -21,6 +22,7 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
+from ..calibration import FrameFolder, load_board, register_frames
 from ..evaluation import OracleEstimator, evaluate, evaluate_results, read_bop_results
 from ..evaluation.datasets import open_dataset, read_backgrounds, synthesize_scenes
 from ..io import Mesh, load_json, read_color, read_depth
@@ -295,6 +297,62 @@ def _cmd_synthesize(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_register(args: argparse.Namespace) -> int:
+    if args.t_low > args.t_high:
+        raise CliError(f"--t-low {args.t_low:g} must not exceed --t-high {args.t_high:g}")
+    board = load_board(args.board)
+    K, _ = _read_camera(args.camera)
+    frames = FrameFolder(args.frames)
+    mesh = Mesh.load(args.model, scale=args.scale) if args.model else None
+    if mesh is None and not frames.has_depth:
+        missing = sum(d is None for d in frames.depths)
+        raise CliError(f"{args.frames}: {missing} frames without depth/ images; the mask needs depth (or give --model)")
+    placement = None
+    if args.placement:
+        placement = np.asarray(load_json(args.placement), dtype=np.float64)
+        if placement.shape != (4, 4):
+            raise CliError(f"{args.placement}: expected a 4x4 matrix (T_board_obj, metres)")
+    reg = register_frames(
+        frames,
+        board,
+        K,
+        class_id=args.class_id,
+        t_low=args.t_low,
+        t_high=args.t_high,
+        T_board_obj=placement,
+        mesh=mesh,
+        progress=False if args.quiet or args.quiet_command else None,
+    )
+    found = [f for f in reg.frames if f.T_cam_obj is not None]
+    if not found:
+        raise CliError(f"{args.frames}: the board was not found in any of the {len(reg.frames)} frames")
+    if reg.sets_added == 0:
+        raise CliError(f"{args.frames}: no frame gave a template set ({reg.frames[-1].reason})")
+    Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+    reg.detector.save(args.output)
+    s = reg.summary()
+    print(
+        f"{s['sets_added']} sets from {s['frames']} frames ({s['frames'] - len(found)} without the board, "
+        f"{s['skipped']} skipped); {s['covered_solid_angle_sr']:.2f} sr of the view hemisphere covered, "
+        f"predicted orientation error {s['predicted_error_deg']:.1f} deg; wrote {args.output}"
+    )
+    if args.json:
+        rows = [
+            {
+                "name": f.name,
+                "added": f.added,
+                "similarity": None if np.isnan(f.similarity) else f.similarity,
+                "reason": f.reason,
+                "template_id": f.template_id,
+                "depth_scale": f.depth_scale,
+                "T_cam_obj": None if f.T_cam_obj is None else f.T_cam_obj.tolist(),
+            }
+            for f in reg.frames
+        ]
+        _write_json(args.json, {"summary": s, "T_board_obj": np.asarray(reg.T_board_obj).tolist(), "frames": rows})
+    return 0
+
+
 # ----------------------------------------------------------------------------- parser
 
 
@@ -307,6 +365,7 @@ def build_parser():
             "plan": _cmd_plan,
             "evaluate": _cmd_evaluate,
             "synthesize": _cmd_synthesize,
+            "register": _cmd_register,
             "demo": _cmd_demo,
         }
     )

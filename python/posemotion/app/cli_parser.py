@@ -265,6 +265,34 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     sy.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress bar")
     sy.set_defaults(func=commands["synthesize"])
 
+    rg = sub.add_parser(
+        "register",
+        help="learn templates from RGB-D frames of an object standing on a calibration board",
+        description="Register LINEMOD template sets from the frames in FRAMES_DIR (rgb/ and depth/, as a BOP "
+        "scene) of an object standing on the board: the board gives each frame's pose, the depth above the "
+        "board (or the rendered --model) the mask, online learning (--t-low, --t-high) which frames add a set.",
+    )
+    rg.add_argument("frames", metavar="FRAMES_DIR", help="folder with rgb/ (or color/) and depth/ images")
+    rg.add_argument("--board", required=True, metavar="BOARD.json", help="board description (type, dictionary, ...)")
+    rg.add_argument("--camera", required=True, metavar="CAMERA.json", help="intrinsics (fx fy cx cy)")
+    rg.add_argument("--output", required=True, metavar="DET.pmd", help="detector file to write")
+    rg.add_argument("--t-low", type=_percent, default=80.0, help="lowest similarity that adds a set (default: 80)")
+    rg.add_argument("--t-high", type=_percent, default=90.0, help="similarity from which a view is known (default: 90)")
+    rg.add_argument("--model", metavar="MESH", help="a mesh of the object: its silhouette is the mask")
+    rg.add_argument(
+        "--scale", type=_positive(float), default=0.001, help="--model units to metres (default: %(default)s)"
+    )
+    rg.add_argument(
+        "--placement",
+        metavar="T_BOARD_OBJ.json",
+        help="4x4 pose of the object frame on the board, metres (default: the platform centre, z up; with "
+        "--model the mesh aligned to the first frame)",
+    )
+    rg.add_argument("--class-id", default="object", metavar="ID", help="name of the class (default: %(default)s)")
+    rg.add_argument("--json", metavar="OUT.json", help="write what happened to every frame")
+    rg.add_argument("--quiet", dest="quiet_command", action="store_true", help="no progress bar")
+    rg.set_defaults(func=commands["register"])
+
     demo = sub.add_parser(
         "demo",
         help="run the main job on the bundled bearing frame",

@@ -20,8 +20,8 @@ from ..io.mesh import Mesh
 __all__ = ["align_mesh", "standing_placement", "virtual_origin"]
 
 #: Start angles about the board normal tried by :func:`align_mesh`, and the ICP settings.
-ALIGN_YAWS = 12
-ALIGN_POINTS = 3000
+ALIGN_YAWS = 8
+ALIGN_POINTS = 1000
 ALIGN_MAX_DISTANCE_M = 0.02
 
 
