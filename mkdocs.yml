@@ -25,6 +25,7 @@ nav:
       - notebooks/similarity_curves.ipynb
       - notebooks/accuracy_model.ipynb
       - notebooks/icp_basin.ipynb
+      - notebooks/registration.ipynb
   - API reference:
       - posemotion: api/posemotion.md
       - posemotion.geometry: api/geometry.md
@@ -34,6 +35,7 @@ nav:
       - posemotion.render: api/render.md
       - posemotion.training: api/training.md
       - posemotion.pose: api/pose.md
+      - posemotion.calibration: api/calibration.md
       - posemotion.evaluation: api/evaluation.md
       - posemotion.experiments: api/experiments.md
       - posemotion.io: api/io.md

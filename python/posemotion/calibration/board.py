@@ -160,7 +160,7 @@ class Board:
                 arr = np.zeros(0)
             if arr.shape != (3,) or not np.all(np.isfinite(arr)) or isinstance(off, (str, bytes)):
                 raise ValueError(f"board.origin_offset: expected [x, y, z] in {units} or 'center', got {off!r}")
-            offset = tuple(float(v) * unit for v in arr)
+            offset = (float(arr[0]) * unit, float(arr[1]) * unit, float(arr[2]) * unit)
         radius = _length_field(d, "platform_radius") * unit if "platform_radius" in d else min(width, height) / 3.0
         return cls(kind, match, nx, ny, marker, second, offset, first, radius)
 

@@ -23,6 +23,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from .._util import subsample_evenly
 from ..geometry import validate_intrinsics
 from ..pose.support_plane import fit_plane
 from . import _aruco
@@ -34,6 +35,8 @@ log = logging.getLogger(__name__)
 
 #: Fewest depth pixels inside the markers for the plane and the scale.
 MIN_DEPTH_PIXELS = 50
+#: Points of the RANSAC plane fit at most (the scale uses every inlier).
+MAX_PLANE_POINTS = 4000
 #: Inlier distance of the plane fit (metres): a few sigma of a Kinect at 1-2 m.
 PLANE_THRESHOLD_M = 0.01
 #: A depth scale further than this from 1 is logged as a warning.
@@ -136,7 +139,8 @@ def _marker_pixels(shape, corners: list) -> Tuple[np.ndarray, np.ndarray]:
     mask = np.zeros(shape, np.uint8)
     for c in corners:
         cv2.fillConvexPoly(mask, np.round(np.asarray(c).reshape(4, 2)).astype(np.int32), 1)
-    return np.nonzero(mask)
+    ys, xs = np.nonzero(mask)
+    return ys, xs
 
 
 def _rays(xs: np.ndarray, ys: np.ndarray, K: np.ndarray, dist: np.ndarray) -> np.ndarray:
@@ -156,11 +160,12 @@ def _depth_checks(det: BoardDetection, depth: np.ndarray, K: np.ndarray, dist: n
     if len(P) < MIN_DEPTH_PIXELS:
         log.warning("detect_board: only %d depth pixels inside the markers; no plane or scale", len(P))
         return
-    fit = fit_plane(P, threshold=PLANE_THRESHOLD_M)
+    fit = fit_plane(subsample_evenly(P, MAX_PLANE_POINTS), threshold=PLANE_THRESHOLD_M)
     if fit is None:
         log.warning("detect_board: no plane fits the depth inside the markers")
         return
-    n, d, inl = fit
+    n, d, _ = fit
+    inl = np.abs(P @ n + d) <= PLANE_THRESHOLD_M
     det.plane_normal, det.plane_d = n, float(d)
     det.plane_rms_m = float(np.sqrt(np.mean((P[inl] @ n + d) ** 2)))
     # The depth the board pose implies along each ray: t . m / (r . m), m the board normal.

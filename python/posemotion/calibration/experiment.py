@@ -2,11 +2,12 @@
 
 :func:`registration_experiment` renders an orbit of frames of a mesh standing on a board
 (:mod:`~posemotion.calibration.synthetic`), registers them with online learning and no mesh
-(virtual origin, depth masks), trains the same number of template sets from the mesh
-(Fibonacci views over the orbit's elevation band at its distance, rendered without the board)
-and estimates the pose of both on other views of the same set-up with the same mesh-free
-pose step (:class:`~posemotion.calibration.RegisteredPoseEstimator`: orientation from the
-set and the roll, position by eq. 3.26). Rotation errors are angles of ``R_est^T R_true``;
+(virtual origin, depth masks), trains the same number of template sets from the mesh twice
+(rendered without the board: from Fibonacci views over the orbit's elevation band at its
+distance, and from the very views of the registered sets) and estimates the pose with all
+three on other views of the same set-up with the same mesh-free pose step
+(:class:`~posemotion.calibration.RegisteredPoseEstimator`: orientation from the set and the
+roll, position by eq. 3.26). Rotation errors are angles of ``R_est^T R_true``;
 they do not depend on which object frame (virtual origin or model) a detector uses, since
 the two differ by a constant rotation.
 """
@@ -42,9 +43,11 @@ class ExperimentResult:
     registration: Registration
     n_frames: int
     rotation_deg_registered: np.ndarray
-    rotation_deg_mesh: np.ndarray
+    rotation_deg_mesh: np.ndarray  # Fibonacci views
+    rotation_deg_mesh_same: np.ndarray  # the registered sets' views
     position_m_registered: np.ndarray
     position_m_mesh: np.ndarray
+    position_m_mesh_same: np.ndarray
     nearest_set_deg: np.ndarray  # angle of each test view's direction to the nearest registered set's
     extra: dict = field(default_factory=dict)
 
@@ -55,6 +58,7 @@ class ExperimentResult:
 
     def summary(self) -> dict:
         r, m = self._median(self.rotation_deg_registered), self._median(self.rotation_deg_mesh)
+        m2 = self._median(self.rotation_deg_mesh_same)
         s = self.registration.summary()
         return {
             "frames": self.n_frames,
@@ -66,9 +70,12 @@ class ExperimentResult:
             "matched_mesh": float(np.isfinite(self.rotation_deg_mesh).mean()),
             "median_rotation_deg_registered": r,
             "median_rotation_deg_mesh": m,
+            "median_rotation_deg_mesh_same_views": m2,
             "ratio": r / m if m > 0 else float("nan"),
+            "ratio_same_views": r / m2 if m2 > 0 else float("nan"),
             "median_position_mm_registered": 1000.0 * self._median(self.position_m_registered),
             "median_position_mm_mesh": 1000.0 * self._median(self.position_m_mesh),
+            "median_position_mm_mesh_same_views": 1000.0 * self._median(self.position_m_mesh_same),
             "median_nearest_set_deg": self._median(self.nearest_set_deg),
         }
 
@@ -114,10 +121,14 @@ def registration_experiment(
     det_mesh = Detector(modalities=MODALITIES)
     views = sample_views(n, radius=distance, elevation=elevation_deg) @ scene.T_vo_model
     train_object(det_mesh, mesh, "object", K, scene.size, views, progress=progress)
+    det_same = Detector(modalities=MODALITIES)
+    same = np.array([f.T_cam_obj for f in reg.frames if f.added]).reshape(-1, 4, 4) @ scene.T_vo_model
+    train_object(det_same, mesh, "object", K, scene.size, same, progress=progress)
     test_scene = BoardScene(mesh, board, K, seed=seed + 1)
     test = [test_scene.frame(T) for T in random_poses(n_test, elevation_deg=elevation_deg, seed=seed + 1)]
     rot_r, pos_r = _errors(RegisteredPoseEstimator(det), test, "T_cam_vo", K, threshold)
     rot_m, pos_m = _errors(RegisteredPoseEstimator(det_mesh), test, "T_cam_model", K, threshold)
+    rot_s, pos_s = _errors(RegisteredPoseEstimator(det_same), test, "T_cam_model", K, threshold)
     dirs = reg.coverage.directions
     nearest = np.full(n_test, float("nan"))
     if len(dirs):
@@ -126,5 +137,14 @@ def registration_experiment(
             d /= np.linalg.norm(d)
             nearest[i] = math.degrees(math.acos(float(np.clip((dirs @ d).max(), -1.0, 1.0))))
     return ExperimentResult(
-        reg, n_frames, rot_r, rot_m, pos_r, pos_m, nearest, {"mesh_sets": det_mesh.num_templates("object")}
+        reg,
+        n_frames,
+        rot_r,
+        rot_m,
+        rot_s,
+        pos_r,
+        pos_m,
+        pos_s,
+        nearest,
+        {"mesh_sets": det_mesh.num_templates("object")},
     )

@@ -20,7 +20,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, field
-from typing import Iterable, List, Optional, Tuple
+from typing import Iterable, List, Optional, Sized, Tuple
 
 import numpy as np
 
@@ -143,7 +143,7 @@ def register_frames(
     det = detector if detector is not None else Detector(modalities=("color_gradient", "depth_normal"))
     uses_depth = "depth_normal" in det.modalities
     reg = Registration(det, class_id, T_bo, float(t_low), float(t_high))
-    bar = progress_bar(len(frames) if hasattr(frames, "__len__") else 0, "register", enabled=progress)
+    bar = progress_bar(len(frames) if isinstance(frames, Sized) else 0, "register", enabled=progress)
     for i, item in enumerate(frames):
         bar.update(1)
         name, color, depth = _frame(item)
@@ -158,16 +158,18 @@ def register_frames(
             log.info("%s: board not found (%s)", name, exc)
             continue
         T_cb = bd.T_cam_board_metric if scale_from_depth else bd.T_cam_board
-        if T_bo is None:  # a mesh without a placement: aligned once, to this first frame
+        if T_bo is None and mesh is not None:  # no placement: the mesh aligned once, to this first frame
             if depth is None:
                 raise ValueError(f"{name}: no depth image, which aligning the mesh needs (or give T_board_obj)")
             T_bo = reg.T_board_obj = align_mesh(mesh, T_cb, depth, object_mask(depth, K, bd, board), K)
             log.info("%s: mesh aligned to the depth above the platform", name)
+        assert T_bo is not None
         T_co = T_cb @ T_bo
         if mesh is not None:
             r = render(mesh, T_co, K, (color.shape[1], color.shape[0]))
             mask = np.where(r.mask > 0, 255, 0).astype(np.uint8)
         else:
+            assert depth is not None  # checked above: the mask needs depth
             mask = object_mask(depth, K, bd, board, min_height=min_height)
         n_mask = int(np.count_nonzero(mask))
         rec = RegisteredFrame(

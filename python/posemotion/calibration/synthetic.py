@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Iterator, List, Optional, Sequence, Tuple
+from typing import Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -161,7 +161,7 @@ class BoardScene:
         depth = self.noise.depth(z, 1, self.rng, color=color)[0]
         return SceneFrame(noisy_color, depth, T_cam_vo, T_cam_model, front)
 
-    def frames(self, poses: Sequence[np.ndarray]) -> "SceneSequence":
+    def frames(self, poses: Union[np.ndarray, Sequence[np.ndarray]]) -> "SceneSequence":
         """The frames of ``poses`` (T_cam_vo), rendered as they are read."""
         return SceneSequence(self, np.asarray(poses))
 

@@ -92,6 +92,11 @@ def test_mesh_placement_masks_and_alignment(scene, scene_board, cat_mesh):
     poses = orbit_poses(3, elevation_deg=(45.0, 45.0), turns=0.2, seed=4)
     reg = register_frames(scene.frames(poses), scene_board, K_LINEMOD, T_board_obj=T_board_model, mesh=cat_mesh)
     assert reg.frames[0].added and np.allclose(reg.T_board_obj, T_board_model)
+    # With the mesh the pose goes through PoseEstimator: checks and ICP refinement.
+    f0 = scene.frame(poses[0])
+    h = RegisteredPoseEstimator(reg.detector, cat_mesh).estimate(f0.color, f0.depth, K_LINEMOD, threshold=70.0)[0]
+    assert h.refined and rotation_angle_deg(h.T_cam_obj[:3, :3], f0.T_cam_model[:3, :3]) < 3.0
+    assert np.linalg.norm(h.T_cam_obj[:3, 3] - f0.T_cam_model[:3, 3]) < 0.005
     f = scene.frame(poses[0])
     det = detect_board(f.color, scene_board, K_LINEMOD, depth=f.depth)
     T = align_mesh(cat_mesh, det.T_cam_board, f.depth, object_mask(f.depth, K_LINEMOD, det, scene_board), K_LINEMOD)
