@@ -24,7 +24,7 @@ cells = [
         "aruco module, the LINEMOD cat standing on it, Kinect-like noise), but registration uses no mesh: "
         "the object frame is a virtual origin at the platform centre (z up) and the mask is the depth above "
         "the board plane inside the platform region. `tests/benchmarks/bench_registration.py` runs the "
-        "full-size comparison (120 frames, 50 test views). Figures go to `notebooks/figures/`."
+        "full-size comparison (240 frames on a 3-turn orbit, 50 test views). Figures go to `notebooks/figures/`."
     ),
     new_code_cell(
         "import os, time\n"

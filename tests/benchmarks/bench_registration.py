@@ -11,7 +11,7 @@ Columns: sets added / frames, covered solid angle (sr), the solid-angle model's 
 error for those sets over it (deg), the median angle of a test view to the nearest registered
 set, median rotation errors (deg) and their ratio registered / mesh, median position errors (mm).
 
-    python tests/benchmarks/bench_registration.py [--frames 120] [--test 50] [--objects 6 5] [--quick]
+    python tests/benchmarks/bench_registration.py [--frames 240] [--turns 3] [--test 50] [--objects 6 5] [--quick]
 """
 
 import argparse
@@ -32,9 +32,9 @@ NAMES = {1: "ape", 5: "can", 6: "cat", 8: "driller", 9: "duck", 10: "eggbox", 11
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--frames", type=int, default=120)
+    ap.add_argument("--frames", type=int, default=240)
     ap.add_argument("--test", type=int, default=50)
-    ap.add_argument("--turns", type=float, default=1.5)
+    ap.add_argument("--turns", type=float, default=3.0)
     ap.add_argument("--objects", type=int, nargs="+", default=[6, 5])
     ap.add_argument("--thresholds", type=float, nargs="+", default=[80, 90, 70, 90], help="t_low t_high pairs")
     ap.add_argument("--quick", action="store_true", help="30 frames, 10 test views, one object and pair")

@@ -332,7 +332,7 @@ def _cmd_register(args: argparse.Namespace) -> int:
     reg.detector.save(args.output)
     s = reg.summary()
     print(
-        f"{s['sets_added']} sets from {s['frames']} frames ({s['frames'] - len(found)} without the board, "
+        f"{s['sets_added']} sets from {s['frames']} frames ({s['without_board']} without the board, "
         f"{s['skipped']} skipped); {s['covered_solid_angle_sr']:.2f} sr of the view hemisphere covered, "
         f"predicted orientation error {s['predicted_error_deg']:.1f} deg; wrote {args.output}"
     )

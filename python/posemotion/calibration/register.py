@@ -77,11 +77,14 @@ class Registration:
         return sum(f.added for f in self.frames)
 
     def summary(self) -> dict:
-        """Counts, the covered solid angle (sr) and the predicted orientation error (degrees)."""
-        skipped = sum(not f.added and math.isnan(f.similarity) for f in self.frames)
+        """Counts (``skipped``: board found, but no usable mask or too few features), the covered
+        solid angle (sr) and the predicted orientation error (degrees)."""
+        no_board = sum(f.T_cam_obj is None for f in self.frames)
+        skipped = sum(f.T_cam_obj is not None and not f.added and math.isnan(f.similarity) for f in self.frames)
         return {
             "frames": len(self.frames),
             "sets_added": self.sets_added,
+            "without_board": no_board,
             "skipped": skipped,
             "covered_solid_angle_sr": self.coverage.solid_angle,
             "predicted_error_deg": self.coverage.predicted_error_deg(),
@@ -195,7 +198,9 @@ def register_frames(
     bar.close()
     s = reg.summary()
     log.info(
-        "registered %d sets from %d frames (%d skipped); %.2f sr covered, predicted error %.2f deg",
-        s["sets_added"], s["frames"], s["skipped"], s["covered_solid_angle_sr"], s["predicted_error_deg"],
+        "registered %d sets from %d frames (%d without the board, %d skipped); %.2f sr covered, "
+        "predicted error %.2f deg",
+        s["sets_added"], s["frames"], s["without_board"], s["skipped"], s["covered_solid_angle_sr"],
+        s["predicted_error_deg"],
     )  # fmt: skip
     return reg

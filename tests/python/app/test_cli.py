@@ -10,7 +10,7 @@ from posemotion.app.cli import main
 from posemotion.motion import setpoints
 from posemotion.motion.tasks import BOTTLE_LIMITS, BOTTLE_POSES
 
-SUBCOMMANDS = ["train", "detect", "plan", "evaluate", "demo"]
+SUBCOMMANDS = ["train", "detect", "plan", "evaluate", "demo", "register"]
 
 
 def _one_line_error(capsys, command, *needles):

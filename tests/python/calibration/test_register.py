@@ -53,7 +53,7 @@ def test_online_learning_adds_sets_between_the_thresholds(registered):
 def test_coverage_and_prediction(registered):
     reg, _ = registered
     s = reg.summary()
-    assert s["sets_added"] == reg.sets_added and s["skipped"] == 0
+    assert s["sets_added"] == reg.sets_added and s["skipped"] == 0 and s["without_board"] == 0
     # A band of elevations 40-50 deg covered by caps of 10 deg: well under the hemisphere.
     assert 0.3 < s["covered_solid_angle_sr"] < 2.0
     assert 0.0 < s["predicted_error_deg"] < 45.0
@@ -102,6 +102,14 @@ def test_mesh_placement_masks_and_alignment(scene, scene_board, cat_mesh):
     T = align_mesh(cat_mesh, det.T_cam_board, f.depth, object_mask(f.depth, K_LINEMOD, det, scene_board), K_LINEMOD)
     err = rigid_inverse(T) @ T_board_model
     assert rotation_angle_deg(err[:3, :3], np.eye(3)) < 5.0 and np.linalg.norm(err[:3, 3]) < 0.005
+
+
+def test_frames_without_the_board_are_recorded_and_skipped(scene, scene_board):
+    f = scene.frame(orbit_poses(1, seed=6)[0])
+    blank = (np.full_like(f.color, 128), np.full_like(f.depth, 900))
+    reg = register_frames([blank, (f.color, f.depth)], scene_board, K_LINEMOD)
+    assert reg.frames[0].T_cam_obj is None and "board not found" in reg.frames[0].reason
+    assert reg.frames[1].added and reg.summary()["without_board"] == 1 and reg.sets_added == 1
 
 
 def test_bad_input(scene, scene_board):
