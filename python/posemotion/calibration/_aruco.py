@@ -12,7 +12,15 @@ from typing import Any, Optional, Tuple
 
 import numpy as np
 
-__all__ = ["cv2_aruco", "detect_markers", "dictionary", "interpolate_charuco", "make_cv_board", "board_image"]
+__all__ = [
+    "board_image",
+    "chessboard_corners",
+    "cv2_aruco",
+    "detect_markers",
+    "dictionary",
+    "interpolate_charuco",
+    "make_cv_board",
+]
 
 INSTALL_HINT = "pip install 'posemotion[calibration]' (or: pip install opencv-contrib-python)"
 
@@ -45,15 +53,15 @@ def dictionary(name: str):
     return aruco.Dictionary_get(code)
 
 
-def make_cv_board(kind: str, dict_name: str, nx: int, ny: int, marker_m: float, second_m: float):
-    """The OpenCV board object: a GridBoard (``second_m`` = separation) or a CharucoBoard
-    (``second_m`` = square length), lengths in metres."""
+def make_cv_board(kind: str, dict_name: str, nx: int, ny: int, marker_m: float, second_m: float, first_id: int = 0):
+    """The OpenCV board object: a GridBoard (``second_m`` = separation, markers from
+    ``first_id`` on) or a CharucoBoard (``second_m`` = square length), lengths in metres."""
     _, aruco = cv2_aruco()
     d = dictionary(dict_name)
     if kind == "aruco_grid":
         if _new_api(aruco):
-            return aruco.GridBoard((nx, ny), marker_m, second_m, d)
-        return aruco.GridBoard_create(nx, ny, marker_m, second_m, d)
+            return aruco.GridBoard((nx, ny), marker_m, second_m, d, np.arange(first_id, first_id + nx * ny))
+        return aruco.GridBoard_create(nx, ny, marker_m, second_m, d, first_id)
     if _new_api(aruco):
         return aruco.CharucoBoard((nx, ny), second_m, marker_m, d)
     return aruco.CharucoBoard_create(nx, ny, second_m, marker_m, d)
@@ -83,6 +91,13 @@ def detect_markers(gray: np.ndarray, dict_name: str) -> Tuple[list, Optional[np.
     if ids is None or len(ids) == 0:
         return [], None
     return list(corners), np.asarray(ids).reshape(-1).astype(int)
+
+
+def chessboard_corners(cv_board) -> np.ndarray:
+    """(N, 3) chessboard corners of a CharucoBoard in OpenCV's board frame (metres)."""
+    get = getattr(cv_board, "getChessboardCorners", None)
+    corners = get() if get is not None else cv_board.chessboardCorners
+    return np.asarray(corners, np.float64).reshape(-1, 3)
 
 
 def interpolate_charuco(gray: np.ndarray, cv_board: Any, corners: list, ids: np.ndarray, K, dist):

@@ -16,7 +16,7 @@ A board description is a JSON object::
 * ``origin_offset`` (optional, default [0, 0, 0]): where the board frame's origin lies in
   OpenCV's board frame, in ``units`` on the printed board (the scale is not applied), or
   ``"center"`` for the middle of the board.
-* ``first_id`` (optional, default 0): the id of the first marker.
+* ``first_id`` (optional, default 0): the id of the first marker (aruco_grid boards).
 * ``platform_radius`` (optional, in ``units`` like the offset): the radius of the platform
   region around the origin where an object stands (default: a third of the board's shorter
   side).
@@ -145,6 +145,8 @@ class Board:
             n_markers = (nx * ny) // 2
             width, height = nx * second, ny * second
         first = _int_field(d, "first_id", 0, 0)
+        if kind == "charuco" and first != 0:
+            raise ValueError("board.first_id: only aruco_grid boards may start at another id than 0")
         if first + n_markers > DICTIONARIES[match]:
             raise ValueError(
                 f"board.markers_x: {n_markers} markers from id {first} do not fit dictionary {match} "
@@ -187,9 +189,14 @@ class Board:
 
     def cv_board(self):
         """The OpenCV board object (needs cv2.aruco)."""
-        second = self.separation
         return _aruco.make_cv_board(
-            self.type, self.dictionary, self.markers_x, self.markers_y, self.marker_length, second
+            self.type,
+            self.dictionary,
+            self.markers_x,
+            self.markers_y,
+            self.marker_length,
+            self.separation,
+            self.first_id,
         )
 
     def image(self, pixels_per_metre: float, margin_m: float = 0.0) -> np.ndarray:

@@ -115,7 +115,7 @@ def _correspondences(gray, board: Board, K, dist) -> Tuple[np.ndarray, np.ndarra
     ch_img, ch_ids = _aruco.interpolate_charuco(gray, cvb, corners, ids, K, dist)
     if len(ch_ids) < 4:
         raise BoardNotFoundError(f"color: only {len(ch_ids)} ChArUco corners found (4 needed)")
-    chess = np.asarray(cvb.getChessboardCorners(), np.float64).reshape(-1, 3)
+    chess = _aruco.chessboard_corners(cvb)
     obj = chess[ch_ids] - np.asarray(board.origin_offset)
     return obj, ch_img, ids, corners
 

@@ -106,6 +106,15 @@ def test_marker_corners_match_opencv(aruco):
     assert np.allclose(np.asarray(cvb.getObjPoints(), np.float64), corners, atol=1e-6)
 
 
+def test_first_id_shifts_the_markers(aruco):
+    b = Board.from_dict({**BEARING, "first_id": 40})
+    assert b.marker_corners()[0].tolist() == list(range(40, 75))
+    assert np.asarray(b.cv_board().getIds()).ravel().tolist() == list(range(40, 75))
+    with pytest.raises(ValueError, match=r"board\.first_id"):
+        Board.from_dict({"type": "charuco", "dictionary": "4X4_50", "markers_x": 5, "markers_y": 4,
+                         "marker_length": 15, "square_length": 20, "units": "mm", "first_id": 3})  # fmt: skip
+
+
 def test_board_image_has_the_printed_size(aruco, scene_board):
     b = scene_board
     img = b.image(1000.0, margin_m=0.01)

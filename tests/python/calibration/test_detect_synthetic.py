@@ -23,7 +23,9 @@ def _fronto_parallel(board: Board, ppm=2000.0, margin=0.02, z=0.5):
     return img, K, T
 
 
-@pytest.mark.parametrize("desc", [SCENE_BOARD, CHARUCO], ids=["aruco_grid", "charuco"])
+@pytest.mark.parametrize(
+    "desc", [SCENE_BOARD, {**SCENE_BOARD, "first_id": 40}, CHARUCO], ids=["aruco_grid", "first_id", "charuco"]
+)
 def test_fronto_parallel_pose(aruco, desc):
     board = Board.from_dict(desc)
     img, K, T_true = _fronto_parallel(board)

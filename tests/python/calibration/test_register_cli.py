@@ -57,6 +57,20 @@ def test_register_writes_a_detector_and_a_report(folder, tmp_path, capsys):
     assert np.allclose(report["T_board_obj"], np.diag([1.0, -1.0, -1.0, 1.0]))
 
 
+def test_register_with_a_model_aligns_it_once(folder, cat_mesh, tmp_path, capsys):
+    from posemotion.calibration import standing_placement, virtual_origin
+    from posemotion.geometry import rigid_inverse, rotation_angle_deg
+
+    model = tmp_path / "cat.ply"
+    cat_mesh.save_ply(model, scale=0.001)  # millimetres, as --scale 0.001 expects
+    out, report = tmp_path / "det.pmd", tmp_path / "r.json"
+    assert main(_args(folder, out, "--model", str(model), "--t-low", "60", "--json", str(report))) == 0
+    T = np.asarray(json.loads(report.read_text())["T_board_obj"])
+    err = rigid_inverse(T) @ virtual_origin() @ standing_placement(cat_mesh)
+    assert rotation_angle_deg(err[:3, :3], np.eye(3)) < 5.0 and np.linalg.norm(err[:3, 3]) < 0.005
+    assert Detector.load(str(out)).num_templates("object") >= 1
+
+
 def test_unknown_dictionary(folder, tmp_path, capsys):
     bad = tmp_path / "board.json"
     bad.write_text(json.dumps({**SCENE_BOARD, "dictionary": "6X6_77"}))
