@@ -7,7 +7,9 @@ belongs to the object when its height above the board plane lies in
 the board origin (the platform centre). The height is measured from the plane fitted to the
 depth (``BoardDetection.plane_normal``), so a board whose printed size differs from its
 description moves neither the plane nor the mask. Small specks are removed by a morphological
-opening and only the largest connected part is kept (OpenCV).
+opening (OpenCV) and one connected part is kept: the one that covers the image of the platform
+centre (the object standing there hides it), else the nearest within ``CENTRE_SEARCH_PX``,
+else the largest.
 """
 
 from __future__ import annotations
@@ -22,6 +24,9 @@ from .board import Board
 from .detect import BoardDetection
 
 __all__ = ["object_mask"]
+
+#: How far (pixels) from the image of the platform centre the object's part is looked for.
+CENTRE_SEARCH_PX = 40
 
 
 def object_mask(
@@ -66,5 +71,21 @@ def object_mask(
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     if n <= 1:
         return mask
-    biggest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    return np.where(labels == biggest, 255, 0).astype(np.uint8)
+    return np.where(labels == _object_label(labels, stats, T, K), 255, 0).astype(np.uint8)
+
+
+def _object_label(labels: np.ndarray, stats: np.ndarray, T_cam_board: np.ndarray, K: np.ndarray) -> int:
+    """The part that covers the image of the platform centre (an object standing on it hides
+    that point), else the nearest part within ``CENTRE_SEARCH_PX``, else the largest."""
+    c = K @ T_cam_board[:3, 3]
+    if c[2] > 0:
+        u, v = int(round(c[0] / c[2])), int(round(c[1] / c[2]))
+        h, w = labels.shape
+        y0, y1 = max(v - CENTRE_SEARCH_PX, 0), min(v + CENTRE_SEARCH_PX + 1, h)
+        x0, x1 = max(u - CENTRE_SEARCH_PX, 0), min(u + CENTRE_SEARCH_PX + 1, w)
+        window = labels[y0:y1, x0:x1]
+        ys, xs = np.nonzero(window)
+        if len(ys):
+            k = int(np.argmin((ys + y0 - v) ** 2 + (xs + x0 - u) ** 2))
+            return int(window[ys[k], xs[k]])
+    return 1 + int(np.argmax(stats[1:, 4]))  # column 4: cv2.CC_STAT_AREA
