@@ -7,9 +7,8 @@ belongs to the object when its height above the board plane lies in
 the board origin (the platform centre). The height is measured from the plane fitted to the
 depth (``BoardDetection.plane_normal``), so a board whose printed size differs from its
 description moves neither the plane nor the mask. Small specks are removed by a morphological
-opening (OpenCV) and one connected part is kept: the one that covers the image of the platform
-centre (the object standing there hides it), else the nearest within ``CENTRE_SEARCH_PX``,
-else the largest.
+opening (OpenCV) and one connected part is kept: the largest of those that come within
+``CENTRE_SEARCH_PX`` of the image of the platform centre, else the largest.
 """
 
 from __future__ import annotations
@@ -75,17 +74,17 @@ def object_mask(
 
 
 def _object_label(labels: np.ndarray, stats: np.ndarray, T_cam_board: np.ndarray, K: np.ndarray) -> int:
-    """The part that covers the image of the platform centre (an object standing on it hides
-    that point), else the nearest part within ``CENTRE_SEARCH_PX``, else the largest."""
+    """The largest part that comes within ``CENTRE_SEARCH_PX`` of the image of the platform
+    centre (an object standing there hides that point; other things on the board lie further
+    away), else the largest part."""
+    area = stats[:, 4]  # column 4: cv2.CC_STAT_AREA
     c = K @ T_cam_board[:3, 3]
     if c[2] > 0:
         u, v = int(round(c[0] / c[2])), int(round(c[1] / c[2]))
         h, w = labels.shape
-        y0, y1 = max(v - CENTRE_SEARCH_PX, 0), min(v + CENTRE_SEARCH_PX + 1, h)
-        x0, x1 = max(u - CENTRE_SEARCH_PX, 0), min(u + CENTRE_SEARCH_PX + 1, w)
-        window = labels[y0:y1, x0:x1]
-        ys, xs = np.nonzero(window)
-        if len(ys):
-            k = int(np.argmin((ys + y0 - v) ** 2 + (xs + x0 - u) ** 2))
-            return int(window[ys[k], xs[k]])
-    return 1 + int(np.argmax(stats[1:, 4]))  # column 4: cv2.CC_STAT_AREA
+        r = CENTRE_SEARCH_PX
+        window = labels[max(v - r, 0) : min(v + r + 1, h), max(u - r, 0) : min(u + r + 1, w)]
+        near = np.unique(window[window > 0])
+        if len(near):
+            return int(near[np.argmax(area[near])])
+    return 1 + int(np.argmax(area[1:]))

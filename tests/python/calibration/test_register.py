@@ -84,9 +84,9 @@ def test_mask_keeps_the_part_on_the_platform_centre(scene, scene_board):
     color, z = scene._plane(T_cam_board)  # the board alone, no object
     depth = np.round(z * 1000.0).astype(np.uint16)
     det = detect_board(color, scene_board, K_LINEMOD, depth=depth)
-    centre, side = project(np.array([[0.0, 0, 0], [0.045, 0, 0]]), T_cam_board, K_LINEMOD).round().astype(int)
+    centre, side = project(np.array([[0.0, 0, 0], [0.065, 0, 0]]), T_cam_board, K_LINEMOD).round().astype(int)
     depth[centre[1] - 8 : centre[1] + 8, centre[0] - 8 : centre[0] + 8] -= 30  # a small part at the centre
-    depth[side[1] - 15 : side[1] + 15, side[0] - 15 : side[0] + 15] -= 30  # a larger one beside it
+    depth[side[1] - 10 : side[1] + 10, side[0] - 10 : side[0] + 10] -= 30  # a larger one 65 mm beside it
     mask = object_mask(depth, K_LINEMOD, det, scene_board) > 0
     assert mask[centre[1], centre[0]] and not mask[side[1], side[0]]
     assert 100 < mask.sum() < 16 * 16
