@@ -27,6 +27,7 @@ LAYERS = {
     "arm": 3,
     "pose": 3,
     "training": 3,
+    "calibration": 4,
     "evaluation": 4,
     "experiments": 4,
     "app": 5,
