@@ -3,8 +3,8 @@ with a board printed larger than described, and bad input."""
 
 import numpy as np
 import pytest
-from conftest import K_LINEMOD, SCENE_BOARD
 
+from conftest import K_LINEMOD, SCENE_BOARD
 from posemotion.calibration import Board, BoardNotFoundError, detect_board
 from posemotion.calibration.synthetic import BoardScene, orbit_poses
 from posemotion.geometry import rotation_angle_deg

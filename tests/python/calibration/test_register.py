@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from conftest import K_LINEMOD
 
+from conftest import K_LINEMOD
 from posemotion.calibration import (
     RegisteredPoseEstimator,
     ViewCoverage,

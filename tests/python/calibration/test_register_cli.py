@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 import pytest
-from conftest import K_LINEMOD, SCENE_BOARD
 
+from conftest import K_LINEMOD, SCENE_BOARD
 from posemotion.app.cli import main
 from posemotion.calibration.synthetic import BoardScene, orbit_poses
 from posemotion.io import write_png
