@@ -118,7 +118,10 @@ PcdHeader check_pcd(const std::string& bytes, const std::string& source, size_t 
       if (c == 0 || c >= 0x80 || (c < 0x20 && c != '\t')) p.fail(i, "binary byte in the header (not a PCD file?)");
     }
     auto toks = p.tokens(line);
-    if (toks.empty() || toks[0].first[0] == '#') continue;
+    // PCL's header parser crashes on a line of only blanks (found by fuzzing), so blank lines
+    // are refused; comments are fine.
+    if (toks.empty()) p.fail(line.begin, "blank line in the header");
+    if (toks[0].first[0] == '#') continue;
     const std::string key = toks[0].first;
     const size_t at = toks[0].second;
     toks.erase(toks.begin());

@@ -29,7 +29,7 @@ struct PcdHeader {
 // naming the byte offset of the first inconsistency:
 // - header lines: FIELDS, SIZE, TYPE (COUNT optional) of equal length, sizes 1/2/4/8,
 //   types F/I/U (F of size 4 or 8), WIDTH, HEIGHT and POINTS = WIDTH * HEIGHT all present,
-//   fields x, y and z present once each, and a DATA line within the first 64 KiB;
+//   fields x, y and z present once each, no blank lines, and a DATA line within the first 64 KiB;
 // - data: binary holds POINTS * point size bytes; binary_compressed declares an
 //   uncompressed size equal to that and a compressed size within the file; ascii has POINTS
 //   lines of numbers, one value per element.

@@ -1,5 +1,5 @@
 #pragma once
-// Reading point sets from files: PCD (through PCL's io) and PLY vertex elements.
+// Reading point sets from files: PCD and PLY vertex elements.
 //
 // A point set is what ICP consumes: xyz (metres, as stored in the file), and normals
 // and colours when the file has them. Faces, range grids and other elements are
@@ -26,7 +26,7 @@ PointCloudData read_point_cloud(const std::string& path);
 PointCloudData read_ply_points(const std::string& path);
 
 // PCD (any PCL encoding: ascii, binary, binary_compressed): fields x y z, optionally
-// normal_x normal_y normal_z and rgb / rgba. Needs PCL (POSEMOTION_WITH_PCL).
+// normal_x normal_y normal_z and rgb / rgba (packed 0x00RRGGBB).
 PointCloudData read_pcd_points(const std::string& path);
 
 }  // namespace posemotion::io

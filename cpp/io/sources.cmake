@@ -11,6 +11,4 @@ set(COMPONENT_SOURCES
   file_bytes.cpp
 )
 set(COMPONENT_DEPS geometry)
-# PCL (when POSEMOTION_WITH_PCL): the PCD reader (point_cloud_pcd.cpp).
-set(COMPONENT_USES_PCL ON)
-set(COMPONENT_PCL_COMPONENTS common io)
+# The PCD reader is our own (point_cloud_pcd.cpp says why), so io does not use PCL.

@@ -46,6 +46,8 @@ def _pcd(fields="x y z", sizes="4 4 4", types="F F F", width=2, height=1, points
         (_pcd(data="binary_compressed") + struct.pack("<II", 99, 24) + b"abcd", "compressed size 99"),
         (_pcd(data="zip") + b"", "unknown DATA encoding 'zip'"),
         (_pcd().replace(b"POINTS 2\n", b"") + b"0 0 0\n1 1 1\n", "no POINTS line"),
+        (b" \n" + _pcd() + b"0 0 0\n1 1 1\n", "blank line in the header"),
+        (_pcd().replace(b"SIZE", b"\t\r\nSIZE") + b"0 0 0\n1 1 1\n", "blank line in the header"),
         (_pcd().replace(b"HEIGHT 1\n", b"") + b"0 0 0\n1 1 1\n", "no HEIGHT line"),
         (_pcd(width=1 << 40) + b"", "exceeds 134217728"),
         (_pcd(extra="COLOR red\n") + b"0 0 0\n1 1 1\n", "unexpected header line 'COLOR red'"),
@@ -172,10 +174,35 @@ def test_a_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["keep.txt"]
 
 
-def test_the_pcd_inputs_that_crashed_pcl_in_fuzzing_are_refused():
-    """Inputs the fuzzer found (tests/fuzz/corpus/pcd/regression-*): refused before PCL sees them."""
+def test_the_pcd_inputs_that_crashed_pcl_in_fuzzing_are_read_or_refused():
+    """Inputs the fuzzer found crashing PCL's reader (tests/fuzz/corpus/pcd/regression-*): each
+    is refused with the problem named, or read as the points its header declares."""
     found = sorted((CORPUS / "pcd").glob("regression-*"))
-    assert found
+    assert len(found) >= 3
+    refused = 0
     for path in found:
-        with pytest.raises(ValueError, match="corrupt PCD file"):
-            pm.read_point_cloud(str(path))
+        try:
+            cloud = pm.read_point_cloud(str(path))
+        except ValueError as exc:
+            assert "corrupt PCD file" in str(exc)
+            refused += 1
+        else:
+            assert cloud.points.shape == (4, 3)
+    assert refused >= 2  # no POINTS line, a blank header line
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        CORPUS / "pcd" / "seed-binary.pcd",
+        CORPUS / "pcd" / "seed-compressed.pcd",
+        Path(__file__).resolve().parents[2] / "data" / "bunny_icp" / "bun0.pcd",
+    ],
+)
+def test_pcd_points_and_colours_agree_with_open3d(path):
+    o3d = pytest.importorskip("open3d")
+    ours = pm.read_point_cloud(str(path))
+    theirs = o3d.io.read_point_cloud(str(path), remove_nan_points=False, remove_infinite_points=False)
+    np.testing.assert_allclose(ours.points, np.asarray(theirs.points), atol=1e-6)
+    if theirs.has_colors():
+        np.testing.assert_array_equal(ours.colors, np.round(np.asarray(theirs.colors) * 255).astype(np.uint8))
