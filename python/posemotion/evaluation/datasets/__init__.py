@@ -21,7 +21,7 @@ uint16`` millimetres or ``None`` when the data set has none (LINEMOD-Occluded's 
   with Kinect-like noise) for measuring an estimator on one's own objects; the background
   frames are :class:`Background` objects (:func:`read_backgrounds`, :func:`bundled_backgrounds`).
 
-PCD point clouds are read by ``posemotion.read_point_cloud`` (PCL), not here.
+PCD point clouds are read by ``posemotion.read_point_cloud``, not here.
 """
 
 from __future__ import annotations
