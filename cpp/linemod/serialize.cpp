@@ -28,8 +28,6 @@ constexpr char kMagic[8] = {'P', 'M', 'L', 'I', 'N', 'E', 'M', 'D'};
 constexpr std::uint32_t kVersion = 1;
 constexpr size_t kHeader = 8 + 4 + 8 + 4;
 
-std::uint32_t crc32(const std::uint8_t* p, size_t n) { return io::crc32(p, n); }
-
 struct Writer {
   std::vector<std::uint8_t> buf;
   template <class T>
@@ -123,7 +121,7 @@ std::vector<std::uint8_t> Detector::serialize() const {
   Writer h;
   h.put<std::uint32_t>(kVersion);
   h.put<std::uint64_t>(w.buf.size());
-  h.put<std::uint32_t>(crc32(w.buf.data(), w.buf.size()));
+  h.put<std::uint32_t>(io::crc32(w.buf.data(), w.buf.size()));
   out.insert(out.end(), h.buf.begin(), h.buf.end());
   out.insert(out.end(), w.buf.begin(), w.buf.end());
   return out;
@@ -145,7 +143,7 @@ Detector Detector::deserialize(const std::uint8_t* data, size_t size, const std:
   if (payload != size - kHeader)
     throw std::invalid_argument(source + ": truncated or padded linemod file (header says " + std::to_string(payload) +
                                 " payload bytes, file has " + std::to_string(size - kHeader) + ")");
-  if (crc32(data + kHeader, payload) != crc)
+  if (io::crc32(data + kHeader, payload) != crc)
     throw std::invalid_argument(source + ": linemod file checksum mismatch (corrupt file)");
   Reader r{data + kHeader, static_cast<size_t>(payload), 0, source};
   Settings s;

@@ -96,7 +96,7 @@ def soak_estimator(frames: int, check_every: int, cache_dir: str | None) -> tupl
     det, mesh = bearing.train_bearing_detector(cache_dir)
     det.num_threads = 2
     est = bearing.bearing_estimator(det, mesh)
-    det1 = pm.linemod.Detector.load(_saved(det))
+    det1 = det.copy()
     det1.num_threads = 1
     est1 = bearing.bearing_estimator(det1, mesh)
     curve = MemoryCurve(frames)
@@ -147,14 +147,6 @@ def soak_matcher(frames: int, cache_dir: str | None) -> tuple[bool, str]:
         + curve.table("frame")
     )
     return changed == 0 and curve.growth() <= 0.05, report
-
-
-def _saved(det) -> str:
-    import tempfile
-
-    path = os.path.join(tempfile.mkdtemp(prefix="soak-"), "det.pmd")
-    det.save(path)
-    return path
 
 
 def soak_sampler(points: int, chunk: int = 1_000_000) -> tuple[bool, str]:

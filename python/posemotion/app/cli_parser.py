@@ -19,52 +19,33 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
-def _positive(kind):
+def _checked(convert, ok, unreadable: str, out_of_range: str, result=None):
+    """An argparse type: ``convert(text)``, then ``ok(value)`` on a finite value; the errors say
+    what was expected ("expected <unreadable>" or "expected <out_of_range>")."""
+
     def parse(text: str):
         try:
-            v = kind(text)
+            v = convert(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not (np.isfinite(v) and v > 0):
-            raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-        return v
+            raise argparse.ArgumentTypeError(f"expected {unreadable}, got {text!r}") from None
+        if not (np.isfinite(v) and ok(v)):
+            raise argparse.ArgumentTypeError(f"expected {out_of_range}, got {text!r}")
+        return v if result is None else result(v)
 
     return parse
+
+
+def _positive(kind):
+    return _checked(kind, lambda v: v > 0, "a number", "a positive number")
 
 
 def _count(minimum: int = 1):
     """An integer >= minimum; an integral number written as a float ("1e6") is accepted."""
-
-    def parse(text: str) -> int:
-        try:
-            v = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-        if not (np.isfinite(v) and v == int(v) and v >= minimum):
-            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {text!r}")
-        return int(v)
-
-    return parse
+    return _checked(float, lambda v: v == int(v) and v >= minimum, "an integer", f"an integer >= {minimum}", int)
 
 
-def _fraction(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}") from None
-    if not (0.0 <= v <= 1.0):
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1], got {text!r}")
-    return v
-
-
-def _percent(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a percentage, got {text!r}") from None
-    if not (np.isfinite(v) and 0 < v <= 100):
-        raise argparse.ArgumentTypeError(f"expected a percentage in (0, 100], got {text!r}")
-    return v
+_fraction = _checked(float, lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]", "a number in [0, 1]")
+_percent = _checked(float, lambda v: 0 < v <= 100, "a percentage", "a percentage in (0, 100]")
 
 
 def _engine_options(parser: argparse.ArgumentParser, what: str) -> None:
