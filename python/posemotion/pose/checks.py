@@ -10,8 +10,12 @@
   the scene's hue is compared with the render's. A pixel agrees when both are unsaturated
   (saturation < 0.25: grey, white or black) or both are saturated with hues within 30
   degrees.
-* **Dense depth agreement** (after refinement): the fraction of visible model pixels whose
-  scene depth is within half the tolerance.
+* **Dense depth agreement** (after refinement), occlusion-aware: a rendered model pixel whose
+  measured depth lies more than the tolerance in front of the model is occluded, not a
+  contradiction, and is left out. The agreement is the share of the other model pixels
+  whose scene depth is within half the tolerance, over at least ``MIN_VISIBLE_SHARE`` of the
+  silhouette (a hypothesis hidden almost entirely behind a surface has little support, not
+  full agreement).
 * **Score** = similarity / 100 x depth fraction x colour fraction (a factor is 1 when its
   check does not apply), so a geometrically inconsistent strong match ranks below a weaker
   consistent one; with ``score_checks=False`` the checks only gate.
@@ -34,6 +38,8 @@ from .templates import TemplateGeometry, rotate_about
 __all__ = ["HypothesisChecks", "color_agreement", "HUE_TOLERANCE_DEG", "SATURATION_GREY"]
 
 DEPTH_WINDOW_PX = 2
+#: The dense depth agreement counts at least this share of the silhouette as visible.
+MIN_VISIBLE_SHARE = 0.25
 COLOR_SAMPLES = 200
 SATURATION_GREY = 0.25
 HUE_TOLERANCE_DEG = 30.0
@@ -112,8 +118,8 @@ class HypothesisChecks:
     def depth_agreement(
         self, class_id: str, T_cam_obj: np.ndarray, depth: np.ndarray, K: np.ndarray
     ) -> Tuple[float, float]:
-        """(fraction of visible model pixels whose depth (HxW uint16 mm) agrees within half the
-        tolerance, median |residual| in metres over the agreeing ones) at ``T_cam_obj``."""
+        """(occlusion-aware agreement of the module doc, median |residual| in metres over the
+        agreeing pixels) of the render at ``T_cam_obj`` with ``depth`` (HxW uint16 mm)."""
         r = render_crop(self.meshes[class_id], T_cam_obj, K, (depth.shape[1], depth.shape[0]))
         ys, xs = np.nonzero(r.mask)
         if len(xs) == 0:
@@ -121,9 +127,13 @@ class HypothesisChecks:
         x0, y0 = r.offset
         zm = r.depth[ys, xs].astype(np.float64)
         zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
-        res = np.abs(zs - zm)
-        ok = (zs > 0) & (res <= 0.5 * self.tolerance(class_id))
-        return float(ok.mean()), (float(np.median(res[ok])) if ok.any() else float("nan"))
+        tol = self.tolerance(class_id)
+        res = zs - zm
+        occluded = (zs > 0) & (res < -tol)
+        ok = (zs > 0) & (np.abs(res) <= 0.5 * tol)
+        visible = max(len(xs) - int(occluded.sum()), MIN_VISIBLE_SHARE * len(xs))
+        median = float(np.median(np.abs(res[ok]))) if ok.any() else float("nan")
+        return float(ok.sum()) / visible, median
 
     def score(self, h: PoseHypothesis) -> float:
         """The hypothesis's score (module doc)."""

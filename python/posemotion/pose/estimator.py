@@ -113,12 +113,14 @@ class PoseEstimator:
         scene = Scene(color, depth, K)
         wanted = self._targets(targets, class_ids)
         k = self.settings.edge_refine
-        hyps = self._stages(scene, (k,), class_ids, threshold, wanted)[k]
+        verify = refine and scene.depth is not None and wanted is not None and self.settings.max_refine > 0
+        extra = self.settings.verify_candidates if verify else 0
+        hyps = self._stages(scene, (k,), class_ids, threshold, wanted, extra, verify)[k]
         t1 = time.perf_counter()
         if refine and scene.depth is not None:
             n_refine = self.settings.max_refine
-            if wanted is not None and n_refine > 0:
-                n_refine = max(n_refine, sum(wanted.values()))
+            if verify:
+                n_refine = len(hyps)
             for h in hyps[:n_refine]:
                 self.depth_refinement.refine(h, scene)
                 if self.settings.support_plane:
@@ -188,7 +190,11 @@ class PoseEstimator:
         class_ids,
         threshold,
         wanted: Optional[Mapping[str, int]] = None,
+        extra: int = 0,
+        verify: bool = False,
     ) -> Dict[int, List[PoseHypothesis]]:
+        """Steps 1-5 for the frame; with ``wanted``, per class, keeping ``n + extra`` of each
+        (``verify``: the best seeds without NMS, which the depth verification then does)."""
         s = self.settings
         thr = s.threshold if threshold is None else float(threshold)
         match_depth = scene.depth if "depth_normal" in self.detector.modalities else None
@@ -208,17 +214,19 @@ class PoseEstimator:
             by_class[m.class_id].append(m)
         out: Dict[int, List[PoseHypothesis]] = {int(k): [] for k in edge_refine}
         for cid, ms in by_class.items():
-            for k, hyps in self._stages_of(ms, scene, edge_refine, minimum=wanted[cid]).items():
-                out[k] += hyps[: wanted[cid]]
+            keep = wanted[cid] + extra
+            for k, hyps in self._stages_of(ms, scene, edge_refine, minimum=keep, diverse=verify).items():
+                out[k] += hyps[:keep]
         for hyps in out.values():
             hyps.sort(key=lambda h: -h.score)
         return out
 
     def _stages_of(
-        self, matches, scene: Scene, edge_refine: Sequence[int], minimum: int = 0
+        self, matches, scene: Scene, edge_refine: Sequence[int], minimum: int = 0, diverse: bool = False
     ) -> Dict[int, List[PoseHypothesis]]:
         """Steps 1-5 of the module doc for ``matches`` (best first); ``minimum``: align at
-        least this many seeds."""
+        least this many seeds. ``diverse``: the best seeds by score, with several views of
+        one object kept (no NMS: the depth verification chooses among them)."""
         s = self.settings
         first = [
             h for h in (self._hypothesis(m, scene, align=False) for m in matches[: s.max_matches]) if h is not None
@@ -238,7 +246,8 @@ class PoseEstimator:
             # search, for the best seeds over all classes instead (several seeds per object,
             # NMS afterwards: the similarity is flat across neighbouring views, the dense
             # edge score is not)
-            seeds = sorted(first, key=lambda h: -h.score)[: max(n_align, k)] if k else self.suppress(first)[:n_align]
+            by_score = sorted(first, key=lambda h: -h.score)
+            seeds = by_score[: max(n_align, k)] if (k or diverse) else self.suppress(first)[:n_align]
             hyps = [a for a in (align(h) for h in seeds) if a is not None]
             if k:
                 hyps.sort(key=lambda h: -h.score)
@@ -247,7 +256,7 @@ class PoseEstimator:
                     h.edge_score = self.edges.refine(h, scene)
                     h.score = h.edge_score * (self.checks.score(h) / max(h.similarity / 100.0, 1e-9))
                 hyps.sort(key=lambda h: -h.score)
-            out[k] = self.suppress(hyps)
+            out[k] = hyps if diverse else self.suppress(hyps)
         return out
 
     # -- one match ----------------------------------------------------------------------

@@ -2,17 +2,18 @@
 
 1. Shift along the viewing ray so that the median depth residual of the visible surface is
    zero (eq. 3.26 over the whole visible surface; the image position is kept).
-2. Projective point-to-plane ICP (``_core.icp_projective``) of the visible model points
-   with a shrinking correspondence gate (coarse capture, then precision). It is kept only
-   when it does not lower the dense depth agreement and turns the object by at most
-   ``max_icp_rotation_deg``: on a smooth or noisy depth map, or a small object on a large
-   plane, ICP slides, and the template's orientation is then the better one.
+2. Projective point-to-plane ICP (``_core.icp_projective``) of the visible model points the
+   scene does not occlude, with a shrinking correspondence gate (coarse capture, then
+   precision). It is kept only when it does not lower the (occlusion-aware) dense depth
+   agreement and turns the object by at most ``max_icp_rotation_deg``: on a smooth or noisy
+   depth map, or a small object on a large plane, ICP slides, and the template's orientation
+   is then the better one.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from typing import Mapping, Optional
 
 import numpy as np
 
@@ -38,15 +39,22 @@ class DepthRefinement:
         self.checks = checks
         self.settings = checks.settings
 
-    def visible_model_points(self, class_id: str, T_cam_obj: np.ndarray, K: np.ndarray, size) -> np.ndarray:
+    def visible_model_points(
+        self, class_id: str, T_cam_obj: np.ndarray, K: np.ndarray, size, depth: Optional[np.ndarray] = None
+    ) -> np.ndarray:
         """Model points (object frame, metres) of the surface visible at ``T_cam_obj``: the
         rendered depth back-projected and moved into the object frame, sub-sampled to
-        ``refine_points``."""
+        ``refine_points``. With the scene ``depth`` (HxW uint16 mm), pixels where the scene
+        lies more than the check tolerance in front of the model are occluded and left out."""
         r = render_crop(self.meshes[class_id], T_cam_obj, K, size)
         ys, xs = np.nonzero(r.mask)
+        x0, y0 = r.offset
+        if depth is not None and len(xs):
+            zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
+            seen = (zs <= 0) | (zs >= r.depth[ys, xs] - self.checks.tolerance(class_id))
+            ys, xs = ys[seen], xs[seen]
         if len(xs) == 0:
             return np.zeros((0, 3))
-        x0, y0 = r.offset
         pixels = np.stack([xs + x0, ys + y0], 1).astype(np.float64)
         P = backproject(pixels, r.depth[ys, xs].astype(np.float64), K)
         P = subsample_evenly(P, self.settings.refine_points)
@@ -79,7 +87,7 @@ class DepthRefinement:
         T1 = self.ray_shift(h.class_id, h.T_cam_obj, scene)
         frac1, _ = self.checks.depth_agreement(h.class_id, T1, depth, scene.K)
         h.T_cam_obj, h.refined = T1, True
-        src = self.visible_model_points(h.class_id, T1, scene.K, scene.size)
+        src = self.visible_model_points(h.class_id, T1, scene.K, scene.size, depth)
         if len(src) >= 10:
             gate = self.settings.icp_distance_for(self.checks.diameter[h.class_id])
             T, res = T1, None

@@ -41,6 +41,8 @@ class EstimatorSettings:
     dense edge search (0: off). Depth refinement: ``max_refine`` hypotheses,
     ``icp_max_distance`` (metres; default 10 % of the diameter, at least 1 cm),
     ``refine_points`` model points, ICP rejected beyond ``max_icp_rotation_deg``.
+    Known instances with depth: each class's best ``n + verify_candidates`` hypotheses are
+    refined and re-scored before the best ``n`` are kept.
     Support plane: ``support_plane`` with ``rest_axes`` ({class_id: axis in the object
     frame}), skipped beyond ``max_support_tilt_deg``.
     """
@@ -61,6 +63,7 @@ class EstimatorSettings:
     support_plane: bool = False
     rest_axes: Mapping[str, Sequence[float]] = field(default_factory=dict)
     max_support_tilt_deg: float = 15.0
+    verify_candidates: int = 4
 
     def __post_init__(self):
         if not (isinstance(self.threshold, numbers.Real) and 0 <= self.threshold <= 100):
@@ -74,6 +77,7 @@ class EstimatorSettings:
             ("max_refine", 0),
             ("edge_refine", 0),
             ("refine_points", 10),
+            ("verify_candidates", 0),
         ):
             _integer(name, getattr(self, name), lo)
         for name in ("depth_tolerance", "icp_max_distance"):
@@ -100,7 +104,7 @@ class EstimatorSettings:
             "max_support_tilt_deg",
         ):
             object.__setattr__(self, name, float(getattr(self, name)))
-        for name in ("max_matches", "max_align", "max_refine", "edge_refine", "refine_points"):
+        for name in ("max_matches", "max_align", "max_refine", "edge_refine", "refine_points", "verify_candidates"):
             object.__setattr__(self, name, int(getattr(self, name)))
         object.__setattr__(self, "score_checks", bool(self.score_checks))
         object.__setattr__(self, "support_plane", bool(self.support_plane))
