@@ -6,7 +6,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -385,6 +387,30 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
                  gicp ? source_covariances : nullptr, gicp ? target_covariances : nullptr);
 }
 
+cv::Rect projective_region(const Points& source, const Eigen::Matrix3d& K, const Eigen::Matrix4d& T_init, int width,
+                           int height, int window) {
+  const cv::Rect whole(0, 0, width, height);
+  double u0 = std::numeric_limits<double>::infinity(), v0 = u0, u1 = -u0, v1 = -u0;
+  const Eigen::Matrix3d R = T_init.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T_init.topRightCorner<3, 1>();
+  for (Eigen::Index i = 0; i < source.rows(); ++i) {
+    const Eigen::Vector3d p = R * source.row(i).transpose() + t;
+    if (!(p.z() > 0.0)) return whole;  // a point behind the camera: no box
+    const Eigen::Vector3d uvw = K * p;
+    const double u = uvw.x() / uvw.z(), v = uvw.y() / uvw.z();
+    if (!std::isfinite(u) || !std::isfinite(v)) return whole;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  if (!(u1 >= u0) || !(v1 >= v0)) return whole;
+  // half the box's size on every side (and at least 32 px), beyond the association window
+  const double margin = std::max(32.0, 0.5 * std::max(u1 - u0, v1 - v0)) + window + 1;
+  const double x0 = std::max(0.0, std::floor(u0 - margin)), y0 = std::max(0.0, std::floor(v0 - margin));
+  const double x1 = std::min(static_cast<double>(width), std::ceil(u1 + margin) + 1);
+  const double y1 = std::min(static_cast<double>(height), std::ceil(v1 + margin) + 1);
+  if (!(x1 > x0) || !(y1 > y0)) return whole;  // entirely outside: the whole frame as before
+  return cv::Rect(static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1 - x0), static_cast<int>(y1 - y0));
+}
+
 IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
                          const Eigen::Matrix4d& T_init, const IcpOptions& options, int window,
                          const Points* source_normals) {
@@ -396,8 +422,17 @@ IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen
   require_cloud(source, "source");
   if (window < 0 || window > 10) throw std::invalid_argument("window: must be in [0, 10] pixels");
   if (source_normals) require_normals(*source_normals, source.rows(), "source_normals", true);
-  const Points organized = depth_to_points(depth, K, depth_scale, true);
-  const int H = depth.rows, W = depth.cols;
+  // Only the region the source can reach is back-projected and gets normals: a whole
+  // 640x480 frame per call costs more than the ICP itself on an object of a few thousand
+  // pixels. The region is the source's box at T_init plus a margin for the motion.
+  const bool image = !depth.empty() && depth.dims == 2;  // else depth_to_points says what is wrong
+  const cv::Rect roi = image ? projective_region(source, K, T_init, depth.cols, depth.rows, window) : cv::Rect();
+  Eigen::Matrix3d K_roi = K;
+  K_roi(0, 2) -= roi.x;
+  K_roi(1, 2) -= roi.y;
+  const cv::Mat depth_roi = image ? depth(roi) : depth;
+  const Points organized = depth_to_points(depth_roi, K_roi, depth_scale, true);
+  const int H = roi.height, W = roi.width;
   const bool needs_target_normals = options.method != IcpMethod::kPointToPoint || options.max_normal_angle < kPi;
   const bool needs_source_normals = options.method == IcpMethod::kSymmetric || options.max_normal_angle < kPi;
   if (needs_source_normals && !source_normals)
@@ -409,7 +444,7 @@ IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen
   if (needs_target_normals)
     normals = estimate_normals_organized(organized, H, W, Eigen::Vector3d::Zero(),
                                          std::max(4.0 * options.max_distance, 0.05));
-  const double fx = K(0, 0), fy = K(1, 1), cx = K(0, 2), cy = K(1, 2), s = K(0, 1);
+  const double fx = K_roi(0, 0), fy = K_roi(1, 1), cx = K_roi(0, 2), cy = K_roi(1, 2), s = K_roi(0, 1);
   auto associate = [&](const Eigen::Vector3d& p, double max_d2, Eigen::Index* j, double* d2) {
     if (!(p.z() > 0.0)) return false;
     const double u = fx * p.x() / p.z() + s * p.y() / p.z() + cx;

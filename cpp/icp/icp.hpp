@@ -82,6 +82,12 @@ IcpResult icp(const Points& source, const Points& target, const Eigen::Matrix4d&
 // to the closest valid pixel point in the (2 window + 1)^2 neighbourhood of its pixel.
 // Target normals come from the depth image (cross products, estimate_normals_organized).
 // The gicp method is not offered here (it needs target covariances): std::invalid_argument.
+// The part of a width x height depth image that projective ICP of `source` from T_init
+// reads: the source's projected box with a margin for the motion and the window (the whole
+// image when a point is behind the camera or the box misses the image).
+cv::Rect projective_region(const Points& source, const Eigen::Matrix3d& K, const Eigen::Matrix4d& T_init, int width,
+                           int height, int window);
+
 IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
                          const Eigen::Matrix4d& T_init, const IcpOptions& options, int window = 1,
                          const Points* source_normals = nullptr);

@@ -39,6 +39,7 @@ from .scene import Scene
 from .settings import EstimatorSettings
 from .support_plane import SupportPlaneRefinement
 from .templates import TemplateGeometry, TemplateLibrary
+from .verify import Verification
 
 __all__ = ["PoseEstimator"]
 
@@ -84,6 +85,7 @@ class PoseEstimator:
         self.edges = EdgeSearch(self.meshes)
         self.depth_refinement = DepthRefinement(self.meshes, self.checks)
         self.support = SupportPlaneRefinement(self.meshes, self.checks, self.edges, self.depth_refinement)
+        self.verification = Verification(self.checks)
 
     def __reduce__(self):
         # Pickled as what it is built from (the detector pickles its template sets, a mesh its
@@ -107,8 +109,11 @@ class PoseEstimator:
 
         ``targets={class_id: n}`` is the known-instances mode (BOP's task since 2019): only
         the listed classes are searched, each keeps its own candidates (a strong match of one
-        class cannot crowd out another), and at most ``n`` hypotheses of each are returned,
-        every one of them refined when ``depth`` is given."""
+        class cannot crowd out another), and at most ``n`` hypotheses of each are returned.
+        With ``depth``, each class's best ``n + verify_candidates`` seeds are screened by the
+        occlusion-aware verification (:mod:`.verify`);
+        the best ``n + verify_refine`` of them are refined with ICP and verified again
+        before the best ``n`` are kept."""
         t0 = time.perf_counter()
         scene = Scene(color, depth, K)
         wanted = self._targets(targets, class_ids)
@@ -117,14 +122,18 @@ class PoseEstimator:
         extra = self.settings.verify_candidates if verify else 0
         hyps = self._stages(scene, (k,), class_ids, threshold, wanted, extra, verify)[k]
         t1 = time.perf_counter()
+        if verify:
+            screened = {c: n + self.settings.verify_refine for c, n in wanted.items()}
+            hyps = self._keep(self._screened(hyps, scene), screened)
         if refine and scene.depth is not None:
-            n_refine = self.settings.max_refine
-            if verify:
-                n_refine = len(hyps)
+            n_refine = len(hyps) if verify else self.settings.max_refine
+            turn = self.settings.verify_max_icp_rotation_deg if verify else None
             for h in hyps[:n_refine]:
-                self.depth_refinement.refine(h, scene)
+                self.depth_refinement.refine(h, scene, turn)
                 if self.settings.support_plane:
                     self.support.refine(h, scene)
+                if verify:
+                    self.verification.rescore(h, scene)
             hyps = self._keep(self.suppress(hyps), wanted)
         if log.isEnabledFor(logging.DEBUG):
             log.debug(
@@ -169,6 +178,12 @@ class PoseEstimator:
                 raise ValueError(f"targets[{cid!r}]: expected a count >= 1, got {n!r}")
             out[str(cid)] = int(n)
         return out
+
+    def _screened(self, hyps: List[PoseHypothesis], scene: Scene) -> List[PoseHypothesis]:
+        """``hyps`` re-scored by the verification, best first (each class's candidates for ICP)."""
+        for h in hyps:
+            self.verification.rescore(h, scene)
+        return sorted(hyps, key=lambda h: -h.score)
 
     @staticmethod
     def _keep(hyps: List[PoseHypothesis], wanted: Optional[Mapping[str, int]]) -> List[PoseHypothesis]:

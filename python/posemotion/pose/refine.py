@@ -81,8 +81,10 @@ class DepthRefinement:
             T[:3, 3] *= (T[2, 3] + shift) / T[2, 3]
         return T
 
-    def refine(self, h: PoseHypothesis, scene: Scene) -> PoseHypothesis:
-        """Refine ``h`` in place against ``scene.depth`` (module doc) and re-score it."""
+    def refine(self, h: PoseHypothesis, scene: Scene, max_turn_deg: Optional[float] = None) -> PoseHypothesis:
+        """Refine ``h`` in place against ``scene.depth`` (module doc) and re-score it.
+        ``max_turn_deg``: the largest ICP turn kept (default ``max_icp_rotation_deg``)."""
+        max_turn = self.settings.max_icp_rotation_deg if max_turn_deg is None else float(max_turn_deg)
         depth = scene.require_depth("depth refinement")
         T1 = self.ray_shift(h.class_id, h.T_cam_obj, scene)
         frac1, _ = self.checks.depth_agreement(h.class_id, T1, depth, scene.K)
@@ -104,7 +106,7 @@ class DepthRefinement:
                 h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
                 frac2, _ = self.checks.depth_agreement(h.class_id, T, depth, scene.K)
                 turn = math.degrees(rotation_angle(T, T1))
-                if frac2 >= frac1 and turn <= self.settings.max_icp_rotation_deg:
+                if frac2 >= frac1 and turn <= max_turn:
                     h.T_cam_obj, frac1 = T, frac2
                     h.icp_accepted = True
         if not math.isnan(h.depth_fraction):

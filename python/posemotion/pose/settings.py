@@ -41,8 +41,10 @@ class EstimatorSettings:
     dense edge search (0: off). Depth refinement: ``max_refine`` hypotheses,
     ``icp_max_distance`` (metres; default 10 % of the diameter, at least 1 cm),
     ``refine_points`` model points, ICP rejected beyond ``max_icp_rotation_deg``.
-    Known instances with depth: each class's best ``n + verify_candidates`` hypotheses are
-    refined and re-scored before the best ``n`` are kept.
+    Known instances with depth: each class's best ``n + verify_candidates`` seeds are
+    screened by the verification, its best ``n + verify_refine`` refined (ICP may turn them
+    by up to ``verify_max_icp_rotation_deg``: the verification, not the turn, judges the
+    result) and verified again before the best ``n`` are kept.
     Support plane: ``support_plane`` with ``rest_axes`` ({class_id: axis in the object
     frame}), skipped beyond ``max_support_tilt_deg``.
     """
@@ -63,7 +65,9 @@ class EstimatorSettings:
     support_plane: bool = False
     rest_axes: Mapping[str, Sequence[float]] = field(default_factory=dict)
     max_support_tilt_deg: float = 15.0
-    verify_candidates: int = 4
+    verify_candidates: int = 16
+    verify_refine: int = 4
+    verify_max_icp_rotation_deg: float = 45.0
 
     def __post_init__(self):
         if not (isinstance(self.threshold, numbers.Real) and 0 <= self.threshold <= 100):
@@ -78,6 +82,7 @@ class EstimatorSettings:
             ("edge_refine", 0),
             ("refine_points", 10),
             ("verify_candidates", 0),
+            ("verify_refine", 0),
         ):
             _integer(name, getattr(self, name), lo)
         for name in ("depth_tolerance", "icp_max_distance"):
@@ -85,6 +90,7 @@ class EstimatorSettings:
                 _positive(name, getattr(self, name), "a positive distance in metres")
         _positive("max_icp_rotation_deg", self.max_icp_rotation_deg, "a positive angle in degrees")
         _positive("max_support_tilt_deg", self.max_support_tilt_deg, "a positive angle in degrees")
+        _positive("verify_max_icp_rotation_deg", self.verify_max_icp_rotation_deg, "a positive angle in degrees")
         axes: Dict[str, np.ndarray] = {}
         for cid, a in dict(self.rest_axes or {}).items():
             v = np.asarray(a, dtype=np.float64).ravel()
@@ -102,9 +108,11 @@ class EstimatorSettings:
             "nms_radius",
             "max_icp_rotation_deg",
             "max_support_tilt_deg",
+            "verify_max_icp_rotation_deg",
         ):
             object.__setattr__(self, name, float(getattr(self, name)))
-        for name in ("max_matches", "max_align", "max_refine", "edge_refine", "refine_points", "verify_candidates"):
+        integers = ("max_matches", "max_align", "max_refine", "edge_refine", "refine_points")
+        for name in integers + ("verify_candidates", "verify_refine"):
             object.__setattr__(self, name, int(getattr(self, name)))
         object.__setattr__(self, "score_checks", bool(self.score_checks))
         object.__setattr__(self, "support_plane", bool(self.support_plane))

@@ -1,0 +1,115 @@
+"""Occlusion-aware verification of a refined hypothesis against an RGB-D frame.
+
+One colour render of the hypothesis is compared with the scene over the part of the object
+the scene does not hide. A model pixel (or edge pixel) whose measured depth lies more than
+the check tolerance in front of the model is occluded by something else: it is neither
+support nor contradiction, and is left out (the visibility test of BOP's VSD, Hodan et
+al. 2018, with the tolerance of the depth check). Three agreements in [0, 1]:
+
+* **depth**: the share of the unoccluded model pixels whose depth agrees within half the
+  tolerance (:meth:`~posemotion.pose.checks.HypothesisChecks.depth_agreement`);
+* **edges**: mean |cos| of the unquantised gradient orientation of the render against the
+  scene's at the unoccluded edge pixels of the render (as the dense edge search scores,
+  :mod:`.edges`);
+* **colour**: the hue agreement of :func:`~posemotion.pose.checks.color_agreement` over
+  the unoccluded silhouette (NaN for a mesh without colours).
+
+Each is taken over at least ``MIN_VISIBLE_SHARE`` of its pixels, so a hypothesis hidden
+almost entirely behind a surface has little support rather than full agreement. The
+verification score is LINEMOD's similarity / 100 x depth x edges: with depth, a wrong view
+at the right place contradicts the measured surface along its silhouette and misses the
+scene's edges, while the similarity alone is flat across neighbouring views.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _core
+from .checks import MIN_VISIBLE_SHARE, HypothesisChecks, color_agreement
+from .edges import CROP_PAD_PX, RENDER_EDGE_MAGNITUDE, _neighbour_max
+from .hypothesis import PoseHypothesis
+from .scene import Scene, render_crop
+
+__all__ = ["Agreement", "Verification"]
+
+
+@dataclass(frozen=True)
+class Agreement:
+    """The three agreements of the module doc and the unoccluded share of the silhouette."""
+
+    depth: float
+    edges: float
+    color: float
+    visible: float
+
+
+class Verification:
+    """The module doc's verification for the meshes of ``checks``."""
+
+    def __init__(self, checks: HypothesisChecks):
+        self.checks = checks
+
+    def agreement(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> Agreement:
+        """The agreements of the render at ``T_cam_obj`` with ``scene`` (which needs depth)."""
+        depth = scene.require_depth("verification")
+        r = render_crop(self.checks.meshes[class_id], T_cam_obj, scene.K, scene.size, color=True)
+        x0, y0, w, hh = r.bbox
+        if w == 0:
+            return Agreement(0.0, 0.0, 0.0, 0.0)
+        tol = self.checks.tolerance(class_id)
+        ys, xs = np.nonzero(r.mask)
+        zm = r.depth[ys, xs].astype(np.float64)
+        zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
+        res = zs - zm
+        seen = ~((zs > 0) & (res < -tol))
+        n = len(xs)
+        agree = (zs > 0) & (np.abs(res) <= 0.5 * tol)
+        depth_share = float(agree.sum()) / max(float(seen.sum()), MIN_VISIBLE_SHARE * n)
+        color = math.nan
+        if self.checks.colored[class_id]:
+            pick = np.flatnonzero(seen)
+            color = color_agreement(scene.color[ys[pick] + y0, xs[pick] + x0], r.color[ys[pick], xs[pick]])
+        return Agreement(depth_share, self._edges(r, depth, scene, tol), color, float(seen.mean()))
+
+    @staticmethod
+    def _edges(r, depth: np.ndarray, scene: Scene, tol: float) -> float:
+        """Edge agreement over the unoccluded edge pixels of the render ``r``."""
+        x0, y0, w, hh = r.bbox
+        pad = CROP_PAD_PX
+        img = np.zeros((hh + 2 * pad, w + 2 * pad, 3), np.uint8)
+        img[pad : pad + hh, pad : pad + w] = r.color
+        inside_mask = np.zeros(img.shape[:2], bool)
+        inside_mask[pad : pad + hh, pad : pad + w] = r.mask > 0
+        zr = np.zeros(img.shape[:2], np.float64)
+        zr[pad : pad + hh, pad : pad + w] = np.where(r.mask > 0, r.depth, 0.0)
+        ys, xs = np.nonzero(_neighbour_max(inside_mask))
+        pc = np.stack([xs, ys], 1).astype(np.int32)
+        theta = _core.gradient_angles_at(img, pc, RENDER_EDGE_MAGNITUDE)
+        use = np.isfinite(theta)
+        if not use.any():
+            return 0.0
+        pc, theta = pc[use], theta[use]
+        # ring pixels just outside the silhouette take the object's depth (largest neighbour)
+        z_edge = np.where(zr[pc[:, 1], pc[:, 0]] > 0, zr[pc[:, 1], pc[:, 0]], _neighbour_max(zr)[pc[:, 1], pc[:, 0]])
+        px = pc + np.array([x0 - pad, y0 - pad], np.int32)
+        H, W = depth.shape
+        inside = (px[:, 0] >= 0) & (px[:, 0] < W) & (px[:, 1] >= 0) & (px[:, 1] < H)
+        zs = np.zeros(len(px))
+        zs[inside] = depth[px[inside, 1], px[inside, 0]] * 1e-3
+        seen = ~((zs > 0) & (zs < z_edge - tol))
+        c = np.abs(np.cos(theta[seen] - scene.angles_at(px[seen])))
+        c[~np.isfinite(c)] = 0.0
+        return float(c.sum()) / max(float(seen.sum()), MIN_VISIBLE_SHARE * len(theta))
+
+    def rescore(self, h: PoseHypothesis, scene: Scene) -> PoseHypothesis:
+        """Set ``h``'s agreements and its verification score (module doc), in place."""
+        a = self.agreement(h.class_id, h.T_cam_obj, scene)
+        h.depth_fraction, h.edge_score = a.depth, a.edges
+        if not math.isnan(a.color):
+            h.color_fraction = a.color
+        h.score = float(h.similarity / 100.0 * a.depth * a.edges)
+        return h
