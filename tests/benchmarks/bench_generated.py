@@ -21,8 +21,13 @@ renders either.
 
 **Templates**: ``--templates`` template sets per object (default 1000): Fibonacci
 directions over the whole sphere (elevation -90 to 90 degrees), split evenly over the radii,
-in-plane rotation 0, rendered with the scenes' camera (``camera.json``, 640 x 480) by
-``train_object``. The same views train both detectors below.
+each at the in-plane rotations ``--inplane`` (default 0 degrees only; k angles make k times
+the sets), rendered with the scenes' camera (``camera.json``, 640 x 480) by
+``train_object``. The same views train both detectors below. The objects rest on a plane
+with any spin about its normal, so their in-plane roll about the viewing ray is anything; the
+script prints how far each instance's roll is from the nearest template's (``roll_to_views``,
+after turning the instance's ray onto the optical axis): with in-plane 0 alone most instances
+are tens of degrees away, which the estimator's roll estimate would have to cover.
 
 **Rows** (each object's annotated count per image is the target, BOP's task since 2019):
 
@@ -52,7 +57,8 @@ instances. ms/frame: posemotion's whole ``estimate()`` call; OpenCV's ``match`` 
 its poses. Issue 15's acceptance: ADD(-S) recall >= 0.90 (posemotion, all instances).
 
     .venv/bin/python tests/benchmarks/bench_generated.py [--scenes 40] [--images-per-scene 5]
-        [--templates 1000] [--radii 0.8 1.1] [--distance 0.65 1.3] [--cache DIR] [--workers N]
+        [--templates 1000] [--radii 0.8 1.1] [--inplane 0] [--distance 0.65 1.3] [--cache DIR]
+        [--workers N]
 
 ``--cache``: where scenes and detectors are kept, each keyed on the settings that shape it
 (default: posemotion-bench-generated in the system's temporary folder). ``--workers N``:
@@ -81,6 +87,7 @@ from posemotion import _core
 from posemotion.app.detector_cache import cached_detector
 from posemotion.evaluation import evaluate, evaluate_results
 from posemotion.evaluation.bop_results import BopEstimate
+from posemotion.geometry import rodrigues
 from posemotion.linemod import Detector
 from posemotion.pose import PoseEstimator
 from posemotion.pose.templates import TemplateGeometry, template_geometry
@@ -200,6 +207,35 @@ def generated_scenes(args, cache: Path) -> Tuple[GeneratedScenes, float]:
 # ----------------------------------------------------------------------------- training
 
 
+def training_views(args) -> np.ndarray:
+    """The training poses T_cam_obj (N, 4, 4) of every object (module doc, templates)."""
+    n = max(1, args.templates // len(args.radii))
+    return sample_views(n=n, radius=list(args.radii), elevation=(-90.0, 90.0), inplane=list(args.inplane))
+
+
+def roll_to_views(T_cam_obj: np.ndarray, views: np.ndarray) -> float:
+    """|In-plane roll| (degrees) of the pose ``T_cam_obj`` about its viewing ray from the
+    nearest of ``views`` (training poses looking at the object origin): the pose's rotation is
+    first turned so that its origin ray is the optical axis (as ``pose_from_match`` does the
+    other way), the views of the nearest viewing direction are compared by their rotation about
+    the optical axis, the smallest |roll| kept."""
+    t = T_cam_obj[:3, 3]
+    ray = t / np.linalg.norm(t)
+    axis = np.cross(ray, [0.0, 0.0, 1.0])
+    s = float(np.linalg.norm(axis))
+    R = T_cam_obj[:3, :3]
+    if s > 1e-12:
+        R = rodrigues(axis / s, float(np.arctan2(s, ray[2]))) @ R
+    camera = -R.T @ [0.0, 0.0, 1.0]  # the direction towards the camera, object frame
+    towards = -np.einsum("nji,nj->ni", views[:, :3, :3], views[:, :3, 3])
+    towards /= np.linalg.norm(towards, axis=1, keepdims=True)
+    cos = towards @ camera
+    best = np.nonzero(cos >= cos.max() - 1e-9)[0]
+    D = np.einsum("ij,nkj->nik", R, views[best, :3, :3])  # R @ R_view^T
+    rolls = np.degrees(np.arctan2(D[:, 1, 0] - D[:, 0, 1], D[:, 0, 0] + D[:, 1, 1]))
+    return float(np.min(np.abs(rolls)))
+
+
 def trained_detector(name, ds, args, cache: Path, **detector_args) -> Tuple[Detector, float]:
     """A detector of every object over the benchmark's views (cached) and the seconds its
     training took (0 when read from the cache)."""
@@ -211,6 +247,7 @@ def trained_detector(name, ds, args, cache: Path, **detector_args) -> Tuple[Dete
         "version": 1,
         "templates": args.templates,
         "radii": list(args.radii),
+        "inplane": list(args.inplane),
         "size": [W, H],
         "elevation": [-90.0, 90.0],
         "detector": {k: list(v) if isinstance(v, tuple) else v for k, v in detector_args.items()},
@@ -219,9 +256,7 @@ def trained_detector(name, ds, args, cache: Path, **detector_args) -> Tuple[Dete
 
     def train() -> Detector:
         t = time.perf_counter()
-        views = sample_views(
-            n=max(1, args.templates // len(args.radii)), radius=list(args.radii), elevation=(-90.0, 90.0)
-        )
+        views = training_views(args)
         det = Detector(
             modalities=modalities, num_threads=2, **{k: v for k, v in detector_args.items() if k != "modalities"}
         )
@@ -405,6 +440,9 @@ def main() -> None:
     ap.add_argument("--templates", type=int, default=1000, help="template sets per object (default 1000)")
     ap.add_argument("--radii", type=float, nargs="+", default=[0.8, 1.1], help="template radii, m (default 0.8 1.1)")
     ap.add_argument(
+        "--inplane", type=float, nargs="+", default=[0.0], help="template in-plane rotations, degrees (default 0)"
+    )
+    ap.add_argument(
         "--distance", type=float, nargs=2, default=[0.65, 1.3], help="scene camera distance range, m (0.65 1.3)"
     )
     ap.add_argument("--cache", type=Path, default=Path(tempfile.gettempdir()) / "posemotion-bench-generated")
@@ -422,6 +460,10 @@ def main() -> None:
     visib = [
         g.visib_fract for sc in ds.scenes for i in sc.image_ids for g in sc.ground_truth(i) if g.visib_fract is not None
     ]
+    views = training_views(args)
+    rolls = np.array(
+        [roll_to_views(g.T_cam_obj, views) for sc in ds.scenes for i in sc.image_ids for g in sc.ground_truth(i)]
+    )
     det, t_train = trained_detector(
         "bench-generated-linemod", ds, args, args.cache, modalities=("color_gradient", "depth_normal")
     )
@@ -454,10 +496,15 @@ def main() -> None:
         f"{seconds(t_gen)}"
     )
     print(
-        f"- templates: {args.templates} per object ({max(1, args.templates // len(args.radii))} Fibonacci directions "
-        f"over the sphere x radii {', '.join(f'{r:g}' for r in args.radii)} m, in-plane 0), rendered without "
-        f"background; posemotion detector (color_gradient + depth_normal): {det.num_templates()} template sets, "
+        f"- templates: {len(views)} per object ({max(1, args.templates // len(args.radii))} Fibonacci directions "
+        f"over the sphere x radii {', '.join(f'{r:g}' for r in args.radii)} m x in-plane "
+        f"{', '.join(f'{a:g}' for a in args.inplane)} deg), rendered without background; posemotion detector "
+        f"(color_gradient + depth_normal): {det.num_templates()} template sets, "
         f"trained in {seconds(t_train)}; parity LINE-2D detector: {line2d.num_templates()}, {seconds(t_train_cv)}"
+    )
+    print(
+        f"- in-plane roll of the instances from the nearest template: median {np.median(rolls):.0f} deg; within "
+        f"10 / 20 / 30 deg: {np.mean(rolls <= 10):.2f} / {np.mean(rolls <= 20):.2f} / {np.mean(rolls <= 30):.2f}"
     )
     print(
         f"- LINEMOD threshold {THRESHOLD:g} %; matcher threads {threads}; workers {args.workers or 'none'}; "

@@ -1,5 +1,6 @@
 """The pure helpers of tests/benchmarks/bench_generated.py: the OpenCV row's pose maker (the
-training pose moved to the match, origin depth by eq. 3.26) and its per-class match selection."""
+training pose moved to the match, origin depth by eq. 3.26), its per-class match selection, and
+the in-plane roll of a pose from the nearest training view."""
 
 from __future__ import annotations
 
@@ -10,7 +11,9 @@ import numpy as np
 import pytest
 
 from posemotion import _core
+from posemotion.geometry import rodrigues
 from posemotion.pose.templates import TemplateGeometry
+from posemotion.render import sample_views
 
 BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_generated.py"
 K = np.array([[500.0, 0.0, 320.0], [0.0, 500.0, 240.0], [0.0, 0.0, 1.0]])
@@ -74,3 +77,15 @@ def test_best_matches_keeps_n_per_wanted_class_and_skips_overlapping_boxes(bench
     ]
     kept = bench.best_matches(matches, {"a": 2, "b": 1}, lambda c, t: (40, 40))
     assert kept == [("a", 1, 105, 102, 95.0), ("a", 2, 300, 100, 85.0), ("b", 0, 100, 100, 80.0)]
+
+
+def test_roll_to_views_measures_the_roll_about_the_ray_also_off_the_optical_axis(bench):
+    views = sample_views(n=50, radius=1.0, elevation=(-90.0, 90.0))
+    ray = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
+    axis = np.cross([0.0, 0.0, 1.0], ray)
+    R_ray = rodrigues(axis / np.linalg.norm(axis), float(np.arccos(ray[2])))  # optical axis -> ray
+    T = np.eye(4)
+    T[:3, :3] = R_ray @ rodrigues([0.0, 0.0, 1.0], np.radians(30.0)) @ views[7][:3, :3]
+    T[:3, 3] = 0.9 * ray
+    assert bench.roll_to_views(T, views) == pytest.approx(30.0, abs=1e-6)
+    assert bench.roll_to_views(views[7], views) == pytest.approx(0.0, abs=1e-6)
