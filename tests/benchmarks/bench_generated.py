@@ -6,7 +6,9 @@ templates from the same renders.
 tests/data/lmo_sample/models (millimetres, loaded with scale 0.001; the symmetries of its
 ``models_info.json``, so objects 10 and 11 are scored with ADD-S) resting on the support
 plane of the 8 bundled real RGB-D background frames (scene ``s`` uses background ``s mod
-8``). ``--scenes`` x ``--images-per-scene`` images (default 40 x 5 = 200), 2 to 4 objects per
+8``), on any of the six faces of their box (the generator's default) or, with ``--upright``,
+standing on their model z axis as LINEMOD's objects stood on their capture table.
+``--scenes`` x ``--images-per-scene`` images (default 40 x 5 = 200), 2 to 4 objects per
 image, every instance at least half visible (``min_visib_fract`` 0.5; less visible ones are
 left out by the generator), the first object's resting point at a camera distance drawn
 uniformly from ``--distance`` (default 0.65-1.3 m), the generator's lighting and camera
@@ -20,7 +22,7 @@ almost no object is seen at a trained distance; lighting, noise and occlusion ar
 renders either.
 
 **Templates**: ``--templates`` template sets per object (default 1000): Fibonacci
-directions over the whole sphere (elevation -90 to 90 degrees), split evenly over the radii,
+directions over ``--elevation`` (default the whole sphere, -90 to 90 degrees), split evenly over the radii,
 each at the in-plane rotations ``--inplane`` (default 0 degrees only; k angles make k times
 the sets), rendered with the scenes' camera (``camera.json``, 640 x 480) by
 ``train_object``. The same views train both detectors below. The objects rest on a plane
@@ -178,6 +180,7 @@ def generated_scenes(args, cache: Path) -> Tuple[GeneratedScenes, float]:
         "distance": list(args.distance),
         "min_visib_fract": MIN_VISIB_FRACT,
         "seed": SEED,
+        "upright": bool(args.upright),
         "models": hashlib.sha256(b"".join(p.read_bytes() for p in sorted(MODELS.iterdir()))).hexdigest(),
     }
     folder = cache / f"scenes-{settings_key(settings)}"
@@ -196,6 +199,7 @@ def generated_scenes(args, cache: Path) -> Tuple[GeneratedScenes, float]:
         distance=tuple(args.distance),
         min_visib_fract=MIN_VISIB_FRACT,
         symmetries=symmetries,
+        rest_axes={o: [[0.0, 0.0, 1.0]] for o in meshes} if args.upright else None,
         seed=SEED,
         overwrite=True,
     )
@@ -210,7 +214,7 @@ def generated_scenes(args, cache: Path) -> Tuple[GeneratedScenes, float]:
 def training_views(args) -> np.ndarray:
     """The training poses T_cam_obj (N, 4, 4) of every object (module doc, templates)."""
     n = max(1, args.templates // len(args.radii))
-    return sample_views(n=n, radius=list(args.radii), elevation=(-90.0, 90.0), inplane=list(args.inplane))
+    return sample_views(n=n, radius=list(args.radii), elevation=tuple(args.elevation), inplane=list(args.inplane))
 
 
 def roll_to_views(T_cam_obj: np.ndarray, views: np.ndarray) -> float:
@@ -249,7 +253,7 @@ def trained_detector(name, ds, args, cache: Path, **detector_args) -> Tuple[Dete
         "radii": list(args.radii),
         "inplane": list(args.inplane),
         "size": [W, H],
-        "elevation": [-90.0, 90.0],
+        "elevation": list(args.elevation),
         "detector": {k: list(v) if isinstance(v, tuple) else v for k, v in detector_args.items()},
     }
     took = [0.0]
@@ -445,11 +449,21 @@ def main() -> None:
     ap.add_argument(
         "--distance", type=float, nargs=2, default=[0.65, 1.3], help="scene camera distance range, m (0.65 1.3)"
     )
+    ap.add_argument(
+        "--upright",
+        action="store_true",
+        help="objects rest on their model z axis (LINEMOD's objects stand so on their table); default: any face",
+    )
+    ap.add_argument(
+        "--elevation", type=float, nargs=2, default=[-90.0, 90.0], help="template elevation range, deg (-90 90)"
+    )
     ap.add_argument("--cache", type=Path, default=Path(tempfile.gettempdir()) / "posemotion-bench-generated")
     ap.add_argument("--workers", type=int, default=None, help="evaluate on a local Dask cluster of N processes")
     args = ap.parse_args()
     if args.scenes < 1 or not 1 <= args.images_per_scene < IMAGE_STRIDE or args.templates < 1:
         ap.error("--scenes, --images-per-scene and --templates: expected positive counts")
+    if not -90 <= args.elevation[0] < args.elevation[1] <= 90:
+        ap.error("--elevation: expected an increasing range within -90 to 90 degrees")
     if min(args.radii) <= 0 or not 0 < args.distance[0] <= args.distance[1]:
         ap.error("--radii, --distance: expected positive distances (an increasing range)")
     start = time.perf_counter()
