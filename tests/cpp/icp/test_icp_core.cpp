@@ -178,6 +178,56 @@ TEST(IcpProjective, RecoversThePoseAgainstARenderedDepthImage) {
   EXPECT_GT(r.num_correspondences, 100);
 }
 
+TEST(IcpProjective, ReadsOnlyTheRegionTheSourceCanReach) {
+  // The region is the source's projected box with a margin; a point behind the camera or a
+  // box outside the image gives the whole image.
+  const Eigen::Matrix3d K = kinect_K();
+  icp::Points square(4, 3);
+  square << -0.05, -0.05, 0.0, 0.05, -0.05, 0.0, 0.05, 0.05, 0.0, -0.05, 0.05, 0.0;
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T(2, 3) = 1.0;
+  const cv::Rect r = icp::projective_region(square, K, T, 640, 480, 2);
+  const double half = 0.05 * K(0, 0);  // the square's half size in pixels
+  EXPECT_LT(r.width, 640);
+  EXPECT_LT(r.height, 480);
+  EXPECT_LE(r.x, K(0, 2) - half - 32);  // at least 32 px of margin beyond the window
+  EXPECT_GE(r.x + r.width, K(0, 2) + half + 32);
+  EXPECT_LE(r.y, K(1, 2) - half - 32);
+  EXPECT_GT(r.x, 0);
+  Eigen::Matrix4d behind = T;
+  behind(2, 3) = -1.0;
+  EXPECT_EQ(icp::projective_region(square, K, behind, 640, 480, 2), cv::Rect(0, 0, 640, 480));
+  Eigen::Matrix4d outside = T;
+  outside(0, 3) = 50.0;
+  EXPECT_EQ(icp::projective_region(square, K, outside, 640, 480, 2), cv::Rect(0, 0, 640, 480));
+}
+
+TEST(IcpProjective, DepthOutsideTheRegionDoesNotChangeTheResult) {
+  // Clutter far from the object (beyond the region) must not change the registration.
+  icp::Points obj = bunny_small();
+  obj = obj.rowwise() - obj.colwise().mean();
+  Eigen::Matrix4d T_cam_obj = Eigen::Matrix4d::Identity();
+  T_cam_obj.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T_cam_obj.topRightCorner<3, 1>() = Eigen::Vector3d(-0.1, 0.0, 0.6);
+  const icp::Points cam =
+      (obj * T_cam_obj.topLeftCorner<3, 3>().transpose()).rowwise() + T_cam_obj.topRightCorner<3, 1>().transpose();
+  const Eigen::Matrix3d K = kinect_K();
+  const cv::Mat depth = render_depth(cam, K, 480, 640, 2);
+  cv::Mat cluttered = depth.clone();
+  cluttered(cv::Rect(560, 0, 80, 480)).setTo(0.3);  // a wall at the far right edge
+  std::mt19937 rng(5);
+  const Eigen::Matrix4d T_init = perturb(T_cam_obj, T_cam_obj.topRightCorner<3, 1>(), 4.0 * M_PI / 180.0, 0.004, rng);
+  const cv::Rect roi = icp::projective_region(obj, K, T_init, 640, 480, 2);
+  ASSERT_LE(roi.x + roi.width, 560);
+  icp::IcpOptions o;
+  o.max_iterations = 30;
+  o.max_distance = 0.02;
+  const icp::IcpResult a = icp::icp_projective(obj, depth, K, 1.0, T_init, o, 2);
+  const icp::IcpResult b = icp::icp_projective(obj, cluttered, K, 1.0, T_init, o, 2);
+  EXPECT_EQ(a.T_target_source, b.T_target_source);
+  EXPECT_LT(rotation_error_deg(a.T_target_source, T_cam_obj), 1.0) << a.reason;
+}
+
 TEST(IcpBadInput, ThrowsNamingTheArgument) {
   const icp::Points good = bunny_small();
   const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();

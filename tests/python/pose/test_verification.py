@@ -1,0 +1,130 @@
+"""Occlusion-aware depth agreement and verification (posemotion.pose.verify), and the
+known-instances RGB-D path that uses them."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import posemotion as pm
+from posemotion import linemod
+from posemotion.geometry import rodrigues
+from posemotion.pose.checks import MIN_VISIBLE_SHARE
+from posemotion.pose.scene import Scene
+
+DATA = Path(__file__).resolve().parents[2] / "data" / "lmo_sample"
+K = np.array([[572.4114, 0.0, 325.2611], [0.0, 573.57043, 242.04899], [0.0, 0.0, 1.0]])
+SIZE = (640, 480)
+
+
+@pytest.fixture(scope="module")
+def cat():
+    mesh = pm.Mesh.load(DATA / "models" / "obj_000006.ply", scale=0.001)
+    views = pm.sample_views(n=40, radius=0.7, elevation=(20.0, 70.0))
+    det = linemod.Detector(modalities=("color_gradient", "depth_normal"))
+    pm.train_object(det, mesh, "cat", K=K, size=SIZE, views=views, progress=False)
+    return det, mesh, views
+
+
+def _frame(mesh, T, floor_m=1.2):
+    """Colour and depth (uint16 mm) of ``mesh`` at ``T`` in front of a grey wall at ``floor_m``."""
+    r = pm.render(mesh, T, K, SIZE)
+    color = np.full((SIZE[1], SIZE[0], 3), 90, np.uint8)
+    depth = np.full((SIZE[1], SIZE[0]), floor_m * 1000.0)
+    m = r.mask > 0
+    color[m], depth[m] = r.color[m], 1000.0 * r.depth[m]
+    return color, depth.astype(np.uint16), m
+
+
+def _left_half(mask, share=0.5):
+    xs = np.nonzero(mask.any(0))[0]
+    cut = int(xs[0] + share * (xs[-1] - xs[0]))
+    out = mask.copy()
+    out[:, cut:] = False
+    return out
+
+
+def test_an_occluder_in_front_is_not_a_contradiction(cat):
+    det, mesh, views = cat
+    est = pm.PoseEstimator(det, {"cat": mesh})
+    T = views[5]
+    color, depth, mask = _frame(mesh, T)
+    full, _ = est.depth_agreement("cat", T, depth, K)
+    assert full > 0.95
+    hidden = _left_half(mask)
+    in_front = depth.copy()
+    in_front[hidden] = int(1000 * T[2, 3] - 200)  # a box 0.2 m in front of the object
+    occluded, _ = est.depth_agreement("cat", T, in_front, K)
+    assert occluded > 0.9  # the hidden half is left out, the rest agrees
+    behind = depth.copy()
+    behind[hidden] = int(1000 * T[2, 3] + 300)  # the scene seen through the object: contradiction
+    contradicted, _ = est.depth_agreement("cat", T, behind, K)
+    assert contradicted < 0.7
+
+
+def test_a_hypothesis_hidden_behind_a_surface_has_little_support(cat):
+    det, mesh, views = cat
+    est = pm.PoseEstimator(det, {"cat": mesh})
+    T = views[5]
+    _, depth, mask = _frame(mesh, T)
+    wall = np.full_like(depth, int(1000 * T[2, 3] - 300))
+    share, _ = est.depth_agreement("cat", T, wall, K)
+    assert share == 0.0
+    # nine tenths hidden: the agreeing tenth counts over a quarter of the silhouette
+    ys, xs = np.nonzero(mask)
+    keep = np.zeros_like(mask)
+    order = np.argsort(xs)
+    tenth = order[: len(order) // 10]
+    keep[ys[tenth], xs[tenth]] = True
+    mostly = depth.copy()
+    mostly[mask & ~keep] = int(1000 * T[2, 3] - 300)
+    share, _ = est.depth_agreement("cat", T, mostly, K)
+    assert 0.2 < share <= 0.1 / MIN_VISIBLE_SHARE + 0.02
+
+
+def test_verification_prefers_the_true_pose_and_ignores_the_occluded_part(cat):
+    det, mesh, views = cat
+    est = pm.PoseEstimator(det, {"cat": mesh})
+    T = views[5]
+    color, depth, mask = _frame(mesh, T)
+    hidden = _left_half(mask)
+    color[hidden] = (40, 160, 40)
+    depth[hidden] = int(1000 * T[2, 3] - 200)
+    scene = Scene(color, depth, K)
+    right = est.verification.agreement("cat", T, scene)
+    turned = T.copy()
+    turned[:3, :3] = rodrigues(np.array([0.0, 1.0, 0.0]), np.radians(35.0)) @ T[:3, :3]
+    wrong = est.verification.agreement("cat", turned, scene)
+    for a in (right, wrong):
+        assert 0.0 <= a.depth <= 1.0 and 0.0 <= a.edges <= 1.0 and 0.0 <= a.visible <= 1.0
+    assert 0.35 < right.visible < 0.65  # about half hidden
+    assert right.depth > 0.9 and right.edges > 0.6
+    assert right.depth * right.edges > 1.5 * wrong.depth * wrong.edges
+    with pytest.raises(ValueError, match="verification: needs a depth image"):
+        est.verification.agreement("cat", T, Scene(color, None, K))
+
+
+def test_known_instances_with_depth_verifies_several_views(cat):
+    det, mesh, views = cat
+    T = views[11].copy()
+    T[:3, :3] = rodrigues(np.array([0.0, 0.0, 1.0]), np.radians(4.0)) @ T[:3, :3]
+    T[:3, 3] = rodrigues(np.array([0.0, 0.0, 1.0]), np.radians(4.0)) @ T[:3, 3]
+    color, depth, mask = _frame(mesh, T)
+    hidden = _left_half(mask, 0.3)
+    color[hidden] = (40, 160, 40)
+    depth[hidden] = int(1000 * T[2, 3] - 150)
+    est = pm.PoseEstimator(det, {"cat": mesh}, threshold=70.0)
+    (h,) = est.estimate(color, depth, K, targets={"cat": 1})
+    assert h.refined and np.isfinite(h.edge_score)
+    err = pm.evaluation.metrics.add(h.T_cam_obj, T, np.asarray(mesh.vertices)[::10])
+    assert err < 0.1 * mesh.diameter
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("verify_candidates", -1), ("verify_refine", 1.5), ("verify_max_icp_rotation_deg", 0.0)],
+)
+def test_bad_verification_settings(cat, field, value):
+    det, mesh, _ = cat
+    with pytest.raises(ValueError, match=field):
+        pm.PoseEstimator(det, {"cat": mesh}, **{field: value})
