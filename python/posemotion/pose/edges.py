@@ -7,7 +7,9 @@ orientations (modulo pi, as LINEMOD's eq. 3.1) at *every* edge pixel of the rend
 mean |cos(theta_render - theta_scene)|, 0 where the scene has no gradient.
 
 The search is coordinate descent over a small rotation (about chosen axes through the
-object origin) and an image-plane shift at fixed depth, with shrinking steps. Each render
+object origin), an image-plane shift and, optionally, a move along the viewing ray (the
+depth of an RGB-only hypothesis: the object's image size changes, its projected origin
+does not), with shrinking steps. Each render
 gives an *edge model*: its edge pixels lifted into the object frame, each with a point one
 pixel along its edge. Projected at a nearby pose, the model predicts where the edge lands
 and how it is turned (exact for in-plane motion, first order otherwise), so the candidate
@@ -120,33 +122,41 @@ class EdgeSearch:
         steps_px: Sequence[float] = (2.0, 2.0, 1.0, 0.5),
         axes=None,
         tries: int = 4,
+        depth: bool = False,
     ) -> float:
         """Local search over a small rotation (about ``axes``, unit vectors in the camera
-        frame, default its x, y, z; about the object origin) and an image-plane shift at
-        fixed depth; updates ``h.T_cam_obj`` and returns the final edge score.
+        frame, default its x, y, z; about the object origin), an image-plane shift and, with
+        ``depth``, a move along the viewing ray; updates ``h.T_cam_obj`` and returns the
+        final edge score.
 
-        Per step size, the moves (+-step about each axis, +-step px along x and y) are ranked
-        by the current edge model's prediction; the best ``tries`` are rendered in that order
-        and the first that truly improves is taken; the step shrinks when none does. The
-        prediction is good for shifts and in-plane turns and rough for tilts (the silhouette
-        changes), so the first few ranked moves are tried even when none is predicted to gain.
+        Per step size, the moves (+-step about each axis, +-step px along x and y, the depth
+        times 1 +- step px / r with r = f (diameter / 2) / z the object's image radius, so
+        its rim moves by about the pixel step) are ranked by the current edge model's
+        prediction; the best ``tries`` are rendered in that order and the first that truly
+        improves is taken; the step shrinks when none does. The prediction is good for
+        shifts, in-plane turns and depth and rough for tilts (the silhouette changes), so
+        the first few ranked moves are tried even when none is predicted to gain.
         """
         T = h.T_cam_obj.copy()
         best, model = self.model(h.class_id, T, scene)
-        z = T[2, 3]
         K = scene.K
         f = math.sqrt(K[0, 0] * K[1, 1])
+        half_diameter = 0.5 * float(self.meshes[h.class_id].diameter)
         rot_axes = [np.asarray(a, float) / np.linalg.norm(a) for a in (np.eye(3) if axes is None else axes)]
+        n_moves = len(rot_axes) + (3 if depth else 2)
         for sd, sp in zip(steps_deg, steps_px):
             while model is not None:
+                z = T[2, 3]
                 moves: list[tuple[float, int, np.ndarray]] = []
-                for k in range(len(rot_axes) + 2):
+                for k in range(n_moves):
                     for sign in (1.0, -1.0):
                         C = T.copy()
                         if k < len(rot_axes):
                             C[:3, :3] = rodrigues(rot_axes[k], sign * math.radians(sd)) @ T[:3, :3]
-                        else:
+                        elif k < len(rot_axes) + 2:
                             C[k - len(rot_axes), 3] += sign * sp * z / f
+                        else:
+                            C[:3, 3] *= 1.0 + sign * sp * z / (f * half_diameter)
                         moves.append((model.predicted_score(C, scene), len(moves), C))
                 moves.sort(key=lambda mv: (-mv[0], mv[1]))
                 taken = False

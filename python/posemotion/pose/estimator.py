@@ -253,7 +253,7 @@ class PoseEstimator:
                 hyps.sort(key=lambda h: -h.score)
                 hyps = hyps[: max(k, minimum)]
                 for h in hyps:
-                    h.edge_score = self.edges.refine(h, scene)
+                    h.edge_score = self.edges.refine(h, scene, depth=scene.depth is None)
                     h.score = h.edge_score * (self.checks.score(h) / max(h.similarity / 100.0, 1e-9))
                 hyps.sort(key=lambda h: -h.score)
             out[k] = hyps if diverse else self.suppress(hyps)
