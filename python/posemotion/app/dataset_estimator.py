@@ -27,17 +27,22 @@ def dataset_estimator(
     progress: Optional[bool] = None,
     edge_refine: int = 0,
     threshold: float = 80.0,
+    inplane=(0.0,),
+    **overrides,
 ):
     """``estimate(color, depth, K, targets=None)`` returning ``{"obj_id", "T_cam_obj", "score"}``
     dicts; ``targets={obj_id: count}`` runs the estimator's known-instances mode.
 
     The bundled bearing frame uses the bearing recipe. A BOP scene gets ``templates``
     template sets per object: Fibonacci views over the sphere, split evenly over the
-    distances ``radius`` (metres, one or several: LINEMOD matches at one scale) with
-    in-plane 0 (the roll estimate covers small rolls), trained with the scene's camera and
-    cached. ``edge_refine``: the estimator's dense edge search on the best k hypotheses;
-    ``threshold``: its LINEMOD similarity threshold (percent). The estimator pickles (with
-    its detector), so ``evaluate(..., workers=N)`` ships it to each Dask worker once."""
+    distances ``radius`` (metres, one or several: LINEMOD matches at one scale) and the
+    in-plane angles ``inplane`` (degrees about the optical axis, ``sample_views``'
+    convention; the roll estimate covers the residual between neighbouring angles),
+    trained with the scene's camera and cached. ``edge_refine``: the estimator's dense edge
+    search on the best k hypotheses; ``threshold``: its LINEMOD similarity threshold
+    (percent); further keywords override other fields of its ``EstimatorSettings``. The
+    estimator pickles (with its detector), so ``evaluate(..., workers=N)`` ships it to each
+    Dask worker once."""
     if isinstance(dataset, BearingFrame):
         return _BearingEstimator(bearing.bearing_estimator(cache_dir=cache_dir), dataset.obj_id)
     if isinstance(templates, bool) or int(templates) != templates or templates < 1:
@@ -51,12 +56,16 @@ def dataset_estimator(
     H, W = first.color.shape[:2]
     ids = list(objects) if objects else list(dataset.objects)
     radii = [float(r) for r in (radius if isinstance(radius, (list, tuple)) else [radius])]
+    angles = [float(a) for a in (inplane if isinstance(inplane, (list, tuple)) else [inplane])]
+    if not angles or not all(math.isfinite(a) for a in angles):
+        raise ValueError(f"inplane: expected in-plane angles in degrees, got {inplane!r}")
     if not radii or not all(r > 0 and math.isfinite(r) for r in radii):
         raise ValueError(f"radius: expected positive distances in metres, got {radius!r}")
     settings = {
         "version": 1,
         "templates": int(templates),
         "radius": radii,
+        "inplane": angles,
         "size": [W, H],
         "elevation": [-90.0, 90.0],
         "objects": [int(o) for o in ids],
@@ -64,7 +73,8 @@ def dataset_estimator(
     meshes = {f"obj_{int(o):06d}": Mesh.load(dataset.model_path(o), scale=0.001) for o in ids}
 
     def train() -> Detector:
-        views = sample_views(n=max(1, int(templates) // len(radii)), radius=radii, elevation=(-90.0, 90.0))
+        n = max(1, int(templates) // (len(radii) * len(angles)))
+        views = sample_views(n=n, radius=radii, elevation=(-90.0, 90.0), inplane=angles)
         det = Detector(modalities=("color_gradient",), num_threads=2)
         for name, mesh in meshes.items():
             train_object(det, mesh, name, K, (W, H), views, progress=progress)
@@ -72,7 +82,9 @@ def dataset_estimator(
 
     det = cached_detector("bop", settings, K, [dataset.model_path(o) for o in ids], train, cache_dir)
     det.num_threads = 2
-    est = PoseEstimator(det, meshes, threshold=float(threshold), max_matches=100, edge_refine=int(edge_refine))
+    est = PoseEstimator(
+        det, meshes, threshold=float(threshold), max_matches=100, edge_refine=int(edge_refine), **overrides
+    )
     return _BopEstimator(est)
 
 
