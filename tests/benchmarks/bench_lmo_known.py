@@ -18,7 +18,8 @@ diameter, 2D projection recall at 5 and 10 px, BOP's AR over MSSD and MSPD (no d
 ms/frame is the whole ``estimate()`` for posemotion and ``cv2.linemod``'s ``match`` alone for
 OpenCV (its poses cost nothing more).
 
-    python tests/benchmarks/bench_lmo_known.py [templates per object (1000)] [radius m (0.9)]
+    python tests/benchmarks/bench_lmo_known.py [templates per object (1000)] [radii m (0.9)] [in-plane deg (0)]
+    (radii and in-plane angles comma-separated; the template budget is split over them)
 """
 
 import json
@@ -60,14 +61,15 @@ def overlap(a, b):
     return max(w, 0) * max(h, 0) / max(min(a[2] * a[3], b[2] * b[3]), 1)
 
 
-def line2d(ds, templates, radius, cache):
+def line2d(ds, templates, radii, inplane, cache):
     """OpenCV LINE-2D estimates of every frame (BopEstimate list) and cv2's version."""
     frames = list(ds)
     K = frames[0].K
     H, W = frames[0].color.shape[:2]
     ids = list(ds.objects)
     meshes = {f"obj_{o:06d}": Mesh.load(ds.model_path(o), scale=0.001) for o in ids}
-    views = sample_views(n=templates, radius=radius, elevation=(-90.0, 90.0))
+    n = max(1, templates // (len(radii) * len(inplane)))
+    views = sample_views(n=n, radius=radii, elevation=(-90.0, 90.0), inplane=inplane)
     det = Detector(modalities=("color_gradient",), opencv_parity=True, num_threads=2)
     for name, mesh in meshes.items():
         train_object(det, mesh, name, K, (W, H), views, progress=False)
@@ -119,24 +121,32 @@ def line2d(ds, templates, radius, cache):
 
 def main() -> None:
     templates = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
-    radius = float(sys.argv[2]) if len(sys.argv) > 2 else 0.9
+    radii = [float(r) for r in sys.argv[2].split(",")] if len(sys.argv) > 2 else [0.9]
+    inplane = [float(a) for a in sys.argv[3].split(",")] if len(sys.argv) > 3 else [0.0]
     ds = open_dataset(str(DATA))
     with tempfile.TemporaryDirectory() as cache:
         cache = os.environ.get("POSEMOTION_CACHE", cache)
         rows = []
         for k in (0, 8):
             est = dataset_estimator(
-                ds, templates=templates, radius=radius, cache_dir=cache, progress=False, edge_refine=k
+                ds,
+                templates=templates,
+                radius=radii,
+                inplane=inplane,
+                cache_dir=cache,
+                progress=False,
+                edge_refine=k,
             )
             t = time.perf_counter()
             result = evaluate(ds, est, progress=False, known_instances=True)
             rows.append(table_row(f"posemotion, known instances, edge_refine={k}", result))
             print(f"posemotion edge_refine={k}: {time.perf_counter() - t:.1f} s", file=sys.stderr)
         with tempfile.TemporaryDirectory() as work:
-            estimates, version = line2d(ds, templates, radius, work)
+            estimates, version = line2d(ds, templates, radii, inplane, work)
         rows.append(table_row(f"OpenCV {version} LINE-2D (cv2.linemod), same renders", evaluate_results(ds, estimates)))
     print(
-        f"LM-O sample, 20 frames, RGB only, 8 objects, {templates} template sets per object at {radius:g} m, "
+        f"LM-O sample, 20 frames, RGB only, 8 objects, {templates} template sets per object at "
+        f"{', '.join(f'{r:g}' for r in radii)} m, in-plane {', '.join(f'{a:g}' for a in inplane)} deg, "
         f"threshold {THRESHOLD:g} %, known instances"
     )
     print("| method | detected | ADD(-S) 10 % | Proj 5 px | Proj 10 px | AR (MSSD, MSPD) | ms/frame |")
