@@ -511,7 +511,8 @@ def main() -> None:
     )
     print(
         f"- templates: {len(views)} per object ({max(1, args.templates // len(args.radii))} Fibonacci directions "
-        f"over the sphere x radii {', '.join(f'{r:g}' for r in args.radii)} m x in-plane "
+        f"over elevation {args.elevation[0]:g} to {args.elevation[1]:g} deg x radii "
+        f"{', '.join(f'{r:g}' for r in args.radii)} m x in-plane "
         f"{', '.join(f'{a:g}' for a in args.inplane)} deg), rendered without background; posemotion detector "
         f"(color_gradient + depth_normal): {det.num_templates()} template sets, "
         f"trained in {seconds(t_train)}; parity LINE-2D detector: {line2d.num_templates()}, {seconds(t_train_cv)}"
