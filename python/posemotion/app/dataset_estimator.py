@@ -38,7 +38,8 @@ def dataset_estimator(
     distances ``radius`` (metres, one or several: LINEMOD matches at one scale) and the
     in-plane angles ``inplane`` (degrees about the optical axis, ``sample_views``'
     convention; the roll estimate covers the residual between neighbouring angles),
-    trained with the scene's camera and cached. ``edge_refine``: the estimator's dense edge
+    trained with the scene's camera and cached; colour gradients, and depth normals as well
+    when the data set has depth images. ``edge_refine``: the estimator's dense edge
     search on the best k hypotheses; ``threshold``: its LINEMOD similarity threshold
     (percent); further keywords override other fields of its ``EstimatorSettings``. The
     estimator pickles (with its detector), so ``evaluate(..., workers=N)`` ships it to each
@@ -61,8 +62,10 @@ def dataset_estimator(
         raise ValueError(f"inplane: expected in-plane angles in degrees, got {inplane!r}")
     if not radii or not all(r > 0 and math.isfinite(r) for r in radii):
         raise ValueError(f"radius: expected positive distances in metres, got {radius!r}")
+    modalities = ("color_gradient",) if first.depth is None else ("color_gradient", "depth_normal")
     settings = {
         "version": 1,
+        "modalities": list(modalities),
         "templates": int(templates),
         "radius": radii,
         "inplane": angles,
@@ -75,7 +78,7 @@ def dataset_estimator(
     def train() -> Detector:
         n = max(1, int(templates) // (len(radii) * len(angles)))
         views = sample_views(n=n, radius=radii, elevation=(-90.0, 90.0), inplane=angles)
-        det = Detector(modalities=("color_gradient",), num_threads=2)
+        det = Detector(modalities=modalities, num_threads=2)
         for name, mesh in meshes.items():
             train_object(det, mesh, name, K, (W, H), views, progress=progress)
         return det
