@@ -122,7 +122,7 @@ class PoseEstimator:
         extra = self.settings.verify_candidates if verify else 0
         hyps = self._stages(scene, (k,), class_ids, threshold, wanted, extra, verify)[k]
         t1 = time.perf_counter()
-        if verify:
+        if verify and wanted is not None:
             screened = {c: n + self.settings.verify_refine for c, n in wanted.items()}
             hyps = self._keep(self._screened(hyps, scene), screened)
         if refine and scene.depth is not None:
