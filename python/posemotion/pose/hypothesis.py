@@ -18,8 +18,9 @@ class PoseHypothesis:
     agreement (NaN when not applied). ``roll``: residual in-plane roll theta_p, radians
     (eq. 3.6-3.9). ``refined``: the depth refinement ran; ``icp_accepted``: its ICP step was
     kept; ``icp_rmse`` (metres) and ``icp_fitness`` (fraction of model points with a
-    correspondence; NaN without refinement). ``edge_score``: after the dense edge search,
-    else NaN. ``support_tilt_deg``: the support-plane correction, NaN when not applied.
+    correspondence; NaN without refinement). ``edge_score``: after the dense edge search or the
+    verification (its edge agreement over the unoccluded part), else NaN.
+    ``support_tilt_deg``: the support-plane correction, NaN when not applied.
     ``match``: the LINEMOD match.
     """
 
