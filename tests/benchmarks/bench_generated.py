@@ -75,8 +75,6 @@ import dataclasses
 import hashlib
 import json
 import os
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -342,24 +340,13 @@ def opencv_pose(g: TemplateGeometry, x: float, y: float, K, depth_mm, tolerance_
 
 def opencv_line2d(ds: GeneratedScenes, det: Detector, work: Path) -> Tuple[List[BopEstimate], str]:
     """OpenCV LINE-2D estimates of every frame (the module doc) and cv2's version."""
-    global_id = {}
-    counts: Dict[str, int] = {}
-    for tid in range(det.num_templates()):
-        cls = det.template_info(tid)["class_id"]
-        global_id[(cls, counts.get(cls, 0))] = tid
-        counts[cls] = counts.get(cls, 0) + 1
+    from cv2_line2d_client import match_line2d, opencv_template_ids  # beside this script
+
+    global_id = opencv_template_ids(det)
     folder = work / "line2d"
     det.save_opencv(str(folder))
-    request = {"dir": str(folder), "threshold": THRESHOLD, "frames": []}
-    for image_id, scene_frame in zip(ds.image_ids, _targets(ds)):
-        request["frames"].append({"path": str(ds.color_path(image_id)), "class_ids": sorted(scene_frame)})
-    req = work / "request.json"
-    req.write_text(json.dumps(request))
-    python = os.environ.get("POSEMOTION_CV2_PYTHON", sys.executable)
-    run = subprocess.run([python, str(HERE / "cv2_line2d_match.py"), str(req)], capture_output=True, text=True)
-    if run.returncode != 0:
-        raise SystemExit(f"cv2 side failed: {run.stderr.strip().splitlines()[-1:]}")
-    answer = json.loads(run.stdout)
+    frames = [(ds.color_path(i), targets) for i, targets in zip(ds.image_ids, _targets(ds))]
+    answer = match_line2d(folder, THRESHOLD, frames, work)
     geometry: Dict[int, TemplateGeometry] = {}
     infos: Dict[int, dict] = {}
 

@@ -22,9 +22,7 @@ OpenCV (its poses cost nothing more).
     (radii and in-plane angles comma-separated; the template budget is split over them)
 """
 
-import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -73,26 +71,14 @@ def line2d(ds, templates, radii, inplane, cache):
     det = Detector(modalities=("color_gradient",), opencv_parity=True, num_threads=2)
     for name, mesh in meshes.items():
         train_object(det, mesh, name, K, (W, H), views, progress=False)
-    global_id = {}
-    counts = {}
-    for tid in range(det.num_templates()):
-        cls = det.template_info(tid)["class_id"]
-        global_id[(cls, counts.get(cls, 0))] = tid
-        counts[cls] = counts.get(cls, 0) + 1
+    from cv2_line2d_client import match_line2d, opencv_template_ids  # beside this script
+
+    global_id = opencv_template_ids(det)
     est = PoseEstimator(det, meshes)  # for the template geometry (training pose, pivot)
     folder = Path(cache) / "line2d"
     det.save_opencv(str(folder))
-    request = {"dir": str(folder), "threshold": THRESHOLD, "frames": []}
-    for f in frames:
-        targets = sorted({f"obj_{g.obj_id:06d}" for g in f.gt})
-        request["frames"].append({"path": str(ds._image_file(ds.rgb_dir, f.image_id)), "class_ids": targets})
-    req = Path(cache) / "request.json"
-    req.write_text(json.dumps(request))
-    python = os.environ.get("POSEMOTION_CV2_PYTHON", sys.executable)
-    run = subprocess.run([python, str(HERE / "cv2_line2d_match.py"), str(req)], capture_output=True, text=True)
-    if run.returncode != 0:
-        raise SystemExit(f"cv2 side failed: {run.stderr.strip().splitlines()[-1:]}")
-    answer = json.loads(run.stdout)
+    targets = [(ds._image_file(ds.rgb_dir, f.image_id), {f"obj_{g.obj_id:06d}" for g in f.gt}) for f in frames]
+    answer = match_line2d(folder, THRESHOLD, targets, Path(cache))
     scene = scene_id_of(ds)
     out = []
     for f, res in zip(frames, answer["frames"]):
