@@ -31,7 +31,7 @@ from ..io.mesh import Mesh
 from .hypothesis import PoseHypothesis
 from .scene import Scene, render_crop
 
-__all__ = ["EdgeModel", "EdgeSearch"]
+__all__ = ["EdgeModel", "EdgeSearch", "render_edges"]
 
 #: Render gradients weaker than this are no edge (the render is noise-free).
 RENDER_EDGE_MAGNITUDE = 30.0
@@ -65,6 +65,32 @@ def _neighbour_max(a: np.ndarray) -> np.ndarray:
     return np.maximum.reduce([a, np.roll(a, 1, 0), np.roll(a, -1, 0), np.roll(a, 1, 1), np.roll(a, -1, 1)])
 
 
+def render_edges(r) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Edge pixels of the crop render ``r``: (image pixels (n, 2) int32, render gradient
+    orientations (n,) radians, depth (n,) metres, 0 where none). Edge pixels are the
+    silhouette and the ring just outside it (padded by ``CROP_PAD_PX``) with a gradient of
+    at least ``RENDER_EDGE_MAGNITUDE``; a ring pixel takes the largest depth among its 4
+    neighbours (the object's side of the edge)."""
+    x0, y0, w, hh = r.bbox
+    if w == 0:
+        return np.zeros((0, 2), np.int32), np.zeros(0), np.zeros(0)
+    pad = CROP_PAD_PX
+    img = np.zeros((hh + 2 * pad, w + 2 * pad, 3), np.uint8)
+    img[pad : pad + hh, pad : pad + w] = r.color
+    m = np.zeros(img.shape[:2], bool)
+    m[pad : pad + hh, pad : pad + w] = r.mask > 0
+    ys, xs = np.nonzero(_neighbour_max(m))
+    pc = np.stack([xs, ys], 1).astype(np.int32)  # padded-crop coordinates
+    theta = _core.gradient_angles_at(img, pc, RENDER_EDGE_MAGNITUDE)
+    use = np.isfinite(theta)
+    theta, pc = theta[use], pc[use]
+    d = np.zeros(img.shape[:2], np.float64)
+    d[pad : pad + hh, pad : pad + w] = np.where(r.mask > 0, r.depth, 0.0)
+    dn = _neighbour_max(d)
+    z = np.where(d[pc[:, 1], pc[:, 0]] > 0, d[pc[:, 1], pc[:, 0]], dn[pc[:, 1], pc[:, 0]])
+    return pc + np.array([x0 - pad, y0 - pad], np.int32), theta, z
+
+
 class EdgeSearch:
     """Edge score and local edge search for a set of meshes (module doc)."""
 
@@ -75,31 +101,11 @@ class EdgeSearch:
         """(edge score at ``T_cam_obj``, edge model) from one render; the model is None when
         the render has fewer than 10 edge pixels."""
         r = render_crop(self.meshes[class_id], T_cam_obj, scene.K, scene.size, color=True)
-        x0, y0, w, hh = r.bbox
-        if w == 0:
+        px, theta, z = render_edges(r)
+        if len(theta) < 10:
             return 0.0, None
-        pad = CROP_PAD_PX
-        img = np.zeros((hh + 2 * pad, w + 2 * pad, 3), np.uint8)
-        img[pad : pad + hh, pad : pad + w] = r.color
-        m = np.zeros(img.shape[:2], bool)
-        m[pad : pad + hh, pad : pad + w] = r.mask > 0
-        ys, xs = np.nonzero(_neighbour_max(m))
-        px = np.stack([xs, ys], 1).astype(np.int32)
-        theta = _core.gradient_angles_at(img, px, RENDER_EDGE_MAGNITUDE)
-        use = np.isfinite(theta)
-        if use.sum() < 10:
-            return 0.0, None
-        theta = theta[use]
-        pc = px[use]  # padded-crop coordinates
-        px = pc + np.array([x0 - pad, y0 - pad], np.int32)
         c = np.abs(np.cos(theta - scene.angles_at(px)))
         c[~np.isfinite(c)] = 0.0
-        # depth at each edge pixel; ring pixels just outside the silhouette take the
-        # largest depth among their 4 neighbours (the object's side of the edge)
-        d = np.zeros(img.shape[:2], np.float64)
-        d[pad : pad + hh, pad : pad + w] = np.where(r.mask > 0, r.depth, 0.0)
-        dn = _neighbour_max(d)
-        z = np.where(d[pc[:, 1], pc[:, 0]] > 0, d[pc[:, 1], pc[:, 0]], dn[pc[:, 1], pc[:, 0]])
         ok = z > 0
         u = px[ok].astype(np.float64)
         tangent = np.stack([-np.sin(theta[ok]), np.cos(theta[ok])], 1)

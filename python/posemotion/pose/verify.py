@@ -28,11 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _core
 from .checks import MIN_VISIBLE_SHARE, HypothesisChecks, color_agreement
-from .edges import CROP_PAD_PX, RENDER_EDGE_MAGNITUDE, _neighbour_max
+from .edges import render_edges
 from .hypothesis import PoseHypothesis
-from .scene import Scene, render_crop
+from .scene import Scene, render_crop, sample_image
 
 __all__ = ["Agreement", "Verification"]
 
@@ -78,28 +77,10 @@ class Verification:
     @staticmethod
     def _edges(r, depth: np.ndarray, scene: Scene, tol: float) -> float:
         """Edge agreement over the unoccluded edge pixels of the render ``r``."""
-        x0, y0, w, hh = r.bbox
-        pad = CROP_PAD_PX
-        img = np.zeros((hh + 2 * pad, w + 2 * pad, 3), np.uint8)
-        img[pad : pad + hh, pad : pad + w] = r.color
-        inside_mask = np.zeros(img.shape[:2], bool)
-        inside_mask[pad : pad + hh, pad : pad + w] = r.mask > 0
-        zr = np.zeros(img.shape[:2], np.float64)
-        zr[pad : pad + hh, pad : pad + w] = np.where(r.mask > 0, r.depth, 0.0)
-        ys, xs = np.nonzero(_neighbour_max(inside_mask))
-        pc = np.stack([xs, ys], 1).astype(np.int32)
-        theta = _core.gradient_angles_at(img, pc, RENDER_EDGE_MAGNITUDE)
-        use = np.isfinite(theta)
-        if not use.any():
+        px, theta, z_edge = render_edges(r)
+        if not len(theta):
             return 0.0
-        pc, theta = pc[use], theta[use]
-        # ring pixels just outside the silhouette take the object's depth (largest neighbour)
-        z_edge = np.where(zr[pc[:, 1], pc[:, 0]] > 0, zr[pc[:, 1], pc[:, 0]], _neighbour_max(zr)[pc[:, 1], pc[:, 0]])
-        px = pc + np.array([x0 - pad, y0 - pad], np.int32)
-        H, W = depth.shape
-        inside = (px[:, 0] >= 0) & (px[:, 0] < W) & (px[:, 1] >= 0) & (px[:, 1] < H)
-        zs = np.zeros(len(px))
-        zs[inside] = depth[px[inside, 1], px[inside, 0]] * 1e-3
+        zs = sample_image(depth, px)[0] * 1e-3  # 0 outside the image
         seen = ~((zs > 0) & (zs < z_edge - tol))
         c = np.abs(np.cos(theta[seen] - scene.angles_at(px[seen])))
         c[~np.isfinite(c)] = 0.0
