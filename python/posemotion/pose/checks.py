@@ -24,6 +24,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Mapping, Tuple
 
 import numpy as np
@@ -68,6 +69,32 @@ def _window_depth_fraction(depth: np.ndarray, xy: np.ndarray, expected_mm: np.nd
             zs = zs.astype(np.float64)
             ok |= inside & (zs > 0) & (np.abs(zs - expected_mm) <= tol_mm)
     return float(ok.mean()) if len(ok) else 0.0
+
+
+@dataclass(frozen=True)
+class VisibleDepth:
+    """Per silhouette pixel (``ys``, ``xs`` of the crop) of a render against the scene depth:
+    ``residual`` (scene - model, metres), ``seen`` (not occluded), ``agree`` (within half the
+    tolerance); ``share``: the occlusion-aware agreement of the module doc."""
+
+    ys: np.ndarray
+    xs: np.ndarray
+    residual: np.ndarray
+    seen: np.ndarray
+    agree: np.ndarray
+    share: float
+
+
+def visible_depth(r, depth: np.ndarray, tol: float) -> VisibleDepth:
+    """The crop render ``r`` against ``depth`` (HxW uint16 mm) with tolerance ``tol`` (metres)."""
+    ys, xs = np.nonzero(r.mask)
+    x0, y0 = r.offset
+    zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
+    res = zs - r.depth[ys, xs].astype(np.float64)
+    seen = ~((zs > 0) & (res < -tol))
+    agree = (zs > 0) & (np.abs(res) <= 0.5 * tol)
+    share = float(agree.sum()) / max(float(seen.sum()), MIN_VISIBLE_SHARE * len(xs)) if len(xs) else 0.0
+    return VisibleDepth(ys, xs, res, seen, agree, share)
 
 
 class HypothesisChecks:
@@ -121,19 +148,10 @@ class HypothesisChecks:
         """(occlusion-aware agreement of the module doc, median |residual| in metres over the
         agreeing pixels) of the render at ``T_cam_obj`` with ``depth`` (HxW uint16 mm)."""
         r = render_crop(self.meshes[class_id], T_cam_obj, K, (depth.shape[1], depth.shape[0]))
-        ys, xs = np.nonzero(r.mask)
-        if len(xs) == 0:
+        d = visible_depth(r, depth, self.tolerance(class_id))
+        if not len(d.seen):
             return 0.0, float("nan")
-        x0, y0 = r.offset
-        zm = r.depth[ys, xs].astype(np.float64)
-        zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
-        tol = self.tolerance(class_id)
-        res = zs - zm
-        occluded = (zs > 0) & (res < -tol)
-        ok = (zs > 0) & (np.abs(res) <= 0.5 * tol)
-        visible = max(len(xs) - int(occluded.sum()), MIN_VISIBLE_SHARE * len(xs))
-        median = float(np.median(np.abs(res[ok]))) if ok.any() else float("nan")
-        return float(ok.sum()) / visible, median
+        return d.share, (float(np.median(np.abs(d.residual[d.agree]))) if d.agree.any() else float("nan"))
 
     def score(self, h: PoseHypothesis) -> float:
         """The hypothesis's score (module doc)."""

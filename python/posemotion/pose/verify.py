@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import MIN_VISIBLE_SHARE, HypothesisChecks, color_agreement
+from .checks import MIN_VISIBLE_SHARE, HypothesisChecks, color_agreement, visible_depth
 from .edges import render_edges
 from .hypothesis import PoseHypothesis
 from .scene import Scene, render_crop, sample_image
@@ -56,23 +56,16 @@ class Verification:
         """The agreements of the render at ``T_cam_obj`` with ``scene`` (which needs depth)."""
         depth = scene.require_depth("verification")
         r = render_crop(self.checks.meshes[class_id], T_cam_obj, scene.K, scene.size, color=True)
-        x0, y0, w, hh = r.bbox
-        if w == 0:
+        if r.bbox[2] == 0:
             return Agreement(0.0, 0.0, 0.0, 0.0)
         tol = self.checks.tolerance(class_id)
-        ys, xs = np.nonzero(r.mask)
-        zm = r.depth[ys, xs].astype(np.float64)
-        zs = depth[ys + y0, xs + x0].astype(np.float64) * 1e-3
-        res = zs - zm
-        seen = ~((zs > 0) & (res < -tol))
-        n = len(xs)
-        agree = (zs > 0) & (np.abs(res) <= 0.5 * tol)
-        depth_share = float(agree.sum()) / max(float(seen.sum()), MIN_VISIBLE_SHARE * n)
+        d = visible_depth(r, depth, tol)
         color = math.nan
         if self.checks.colored[class_id]:
-            pick = np.flatnonzero(seen)
-            color = color_agreement(scene.color[ys[pick] + y0, xs[pick] + x0], r.color[ys[pick], xs[pick]])
-        return Agreement(depth_share, self._edges(r, depth, scene, tol), color, float(seen.mean()))
+            x0, y0 = r.offset
+            ys, xs = d.ys[d.seen], d.xs[d.seen]
+            color = color_agreement(scene.color[ys + y0, xs + x0], r.color[ys, xs])
+        return Agreement(d.share, self._edges(r, depth, scene, tol), color, float(d.seen.mean()))
 
     @staticmethod
     def _edges(r, depth: np.ndarray, scene: Scene, tol: float) -> float:
