@@ -29,6 +29,12 @@ constexpr double kPi = 3.14159265358979323846;
 // Points are processed in chunks of this fixed size; each chunk's partial sums are
 // added in chunk order, so the result is bit-identical for any thread count.
 constexpr Eigen::Index kChunk = 256;
+// Below this many source points a pass runs on one thread. A pass over a thousand points
+// takes tens of microseconds, less than waking a second thread; and when the other core is
+// busy, each of the ~50 fork/joins of a call waits for a time slice: a projective ICP of
+// 1000 model points measured 100 ms per call on two threads beside another process, 2 ms
+// on one.
+constexpr Eigen::Index kParallelMinPoints = 16384;
 
 // Partial sums of one chunk: normal equations (point-to-plane, symmetric, gicp) or weighted
 // moments (point-to-point), and inlier statistics.
@@ -114,7 +120,7 @@ IcpResult run_icp(const Points& source, const Points* source_normals, const Poin
   Eigen::Matrix4d T = geometry::validate_rigid(T_init, "T_init");
   const Eigen::Index n = source.rows();
   const Eigen::Index num_chunks = (n + kChunk - 1) / kChunk;
-  const int threads = resolve_threads(o.num_threads);
+  const int threads = n >= kParallelMinPoints ? resolve_threads(o.num_threads) : 1;
   const bool use_angle = o.max_normal_angle < kPi;
   const double cos_max = std::cos(o.max_normal_angle);
   const double max_d2 = o.max_distance * o.max_distance;
