@@ -7,11 +7,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/parallel_for.hpp"
+
 namespace posemotion::pose {
 namespace {
 
 constexpr int kBinomial[5] = {1, 4, 6, 4, 1};  // sums to 16; 5x5 kernel sums to 256
 constexpr int R = kGradientRadius;
+// Regions of at least this many pixels are computed in bands on two threads.
+constexpr int kParallelMinPixels = 100000;
 
 void check_color(const cv::Mat& color) {
   if (color.empty() || color.type() != CV_8UC3) {
@@ -76,23 +80,12 @@ bool interior(const cv::Mat& img, cv::Point p) {
   return p.x >= R && p.y >= R && p.x < img.cols - R && p.y < img.rows - R;
 }
 
-}  // namespace
-
-cv::Mat gradient_angle_image(const cv::Mat& color, double min_magnitude, cv::Rect roi) {
-  check_color(color);
-  check_magnitude(min_magnitude);
-  const cv::Rect full(0, 0, color.cols, color.rows);
-  if (roi.area() == 0 && roi.width == 0 && roi.height == 0) roi = full;
-  if (roi.width <= 0 || roi.height <= 0 || (roi & full) != roi) {
-    throw std::invalid_argument("roi: must be a non-empty rectangle inside the " + std::to_string(color.cols) + "x" +
-                                std::to_string(color.rows) + " image");
-  }
-  const int64_t min_mag2 = magnitude2_threshold(min_magnitude);
-  cv::Mat out(roi.size(), CV_64F, cv::Scalar(std::numeric_limits<double>::quiet_NaN()));
+// The orientations of the rows [band_y0, band_y1) of `roi` into `out` (roi's size, NaN-filled).
+void angle_band(const cv::Mat& color, int64_t min_mag2, const cv::Rect& roi, int band_y0, int band_y1, cv::Mat& out) {
   // Pixels whose orientation is defined, in image coordinates.
   const int x0 = std::max(roi.x, R), x1 = std::min(roi.x + roi.width, color.cols - R);
-  const int y0 = std::max(roi.y, R), y1 = std::min(roi.y + roi.height, color.rows - R);
-  if (x0 >= x1 || y0 >= y1) return out;
+  const int y0 = std::max(band_y0, R), y1 = std::min(band_y1, color.rows - R);
+  if (x0 >= x1 || y0 >= y1) return;
   // Smoothed image (x 256) on the band [x0-1, x1+1) x [y0-1, y1+1): horizontal then vertical.
   const int sx0 = x0 - 1, sw = (x1 - x0) + 2, sy0 = y0 - 1, sh = (y1 - y0) + 2;
   cv::Mat horiz(sh + 4, 3 * sw, CV_32S);  // rows sy0-2 .. sy0+sh+1
@@ -126,6 +119,30 @@ cv::Mat gradient_angle_image(const cv::Mat& color, double min_magnitude, cv::Rec
       dst[x - roi.x] = angle_of(gx, gy, min_mag2);
     }
   }
+}
+
+}  // namespace
+
+cv::Mat gradient_angle_image(const cv::Mat& color, double min_magnitude, cv::Rect roi) {
+  check_color(color);
+  check_magnitude(min_magnitude);
+  const cv::Rect full(0, 0, color.cols, color.rows);
+  if (roi.area() == 0 && roi.width == 0 && roi.height == 0) roi = full;
+  if (roi.width <= 0 || roi.height <= 0 || (roi & full) != roi) {
+    throw std::invalid_argument("roi: must be a non-empty rectangle inside the " + std::to_string(color.cols) + "x" +
+                                std::to_string(color.rows) + " image");
+  }
+  const int64_t min_mag2 = magnitude2_threshold(min_magnitude);
+  cv::Mat out(roi.size(), CV_64F, cv::Scalar(std::numeric_limits<double>::quiet_NaN()));
+  // Bands of rows on the cores for a large region (a whole frame: about 10 ms on one core,
+  // mostly atan2). The arithmetic is in integers, so a band gives the same angles as the
+  // whole region.
+  const int bands = roi.area() >= kParallelMinPixels ? geometry::resolve_thread_count(0, 2) : 1;
+  geometry::parallel_for_index(static_cast<size_t>(bands), bands, [&](size_t b) {
+    const int from = roi.y + static_cast<int>(b) * roi.height / bands;
+    const int to = roi.y + static_cast<int>(b + 1) * roi.height / bands;
+    angle_band(color, min_mag2, roi, from, to, out);
+  });
   return out;
 }
 

@@ -141,6 +141,27 @@ TEST(GradientAngles, DenseAndWindowedRoutesEqualTheDoubleReferenceBitForBit) {
   }
 }
 
+TEST(GradientAngles, AFrameComputedInBandsEqualsItsTilesComputedAlone) {
+  using posemotion::pose::gradient_angle_image;
+  cv::Mat img(480, 640, CV_8UC3);  // large enough for the banded (threaded) route
+  cv::randu(img, 0, 256);
+  cv::GaussianBlur(img, img, cv::Size(5, 5), 1.5);
+  const cv::Mat whole = gradient_angle_image(img, 10.0);
+  int defined = 0;
+  for (int ty = 0; ty < 480; ty += 120)
+    for (int tx = 0; tx < 640; tx += 160) {
+      const cv::Rect tile(tx, ty, 160, 120);  // small: one band
+      const cv::Mat part = gradient_angle_image(img, 10.0, tile);
+      for (int y = 0; y < tile.height; ++y)
+        for (int x = 0; x < tile.width; ++x) {
+          const double a = whole.at<double>(ty + y, tx + x);
+          ASSERT_TRUE(same(part.at<double>(y, x), a)) << "at " << tx + x << "," << ty + y;
+          defined += std::isnan(a) ? 0 : 1;
+        }
+    }
+  EXPECT_GT(defined, 100000);  // the image has gradients almost everywhere
+}
+
 TEST(GradientAngles, RejectsBadRoiAndMagnitude) {
   using posemotion::pose::gradient_angle_image;
   cv::Mat img(20, 30, CV_8UC3, cv::Scalar(0, 0, 0));
