@@ -6,6 +6,7 @@ set(COMPONENT_SOURCES
   point_cloud_pcd.cpp
   pcd_header.cpp
   mesh.cpp
+  mesh_simplify.cpp
   ply.cpp
   obj.cpp
   file_bytes.cpp

@@ -12,6 +12,7 @@
 #include "bindings.hpp"
 #include "io/image_io.hpp"
 #include "io/mesh.hpp"
+#include "io/mesh_simplify.hpp"
 #include "io/obj.hpp"
 #include "io/ply.hpp"
 #include "io/point_cloud.hpp"
@@ -125,6 +126,13 @@ void bind_io(py::module_& m) {
       .def(
           "diameter", [](const Mesh& mesh) { return mesh_diameter(mesh.vertices); },
           "Largest distance between two vertices (exact).")
+      .def(
+          "cluster_vertices",
+          [](const Mesh& mesh, double cell) {
+            py::gil_scoped_release release;
+            return cluster_vertices(mesh, cell);
+          },
+          py::arg("cell"), "The mesh simplified by vertex clustering in cubes of side cell (io/mesh_simplify.hpp).")
       .def(
           "save_ply",
           [](const Mesh& mesh, const std::string& path, bool binary, double scale) {

@@ -108,6 +108,15 @@ class Mesh:
             process=False,
         )
 
+    def simplified(self, cell: float) -> "Mesh":
+        """This mesh simplified by vertex clustering: the vertices in each cube of side
+        ``cell`` (metres) merge into their mean (mean colour and normal), faces that collapse
+        vanish. No vertex moves by more than sqrt(3) ``cell``. Cheap renders for checks that
+        only need the silhouette and depth to about a cell (``io/mesh_simplify.hpp``)."""
+        mesh = Mesh.__new__(Mesh)
+        mesh._init_core(self._core.cluster_vertices(as_positive(cell, "cell")))
+        return mesh
+
     def __reduce__(self):
         # Pickled as its arrays (e.g. to ship it to Dask workers); the renderer is made anew there.
         return (Mesh, (self._vertices, self._faces, self._normals, self._colors))

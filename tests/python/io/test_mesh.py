@@ -150,3 +150,28 @@ def test_corrupted_files_never_crash(tmp_path):
             assert str(path) in str(e)
             outcomes.add("error")
     assert "error" in outcomes
+
+
+def test_simplified_mesh_clusters_vertices_and_keeps_the_shape_and_colours():
+    mesh = pm.Mesh.load(MODELS / "obj_000006.ply", scale=0.001)
+    coarse = mesh.simplified(0.004)
+    assert 0 < len(coarse.faces) < len(mesh.faces) / 3
+    assert coarse.colors is not None and coarse.normals is not None
+    assert coarse.diameter == pytest.approx(mesh.diameter, abs=2 * 3**0.5 * 0.004)
+    lo, hi = coarse.bounds
+    lo0, hi0 = mesh.bounds
+    assert np.all(lo >= lo0 - 1e-12) and np.all(hi <= hi0 + 1e-12)  # means of vertices stay inside the box
+    # the mean colour of the model is kept to within a few levels
+    np.testing.assert_allclose(coarse.colors.mean(0), mesh.colors.mean(0), atol=6)
+    # silhouettes of a render barely change
+    K = np.array([[572.4, 0, 320], [0, 573.6, 240], [0, 0, 1]])
+    T = np.eye(4)
+    T[2, 3] = 0.8
+    a, b = pm.render(mesh, T, K).mask > 0, pm.render(coarse, T, K).mask > 0
+    assert (a & b).sum() / (a | b).sum() > 0.97
+
+
+@pytest.mark.parametrize("cell", [0, -0.01, float("nan"), float("inf"), "1", True])
+def test_simplified_rejects_a_bad_cell_naming_it(cell):
+    with pytest.raises(ValueError, match="cell"):
+        square().simplified(cell)
