@@ -11,6 +11,8 @@
 
 #include "bindings.hpp"
 #include "pose/align_corner.hpp"
+#include "pose/color_check.hpp"
+#include "pose/feature_depth.hpp"
 #include "pose/inplane_roll.hpp"
 #include "pose/nms3d.hpp"
 #include "pose/pose_from_match.hpp"
@@ -129,6 +131,72 @@ void bind_pose(py::module_& m) {
         py::arg("template_origin_depth_mm"), py::arg("tolerance_mm") = 15.0,
         "Origin depth (m) = mean over inlier features of scene depth minus the feature's depth below the origin "
         "at training (eq. 3.26), inliers within tolerance_mm of the median.");
+
+  m.def(
+      "color_agreements",
+      [](const render::Renderer& renderer, const DoubleArray& T, const Eigen::Matrix3d& K, const py::array& color,
+         int samples, double grey_saturation, double hue_tolerance_deg, int threads) {
+        const auto rgb = color_image(color);
+        const cv::Mat image(static_cast<int>(rgb.shape(0)), static_cast<int>(rgb.shape(1)), CV_8UC3,
+                            const_cast<uint8_t*>(rgb.data()));
+        const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
+        const render::Intrinsics k = render::intrinsics_from_matrix(K);
+        const ColorCheckOptions o{samples, grey_saturation, hue_tolerance_deg};
+        validate_color_check(o);
+        const int n_threads = thread_count(threads, "threads");
+        std::vector<double> out;
+        {
+          py::gil_scoped_release release;
+          out = color_agreements(renderer, poses, k, image, o, n_threads);
+        }
+        return py::array_t<double>(static_cast<py::ssize_t>(out.size()), out.data());
+      },
+      py::arg("renderer"), py::arg("T_cam_obj"), py::arg("K"), py::arg("color"), py::arg("samples") = 200,
+      py::arg("grey_saturation") = 0.25, py::arg("hue_tolerance_deg") = 30.0, py::arg("threads") = 0,
+      "Colour agreement of the render at each of (N, 4, 4) poses with the HxWx3 uint8 RGB scene, on `threads` "
+      "threads (0: all) with the GIL released: (N,) shares of agreeing silhouette samples.");
+  m.def(
+      "color_agreement",
+      [](const py::array& scene, const py::array& model, double grey_saturation, double hue_tolerance_deg) {
+        auto pixels = [](const py::array& a, const char* name) {
+          if (!a.dtype().is(py::dtype::of<uint8_t>()) || a.ndim() != 2 || a.shape(1) != 3)
+            throw std::invalid_argument(std::string(name) + ": expected an (N, 3) uint8 array, got " + describe(a));
+          const auto c = py::array_t<uint8_t, py::array::c_style>::ensure(a);
+          std::vector<cv::Vec3b> out(static_cast<size_t>(c.shape(0)));
+          std::memcpy(out.data(), c.data(), out.size() * 3);
+          return out;
+        };
+        const std::vector<cv::Vec3b> s = pixels(scene, "scene_rgb"), m = pixels(model, "model_rgb");
+        const ColorCheckOptions o{1, grey_saturation, hue_tolerance_deg};
+        validate_color_check(o);
+        py::gil_scoped_release release;
+        return color_agreement(s, m, o);
+      },
+      py::arg("scene_rgb"), py::arg("model_rgb"), py::arg("grey_saturation") = 0.25,
+      py::arg("hue_tolerance_deg") = 30.0,
+      "Share of (N, 3) uint8 RGB pixel pairs whose colours agree (both unsaturated, or saturated with close hues).");
+  m.def(
+      "feature_depth_check",
+      [](const py::array& depth, const py::array_t<double, py::array::c_style | py::array::forcecast>& xy,
+         const std::vector<double>& feature_depth_mm, double z_train_mm, double tolerance_mm, int window) {
+        if (!depth.dtype().is(py::dtype::of<uint16_t>()) || depth.ndim() != 2)
+          throw std::invalid_argument("depth: expected an HxW uint16 image (millimetres), got " + describe(depth));
+        require_image_budget(depth, "depth");
+        auto d = py::array_t<uint16_t, py::array::c_style>::ensure(depth);
+        const cv::Mat image(static_cast<int>(d.shape(0)), static_cast<int>(d.shape(1)), CV_16U,
+                            const_cast<uint16_t*>(d.data()));
+        const std::vector<cv::Point2d> points = to_points2d(xy, "xy");
+        FeatureDepthCheck c{};
+        {
+          py::gil_scoped_release release;
+          c = feature_depth_check(image, points, feature_depth_mm, z_train_mm, tolerance_mm, window);
+        }
+        return py::make_tuple(c.z, c.fraction);
+      },
+      py::arg("depth"), py::arg("xy"), py::arg("feature_depth_mm"), py::arg("z_train_mm"), py::arg("tolerance_mm"),
+      py::arg("window") = 2,
+      "Feature-depth check: (origin depth z in metres or NaN, share of features whose expected depth the scene "
+      "meets within tolerance_mm in a (2 window + 1)^2 neighbourhood).");
 
   py::class_<TemplateView>(m, "TemplateView", "What a template set knows of its training view.")
       .def(py::init(

@@ -447,6 +447,30 @@ def depth_from_features(
     template_origin_depth_mm: float,
     tolerance_mm: float = 15.0,
 ) -> OriginDepth: ...
+def color_agreements(
+    renderer: Renderer,
+    T_cam_obj: npt.ArrayLike,
+    K: npt.ArrayLike,
+    color: npt.NDArray[np.uint8],
+    samples: int = 200,
+    grey_saturation: float = 0.25,
+    hue_tolerance_deg: float = 30.0,
+    threads: int = 0,
+) -> npt.NDArray[np.float64]: ...
+def color_agreement(
+    scene_rgb: npt.NDArray[np.uint8],
+    model_rgb: npt.NDArray[np.uint8],
+    grey_saturation: float = 0.25,
+    hue_tolerance_deg: float = 30.0,
+) -> float: ...
+def feature_depth_check(
+    depth: npt.NDArray[np.uint16],
+    xy: npt.ArrayLike,
+    feature_depth_mm: npt.ArrayLike,
+    z_train_mm: float,
+    tolerance_mm: float,
+    window: int = 2,
+) -> tuple[float, float]: ...
 
 class TemplateView:
     T_cam_obj: np.ndarray

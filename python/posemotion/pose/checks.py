@@ -1,7 +1,7 @@
 """Geometric and photometric checks of a pose hypothesis, and its score.
 
 * **Feature depth** (depth given; Hinterstoisser et al., ACCV 2012): the origin depth from
-  the template's features by eq. 3.26 (``_core.depth_from_features``: median of the
+  the template's features by eq. 3.26 (``_core.feature_depth_check``: median of the
   per-feature offsets, mean of the inliers), then the fraction of the template's features
   whose expected depth (training depth shifted to the found origin depth) is met by the
   scene within the tolerance somewhere in a 5x5 window (silhouette features sit on depth
@@ -16,6 +16,12 @@
   whose scene depth is within half the tolerance, over at least ``MIN_VISIBLE_SHARE`` of the
   silhouette (a hypothesis hidden almost entirely behind a surface has little support, not
   full agreement).
+* **Renders**: every check renders the class's *check mesh*, the model simplified by vertex
+  clustering in cubes of ``CHECK_CELL_FRACTION`` x its diameter (``Mesh.simplified``), when
+  that removes at least a third of the faces. Scanned models carry far more faces than a
+  check resolves, and a render costs about 50 ns per face; on the LM-O models the clustered
+  render's silhouette overlaps the full one by IoU 0.98-0.99 with a 90th-percentile depth
+  difference of 0.3-0.7 mm, well inside the depth tolerance.
 * **Score** = similarity / 100 x depth fraction x colour fraction (a factor is 1 when its
   check does not apply), so a geometrically inconsistent strong match ranks below a weaker
   consistent one; with ``score_checks=False`` the checks only gate.
@@ -25,14 +31,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping, Tuple
+from typing import Mapping, Sequence, Tuple
 
 import numpy as np
 
 from .. import _core
 from ..io.mesh import Mesh
 from .hypothesis import PoseHypothesis
-from .scene import Scene, render_crop, sample_image
+from .scene import Scene, render_crop
 from .settings import EstimatorSettings
 from .templates import TemplateGeometry, rotate_about
 
@@ -42,33 +48,22 @@ DEPTH_WINDOW_PX = 2
 #: The dense depth agreement counts at least this share of the silhouette as visible.
 MIN_VISIBLE_SHARE = 0.25
 COLOR_SAMPLES = 200
+#: The check meshes' clustering cube, as a fraction of the object's diameter.
+CHECK_CELL_FRACTION = 1.0 / 40.0
 SATURATION_GREY = 0.25
 HUE_TOLERANCE_DEG = 30.0
 
 
 def color_agreement(scene_rgb: np.ndarray, model_rgb: np.ndarray) -> float:
     """Fraction of (N, 3) uint8 RGB pixel pairs whose colours agree (module doc)."""
-    if len(scene_rgb) == 0:
-        return 0.0
-    hs, ss = _core.rgb_to_hue_saturation(np.ascontiguousarray(scene_rgb, dtype=np.uint8))
-    hm, sm = _core.rgb_to_hue_saturation(np.ascontiguousarray(model_rgb, dtype=np.uint8))
-    grey_s, grey_m = ss < SATURATION_GREY, sm < SATURATION_GREY
-    dh = np.abs((hs - hm + 180.0) % 360.0 - 180.0)
-    agree = (grey_s & grey_m) | (~grey_s & ~grey_m & (dh < HUE_TOLERANCE_DEG))
-    return float(agree.mean())
-
-
-def _window_depth_fraction(depth: np.ndarray, xy: np.ndarray, expected_mm: np.ndarray, tol_mm: float) -> float:
-    """Fraction of features whose expected depth is met within ``tol_mm`` somewhere in a
-    (2 DEPTH_WINDOW_PX + 1)^2 window around them."""
-    r = DEPTH_WINDOW_PX
-    ok = np.zeros(len(xy), bool)
-    for dy in range(-r, r + 1):
-        for dx in range(-r, r + 1):
-            zs, inside = sample_image(depth, xy + np.array([dx, dy]))
-            zs = zs.astype(np.float64)
-            ok |= inside & (zs > 0) & (np.abs(zs - expected_mm) <= tol_mm)
-    return float(ok.mean()) if len(ok) else 0.0
+    return float(
+        _core.color_agreement(
+            np.ascontiguousarray(scene_rgb, dtype=np.uint8),
+            np.ascontiguousarray(model_rgb, dtype=np.uint8),
+            SATURATION_GREY,
+            HUE_TOLERANCE_DEG,
+        )
+    )
 
 
 @dataclass(frozen=True)
@@ -97,6 +92,15 @@ def visible_depth(r, depth: np.ndarray, tol: float) -> VisibleDepth:
     return VisibleDepth(ys, xs, res, seen, agree, share)
 
 
+def _check_mesh(mesh: Mesh) -> Mesh:
+    """``mesh`` clustered for the checks' renders, or ``mesh`` itself when clustering keeps
+    more than two thirds of its faces (module doc)."""
+    if len(mesh.faces) == 0:
+        return mesh
+    coarse = mesh.simplified(CHECK_CELL_FRACTION * float(mesh.diameter))
+    return coarse if 0 < len(coarse.faces) <= 2 * len(mesh.faces) // 3 else mesh
+
+
 class HypothesisChecks:
     """The checks and the score of a hypothesis (module doc) for a set of meshes."""
 
@@ -105,6 +109,11 @@ class HypothesisChecks:
         self.settings = settings
         self.diameter = {c: float(m.diameter) for c, m in meshes.items()}
         self.colored = {c: m.colors is not None for c, m in meshes.items()}
+        self.check_meshes = {c: _check_mesh(m) for c, m in meshes.items()}
+
+    def render(self, class_id: str, T_cam_obj: np.ndarray, K: np.ndarray, size, color: bool = False):
+        """The cropped render of ``class_id``'s check mesh at ``T_cam_obj`` (module doc)."""
+        return render_crop(self.check_meshes[class_id], T_cam_obj, K, size, color=color)
 
     def tolerance(self, class_id: str) -> float:
         """Depth-check tolerance in metres for a class."""
@@ -117,37 +126,39 @@ class HypothesisChecks:
         template placed at ``corner`` with ``roll`` (eq. 3.26)."""
         if scene.depth is None or not len(g.depth_xy):
             return float("nan"), float("nan")
-        tol_mm = 1000.0 * self.tolerance(class_id)
         xy = rotate_about(g.depth_xy, g.pivot, roll) + corner
-        zs, inside = sample_image(scene.depth, xy)
-        zs = zs.astype(np.float64)
-        zs[~inside] = 0
-        if not np.any(zs > 0):
-            return float("nan"), 0.0
-        z_train_mm = 1000.0 * g.T_cam_obj[2, 3]
-        od = _core.depth_from_features(zs, g.depth_mm, z_train_mm, tol_mm)
-        expected = g.depth_mm + (1000.0 * od.z - z_train_mm)
-        return od.z, _window_depth_fraction(scene.depth, xy, expected, tol_mm)
+        z, fraction = _core.feature_depth_check(
+            scene.depth, xy, g.depth_mm, 1000.0 * g.T_cam_obj[2, 3], 1000.0 * self.tolerance(class_id), DEPTH_WINDOW_PX
+        )
+        return float(z), float(fraction)
+
+    def color_fractions(self, class_id: str, T_cam_obj: Sequence[np.ndarray], scene: Scene) -> np.ndarray:
+        """Colour agreement of the render at each pose with the scene (module doc), all in one
+        C++ call on every core (``_core.color_agreements``); NaN for a mesh without colours."""
+        if not self.colored[class_id]:
+            return np.full(len(T_cam_obj), np.nan)
+        if not len(T_cam_obj):
+            return np.zeros(0)
+        return _core.color_agreements(
+            self.check_meshes[class_id].renderer,
+            np.asarray(T_cam_obj, dtype=np.float64).reshape(-1, 4, 4),
+            scene.K,
+            scene.color,
+            COLOR_SAMPLES,
+            SATURATION_GREY,
+            HUE_TOLERANCE_DEG,
+        )
 
     def color_fraction(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> float:
         """Colour agreement of the render at ``T_cam_obj`` with the scene (NaN without colours)."""
-        if not self.colored[class_id]:
-            return float("nan")
-        r = render_crop(self.meshes[class_id], T_cam_obj, scene.K, scene.size, color=True)
-        ys, xs = np.nonzero(r.mask)
-        if len(xs) == 0:
-            return 0.0
-        pick = np.linspace(0, len(xs) - 1, min(COLOR_SAMPLES, len(xs))).astype(int)
-        ys, xs = ys[pick], xs[pick]
-        x0, y0 = r.offset
-        return color_agreement(scene.color[ys + y0, xs + x0], r.color[ys, xs])
+        return float(self.color_fractions(class_id, [T_cam_obj], scene)[0])
 
     def depth_agreement(
         self, class_id: str, T_cam_obj: np.ndarray, depth: np.ndarray, K: np.ndarray
     ) -> Tuple[float, float]:
         """(occlusion-aware agreement of the module doc, median |residual| in metres over the
         agreeing pixels) of the render at ``T_cam_obj`` with ``depth`` (HxW uint16 mm)."""
-        r = render_crop(self.meshes[class_id], T_cam_obj, K, (depth.shape[1], depth.shape[0]))
+        r = self.render(class_id, T_cam_obj, K, (depth.shape[1], depth.shape[0]))
         d = visible_depth(r, depth, self.tolerance(class_id))
         if not len(d.seen):
             return 0.0, float("nan")

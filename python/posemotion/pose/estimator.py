@@ -243,16 +243,14 @@ class PoseEstimator:
         least this many seeds. ``diverse``: the best seeds by score, with several views of
         one object kept (no NMS: the depth verification chooses among them)."""
         s = self.settings
-        first = [
-            h for h in (self._hypothesis(m, scene, align=False) for m in matches[: s.max_matches]) if h is not None
-        ]
+        first = [h for h in self._hypotheses(matches[: s.max_matches], scene, align=False) if h is not None]
         aligned: Dict[int, Optional[PoseHypothesis]] = {}  # per match: its corner + roll search
 
-        def align(h: PoseHypothesis) -> Optional[PoseHypothesis]:
-            if id(h) not in aligned:
-                aligned[id(h)] = self._hypothesis(h.match, scene)
-            a = aligned[id(h)]
-            return None if a is None else a.copy()
+        def align(hyps: List[PoseHypothesis]) -> List[PoseHypothesis]:
+            todo = [h for h in hyps if id(h) not in aligned]
+            for h, a in zip(todo, self._hypotheses([h.match for h in todo], scene)):
+                aligned[id(h)] = a
+            return [a.copy() for a in (aligned[id(h)] for h in hyps) if a is not None]
 
         n_align = max(s.max_align, minimum)
         out: Dict[int, List[PoseHypothesis]] = {}
@@ -263,7 +261,7 @@ class PoseEstimator:
             # edge score is not)
             by_score = sorted(first, key=lambda h: -h.score)
             seeds = by_score[: max(n_align, k)] if (k or diverse) else self.suppress(first)[:n_align]
-            hyps = [a for a in (align(h) for h in seeds) if a is not None]
+            hyps = align(seeds)
             if k:
                 hyps.sort(key=lambda h: -h.score)
                 hyps = hyps[: max(k, minimum)]
@@ -274,8 +272,31 @@ class PoseEstimator:
             out[k] = hyps if diverse else self.suppress(hyps)
         return out
 
-    # -- one match ----------------------------------------------------------------------
-    def _hypothesis(self, m, scene: Scene, check: bool = True, align: bool = True) -> Optional[PoseHypothesis]:
+    # -- matches to hypotheses ----------------------------------------------------------
+    def _hypotheses(
+        self, matches, scene: Scene, check: bool = True, align: bool = True
+    ) -> List[Optional[PoseHypothesis]]:
+        """Pose, checks and score of each LINEMOD match (None where a check rejects it). The
+        colour checks of one class run in one C++ call on all cores."""
+        placed = [self._placed(m, scene, check, align) for m in matches]
+        by_class: Dict[str, List[PoseHypothesis]] = {}
+        for h in placed:
+            if h is not None:
+                by_class.setdefault(h.class_id, []).append(h)
+        for cid, hyps in by_class.items():
+            for h, c in zip(hyps, self.checks.color_fractions(cid, [h.T_cam_obj for h in hyps], scene)):
+                h.color_fraction = float(c)
+        out: List[Optional[PoseHypothesis]] = []
+        for h in placed:
+            if h is not None and check and h.color_fraction < self.settings.min_color_fraction:  # False for NaN
+                h = None
+            if h is not None:
+                h.score = self.checks.score(h)
+            out.append(h)
+        return out
+
+    def _placed(self, m, scene: Scene, check: bool, align: bool) -> Optional[PoseHypothesis]:
+        """A match's pose (orientation, translation) and feature-depth check (steps 1-2)."""
         g = self.templates[m.template_id]
         corner = np.array([m.x, m.y], dtype=np.float64)
         roll = 0.0
@@ -285,7 +306,7 @@ class PoseEstimator:
         if check and depth_fraction < self.settings.min_depth_fraction:  # False for NaN
             return None
         T = _core.pose_from_match(g.view, float(corner[0]), float(corner[1]), scene.K, roll, g.pivot, z)
-        h = PoseHypothesis(
+        return PoseHypothesis(
             m.class_id,
             T,
             0.0,
@@ -295,11 +316,6 @@ class PoseEstimator:
             roll=roll,
             match=m,
         )
-        h.color_fraction = self.checks.color_fraction(m.class_id, T, scene)
-        if check and h.color_fraction < self.settings.min_color_fraction:
-            return None
-        h.score = self.checks.score(h)
-        return h
 
     def _align(self, g: TemplateGeometry, scene: Scene, corner: np.ndarray, radius: int):
         """Box corner and in-plane roll theta_p of a match (section 3.4.3). The spread
@@ -317,7 +333,7 @@ class PoseEstimator:
     ) -> Optional[PoseHypothesis]:
         """Pose, checks and score of one LINEMOD match; None when a check rejects it.
         ``align``: search the box corner and the roll; else the roll at the match's corner."""
-        return self._hypothesis(m, Scene(color, depth, K), check, align)
+        return self._hypotheses([m], Scene(color, depth, K), check, align)[0]
 
     # -- helpers for callers ------------------------------------------------------------
     def geometry(self, template_id: int) -> TemplateGeometry:

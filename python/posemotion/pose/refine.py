@@ -65,7 +65,7 @@ class DepthRefinement:
         depth = scene.require_depth("depth refinement")
         T = T_cam_obj.copy()
         for _ in range(2):
-            r = render_crop(self.meshes[class_id], T, scene.K, scene.size)
+            r = self.checks.render(class_id, T, scene.K, scene.size)
             ys, xs = np.nonzero(r.mask)
             if len(xs) == 0:
                 break

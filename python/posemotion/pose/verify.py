@@ -31,7 +31,7 @@ import numpy as np
 from .checks import MIN_VISIBLE_SHARE, HypothesisChecks, color_agreement, visible_depth
 from .edges import render_edges
 from .hypothesis import PoseHypothesis
-from .scene import Scene, render_crop, sample_image
+from .scene import Scene, sample_image
 
 __all__ = ["Agreement", "Verification"]
 
@@ -55,7 +55,7 @@ class Verification:
     def agreement(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> Agreement:
         """The agreements of the render at ``T_cam_obj`` with ``scene`` (which needs depth)."""
         depth = scene.require_depth("verification")
-        r = render_crop(self.checks.meshes[class_id], T_cam_obj, scene.K, scene.size, color=True)
+        r = self.checks.render(class_id, T_cam_obj, scene.K, scene.size, color=True)
         if r.bbox[2] == 0:
             return Agreement(0.0, 0.0, 0.0, 0.0)
         tol = self.checks.tolerance(class_id)

@@ -123,3 +123,54 @@ def test_gradient_angles_name_a_wrong_dtype():
     np.testing.assert_array_equal(
         _core.gradient_angle_image(img[:, ::-1].copy()), _core.gradient_angle_image(img[:, ::-1])
     )
+
+
+def _color_reference(scene, r, samples=200):
+    """The colour check written out in numpy: evenly spread silhouette pixels, OpenCV HSV."""
+    ys, xs = np.nonzero(r.mask)
+    if not len(xs):
+        return 0.0
+    n, m = len(xs), min(samples, len(xs))
+    pick = np.arange(m) * (n - 1) // max(m - 1, 1)
+    x0, y0 = r.offset
+    hs, ss = _core.rgb_to_hue_saturation(np.ascontiguousarray(scene[ys[pick] + y0, xs[pick] + x0]))
+    hm, sm = _core.rgb_to_hue_saturation(np.ascontiguousarray(r.color[ys[pick], xs[pick]]))
+    grey_s, grey_m = ss < 0.25, sm < 0.25
+    dh = np.abs((hs - hm + 180.0) % 360.0 - 180.0)
+    return float(((grey_s & grey_m) | (~grey_s & ~grey_m & (dh < 30.0))).mean())
+
+
+def test_batched_colour_check_equals_the_written_out_rule_on_a_real_frame():
+    import json
+    from pathlib import Path
+
+    import posemotion as pm
+    from posemotion.io import image as imageio
+    from posemotion.pose.scene import render_crop
+
+    data = Path(__file__).resolve().parents[2] / "data" / "lmo_sample"
+    img = imageio.read_color(data / "rgb" / "000003.png")
+    K = np.array(json.loads((data / "scene_camera.json").read_text())["3"]["cam_K"]).reshape(3, 3)
+    gt = next(g for g in json.loads((data / "scene_gt.json").read_text())["3"] if g["obj_id"] == 1)
+    mesh = pm.Mesh.load(data / "models" / "obj_000001.ply", scale=0.001)
+    T0 = np.eye(4)
+    T0[:3, :3] = np.reshape(gt["cam_R_m2c"], (3, 3))
+    T0[:3, 3] = np.asarray(gt["cam_t_m2c"]) * 1e-3
+    rng = np.random.default_rng(2)
+    poses = [T0]
+    for _ in range(11):
+        T = T0.copy()
+        T[:3, 3] += rng.normal(0, 0.05, 3)
+        poses.append(T)
+    off_image = np.eye(4)
+    off_image[:3, 3] = [5.0, 0.0, 1.0]
+    poses.append(off_image)
+    got = _core.color_agreements(mesh.renderer, np.array(poses), K, img, threads=2)
+    want = [_color_reference(img, render_crop(mesh, T, K, (640, 480), color=True)) for T in poses]
+    np.testing.assert_array_equal(got, want)
+    assert len(set(got[:-1])) > 3 and got[-1] == 0.0  # the poses see different pixels; off the image: nothing
+    np.testing.assert_array_equal(_core.color_agreements(mesh.renderer, np.array(poses), K, img, threads=1), got)
+    with pytest.raises(ValueError, match="color"):
+        _core.color_agreements(mesh.renderer, np.array(poses), K, img[..., 0])
+    with pytest.raises(ValueError, match="samples"):
+        _core.color_agreements(mesh.renderer, np.array(poses), K, img, samples=0)

@@ -1,0 +1,39 @@
+#pragma once
+// The colour check of pose hypotheses: the hue of a render of the model at each hypothesis
+// against the scene's, at evenly spread pixels of the rendered silhouette. Many hypotheses of
+// one model are checked in one call on several threads (each render is independent).
+//
+// A pixel pair agrees when both colours are unsaturated (saturation below `grey_saturation`:
+// grey, white or black) or both are saturated with hues within `hue_tolerance_deg`. Hue and
+// saturation are OpenCV's HSV (RGB2HSV on float input: S = (max - min) / max).
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "render/renderer.hpp"
+
+namespace posemotion::pose {
+
+struct ColorCheckOptions {
+  int samples = 200;                // silhouette pixels compared per hypothesis (evenly spread)
+  double grey_saturation = 0.25;    // below: unsaturated
+  double hue_tolerance_deg = 30.0;  // largest hue difference of two saturated colours that agree
+};
+
+// Throws std::invalid_argument naming the field for samples < 1, a saturation outside (0, 1]
+// or a tolerance outside (0, 180].
+void validate_color_check(const ColorCheckOptions& options);
+
+// Share of the sampled silhouette pixels whose colours agree, per pose (0 where the model is
+// not in the image). `scene_rgb`: HxWx3 CV_8UC3 RGB. The renders are those of the checks:
+// colour, shaded, no normals, back faces culled when the mesh allows. `threads` <= 0: all
+// cores. The result does not depend on `threads`.
+std::vector<double> color_agreements(const render::Renderer& renderer, const std::vector<Eigen::Matrix4d>& T_cam_obj,
+                                     const render::Intrinsics& K, const cv::Mat& scene_rgb,
+                                     const ColorCheckOptions& options, int threads);
+
+// The agreement of (N, 3) RGB pixel pairs (the definition above; 0 for none).
+double color_agreement(const std::vector<cv::Vec3b>& scene, const std::vector<cv::Vec3b>& model,
+                       const ColorCheckOptions& options);
+
+}  // namespace posemotion::pose
