@@ -1,5 +1,6 @@
 #include "pose/color_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -34,6 +35,8 @@ void validate_color_check(const ColorCheckOptions& o) {
   if (!(o.grey_saturation > 0.0 && o.grey_saturation <= 1.0))
     throw std::invalid_argument("grey_saturation: expected a saturation in (0, 1], got " +
                                 std::to_string(o.grey_saturation));
+  if (!(o.resolution > 0.0 && o.resolution <= 1.0))
+    throw std::invalid_argument("resolution: expected a render scale in (0, 1], got " + std::to_string(o.resolution));
   if (!(o.hue_tolerance_deg > 0.0 && o.hue_tolerance_deg <= 180.0))
     throw std::invalid_argument("hue_tolerance_deg: expected an angle in (0, 180] degrees, got " +
                                 std::to_string(o.hue_tolerance_deg));
@@ -64,18 +67,28 @@ std::vector<double> color_agreements(const render::Renderer& renderer, const std
   validate_color_check(options);
   if (scene_rgb.type() != CV_8UC3 || scene_rgb.empty())
     throw std::invalid_argument("color: expected an HxWx3 uint8 RGB image");
+  // Render pixel centres at scale s: u' = s (u + 0.5) - 0.5 for a scene coordinate u.
+  const double s = options.resolution;
+  render::Intrinsics Ks = K;
+  Ks.fx *= s;
+  Ks.fy *= s;
+  Ks.skew *= s;
+  Ks.cx = s * (K.cx + 0.5) - 0.5;
+  Ks.cy = s * (K.cy + 0.5) - 0.5;
   render::RenderOptions ro;
-  ro.width = scene_rgb.cols;
-  ro.height = scene_rgb.rows;
+  ro.width = std::max(1, static_cast<int>(std::ceil(s * scene_rgb.cols)));
+  ro.height = std::max(1, static_cast<int>(std::ceil(s * scene_rgb.rows)));
+  auto scene_x = [&](int x) { return std::min(scene_rgb.cols - 1, static_cast<int>(std::floor((x + 0.5) / s))); };
+  auto scene_y = [&](int y) { return std::min(scene_rgb.rows - 1, static_cast<int>(std::floor((y + 0.5) / s))); };
   ro.auto_cull = true;
   ro.normals = false;
   ro.color = true;
   render::validate_options(ro);
-  render::validate_intrinsics(K);
+  render::validate_intrinsics(Ks);
   std::vector<double> out(T_cam_obj.size(), 0.0);
   geometry::parallel_for_index(T_cam_obj.size(), geometry::resolve_thread_count(threads, T_cam_obj.size()),
                                [&](size_t k) {
-                                 const render::RenderResult r = renderer.render(T_cam_obj[k], K, ro);
+                                 const render::RenderResult r = renderer.render(T_cam_obj[k], Ks, ro);
                                  std::vector<int> silhouette;  // crop indices, row-major
                                  for (size_t i = 0; i < r.mask.size(); ++i)
                                    if (r.mask[i]) silhouette.push_back(static_cast<int>(i));
@@ -89,7 +102,7 @@ std::vector<double> color_agreements(const render::Renderer& renderer, const std
                                    const int x = p % r.width, y = p / r.width;
                                    const uint8_t* c = &r.color[3 * static_cast<size_t>(p)];
                                    model[j] = cv::Vec3b(c[0], c[1], c[2]);
-                                   scene[j] = scene_rgb.at<cv::Vec3b>(y + r.y0, x + r.x0);
+                                   scene[j] = scene_rgb.at<cv::Vec3b>(scene_y(y + r.y0), scene_x(x + r.x0));
                                  }
                                  out[k] = color_agreement(scene, model, options);
                                });

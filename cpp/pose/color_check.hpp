@@ -18,10 +18,14 @@ struct ColorCheckOptions {
   int samples = 200;                // silhouette pixels compared per hypothesis (evenly spread)
   double grey_saturation = 0.25;    // below: unsaturated
   double hue_tolerance_deg = 30.0;  // largest hue difference of two saturated colours that agree
+  // Scale of the render against the scene, in (0, 1]: 0.5 renders a quarter of the pixels.
+  // A sample at render pixel x (likewise y) reads scene pixel floor((x + 0.5) / resolution),
+  // one of the scene pixels the render pixel covers.
+  double resolution = 1.0;
 };
 
-// Throws std::invalid_argument naming the field for samples < 1, a saturation outside (0, 1]
-// or a tolerance outside (0, 180].
+// Throws std::invalid_argument naming the field for samples < 1, a saturation outside (0, 1],
+// a tolerance outside (0, 180] or a resolution outside (0, 1].
 void validate_color_check(const ColorCheckOptions& options);
 
 // Share of the sampled silhouette pixels whose colours agree, per pose (0 where the model is

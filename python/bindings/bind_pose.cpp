@@ -135,13 +135,13 @@ void bind_pose(py::module_& m) {
   m.def(
       "color_agreements",
       [](const render::Renderer& renderer, const DoubleArray& T, const Eigen::Matrix3d& K, const py::array& color,
-         int samples, double grey_saturation, double hue_tolerance_deg, int threads) {
+         int samples, double grey_saturation, double hue_tolerance_deg, double resolution, int threads) {
         const auto rgb = color_image(color);
         const cv::Mat image(static_cast<int>(rgb.shape(0)), static_cast<int>(rgb.shape(1)), CV_8UC3,
                             const_cast<uint8_t*>(rgb.data()));
         const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
         const render::Intrinsics k = render::intrinsics_from_matrix(K);
-        const ColorCheckOptions o{samples, grey_saturation, hue_tolerance_deg};
+        const ColorCheckOptions o{samples, grey_saturation, hue_tolerance_deg, resolution};
         validate_color_check(o);
         const int n_threads = thread_count(threads, "threads");
         std::vector<double> out;
@@ -152,9 +152,11 @@ void bind_pose(py::module_& m) {
         return py::array_t<double>(static_cast<py::ssize_t>(out.size()), out.data());
       },
       py::arg("renderer"), py::arg("T_cam_obj"), py::arg("K"), py::arg("color"), py::arg("samples") = 200,
-      py::arg("grey_saturation") = 0.25, py::arg("hue_tolerance_deg") = 30.0, py::arg("threads") = 0,
+      py::arg("grey_saturation") = 0.25, py::arg("hue_tolerance_deg") = 30.0, py::arg("resolution") = 1.0,
+      py::arg("threads") = 0,
       "Colour agreement of the render at each of (N, 4, 4) poses with the HxWx3 uint8 RGB scene, on `threads` "
-      "threads (0: all) with the GIL released: (N,) shares of agreeing silhouette samples.");
+      "threads (0: all) with the GIL released: (N,) shares of agreeing silhouette samples. resolution in (0, 1]: "
+      "the render's scale against the scene.");
   m.def(
       "color_agreement",
       [](const py::array& scene, const py::array& model, double grey_saturation, double hue_tolerance_deg) {
@@ -167,7 +169,7 @@ void bind_pose(py::module_& m) {
           return out;
         };
         const std::vector<cv::Vec3b> s = pixels(scene, "scene_rgb"), m = pixels(model, "model_rgb");
-        const ColorCheckOptions o{1, grey_saturation, hue_tolerance_deg};
+        const ColorCheckOptions o{1, grey_saturation, hue_tolerance_deg, 1.0};
         validate_color_check(o);
         py::gil_scoped_release release;
         return color_agreement(s, m, o);

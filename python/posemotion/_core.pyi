@@ -455,6 +455,7 @@ def color_agreements(
     samples: int = 200,
     grey_saturation: float = 0.25,
     hue_tolerance_deg: float = 30.0,
+    resolution: float = 1.0,
     threads: int = 0,
 ) -> npt.NDArray[np.float64]: ...
 def color_agreement(

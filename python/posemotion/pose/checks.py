@@ -7,7 +7,11 @@
   scene within the tolerance somewhere in a 5x5 window (silhouette features sit on depth
   edges, where one pixel of misplacement reads the background).
 * **Colour** (meshes with vertex colours): at up to 200 pixels of the rendered silhouette
-  the scene's hue is compared with the render's. A pixel agrees when both are unsaturated
+  the scene's hue is compared with the render's. The colour check renders at half the scene's
+  resolution (``COLOR_RESOLUTION``) a mesh clustered at ``COLOR_CELL_FRACTION`` of the
+  diameter: 200 hue samples need neither every pixel nor every face, and on LM-O poses this
+  changes the agreement by 0.015-0.03 on average at a third to a ninth of the full render's
+  time. A pixel agrees when both are unsaturated
   (saturation < 0.25: grey, white or black) or both are saturated with hues within 30
   degrees.
 * **Dense depth agreement** (after refinement), occlusion-aware: a rendered model pixel whose
@@ -50,6 +54,9 @@ MIN_VISIBLE_SHARE = 0.25
 COLOR_SAMPLES = 200
 #: The check meshes' clustering cube, as a fraction of the object's diameter.
 CHECK_CELL_FRACTION = 1.0 / 40.0
+#: The colour check's clustering cube (fraction of the diameter) and render scale.
+COLOR_CELL_FRACTION = 1.0 / 20.0
+COLOR_RESOLUTION = 0.5
 SATURATION_GREY = 0.25
 HUE_TOLERANCE_DEG = 30.0
 
@@ -92,12 +99,12 @@ def visible_depth(r, depth: np.ndarray, tol: float) -> VisibleDepth:
     return VisibleDepth(ys, xs, res, seen, agree, share)
 
 
-def _check_mesh(mesh: Mesh) -> Mesh:
-    """``mesh`` clustered for the checks' renders, or ``mesh`` itself when clustering keeps
-    more than two thirds of its faces (module doc)."""
-    if len(mesh.faces) == 0:
+def _check_mesh(mesh: Mesh, cell_fraction: float) -> Mesh:
+    """``mesh`` clustered in cubes of ``cell_fraction`` x its diameter for the checks' renders,
+    or ``mesh`` itself when clustering keeps more than two thirds of its faces (module doc)."""
+    if len(mesh.faces) == 0 or not mesh.diameter > 0:
         return mesh
-    coarse = mesh.simplified(CHECK_CELL_FRACTION * float(mesh.diameter))
+    coarse = mesh.simplified(cell_fraction * float(mesh.diameter))
     return coarse if 0 < len(coarse.faces) <= 2 * len(mesh.faces) // 3 else mesh
 
 
@@ -109,7 +116,8 @@ class HypothesisChecks:
         self.settings = settings
         self.diameter = {c: float(m.diameter) for c, m in meshes.items()}
         self.colored = {c: m.colors is not None for c, m in meshes.items()}
-        self.check_meshes = {c: _check_mesh(m) for c, m in meshes.items()}
+        self.check_meshes = {c: _check_mesh(m, CHECK_CELL_FRACTION) for c, m in meshes.items()}
+        self.color_meshes = {c: _check_mesh(m, COLOR_CELL_FRACTION) for c, m in meshes.items()}
 
     def render(self, class_id: str, T_cam_obj: np.ndarray, K: np.ndarray, size, color: bool = False):
         """The cropped render of ``class_id``'s check mesh at ``T_cam_obj`` (module doc)."""
@@ -140,13 +148,14 @@ class HypothesisChecks:
         if not len(T_cam_obj):
             return np.zeros(0)
         return _core.color_agreements(
-            self.check_meshes[class_id].renderer,
+            self.color_meshes[class_id].renderer,
             np.asarray(T_cam_obj, dtype=np.float64).reshape(-1, 4, 4),
             scene.K,
             scene.color,
             COLOR_SAMPLES,
             SATURATION_GREY,
             HUE_TOLERANCE_DEG,
+            COLOR_RESOLUTION,
         )
 
     def color_fraction(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> float:

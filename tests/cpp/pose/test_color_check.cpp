@@ -60,6 +60,13 @@ TEST(ColorCheck, EachPoseIsJudgedByTheSceneUnderItsOwnSilhouette) {
   EXPECT_EQ(one[3], 0.0);          // outside the image: nothing to compare
   const auto two = pose::color_agreements(red, poses, kK, scene, ColorCheckOptions{}, 2);
   EXPECT_EQ(one, two);  // the threads change nothing
+  ColorCheckOptions half;
+  half.resolution = 0.5;  // a quarter of the pixels: the same verdicts away from the border
+  const auto coarse = pose::color_agreements(red, poses, kK, scene, half, 2);
+  EXPECT_EQ(coarse[0], 1.0);
+  EXPECT_EQ(coarse[1], 0.0);
+  EXPECT_NEAR(coarse[2], 0.5, 0.08);
+  EXPECT_EQ(coarse[3], 0.0);
   ColorCheckOptions few;
   few.samples = 1;  // the first silhouette pixel only (top-left of the straddling cube: red)
   EXPECT_EQ(pose::color_agreements(red, {at(0.0, 1.0)}, kK, scene, few, 1)[0], 1.0);
@@ -85,5 +92,8 @@ TEST(ColorCheck, BadOptionsAndImagesAreNamed) {
   o = ColorCheckOptions{};
   o.hue_tolerance_deg = 200.0;
   EXPECT_EQ(message(o, scene).rfind("hue_tolerance_deg:", 0), 0u);
+  o = ColorCheckOptions{};
+  o.resolution = 0.0;
+  EXPECT_EQ(message(o, scene).rfind("resolution:", 0), 0u);
   EXPECT_EQ(message(ColorCheckOptions{}, cv::Mat(240, 320, CV_8UC1)).rfind("color:", 0), 0u);
 }

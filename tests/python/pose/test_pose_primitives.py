@@ -174,3 +174,9 @@ def test_batched_colour_check_equals_the_written_out_rule_on_a_real_frame():
         _core.color_agreements(mesh.renderer, np.array(poses), K, img[..., 0])
     with pytest.raises(ValueError, match="samples"):
         _core.color_agreements(mesh.renderer, np.array(poses), K, img, samples=0)
+    # at half resolution the samples move by a pixel or so: the agreement barely changes
+    half = _core.color_agreements(mesh.renderer, np.array(poses), K, img, resolution=0.5)
+    assert np.abs(half - got).mean() < 0.05 and half[-1] == 0.0
+    for bad in (0.0, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="resolution"):
+            _core.color_agreements(mesh.renderer, np.array(poses), K, img, resolution=bad)
