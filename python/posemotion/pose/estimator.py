@@ -16,6 +16,13 @@ is its own object:
 5. **3-D NMS**: hypotheses of one class closer than ``nms_radius`` x diameter are one object.
 6. **Depth refinement** with ICP on the best ``max_refine`` (``refine``), then the
    **support plane** (``support_plane``) when enabled, and NMS again.
+
+In the known-instances mode with depth the candidates are verified (``verify``) before and
+after ICP, and with ``verify_flips`` each class's best are also tried turned by half a turn
+about each axis of the model frame (``_flips``): a view and its back view often have
+mirrored, nearly identical silhouettes (a can, a driller or a duck seen from the front or
+from behind), which LINEMOD's similarity cannot tell apart and ICP cannot turn into each
+other, while the verification's depth and silhouette can.
 """
 
 from __future__ import annotations
@@ -29,7 +36,7 @@ from typing import Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from .. import _core
-from ..geometry import validate_intrinsics
+from ..geometry import rodrigues, validate_intrinsics
 from ..io.mesh import Mesh
 from .checks import HypothesisChecks
 from .edges import EdgeSearch
@@ -48,6 +55,8 @@ log = logging.getLogger(__name__)
 #: Fixed-point iterations of the roll estimate and the corner search radius (pixels).
 ROLL_ITERATIONS = 6
 ALIGN_RADIUS_PX = 3
+#: The half turns of ``verify_flips``: about the model frame's x, y and z axes.
+FLIP_AXES = np.eye(3)
 
 
 def _check_inputs(detector, meshes) -> Dict[str, Mesh]:
@@ -112,8 +121,9 @@ class PoseEstimator:
         class cannot crowd out another), and at most ``n`` hypotheses of each are returned.
         With ``depth``, each class's best ``n + verify_candidates`` seeds are screened by the
         occlusion-aware verification (:mod:`.verify`);
-        the best ``n + verify_refine`` of them are refined with ICP and verified again
-        before the best ``n`` are kept."""
+        the best ``n + verify_refine`` of them are refined with ICP and verified again,
+        with ``verify_flips`` the best ``n`` also turned half a turn about the model's axes
+        (module doc), before the best ``n`` are kept."""
         t0 = time.perf_counter()
         scene = Scene(color, depth, K)
         wanted = self._targets(targets, class_ids)
@@ -134,7 +144,10 @@ class PoseEstimator:
                     self.support.refine(h, scene)
                 if verify:
                     self.verification.rescore(h, scene)
-            hyps = self._keep(self.suppress(hyps), wanted)
+            hyps = self.suppress(hyps)
+            if verify and wanted is not None and self.settings.verify_flips:
+                hyps = self.suppress(hyps + self._flips(self._keep(hyps, wanted), scene))
+            hyps = self._keep(hyps, wanted)
         if log.isEnabledFor(logging.DEBUG):
             log.debug(
                 "estimate: %d hypotheses; matching + alignment %.1f ms, refinement %.1f ms",
@@ -184,6 +197,24 @@ class PoseEstimator:
         for h in hyps:
             self.verification.rescore(h, scene)
         return sorted(hyps, key=lambda h: -h.score)
+
+    def _flips(self, hyps: List[PoseHypothesis], scene: Scene) -> List[PoseHypothesis]:
+        """Each of ``hyps`` turned by half a turn about each of ``FLIP_AXES`` through the
+        centre of its model's bounding box, refined like the screened candidates (ICP turns up
+        to ``verify_max_icp_rotation_deg``) and verified; each keeps its parent's similarity."""
+        out = []
+        for h in hyps:
+            V = np.asarray(self.meshes[h.class_id].vertices, dtype=np.float64)
+            centre = 0.5 * (V.min(0) + V.max(0))
+            for axis in FLIP_AXES:
+                F = np.eye(4)
+                F[:3, :3] = rodrigues(axis, np.pi)
+                F[:3, 3] = centre - F[:3, :3] @ centre
+                g = h.copy()
+                g.T_cam_obj = h.T_cam_obj @ F
+                self.depth_refinement.refine(g, scene, self.settings.verify_max_icp_rotation_deg)
+                out.append(self.verification.rescore(g, scene))
+        return out
 
     @staticmethod
     def _keep(hyps: List[PoseHypothesis], wanted: Optional[Mapping[str, int]]) -> List[PoseHypothesis]:

@@ -44,7 +44,9 @@ class EstimatorSettings:
     Known instances with depth: each class's best ``n + verify_candidates`` seeds are
     screened by the verification, its best ``n + verify_refine`` refined (ICP may turn them
     by up to ``verify_max_icp_rotation_deg``: the verification, not the turn, judges the
-    result) and verified again before the best ``n`` are kept.
+    result) and verified again; with ``verify_flips``, each class's best ``n`` are also
+    tried turned by half a turn about each axis of the model frame (refined and verified
+    alike) before the best ``n`` are kept.
     Support plane: ``support_plane`` with ``rest_axes`` ({class_id: axis in the object
     frame}), skipped beyond ``max_support_tilt_deg``.
     """
@@ -68,6 +70,7 @@ class EstimatorSettings:
     verify_candidates: int = 16
     verify_refine: int = 4
     verify_max_icp_rotation_deg: float = 45.0
+    verify_flips: bool = True
 
     def __post_init__(self):
         if not (isinstance(self.threshold, numbers.Real) and 0 <= self.threshold <= 100):
@@ -116,6 +119,9 @@ class EstimatorSettings:
             object.__setattr__(self, name, int(getattr(self, name)))
         object.__setattr__(self, "score_checks", bool(self.score_checks))
         object.__setattr__(self, "support_plane", bool(self.support_plane))
+        if not isinstance(self.verify_flips, (bool, np.bool_)):
+            raise ValueError(f"verify_flips: expected True or False, got {self.verify_flips!r}")
+        object.__setattr__(self, "verify_flips", bool(self.verify_flips))
 
     def depth_tolerance_for(self, diameter: float) -> float:
         """Depth-check tolerance (metres) for an object of ``diameter`` metres."""

@@ -14,11 +14,21 @@ al. 2018, with the tolerance of the depth check). Three agreements in [0, 1]:
 * **colour**: the hue agreement of :func:`~posemotion.pose.checks.color_agreement` over
   the unoccluded silhouette (NaN for a mesh without colours).
 
+A fourth, **silhouette**, looks just outside the render: an object stands out from what
+is behind it, so at the ring of pixels ``SILHOUETTE_RING_PX`` outside its silhouette the
+measured depth lies beyond the model's (the largest model depth within the ring's outer
+radius) by more than the tolerance. A ring pixel whose depth is within the tolerance
+continues the model's surface and contradicts the pose; one in front by more than the
+tolerance is an occluder and one without depth is unknown, both are left out. A pose that
+lies inside a surface, such as a false match on the floor or a thin object that ICP has
+turned flat into the table, has almost no support there, although its depth and edges
+agree.
+
 Each is taken over at least ``MIN_VISIBLE_SHARE`` of its pixels, so a hypothesis hidden
 almost entirely behind a surface has little support rather than full agreement. The
-verification score is LINEMOD's similarity / 100 x depth x edges: with depth, a wrong view
-at the right place contradicts the measured surface along its silhouette and misses the
-scene's edges, while the similarity alone is flat across neighbouring views.
+verification score is LINEMOD's similarity / 100 x depth x edges x silhouette: with depth, a
+wrong view at the right place contradicts the measured surface along its silhouette and
+misses the scene's edges, while the similarity alone is flat across neighbouring views.
 """
 
 from __future__ import annotations
@@ -33,17 +43,33 @@ from .edges import render_edges
 from .hypothesis import PoseHypothesis
 from .scene import Scene, render_crop, sample_image
 
-__all__ = ["Agreement", "Verification"]
+__all__ = ["Agreement", "Verification", "SILHOUETTE_RING_PX"]
+
+#: The silhouette ring: pixels more than the first and at most the second distance (pixels,
+#: chessboard) outside the render's silhouette.
+SILHOUETTE_RING_PX = (2, 5)
+
+
+def _dilate(a: np.ndarray, k: int) -> np.ndarray:
+    """Per pixel, the maximum of ``a`` over the (2k + 1)^2 square around it (wrapping at the
+    border, which the caller pads with k zeros)."""
+    for axis in (0, 1):
+        out = a.copy()
+        for s in range(1, k + 1):
+            out = np.maximum(out, np.maximum(np.roll(a, s, axis), np.roll(a, -s, axis)))
+        a = out
+    return a
 
 
 @dataclass(frozen=True)
 class Agreement:
-    """The three agreements of the module doc and the unoccluded share of the silhouette."""
+    """The agreements of the module doc and the unoccluded share of the silhouette."""
 
     depth: float
     edges: float
     color: float
     visible: float
+    silhouette: float
 
 
 class Verification:
@@ -57,7 +83,7 @@ class Verification:
         depth = scene.require_depth("verification")
         r = render_crop(self.checks.meshes[class_id], T_cam_obj, scene.K, scene.size, color=True)
         if r.bbox[2] == 0:
-            return Agreement(0.0, 0.0, 0.0, 0.0)
+            return Agreement(0.0, 0.0, 0.0, 0.0, 0.0)
         tol = self.checks.tolerance(class_id)
         d = visible_depth(r, depth, tol)
         color = math.nan
@@ -65,7 +91,30 @@ class Verification:
             x0, y0 = r.offset
             ys, xs = d.ys[d.seen], d.xs[d.seen]
             color = color_agreement(scene.color[ys + y0, xs + x0], r.color[ys, xs])
-        return Agreement(d.share, self._edges(r, depth, scene, tol), color, float(d.seen.mean()))
+        edges = self._edges(r, depth, scene, tol)
+        return Agreement(d.share, edges, color, float(d.seen.mean()), self._silhouette(r, depth, tol))
+
+    @staticmethod
+    def _silhouette(r, depth: np.ndarray, tol: float) -> float:
+        """Silhouette agreement (module doc) of the crop render ``r`` with ``depth``."""
+        inner, outer = SILHOUETTE_RING_PX
+        p = outer + 1
+        hh, w = r.mask.shape
+        mask = np.zeros((hh + 2 * p, w + 2 * p), bool)
+        mask[p : p + hh, p : p + w] = r.mask > 0
+        z_model = np.zeros(mask.shape)
+        z_model[p : p + hh, p : p + w] = np.where(r.mask > 0, r.depth, 0.0)
+        ring = _dilate(mask, outer) & ~_dilate(mask, inner)
+        ys, xs = np.nonzero(ring)
+        x0, y0 = r.offset
+        px = np.stack([xs - p + x0, ys - p + y0], 1)
+        zs = sample_image(depth, px)[0] * 1e-3  # 0 outside the image
+        zm = _dilate(z_model, outer)[ys, xs]
+        known = zs > 0
+        support = known & (zs > zm + tol)
+        contradiction = known & (np.abs(zs - zm) <= tol)
+        n_support = float(support.sum())
+        return n_support / max(n_support + float(contradiction.sum()), MIN_VISIBLE_SHARE * len(xs), 1.0)
 
     @staticmethod
     def _edges(r, depth: np.ndarray, scene: Scene, tol: float) -> float:
@@ -85,5 +134,5 @@ class Verification:
         h.depth_fraction, h.edge_score = a.depth, a.edges
         if not math.isnan(a.color):
             h.color_fraction = a.color
-        h.score = float(h.similarity / 100.0 * a.depth * a.edges)
+        h.score = float(h.similarity / 100.0 * a.depth * a.edges * a.silhouette)
         return h

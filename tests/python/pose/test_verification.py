@@ -122,9 +122,57 @@ def test_known_instances_with_depth_verifies_several_views(cat):
 
 @pytest.mark.parametrize(
     "field, value",
-    [("verify_candidates", -1), ("verify_refine", 1.5), ("verify_max_icp_rotation_deg", 0.0)],
+    [
+        ("verify_candidates", -1),
+        ("verify_refine", 1.5),
+        ("verify_max_icp_rotation_deg", 0.0),
+        ("verify_flips", "yes"),
+    ],
 )
 def test_bad_verification_settings(cat, field, value):
     det, mesh, _ = cat
     with pytest.raises(ValueError, match=field):
         pm.PoseEstimator(det, {"cat": mesh}, **{field: value})
+
+
+def test_a_pose_inside_a_surface_has_no_silhouette_support(cat):
+    det, mesh, views = cat
+    est = pm.PoseEstimator(det, {"cat": mesh})
+    T = views[5]
+    color, depth, _ = _frame(mesh, T)
+    standing = est.verification.agreement("cat", T, Scene(color, depth, K))
+    assert standing.silhouette > 0.9  # the wall behind lies far beyond the silhouette
+    # the object's depth, and around it a surface that continues the depth of its edge
+    r = pm.render(mesh, T, K, SIZE)
+    m = r.mask > 0
+    surface = np.where(m, r.depth, 0.0)
+    for _ in range(8):
+        surface = np.maximum.reduce([surface] + [np.roll(surface, s, a) for s in (-1, 1) for a in (0, 1)])
+    flat = np.where(m, depth, np.rint(1000 * surface)).astype(np.uint16)
+    inside = est.verification.agreement("cat", T, Scene(color, flat, K))
+    assert inside.depth > 0.9 and inside.silhouette < 0.1
+    # an occluder all around is left out, not a contradiction: nothing supports the pose
+    boxed = np.full_like(depth, int(1000 * T[2, 3] - 300))
+    boxed[m] = depth[m]
+    assert est.verification.agreement("cat", T, Scene(color, boxed, K)).silhouette == 0.0
+
+
+def test_known_instances_with_depth_recovers_the_back_view(cat):
+    det, mesh, views = cat
+    T = views[11]
+    color, depth, _ = _frame(mesh, T)
+    V = np.asarray(mesh.vertices)
+    centre = 0.5 * (V.min(0) + V.max(0))
+    F = np.eye(4)
+    F[:3, :3] = rodrigues(np.array([0.0, 0.0, 1.0]), np.pi)
+    F[:3, 3] = centre - F[:3, :3] @ centre
+    back = T @ F  # the cat turned about its vertical axis: the view a flip must undo
+    est = pm.PoseEstimator(det, {"cat": mesh}, threshold=70.0)
+    scene = Scene(color, depth, K)
+    h = pm.PoseHypothesis("cat", back.copy(), 0.0, 0, similarity=90.0)
+    turned = est._flips([h], scene)
+    assert len(turned) == 3
+    best = max(turned, key=lambda g: g.score)
+    err = pm.evaluation.metrics.add(best.T_cam_obj, T, V[::10])
+    assert err < 0.1 * mesh.diameter
+    assert best.score > est.verification.rescore(h.copy(), scene).score
