@@ -67,8 +67,8 @@ class EstimatorSettings:
     support_plane: bool = False
     rest_axes: Mapping[str, Sequence[float]] = field(default_factory=dict)
     max_support_tilt_deg: float = 15.0
-    verify_candidates: int = 16
-    verify_refine: int = 4
+    verify_candidates: int = 32
+    verify_refine: int = 8
     verify_max_icp_rotation_deg: float = 45.0
     verify_flips: bool = True
 
