@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/parallel_for.hpp"
 #include "pose/inplane_roll.hpp"
 
 namespace posemotion::pose {
@@ -79,6 +80,21 @@ CornerRoll align_corner_and_roll(const cv::Mat& scene_angles, const std::vector<
     search(corner, 0);
   }
   return best;
+}
+
+std::vector<CornerRoll> align_corners_and_rolls(const cv::Mat& scene_angles, const std::vector<AlignJob>& jobs,
+                                                int radius, int roll_iterations, int threads) {
+  for (const AlignJob& j : jobs)
+    if (!j.feature_xy || !j.feature_angles) throw std::invalid_argument("jobs: a job without features");
+  std::vector<CornerRoll> out(jobs.size());
+  // Radius-0 jobs take microseconds: threads only pay for searches.
+  const int n_threads = radius > 0 ? geometry::resolve_thread_count(threads, jobs.size()) : 1;
+  geometry::parallel_for_index(jobs.size(), n_threads, [&](size_t i) {
+    const AlignJob& j = jobs[i];
+    out[i] = align_corner_and_roll(scene_angles, *j.feature_xy, *j.feature_angles, j.pivot, j.corner, radius,
+                                   roll_iterations);
+  });
+  return out;
 }
 
 }  // namespace posemotion::pose

@@ -27,4 +27,17 @@ CornerRoll align_corner_and_roll(const cv::Mat& scene_angles, const std::vector<
                                  const std::vector<double>& feature_angles, cv::Point2d pivot, cv::Point2d corner,
                                  int radius, int roll_iterations = 6);
 
+// One match of align_corners_and_rolls: the template's features (as above, not owned: they
+// must outlive the call), its pivot and the match's corner.
+struct AlignJob {
+  const std::vector<cv::Point2d>* feature_xy = nullptr;
+  const std::vector<double>* feature_angles = nullptr;
+  cv::Point2d pivot, corner;
+};
+
+// align_corner_and_roll for every job, on `threads` threads (<= 0: all cores); the result
+// of job i is what align_corner_and_roll gives it, whatever the threads.
+std::vector<CornerRoll> align_corners_and_rolls(const cv::Mat& scene_angles, const std::vector<AlignJob>& jobs,
+                                                int radius, int roll_iterations, int threads);
+
 }  // namespace posemotion::pose

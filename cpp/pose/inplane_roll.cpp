@@ -25,21 +25,31 @@ RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles, c
                                 " angles (one per template feature), got " + std::to_string(scene_angles.size()));
   }
   if (!(inlier_band > 0.0)) throw std::invalid_argument("inlier_band: must be positive");
-  std::vector<double> diffs;
-  diffs.reserve(template_angles.size());
+  // Per pair: the wrapped difference and its doubled-angle unit vector, computed once and
+  // shared by both passes (the same values in the same order as computing them per pass).
+  thread_local std::vector<double> diffs, cos2, sin2;
+  diffs.clear();
+  cos2.clear();
+  sin2.clear();
   for (size_t i = 0; i < template_angles.size(); ++i) {
     const double d = scene_angles[i] - template_angles[i];
-    if (std::isfinite(d)) diffs.push_back(wrap_half_pi(d));
+    if (!std::isfinite(d)) continue;
+    const double w = wrap_half_pi(d);
+    diffs.push_back(w);
+    cos2.push_back(std::cos(2.0 * w));
+    sin2.push_back(std::sin(2.0 * w));
   }
   if (diffs.empty()) throw std::invalid_argument("scene_angles: no finite orientation pair to estimate the roll from");
 
+  // `band` >= pi/2 takes every pair: a wrapped difference never lies further than pi/2.
   auto doubled_mean = [&](double centre, double band, int* count) {
+    const bool all = band >= kPi / 2;
     double c = 0.0, s = 0.0;
     int n = 0;
-    for (double d : diffs) {
-      if (std::abs(wrap_half_pi(d - centre)) > band) continue;
-      c += std::cos(2.0 * d);
-      s += std::sin(2.0 * d);
+    for (size_t i = 0; i < diffs.size(); ++i) {
+      if (!all && std::abs(wrap_half_pi(diffs[i] - centre)) > band) continue;
+      c += cos2[i];
+      s += sin2[i];
       ++n;
     }
     *count = n;

@@ -122,6 +122,52 @@ void bind_pose(py::module_& m) {
       py::arg("radius") = 3, py::arg("roll_iterations") = 6,
       "Box corner and in-plane roll of a match (section 3.4.3): -> (corner (2,), roll radians, quality; -1 = none).");
 
+  m.def(
+      "align_corners_and_rolls",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& scene_angles,
+         const std::vector<py::array>& feature_xy, const std::vector<std::vector<double>>& feature_angles,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& pivots,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& corners, int radius, int roll_iterations,
+         int threads) {
+        if (scene_angles.ndim() != 2) throw std::invalid_argument("scene_angles: expected an HxW float64 image");
+        const size_t n = feature_xy.size();
+        if (feature_angles.size() != n)
+          throw std::invalid_argument("feature_angles: expected one angle list per feature list (" + std::to_string(n) +
+                                      "), got " + std::to_string(feature_angles.size()));
+        const std::vector<cv::Point2d> pv = to_points2d(pivots, "pivots"), cs = to_points2d(corners, "corners");
+        if (pv.size() != n || cs.size() != n)
+          throw std::invalid_argument("pivots, corners: expected one (x, y) per feature list (" + std::to_string(n) +
+                                      ")");
+        const cv::Mat A(static_cast<int>(scene_angles.shape(0)), static_cast<int>(scene_angles.shape(1)), CV_64F,
+                        const_cast<double*>(scene_angles.data()));
+        std::vector<std::vector<cv::Point2d>> xy(n);
+        std::vector<AlignJob> jobs(n);
+        for (size_t i = 0; i < n; ++i) {
+          xy[i] = to_points2d(feature_xy[i], "feature_xy");
+          jobs[i] = AlignJob{&xy[i], &feature_angles[i], pv[i], cs[i]};
+        }
+        const int n_threads = thread_count(threads, "threads");
+        std::vector<CornerRoll> r;
+        {
+          py::gil_scoped_release release;
+          r = align_corners_and_rolls(A, jobs, radius, roll_iterations, n_threads);
+        }
+        Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> corner(static_cast<Eigen::Index>(n), 2);
+        Eigen::VectorXd roll(static_cast<Eigen::Index>(n)), quality(static_cast<Eigen::Index>(n));
+        for (size_t i = 0; i < n; ++i) {
+          const auto k = static_cast<Eigen::Index>(i);
+          corner(k, 0) = r[i].corner.x;
+          corner(k, 1) = r[i].corner.y;
+          roll(k) = r[i].roll;
+          quality(k) = r[i].quality;
+        }
+        return py::make_tuple(corner, roll, quality);
+      },
+      py::arg("scene_angles"), py::arg("feature_xy"), py::arg("feature_angles"), py::arg("pivots"), py::arg("corners"),
+      py::arg("radius") = 3, py::arg("roll_iterations") = 6, py::arg("threads") = 0,
+      "align_corner_and_roll for many matches on `threads` threads (0: all) with the GIL released: "
+      "-> (corners (N, 2), rolls (N,), qualities (N,)).");
+
   py::class_<OriginDepth>(m, "OriginDepth", "Depth of the object origin from the features' depths (eq. 3.26).")
       .def_readonly("z", &OriginDepth::z, "metres")
       .def_readonly("inlier_fraction", &OriginDepth::inlier_fraction)

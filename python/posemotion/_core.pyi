@@ -425,6 +425,16 @@ def estimate_inplane_roll(
 ) -> RollEstimate: ...
 def gradient_angles_at(color: np.ndarray, pixels: npt.ArrayLike, min_magnitude: float = 10.0) -> np.ndarray: ...
 def gradient_angle_image(color: np.ndarray, min_magnitude: float = 10.0) -> np.ndarray: ...
+def align_corners_and_rolls(
+    scene_angles: npt.NDArray[np.float64],
+    feature_xy: Sequence[npt.ArrayLike],
+    feature_angles: Sequence[npt.ArrayLike],
+    pivots: npt.ArrayLike,
+    corners: npt.ArrayLike,
+    radius: int = 3,
+    roll_iterations: int = 6,
+    threads: int = 0,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 def align_corner_and_roll(
     scene_angles: np.ndarray,
     feature_xy: npt.ArrayLike,

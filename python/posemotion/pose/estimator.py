@@ -31,7 +31,7 @@ import dataclasses
 import logging
 import numbers
 import time
-from typing import Dict, List, Mapping, Optional, Sequence
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -309,7 +309,8 @@ class PoseEstimator:
     ) -> List[Optional[PoseHypothesis]]:
         """Pose, checks and score of each LINEMOD match (None where a check rejects it). The
         colour checks of one class run in one C++ call on all cores."""
-        placed = [self._placed(m, scene, check, align) for m in matches]
+        aligned = self._aligned(matches, scene, ALIGN_RADIUS_PX if align else 0)
+        placed = [self._placed(m, scene, check, corner, roll) for m, (corner, roll) in zip(matches, aligned)]
         by_class: Dict[str, List[PoseHypothesis]] = {}
         for h in placed:
             if h is not None:
@@ -326,13 +327,34 @@ class PoseEstimator:
             out.append(h)
         return out
 
-    def _placed(self, m, scene: Scene, check: bool, align: bool) -> Optional[PoseHypothesis]:
+    def _aligned(self, matches, scene: Scene, radius: int) -> List[Tuple[np.ndarray, float]]:
+        """(box corner, in-plane roll theta_p) of each match (section 3.4.3). The spread
+        responses make the similarity flat over +-T/2 pixels, so the match's corner is
+        uncertain by a pixel or two and a shifted sampling biases the roll by degrees: every
+        corner within ``radius`` gets the roll by a fixed point, the corner whose unquantised
+        orientations agree best wins (``_core.align_corners_and_rolls``, all matches in one
+        call on every core). A template with fewer than 3 gradient features keeps the
+        match's corner and roll 0."""
+        out = [(np.array([m.x, m.y], dtype=np.float64), 0.0) for m in matches]
+        todo = [i for i, m in enumerate(matches) if len(self.templates[m.template_id].grad_xy) >= 3]
+        if todo:
+            gs = [self.templates[matches[i].template_id] for i in todo]
+            corners, rolls, _ = _core.align_corners_and_rolls(
+                scene.angles,
+                [g.grad_xy for g in gs],
+                [g.grad_angle for g in gs],
+                np.array([g.pivot for g in gs], dtype=np.float64).reshape(-1, 2),
+                np.array([out[i][0] for i in todo]).reshape(-1, 2),
+                radius,
+                ROLL_ITERATIONS,
+            )
+            for k, i in enumerate(todo):
+                out[i] = (np.asarray(corners[k], dtype=np.float64), float(rolls[k]))
+        return out
+
+    def _placed(self, m, scene: Scene, check: bool, corner: np.ndarray, roll: float) -> Optional[PoseHypothesis]:
         """A match's pose (orientation, translation) and feature-depth check (steps 1-2)."""
         g = self.templates[m.template_id]
-        corner = np.array([m.x, m.y], dtype=np.float64)
-        roll = 0.0
-        if len(g.grad_xy) >= 3:
-            corner, roll = self._align(g, scene, corner, ALIGN_RADIUS_PX if align else 0)
         z, depth_fraction = self.checks.feature_depth(m.class_id, g, scene, corner, roll)
         if check and depth_fraction < self.settings.min_depth_fraction:  # False for NaN
             return None
@@ -347,17 +369,6 @@ class PoseEstimator:
             roll=roll,
             match=m,
         )
-
-    def _align(self, g: TemplateGeometry, scene: Scene, corner: np.ndarray, radius: int):
-        """Box corner and in-plane roll theta_p of a match (section 3.4.3). The spread
-        responses make the similarity flat over +-T/2 pixels, so the match's corner is
-        uncertain by a pixel or two and a shifted sampling biases the roll by degrees: every
-        corner within ``radius`` gets the roll by a fixed point, the corner whose unquantised
-        orientations agree best wins."""
-        c, roll, _ = _core.align_corner_and_roll(
-            scene.angles, g.grad_xy, g.grad_angle, g.pivot, corner, radius, ROLL_ITERATIONS
-        )
-        return np.asarray(c, dtype=np.float64), float(roll)
 
     def hypothesis_from_match(
         self, m, color: np.ndarray, depth: Optional[np.ndarray], K, check: bool = True, align: bool = True

@@ -72,3 +72,36 @@ TEST(AlignCorner, NoOrientationsGivesQualityMinusOneAndBadInputThrows) {
   EXPECT_THROW(align_corner_and_roll(empty, {{1, 1}}, {0.1}, {0, 0}, {0, 0}, -1), std::invalid_argument);
   EXPECT_THROW(align_corner_and_roll(empty, {{1, 1}}, {0.1}, {0, 0}, {std::nan(""), 0}, 1), std::invalid_argument);
 }
+
+TEST(AlignCorner, ManyMatchesOnThreadsGiveWhatEachGivesAlone) {
+  using namespace posemotion::pose;
+  cv::Mat img(160, 200, CV_8UC3);
+  cv::randu(img, 0, 256);
+  cv::GaussianBlur(img, img, cv::Size(7, 7), 2.0);
+  const cv::Mat scene = gradient_angle_image(img, 10.0);
+  std::vector<std::vector<cv::Point2d>> xy(12);
+  std::vector<std::vector<double>> ang(12);
+  std::vector<AlignJob> jobs;
+  for (int k = 0; k < 12; ++k) {
+    for (int i = 0; i < 30; ++i) {
+      xy[k].emplace_back((7 * i + 3 * k) % 40, (11 * i + k) % 40);
+      ang[k].push_back(0.1 * i - 0.2 * k);
+    }
+    jobs.push_back(AlignJob{&xy[k], &ang[k], {20.0, 20.0}, {10.0 * k, 5.0 * k - 20.0}});  // some off the image
+  }
+  for (int radius : {0, 3}) {
+    const auto one = align_corners_and_rolls(scene, jobs, radius, 6, 1);
+    const auto two = align_corners_and_rolls(scene, jobs, radius, 6, 2);
+    ASSERT_EQ(one.size(), jobs.size());
+    for (size_t k = 0; k < jobs.size(); ++k) {
+      const CornerRoll alone = align_corner_and_roll(scene, xy[k], ang[k], jobs[k].pivot, jobs[k].corner, radius);
+      for (const auto* r : {&one[k], &two[k]}) {
+        EXPECT_EQ(r->corner, alone.corner) << k;
+        EXPECT_EQ(r->roll, alone.roll) << k;
+        EXPECT_EQ(r->quality, alone.quality) << k;
+      }
+    }
+  }
+  EXPECT_TRUE(align_corners_and_rolls(scene, {}, 3, 6, 2).empty());
+  EXPECT_THROW(align_corners_and_rolls(scene, {AlignJob{}}, 3, 6, 2), std::invalid_argument);
+}
