@@ -9,10 +9,6 @@
 #include "geometry/parallel_for.hpp"
 
 namespace posemotion::pose {
-namespace {
-
-// OpenCV's hue (degrees, [0, 360)) and saturation of 8-bit RGB colours. Float input keeps
-// the hue unquantised; at 0..255 OpenCV's FLT_EPSILON guard shifts it negligibly.
 void hue_saturation(const std::vector<cv::Vec3b>& rgb, std::vector<float>& hue, std::vector<float>& sat) {
   const int n = static_cast<int>(rgb.size());
   hue.resize(rgb.size());
@@ -27,8 +23,6 @@ void hue_saturation(const std::vector<cv::Vec3b>& rgb, std::vector<float>& hue, 
     sat[static_cast<size_t>(i)] = v[1];
   }
 }
-
-}  // namespace
 
 void validate_color_check(const ColorCheckOptions& o) {
   if (o.samples < 1) throw std::invalid_argument("samples: expected at least 1, got " + std::to_string(o.samples));

@@ -36,6 +36,11 @@ std::vector<double> color_agreements(const render::Renderer& renderer, const std
                                      const render::Intrinsics& K, const cv::Mat& scene_rgb,
                                      const ColorCheckOptions& options, int threads);
 
+// OpenCV's hue (degrees, [0, 360); 0 for greys) and saturation ((max - min) / max) of 8-bit
+// RGB colours, by COLOR_RGB2HSV on float input at 0..255: H and S do not depend on the
+// input's scale, and OpenCV's FLT_EPSILON guard shifts the hue 255 times less than at 0..1.
+void hue_saturation(const std::vector<cv::Vec3b>& rgb, std::vector<float>& hue, std::vector<float>& saturation);
+
 // The agreement of (N, 3) RGB pixel pairs (the definition above; 0 for none).
 double color_agreement(const std::vector<cv::Vec3b>& scene, const std::vector<cv::Vec3b>& model,
                        const ColorCheckOptions& options);

@@ -3,15 +3,18 @@
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "bindings.hpp"
 #include "geometry/camera.hpp"
 #include "geometry/rigid.hpp"
 #include "geometry/se3.hpp"
+#include "pose/color_check.hpp"
 
 namespace py = pybind11;
 
@@ -220,25 +223,16 @@ void bind_geometry(py::module_& m) {
         const int n = static_cast<int>(c.shape(0));
         py::array_t<double> hue(n), sat(n);
         if (n == 0) return py::make_tuple(hue, sat);
-        const uint8_t* in = c.data();
+        std::vector<cv::Vec3b> colours(static_cast<size_t>(n));
+        std::memcpy(colours.data(), c.data(), colours.size() * 3);
         double *h = hue.mutable_data(), *s = sat.mutable_data();
         {
           py::gil_scoped_release release;
-          // Float input: OpenCV gives H in [0, 360) degrees, S = (max - min) / max (0 where
-          // max = 0) and H = 0 where max = min. H and S do not depend on the scale of the input
-          // (only V, unused, does), so the colours go in as 0..255 rather than 0..1: OpenCV adds
-          // FLT_EPSILON to max - min and to max, which at 0..1 shifts hue by up to 1.2e-4 degrees
-          // (min - max = 17/255 on the 16^3 grid) and at 0..255 by 255 times less.
-          cv::Mat f(n, 1, CV_32FC3), hsv;
+          std::vector<float> hf, sf;
+          pose::hue_saturation(colours, hf, sf);
           for (int i = 0; i < n; ++i) {
-            cv::Vec3f& v = f.at<cv::Vec3f>(i);
-            for (int k = 0; k < 3; ++k) v[k] = static_cast<float>(in[3 * i + k]);
-          }
-          cv::cvtColor(f, hsv, cv::COLOR_RGB2HSV);
-          for (int i = 0; i < n; ++i) {
-            const cv::Vec3f& v = hsv.at<cv::Vec3f>(i);
-            h[i] = v[0] >= 360.0f ? static_cast<double>(v[0]) - 360.0 : static_cast<double>(v[0]);
-            s[i] = static_cast<double>(v[1]);
+            h[i] = static_cast<double>(hf[static_cast<size_t>(i)]);
+            s[i] = static_cast<double>(sf[static_cast<size_t>(i)]);
           }
         }
         return py::make_tuple(hue, sat);

@@ -158,10 +158,6 @@ class HypothesisChecks:
             COLOR_RESOLUTION,
         )
 
-    def color_fraction(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> float:
-        """Colour agreement of the render at ``T_cam_obj`` with the scene (NaN without colours)."""
-        return float(self.color_fractions(class_id, [T_cam_obj], scene)[0])
-
     def depth_agreement(
         self, class_id: str, T_cam_obj: np.ndarray, depth: np.ndarray, K: np.ndarray
     ) -> Tuple[float, float]:

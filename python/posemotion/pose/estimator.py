@@ -204,8 +204,8 @@ class PoseEstimator:
         to ``verify_max_icp_rotation_deg``) and verified; each keeps its parent's similarity."""
         out = []
         for h in hyps:
-            V = np.asarray(self.meshes[h.class_id].vertices, dtype=np.float64)
-            centre = 0.5 * (V.min(0) + V.max(0))
+            lo, hi = self.meshes[h.class_id].bounds
+            centre = 0.5 * (lo + hi)
             for axis in FLIP_AXES:
                 F = np.eye(4)
                 F[:3, :3] = rodrigues(axis, np.pi)
