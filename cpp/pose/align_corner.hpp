@@ -36,8 +36,10 @@ struct AlignJob {
 };
 
 // align_corner_and_roll for every job, on `threads` threads (<= 0: all cores); the result
-// of job i is what align_corner_and_roll gives it, whatever the threads.
-std::vector<CornerRoll> align_corners_and_rolls(const cv::Mat& scene_angles, const std::vector<AlignJob>& jobs,
+// of job i does not depend on the threads. `scene_orientations` is the angle image (then
+// job i gets what align_corner_and_roll gives it) or, as a lookup instead of two sines per
+// sample, the doubled-angle image of gradient_doubled_image (the same up to rounding).
+std::vector<CornerRoll> align_corners_and_rolls(const cv::Mat& scene_orientations, const std::vector<AlignJob>& jobs,
                                                 int radius, int roll_iterations, int threads);
 
 }  // namespace posemotion::pose

@@ -35,21 +35,26 @@ int64_t magnitude2_threshold(double min_magnitude) {
   return t > 9e18 ? std::numeric_limits<int64_t>::max() : static_cast<int64_t>(t);
 }
 
-// Angle from the three channels' integer Sobel responses; NaN below the threshold. The
-// first channel with the strictly largest magnitude wins (as the windowed route always did).
-double angle_of(const int gx[3], const int gy[3], int64_t min_mag2) {
+// The winning channel's integer Sobel pair (bx, by): the first channel with the strictly
+// largest magnitude (as the windowed route always did); false below the threshold.
+bool winner(const int gx[3], const int gy[3], int64_t min_mag2, int* bx, int* by) {
   int64_t best = -1;
-  int bx = 0, by = 0;
   for (int c = 0; c < 3; ++c) {
     const int64_t m2 = int64_t{gx[c]} * gx[c] + int64_t{gy[c]} * gy[c];
     if (m2 > best) {
       best = m2;
-      bx = gx[c];
-      by = gy[c];
+      *bx = gx[c];
+      *by = gy[c];
     }
   }
-  return best >= min_mag2 ? std::atan2(static_cast<double>(by), static_cast<double>(bx))
-                          : std::numeric_limits<double>::quiet_NaN();
+  return best >= min_mag2;
+}
+
+// Angle from the three channels' integer Sobel responses; NaN below the threshold.
+double angle_of(const int gx[3], const int gy[3], int64_t min_mag2) {
+  int bx = 0, by = 0;
+  return winner(gx, gy, min_mag2, &bx, &by) ? std::atan2(static_cast<double>(by), static_cast<double>(bx))
+                                            : std::numeric_limits<double>::quiet_NaN();
 }
 
 // Smoothed value (x 256) of channel c at (x, y); all of the 5x5 window inside the image.
@@ -80,8 +85,11 @@ bool interior(const cv::Mat& img, cv::Point p) {
   return p.x >= R && p.y >= R && p.x < img.cols - R && p.y < img.rows - R;
 }
 
-// The orientations of the rows [band_y0, band_y1) of `roi` into `out` (roi's size, NaN-filled).
-void angle_band(const cv::Mat& color, int64_t min_mag2, const cv::Rect& roi, int band_y0, int band_y1, cv::Mat& out) {
+// The orientations of the rows [band_y0, band_y1) of `roi` into `angles` (roi's size,
+// NaN-filled) or their doubled-angle vectors into `doubled` (CV_32FC2, likewise): one of them.
+void angle_band(const cv::Mat& color, int64_t min_mag2, const cv::Rect& roi, int band_y0, int band_y1, cv::Mat* angles,
+                cv::Mat* doubled) {
+  static_assert(sizeof(float) == 4, "CV_32FC2 rows are float pairs");
   // Pixels whose orientation is defined, in image coordinates.
   const int x0 = std::max(roi.x, R), x1 = std::min(roi.x + roi.width, color.cols - R);
   const int y0 = std::max(band_y0, R), y1 = std::min(band_y1, color.rows - R);
@@ -107,7 +115,8 @@ void angle_band(const cv::Mat& color, int64_t min_mag2, const cv::Rect& roi, int
   for (int y = y0; y < y1; ++y) {
     const int r = y - sy0;
     const int *up = smooth.ptr<int>(r - 1), *mid = smooth.ptr<int>(r), *down = smooth.ptr<int>(r + 1);
-    double* dst = out.ptr<double>(y - roi.y);
+    double* dst = angles ? angles->ptr<double>(y - roi.y) : nullptr;
+    float* dbl = doubled ? doubled->ptr<float>(y - roi.y) : nullptr;
     for (int x = x0; x < x1; ++x) {
       const int k = 3 * (x - sx0);
       int gx[3], gy[3];
@@ -116,14 +125,26 @@ void angle_band(const cv::Mat& color, int64_t min_mag2, const cv::Rect& roi, int
         gx[c] = (up[rr] + 2 * mid[rr] + down[rr]) - (up[l] + 2 * mid[l] + down[l]);
         gy[c] = (down[l] + 2 * down[m] + down[rr]) - (up[l] + 2 * up[m] + up[rr]);
       }
-      dst[x - roi.x] = angle_of(gx, gy, min_mag2);
+      int bx = 0, by = 0;
+      if (!winner(gx, gy, min_mag2, &bx, &by)) continue;
+      if (dst) dst[x - roi.x] = std::atan2(static_cast<double>(by), static_cast<double>(bx));
+      if (dbl) {
+        // (cos 2a, sin 2a) of a = atan2(by, bx) as (bx^2 - by^2, 2 bx by) / (bx^2 + by^2);
+        // a zero gradient (only with min_magnitude 0) has the angle atan2(0, 0) = 0.
+        const double fx = bx, fy = by, m2 = fx * fx + fy * fy;
+        dbl[2 * (x - roi.x)] = static_cast<float>(m2 > 0 ? (fx * fx - fy * fy) / m2 : 1.0);
+        dbl[2 * (x - roi.x) + 1] = static_cast<float>(m2 > 0 ? 2.0 * fx * fy / m2 : 0.0);
+      }
     }
   }
 }
 
 }  // namespace
 
-cv::Mat gradient_angle_image(const cv::Mat& color, double min_magnitude, cv::Rect roi) {
+namespace {
+
+// The angle image (doubled = false) or the doubled-angle image of `roi`, in *into if given.
+cv::Mat orientation_image(const cv::Mat& color, double min_magnitude, cv::Rect roi, bool doubled, cv::Mat* into) {
   check_color(color);
   check_magnitude(min_magnitude);
   const cv::Rect full(0, 0, color.cols, color.rows);
@@ -133,17 +154,31 @@ cv::Mat gradient_angle_image(const cv::Mat& color, double min_magnitude, cv::Rec
                                 std::to_string(color.rows) + " image");
   }
   const int64_t min_mag2 = magnitude2_threshold(min_magnitude);
-  cv::Mat out(roi.size(), CV_64F, cv::Scalar(std::numeric_limits<double>::quiet_NaN()));
-  // Bands of rows on the cores for a large region (a whole frame: about 10 ms on one core,
-  // mostly atan2). The arithmetic is in integers, so a band gives the same angles as the
-  // whole region.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  cv::Mat local;
+  cv::Mat& out = into ? *into : local;
+  out.create(roi.size(), doubled ? CV_32FC2 : CV_64FC1);  // keeps a buffer of that size and type
+  out.setTo(cv::Scalar::all(nan));
+  // Bands of rows on the cores for a large region (a whole frame: about 10 ms on one core
+  // for the angles, mostly atan2). The arithmetic is in integers, so a band gives the same
+  // values as the whole region.
   const int bands = roi.area() >= kParallelMinPixels ? geometry::resolve_thread_count(0, 2) : 1;
   geometry::parallel_for_index(static_cast<size_t>(bands), bands, [&](size_t b) {
     const int from = roi.y + static_cast<int>(b) * roi.height / bands;
     const int to = roi.y + static_cast<int>(b + 1) * roi.height / bands;
-    angle_band(color, min_mag2, roi, from, to, out);
+    angle_band(color, min_mag2, roi, from, to, doubled ? nullptr : &out, doubled ? &out : nullptr);
   });
   return out;
+}
+
+}  // namespace
+
+cv::Mat gradient_angle_image(const cv::Mat& color, double min_magnitude, cv::Rect roi, cv::Mat* into) {
+  return orientation_image(color, min_magnitude, roi, false, into);
+}
+
+cv::Mat gradient_doubled_image(const cv::Mat& color, double min_magnitude, cv::Rect roi, cv::Mat* into) {
+  return orientation_image(color, min_magnitude, roi, true, into);
 }
 
 std::vector<double> gradient_angles_at(const cv::Mat& color, const std::vector<cv::Point>& pixels,

@@ -25,7 +25,18 @@ std::vector<double> gradient_angles_at(const cv::Mat& color, const std::vector<c
 // The same orientation at every pixel of `roi` (default: the whole image) as a CV_64F
 // image of roi's size; NaN where weak or within kGradientRadius of the image border.
 // Separable integer filtering: about 30 operations per pixel instead of ~700 per pixel
-// of the windowed route.
-cv::Mat gradient_angle_image(const cv::Mat& color, double min_magnitude = 10.0, cv::Rect roi = cv::Rect());
+// of the windowed route. `into`: the output, written in place when it already has the
+// result's size and type (e.g. a NumPy buffer), else (re)allocated.
+cv::Mat gradient_angle_image(const cv::Mat& color, double min_magnitude = 10.0, cv::Rect roi = cv::Rect(),
+                             cv::Mat* into = nullptr);
+
+// The doubled-angle unit vector (cos 2a, sin 2a) of the same orientation a at every pixel
+// of `roi` as a CV_32FC2 image (NaN where the angle is; `into` as above): orientations are
+// defined modulo pi, and the in-plane roll averages them as such vectors
+// (pose/inplane_roll.hpp). From the winning channel's Sobel pair without trigonometry,
+// (gx^2 - gy^2, 2 gx gy) / (gx^2 + gy^2); single precision (1e-7, far below the roll's
+// resolution) halves the memory the roll search reads at random.
+cv::Mat gradient_doubled_image(const cv::Mat& color, double min_magnitude = 10.0, cv::Rect roi = cv::Rect(),
+                               cv::Mat* into = nullptr);
 
 }  // namespace posemotion::pose

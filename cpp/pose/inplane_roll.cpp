@@ -18,6 +18,41 @@ double wrap_half_pi(double a) {
 
 }  // namespace
 
+RollEstimate roll_from_doubled(const double* cos2, const double* sin2, size_t n, double inlier_band) {
+  if (!(inlier_band > 0.0)) throw std::invalid_argument("inlier_band: must be positive");
+  if (n == 0) throw std::invalid_argument("scene_angles: no finite orientation pair to estimate the roll from");
+  auto mean = [](double c, double s, size_t count, double centre) {
+    RollEstimate r;
+    r.theta = count ? wrap_half_pi(0.5 * std::atan2(s, c)) : centre;
+    r.resultant = count ? std::hypot(c, s) / static_cast<double>(count) : 0.0;
+    r.inliers = static_cast<int>(count);
+    return r;
+  };
+  double c = 0.0, s = 0.0;
+  for (size_t i = 0; i < n; ++i) c += cos2[i], s += sin2[i];
+  const RollEstimate coarse = mean(c, s, n, 0.0);
+  // A band of pi/2 or more takes every pair: a wrapped difference never lies further away.
+  if (inlier_band >= kPi / 2) return coarse;
+  // The coarse mean's doubled-angle unit vector (atan2(0, 0) = 0: the centre 0).
+  const double len = std::hypot(c, s);
+  const double cc = len > 0.0 ? c / len : 1.0, sc = len > 0.0 ? s / len : 0.0;
+  const double threshold = std::cos(2.0 * inlier_band);
+  double ci = 0.0, si = 0.0;
+  size_t n_in = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (cos2[i] * cc + sin2[i] * sc < threshold) continue;
+    ci += cos2[i];
+    si += sin2[i];
+    ++n_in;
+  }
+  if (n_in == 0) {
+    RollEstimate out = coarse;
+    out.inliers = 0;
+    return out;
+  }
+  return mean(ci, si, n_in, coarse.theta);
+}
+
 RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles, const std::vector<double>& scene_angles,
                                    double inlier_band) {
   if (template_angles.size() != scene_angles.size()) {
@@ -25,50 +60,17 @@ RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles, c
                                 " angles (one per template feature), got " + std::to_string(scene_angles.size()));
   }
   if (!(inlier_band > 0.0)) throw std::invalid_argument("inlier_band: must be positive");
-  // Per pair: the wrapped difference and its doubled-angle unit vector, computed once and
-  // shared by both passes (the same values in the same order as computing them per pass).
-  thread_local std::vector<double> diffs, cos2, sin2;
-  diffs.clear();
+  // The doubled angle makes the difference's sign (pi apart) irrelevant: no wrapping needed.
+  thread_local std::vector<double> cos2, sin2;
   cos2.clear();
   sin2.clear();
   for (size_t i = 0; i < template_angles.size(); ++i) {
     const double d = scene_angles[i] - template_angles[i];
     if (!std::isfinite(d)) continue;
-    const double w = wrap_half_pi(d);
-    diffs.push_back(w);
-    cos2.push_back(std::cos(2.0 * w));
-    sin2.push_back(std::sin(2.0 * w));
+    cos2.push_back(std::cos(2.0 * d));
+    sin2.push_back(std::sin(2.0 * d));
   }
-  if (diffs.empty()) throw std::invalid_argument("scene_angles: no finite orientation pair to estimate the roll from");
-
-  // `band` >= pi/2 takes every pair: a wrapped difference never lies further than pi/2.
-  auto doubled_mean = [&](double centre, double band, int* count) {
-    const bool all = band >= kPi / 2;
-    double c = 0.0, s = 0.0;
-    int n = 0;
-    for (size_t i = 0; i < diffs.size(); ++i) {
-      if (!all && std::abs(wrap_half_pi(diffs[i] - centre)) > band) continue;
-      c += cos2[i];
-      s += sin2[i];
-      ++n;
-    }
-    *count = n;
-    RollEstimate r;
-    r.theta = n ? wrap_half_pi(0.5 * std::atan2(s, c)) : centre;
-    r.resultant = n ? std::hypot(c, s) / n : 0.0;
-    return r;
-  };
-  int n_all = 0;
-  const RollEstimate coarse = doubled_mean(0.0, kPi, &n_all);
-  int n_in = 0;
-  RollEstimate fine = doubled_mean(coarse.theta, inlier_band, &n_in);
-  fine.inliers = n_in;
-  if (n_in == 0) {
-    RollEstimate out = coarse;
-    out.inliers = 0;
-    return out;
-  }
-  return fine;
+  return roll_from_doubled(cos2.data(), sin2.data(), cos2.size(), inlier_band);
 }
 
 }  // namespace posemotion::pose

@@ -27,6 +27,13 @@ struct RollEstimate {
 RollEstimate estimate_inplane_roll(const std::vector<double>& template_angles, const std::vector<double>& scene_angles,
                                    double inlier_band = 0.3927 /* 22.5 degrees */);
 
+// The same two passes from the doubled-angle unit vectors (cos 2d, sin 2d) of n orientation
+// differences d = scene - template, without trigonometry but the final atan2: the inlier
+// test |wrap(d - centre)| <= band is cos 2(d - centre) >= cos 2 band, a dot product with
+// the coarse mean's unit vector. Throws std::invalid_argument when n is 0.
+RollEstimate roll_from_doubled(const double* cos2, const double* sin2, size_t n,
+                               double inlier_band = 0.3927 /* 22.5 degrees */);
+
 // gradient_angles_at and gradient_angle_image: see pose/gradient_angles.hpp.
 
 }  // namespace posemotion::pose

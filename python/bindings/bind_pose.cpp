@@ -91,15 +91,33 @@ void bind_pose(py::module_& m) {
         const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
                           const_cast<uint8_t*>(color.data()));
         py::array_t<double> out({color.shape(0), color.shape(1)});
+        cv::Mat into(img.rows, img.cols, CV_64FC1, out.mutable_data());
         {
           py::gil_scoped_release release;
-          const cv::Mat a = gradient_angle_image(img, min_magnitude);
-          std::memcpy(out.mutable_data(), a.ptr<double>(0), sizeof(double) * a.total());
+          gradient_angle_image(img, min_magnitude, cv::Rect(), &into);
         }
         return out;
       },
       py::arg("color"), py::arg("min_magnitude") = 10.0,
       "gradient_angles_at for every pixel: HxW float64 radians, NaN where weak or within 3 px of the border.");
+
+  m.def(
+      "gradient_doubled_image",
+      [](const py::array& color_in, double min_magnitude) {
+        const auto color = color_image(color_in);
+        const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
+                          const_cast<uint8_t*>(color.data()));
+        py::array_t<float> out({color.shape(0), color.shape(1), py::ssize_t{2}});
+        cv::Mat into(img.rows, img.cols, CV_32FC2, out.mutable_data());
+        {
+          py::gil_scoped_release release;
+          gradient_doubled_image(img, min_magnitude, cv::Rect(), &into);
+        }
+        return out;
+      },
+      py::arg("color"), py::arg("min_magnitude") = 10.0,
+      "The doubled-angle vector (cos 2a, sin 2a) of gradient_angle_image's orientation a at every pixel, "
+      "without trigonometry: HxWx2 float32, NaN where weak or within 3 px of the border.");
 
   m.def(
       "align_corner_and_roll",
@@ -124,12 +142,22 @@ void bind_pose(py::module_& m) {
 
   m.def(
       "align_corners_and_rolls",
-      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& scene_angles,
-         const std::vector<py::array>& feature_xy, const std::vector<std::vector<double>>& feature_angles,
+      [](const py::array& scene_orientations_in, const std::vector<py::array>& feature_xy,
+         const std::vector<std::vector<double>>& feature_angles,
          const py::array_t<double, py::array::c_style | py::array::forcecast>& pivots,
          const py::array_t<double, py::array::c_style | py::array::forcecast>& corners, int radius, int roll_iterations,
          int threads) {
-        if (scene_angles.ndim() != 2) throw std::invalid_argument("scene_angles: expected an HxW float64 image");
+        // The angle image as float64, the doubled-angle image as float32 (converted if need be).
+        const bool doubled = scene_orientations_in.ndim() == 3 && scene_orientations_in.shape(2) == 2;
+        if (scene_orientations_in.ndim() != 2 && !doubled)
+          throw std::invalid_argument(
+              "scene_orientations: expected an HxW float64 angle image or an HxWx2 float32 doubled-angle image");
+        py::array scene_orientations =
+            doubled ? py::array(
+                          py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(scene_orientations_in))
+                    : py::array(py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
+                          scene_orientations_in));
+        if (!scene_orientations) throw std::invalid_argument("scene_orientations: expected a numeric array");
         const size_t n = feature_xy.size();
         if (feature_angles.size() != n)
           throw std::invalid_argument("feature_angles: expected one angle list per feature list (" + std::to_string(n) +
@@ -138,8 +166,8 @@ void bind_pose(py::module_& m) {
         if (pv.size() != n || cs.size() != n)
           throw std::invalid_argument("pivots, corners: expected one (x, y) per feature list (" + std::to_string(n) +
                                       ")");
-        const cv::Mat A(static_cast<int>(scene_angles.shape(0)), static_cast<int>(scene_angles.shape(1)), CV_64F,
-                        const_cast<double*>(scene_angles.data()));
+        const cv::Mat A(static_cast<int>(scene_orientations.shape(0)), static_cast<int>(scene_orientations.shape(1)),
+                        doubled ? CV_32FC2 : CV_64FC1, const_cast<void*>(scene_orientations.data()));
         std::vector<std::vector<cv::Point2d>> xy(n);
         std::vector<AlignJob> jobs(n);
         for (size_t i = 0; i < n; ++i) {
@@ -163,9 +191,10 @@ void bind_pose(py::module_& m) {
         }
         return py::make_tuple(corner, roll, quality);
       },
-      py::arg("scene_angles"), py::arg("feature_xy"), py::arg("feature_angles"), py::arg("pivots"), py::arg("corners"),
-      py::arg("radius") = 3, py::arg("roll_iterations") = 6, py::arg("threads") = 0,
-      "align_corner_and_roll for many matches on `threads` threads (0: all) with the GIL released: "
+      py::arg("scene_orientations"), py::arg("feature_xy"), py::arg("feature_angles"), py::arg("pivots"),
+      py::arg("corners"), py::arg("radius") = 3, py::arg("roll_iterations") = 6, py::arg("threads") = 0,
+      "align_corner_and_roll for many matches on `threads` threads (0: all) with the GIL released, on the angle "
+      "image or the doubled-angle image of gradient_doubled_image (a lookup per sample instead of two sines): "
       "-> (corners (N, 2), rolls (N,), qualities (N,)).");
 
   py::class_<OriginDepth>(m, "OriginDepth", "Depth of the object origin from the features' depths (eq. 3.26).")

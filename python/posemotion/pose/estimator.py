@@ -340,7 +340,7 @@ class PoseEstimator:
         if todo:
             gs = [self.templates[matches[i].template_id] for i in todo]
             corners, rolls, _ = _core.align_corners_and_rolls(
-                scene.angles,
+                scene.doubled,
                 [g.grad_xy for g in gs],
                 [g.grad_angle for g in gs],
                 np.array([g.pivot for g in gs], dtype=np.float64).reshape(-1, 2),

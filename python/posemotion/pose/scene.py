@@ -22,7 +22,8 @@ MIN_GRADIENT_MAGNITUDE = 10.0
 class Scene:
     """A validated RGB(-D) frame: ``color`` HxWx3 uint8 RGB, ``depth`` HxW uint16 mm or None,
     ``K`` 3x3. ``angles`` is the unquantised gradient orientation image (radians, NaN where
-    the gradient is weak), computed on first use."""
+    the gradient is weak) and ``doubled`` its doubled-angle vectors (cos 2a, sin 2a), HxWx2,
+    which the roll search reads (no atan2: a third of the time); each is computed on first use."""
 
     def __init__(self, color: np.ndarray, depth: Optional[np.ndarray], K):
         if not isinstance(color, np.ndarray) or color.ndim != 3 or color.shape[2] != 3 or color.dtype != np.uint8:
@@ -40,6 +41,7 @@ class Scene:
         self.depth = None if depth is None else np.ascontiguousarray(depth)
         self.K = validate_intrinsics(K)
         self._angles: Optional[np.ndarray] = None
+        self._doubled: Optional[np.ndarray] = None
 
     def require_depth(self, what: str) -> np.ndarray:
         """The depth image; ``ValueError`` naming ``what`` when the frame has none."""
@@ -57,6 +59,12 @@ class Scene:
         if self._angles is None:
             self._angles = _core.gradient_angle_image(self.color, MIN_GRADIENT_MAGNITUDE)
         return self._angles
+
+    @property
+    def doubled(self) -> np.ndarray:
+        if self._doubled is None:
+            self._doubled = _core.gradient_doubled_image(self.color, MIN_GRADIENT_MAGNITUDE)
+        return self._doubled
 
     def angles_at(self, px: np.ndarray) -> np.ndarray:
         """Scene gradient orientations at (N, 2) integer pixels (x, y); NaN where weak or outside."""

@@ -105,3 +105,56 @@ TEST(AlignCorner, ManyMatchesOnThreadsGiveWhatEachGivesAlone) {
   EXPECT_TRUE(align_corners_and_rolls(scene, {}, 3, 6, 2).empty());
   EXPECT_THROW(align_corners_and_rolls(scene, {AlignJob{}}, 3, 6, 2), std::invalid_argument);
 }
+
+TEST(AlignCorner, DoubledAngleImageGivesTheAngleImagesSearch) {
+  using namespace posemotion::pose;
+  cv::Mat img(160, 200, CV_8UC3);
+  cv::randu(img, 0, 256);
+  cv::GaussianBlur(img, img, cv::Size(7, 7), 2.0);
+  const cv::Mat doubled = gradient_doubled_image(img, 10.0);
+  const cv::Mat angles = gradient_angle_image(img, 10.0);
+  ASSERT_EQ(doubled.type(), CV_32FC2);
+  ASSERT_EQ(doubled.size(), angles.size());
+  // The doubled image is (cos 2a, sin 2a) of the angle image, NaN where it is.
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const double a = angles.at<double>(y, x);
+      const cv::Vec2f d = doubled.at<cv::Vec2f>(y, x);
+      if (!std::isfinite(a)) {
+        EXPECT_TRUE(std::isnan(d[0]) && std::isnan(d[1])) << x << "," << y;
+        continue;
+      }
+      EXPECT_NEAR(d[0], std::cos(2 * a), 1e-7);
+      EXPECT_NEAR(d[1], std::sin(2 * a), 1e-7);
+    }
+  }
+  // A region of it is the same region of the whole image's.
+  const cv::Rect roi(30, 20, 90, 70);
+  const cv::Mat part = gradient_doubled_image(img, 10.0, roi);
+  for (int y = 0; y < roi.height; ++y)
+    for (int x = 0; x < roi.width; ++x) {
+      const cv::Vec2f a = part.at<cv::Vec2f>(y, x), b = doubled.at<cv::Vec2f>(y + roi.y, x + roi.x);
+      if (std::isnan(b[0])) EXPECT_TRUE(std::isnan(a[0]));
+      else EXPECT_EQ(a, b);
+    }
+  std::vector<std::vector<cv::Point2d>> xy(10);
+  std::vector<std::vector<double>> ang(10);
+  std::vector<AlignJob> jobs;
+  for (int k = 0; k < 10; ++k) {
+    for (int i = 0; i < 40; ++i) {
+      xy[k].emplace_back((13 * i + 5 * k) % 50, (17 * i + 3 * k) % 50);
+      ang[k].push_back(angles.at<double>(40 + (17 * i) % 50, 60 + (13 * i) % 50));
+    }
+    jobs.push_back(AlignJob{&xy[k], &ang[k], {25.0, 25.0}, {60.0 + k - 5, 40.0 - k + 3}});
+  }
+  for (int radius : {0, 3}) {
+    const auto by_angle = align_corners_and_rolls(angles, jobs, radius, 6, 2);
+    const auto by_doubled = align_corners_and_rolls(doubled, jobs, radius, 6, 2);
+    for (size_t k = 0; k < jobs.size(); ++k) {
+      EXPECT_EQ(by_doubled[k].corner, by_angle[k].corner) << k;
+      EXPECT_NEAR(by_doubled[k].roll, by_angle[k].roll, 1e-6) << k;
+      EXPECT_NEAR(by_doubled[k].quality, by_angle[k].quality, 1e-6) << k;
+    }
+  }
+  EXPECT_THROW(align_corners_and_rolls(cv::Mat(5, 5, CV_64FC2), jobs, 3, 6, 2), std::invalid_argument);
+}

@@ -174,3 +174,37 @@ TEST(GradientAngles, RejectsBadRoiAndMagnitude) {
   for (int y = 0; y < 5; ++y)
     for (int x = 0; x < 5; ++x) EXPECT_TRUE(std::isnan(tiny.at<double>(y, x)));  // all within the border
 }
+
+TEST(InplaneRoll, DoubledVectorsGiveTheAngleEstimateAndTheBandIsTheAngleBand) {
+  using posemotion::pose::roll_from_doubled;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(-kPi, kPi);
+  std::normal_distribution<double> noise(0.0, 0.15);
+  for (double theta : {0.0, 0.4, -1.1}) {
+    std::vector<double> t, s, c2, s2;
+    for (int i = 0; i < 150; ++i) {
+      t.push_back(uni(rng));
+      s.push_back(t.back() + theta + noise(rng) + (i % 3 ? 0.0 : kPi));
+      c2.push_back(std::cos(2 * (s.back() - t.back())));
+      s2.push_back(std::sin(2 * (s.back() - t.back())));
+    }
+    const auto a = estimate_inplane_roll(t, s);
+    const auto d = roll_from_doubled(c2.data(), s2.data(), c2.size());
+    EXPECT_NEAR(d.theta, a.theta, 1e-12);
+    EXPECT_NEAR(d.resultant, a.resultant, 1e-12);
+    EXPECT_EQ(d.inliers, a.inliers);
+    // The inliers are the pairs whose wrapped difference lies within 22.5 degrees of the
+    // coarse mean (the mean of all pairs' doubled vectors).
+    double cx = 0, sx = 0;
+    for (size_t i = 0; i < c2.size(); ++i) cx += c2[i], sx += s2[i];
+    const double centre = 0.5 * std::atan2(sx, cx);
+    int expected = 0;
+    for (size_t i = 0; i < t.size(); ++i) expected += std::abs(wrap_pi(2 * (s[i] - t[i] - centre)) / 2) <= 0.3927;
+    EXPECT_EQ(d.inliers, expected) << theta;
+    // A band of pi/2 takes every pair.
+    EXPECT_EQ(roll_from_doubled(c2.data(), s2.data(), c2.size(), kPi / 2).inliers, 150);
+  }
+  EXPECT_THROW(roll_from_doubled(nullptr, nullptr, 0), std::invalid_argument);
+  const double one = 1.0, zero = 0.0;
+  EXPECT_THROW(roll_from_doubled(&one, &zero, 1, 0.0), std::invalid_argument);
+}

@@ -95,6 +95,11 @@ def test_align_corner_and_roll_equals_the_reference_search_on_a_real_frame():
 
     img = imageio.read_color(Path(__file__).resolve().parents[2] / "data" / "lmo_sample" / "rgb" / "000003.png")
     A = _core.gradient_angle_image(img, 10.0)
+    D = _core.gradient_doubled_image(img, 10.0)
+    assert D.shape == A.shape + (2,) and D.dtype == np.float32
+    np.testing.assert_array_equal(np.isnan(D[..., 0]), np.isnan(A))
+    ok = np.isfinite(A)
+    np.testing.assert_allclose(D[ok], np.stack([np.cos(2 * A[ok]), np.sin(2 * A[ok])], 1), atol=2e-7)
     rng = np.random.default_rng(4)
     for trial in range(6):
         xy = rng.uniform(0, 80, (40, 2))
@@ -103,12 +108,21 @@ def test_align_corner_and_roll_equals_the_reference_search_on_a_real_frame():
         corner = rng.uniform(0, 500, 2).round() if trial else np.array([-30.0, 5.0])  # also off the image
         c, roll, q = _core.align_corner_and_roll(A, xy, ang, pivot, corner, 3, 6)
         q_ref, c_ref, roll_ref = _align_reference(A, xy, ang, pivot, corner, 3)
-        assert q == q_ref and roll == roll_ref
+        # the search multiplies doubled-angle vectors where the reference differences angles
+        assert q == pytest.approx(q_ref, abs=1e-12) and roll == pytest.approx(roll_ref, abs=1e-12)
         np.testing.assert_array_equal(c, c_ref)
+        # the batched search on the doubled-angle image (single precision) gives the same
+        cs, rolls, qs = _core.align_corners_and_rolls(D, [xy], [ang], pivot[None], corner[None], 3, 6)
+        np.testing.assert_array_equal(cs[0], c_ref)
+        assert rolls[0] == pytest.approx(roll_ref, abs=1e-6) and qs[0] == pytest.approx(q_ref, abs=1e-6)
     with pytest.raises(ValueError, match="feature_angles"):
         _core.align_corner_and_roll(A, xy, ang[:3], pivot, corner)
     with pytest.raises(ValueError, match="scene_angles"):
         _core.align_corner_and_roll(A[None], xy, ang, pivot, corner)
+    with pytest.raises(ValueError, match="scene_orientations"):
+        _core.align_corners_and_rolls(A[..., None], [xy], [ang], pivot[None], corner[None])
+    with pytest.raises(ValueError, match="scene_orientations"):
+        _core.align_corners_and_rolls(np.full(A.shape + (2,), "x"), [xy], [ang], pivot[None], corner[None])
 
 
 def test_gradient_angles_name_a_wrong_dtype():
