@@ -271,5 +271,30 @@ void bind_geometry(py::module_& m) {
       py::arg("mask"), py::arg("radius"),
       "HxW bool: mask dilated by a (2 radius + 1)^2 square (cv::dilate; pixels outside the image "
       "count as false). radius 0 returns a copy.");
+  m.def(
+      "max_filter",
+      [](const py::array& image, int radius) {
+        if (!image.dtype().is(py::dtype::of<double>()) || image.ndim() != 2)
+          throw std::invalid_argument("image: expected an HxW float64 array, got " + describe(image));
+        if (radius < 0) throw std::invalid_argument("radius: must be >= 0, got " + std::to_string(radius));
+        require_image_budget(image, "image");
+        const int H = static_cast<int>(image.shape(0)), W = static_cast<int>(image.shape(1));
+        const auto a = py::array_t<double, py::array::c_style>::ensure(image);
+        py::array_t<double> out({static_cast<py::ssize_t>(H), static_cast<py::ssize_t>(W)});
+        if (H == 0 || W == 0) return out;
+        const cv::Mat src(H, W, CV_64F, const_cast<double*>(a.data()));
+        cv::Mat dst(H, W, CV_64F, out.mutable_data());
+        {
+          py::gil_scoped_release release;
+          const int r = std::min(radius, std::max(H, W));
+          // The default border value of cv::dilate: pixels outside the image take no part.
+          const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
+          cv::dilate(src, dst, kernel);
+        }
+        return out;
+      },
+      py::arg("image"), py::arg("radius"),
+      "HxW float64: per pixel the maximum of image over the (2 radius + 1)^2 square around it "
+      "(grey dilation, cv::dilate; pixels outside the image take no part).");
 }
 }  // namespace posemotion::bindings

@@ -55,7 +55,7 @@ class EdgeModel:
         theta = np.arctan2(-t[:, 0], t[:, 1])  # the gradient is normal to the edge's direction
         with np.errstate(invalid="ignore"):
             px = np.rint(p).astype(np.int64)
-            c = np.abs(np.cos(theta - scene.angles_at(px)))
+            c = scene.alignment_at(theta, px)
         return float(np.nansum(c) / self.count)
 
 
@@ -104,7 +104,7 @@ class EdgeSearch:
         px, theta, z = render_edges(r)
         if len(theta) < 10:
             return 0.0, None
-        c = np.abs(np.cos(theta - scene.angles_at(px)))
+        c = scene.alignment_at(theta, px)
         c[~np.isfinite(c)] = 0.0
         ok = z > 0
         u = px[ok].astype(np.float64)

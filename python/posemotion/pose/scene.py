@@ -15,15 +15,16 @@ from ..render import RenderResult, render
 __all__ = ["Scene", "MIN_GRADIENT_MAGNITUDE", "render_crop", "sample_image"]
 
 #: Scene gradients weaker than this (Sobel magnitude of the strongest channel) have no
-#: orientation (``_core.gradient_angle_image``).
+#: orientation (``_core.gradient_doubled_image``).
 MIN_GRADIENT_MAGNITUDE = 10.0
 
 
 class Scene:
     """A validated RGB(-D) frame: ``color`` HxWx3 uint8 RGB, ``depth`` HxW uint16 mm or None,
-    ``K`` 3x3. ``angles`` is the unquantised gradient orientation image (radians, NaN where
-    the gradient is weak) and ``doubled`` its doubled-angle vectors (cos 2a, sin 2a), HxWx2,
-    which the roll search reads (no atan2: a third of the time); each is computed on first use."""
+    ``K`` 3x3. ``doubled`` is the unquantised gradient orientation a of every pixel as its
+    doubled-angle vector (cos 2a, sin 2a), HxWx2 float32, NaN where the gradient is weak
+    (``_core.gradient_doubled_image``, on first use): orientations are defined modulo pi,
+    and both the roll search and the edge agreements read them in this form."""
 
     def __init__(self, color: np.ndarray, depth: Optional[np.ndarray], K):
         if not isinstance(color, np.ndarray) or color.ndim != 3 or color.shape[2] != 3 or color.dtype != np.uint8:
@@ -40,7 +41,6 @@ class Scene:
         self.color = np.ascontiguousarray(color)
         self.depth = None if depth is None else np.ascontiguousarray(depth)
         self.K = validate_intrinsics(K)
-        self._angles: Optional[np.ndarray] = None
         self._doubled: Optional[np.ndarray] = None
 
     def require_depth(self, what: str) -> np.ndarray:
@@ -55,22 +55,22 @@ class Scene:
         return self.color.shape[1], self.color.shape[0]
 
     @property
-    def angles(self) -> np.ndarray:
-        if self._angles is None:
-            self._angles = _core.gradient_angle_image(self.color, MIN_GRADIENT_MAGNITUDE)
-        return self._angles
-
-    @property
     def doubled(self) -> np.ndarray:
         if self._doubled is None:
             self._doubled = _core.gradient_doubled_image(self.color, MIN_GRADIENT_MAGNITUDE)
         return self._doubled
 
-    def angles_at(self, px: np.ndarray) -> np.ndarray:
-        """Scene gradient orientations at (N, 2) integer pixels (x, y); NaN where weak or outside."""
-        out, inside = sample_image(self.angles, px)
-        out[~inside] = np.nan
-        return out
+    def alignment_at(self, theta: np.ndarray, px: np.ndarray) -> np.ndarray:
+        """|cos(theta - a)| of orientations ``theta`` (radians, (N,)) against the scene's
+        orientation a at (N, 2) integer pixels (x, y); NaN where weak or outside. From the
+        doubled-angle vectors: cos^2(theta - a) = (1 + cos 2theta cos 2a + sin 2theta sin 2a) / 2."""
+        d, inside = sample_image(self.doubled, px)
+        d = d.astype(np.float64)
+        d[~inside] = np.nan
+        theta = np.asarray(theta, dtype=np.float64)
+        c2 = 0.5 * (1.0 + np.cos(2.0 * theta) * d[:, 0] + np.sin(2.0 * theta) * d[:, 1])
+        with np.errstate(invalid="ignore"):
+            return np.sqrt(np.clip(c2, 0.0, 1.0))
 
 
 def render_crop(mesh: Mesh, T_cam_obj: np.ndarray, K: np.ndarray, size, *, color: bool = False) -> RenderResult:

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _core
 from .checks import MIN_VISIBLE_SHARE, HypothesisChecks, color_agreement, visible_depth
 from .edges import render_edges
 from .hypothesis import PoseHypothesis
@@ -48,17 +49,6 @@ __all__ = ["Agreement", "Verification", "SILHOUETTE_RING_PX"]
 #: The silhouette ring: pixels more than the first and at most the second distance (pixels,
 #: chessboard) outside the render's silhouette.
 SILHOUETTE_RING_PX = (2, 5)
-
-
-def _dilate(a: np.ndarray, k: int) -> np.ndarray:
-    """Per pixel, the maximum of ``a`` over the (2k + 1)^2 square around it (wrapping at the
-    border, which the caller pads with k zeros)."""
-    for axis in (0, 1):
-        out = a.copy()
-        for s in range(1, k + 1):
-            out = np.maximum(out, np.maximum(np.roll(a, s, axis), np.roll(a, -s, axis)))
-        a = out
-    return a
 
 
 @dataclass(frozen=True)
@@ -104,12 +94,12 @@ class Verification:
         mask[p : p + hh, p : p + w] = r.mask > 0
         z_model = np.zeros(mask.shape)
         z_model[p : p + hh, p : p + w] = np.where(r.mask > 0, r.depth, 0.0)
-        ring = _dilate(mask, outer) & ~_dilate(mask, inner)
+        ring = _core.dilate_mask(mask, outer) & ~_core.dilate_mask(mask, inner)
         ys, xs = np.nonzero(ring)
         x0, y0 = r.offset
         px = np.stack([xs - p + x0, ys - p + y0], 1)
         zs = sample_image(depth, px)[0] * 1e-3  # 0 outside the image
-        zm = _dilate(z_model, outer)[ys, xs]
+        zm = _core.max_filter(z_model, outer)[ys, xs]
         known = zs > 0
         support = known & (zs > zm + tol)
         contradiction = known & (np.abs(zs - zm) <= tol)
@@ -124,7 +114,7 @@ class Verification:
             return 0.0
         zs = sample_image(depth, px)[0] * 1e-3  # 0 outside the image
         seen = ~((zs > 0) & (zs < z_edge - tol))
-        c = np.abs(np.cos(theta[seen] - scene.angles_at(px[seen])))
+        c = scene.alignment_at(theta[seen], px[seen])
         c[~np.isfinite(c)] = 0.0
         return float(c.sum()) / max(float(seen.sum()), MIN_VISIBLE_SHARE * len(theta))
 

@@ -46,6 +46,9 @@ def test_project_then_backproject_round_trip():
         (lambda: _core.rgb_to_hue_saturation(np.zeros((4, 3))), r"rgb: expected an \(N, 3\) uint8"),
         (lambda: _core.dilate_mask(np.zeros((4, 4), np.float32), 1), "mask: expected an HxW bool or uint8"),
         (lambda: _core.dilate_mask(np.zeros((4, 4), bool), -1), "radius"),
+        (lambda: _core.max_filter(np.zeros((4, 4), np.float32), 1), "image: expected an HxW float64"),
+        (lambda: _core.max_filter(np.zeros((4, 4, 1)), 1), "image: expected an HxW float64"),
+        (lambda: _core.max_filter(np.zeros((4, 4)), -2), "radius"),
         (lambda: _core.nearest_distances(np.zeros((4, 2)), np.zeros((4, 3))), "query"),
     ],
 )
@@ -146,3 +149,19 @@ def test_thread_counts_up_to_the_maximum_are_capped_to_the_work_and_beyond_it_re
             _core.estimate_normals_knn(P, num_threads=bad)
         with pytest.raises(ValueError, match="num_threads"):
             _core.estimate_covariances(P, num_threads=bad)
+
+
+def test_max_filter_is_the_maximum_over_the_square_and_ignores_outside_pixels():
+    rng = np.random.default_rng(2)
+    a = rng.normal(size=(23, 31))
+    for r in (0, 1, 3):
+        want = np.full_like(a, -np.inf)
+        for dy in range(-r, r + 1):
+            for dx in range(-r, r + 1):
+                shifted = np.full_like(a, -np.inf)
+                ys, xs = slice(max(dy, 0), a.shape[0] + min(dy, 0)), slice(max(dx, 0), a.shape[1] + min(dx, 0))
+                yd, xd = slice(max(-dy, 0), a.shape[0] + min(-dy, 0)), slice(max(-dx, 0), a.shape[1] + min(-dx, 0))
+                shifted[yd, xd] = a[ys, xs]
+                want = np.maximum(want, shifted)
+        np.testing.assert_array_equal(_core.max_filter(a, r), want)
+    assert _core.max_filter(np.zeros((0, 5)), 2).shape == (0, 5)

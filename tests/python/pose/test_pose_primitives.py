@@ -194,3 +194,21 @@ def test_batched_colour_check_equals_the_written_out_rule_on_a_real_frame():
     for bad in (0.0, 1.5, float("nan")):
         with pytest.raises(ValueError, match="resolution"):
             _core.color_agreements(mesh.renderer, np.array(poses), K, img, resolution=bad)
+
+
+def test_scene_alignment_is_the_absolute_cosine_to_the_scene_orientation():
+    from posemotion.pose.scene import Scene
+
+    rng = np.random.default_rng(6)
+    img = rng.integers(0, 256, (60, 80, 3), dtype=np.uint8)
+    scene = Scene(img, None, np.array([[500.0, 0, 40], [0, 500, 30], [0, 0, 1]]))
+    A = _core.gradient_angle_image(img, 10.0)
+    px = np.stack([rng.integers(-5, 85, 400), rng.integers(-5, 65, 400)], 1)
+    theta = rng.uniform(-np.pi, np.pi, 400)
+    got = scene.alignment_at(theta, px)
+    inside = (px[:, 0] >= 0) & (px[:, 0] < 80) & (px[:, 1] >= 0) & (px[:, 1] < 60)
+    want = np.full(400, np.nan)
+    want[inside] = np.abs(np.cos(theta[inside] - A[px[inside, 1], px[inside, 0]]))
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(want))
+    assert np.isfinite(want).sum() > 200
+    np.testing.assert_allclose(got[np.isfinite(want)], want[np.isfinite(want)], atol=1e-3)
