@@ -193,9 +193,10 @@ class PoseEstimator:
         return out
 
     def _screened(self, hyps: List[PoseHypothesis], scene: Scene) -> List[PoseHypothesis]:
-        """``hyps`` re-scored by the verification, best first (each class's candidates for ICP)."""
+        """``hyps`` re-scored by the verification with the screening tolerance, best first
+        (each class's candidates for ICP)."""
         for h in hyps:
-            self.verification.rescore(h, scene)
+            self.verification.rescore(h, scene, self.settings.verify_screen_tolerance)
         return sorted(hyps, key=lambda h: -h.score)
 
     def _flips(self, hyps: List[PoseHypothesis], scene: Scene) -> List[PoseHypothesis]:

@@ -42,7 +42,9 @@ class EstimatorSettings:
     ``icp_max_distance`` (metres; default 10 % of the diameter, at least 1 cm),
     ``refine_points`` model points, ICP rejected beyond ``max_icp_rotation_deg``.
     Known instances with depth: each class's best ``n + verify_candidates`` seeds are
-    screened by the verification, its best ``n + verify_refine`` refined (ICP may turn them
+    screened by the verification (with the depth tolerance widened ``verify_screen_tolerance``
+    times: an unrefined seed need only be within ICP's reach), its best ``n + verify_refine``
+    refined (ICP may turn them
     by up to ``verify_max_icp_rotation_deg``: the verification, not the turn, judges the
     result) and verified again; with ``verify_flips``, each class's best ``n`` are also
     tried turned by half a turn about each axis of the model frame (refined and verified
@@ -70,6 +72,7 @@ class EstimatorSettings:
     verify_candidates: int = 32
     verify_refine: int = 8
     verify_max_icp_rotation_deg: float = 45.0
+    verify_screen_tolerance: float = 3.0
     verify_flips: bool = True
 
     def __post_init__(self):
@@ -94,6 +97,7 @@ class EstimatorSettings:
         _positive("max_icp_rotation_deg", self.max_icp_rotation_deg, "a positive angle in degrees")
         _positive("max_support_tilt_deg", self.max_support_tilt_deg, "a positive angle in degrees")
         _positive("verify_max_icp_rotation_deg", self.verify_max_icp_rotation_deg, "a positive angle in degrees")
+        _positive("verify_screen_tolerance", self.verify_screen_tolerance, "a positive multiple of the tolerance")
         axes: Dict[str, np.ndarray] = {}
         for cid, a in dict(self.rest_axes or {}).items():
             v = np.asarray(a, dtype=np.float64).ravel()
@@ -112,6 +116,7 @@ class EstimatorSettings:
             "max_icp_rotation_deg",
             "max_support_tilt_deg",
             "verify_max_icp_rotation_deg",
+            "verify_screen_tolerance",
         ):
             object.__setattr__(self, name, float(getattr(self, name)))
         integers = ("max_matches", "max_align", "max_refine", "edge_refine", "refine_points")

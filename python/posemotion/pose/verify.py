@@ -29,6 +29,13 @@ almost entirely behind a surface has little support rather than full agreement. 
 verification score is LINEMOD's similarity / 100 x depth x edges x silhouette: with depth, a
 wrong view at the right place contradicts the measured surface along its silhouette and
 misses the scene's edges, while the similarity alone is flat across neighbouring views.
+
+Seeds are screened before ICP with the tolerance widened ``tolerance_scale`` times
+(``EstimatorSettings.verify_screen_tolerance``): an unrefined seed is off by up to half
+the template views' spacing and the residual roll, which on a thin object (a glue bottle
+seen edge-on) throws most of its pixels out of the final tolerance although ICP would
+bring it home; the screening asks whether a seed is within ICP's reach, the final
+verification whether it is right.
 """
 
 from __future__ import annotations
@@ -68,13 +75,14 @@ class Verification:
     def __init__(self, checks: HypothesisChecks):
         self.checks = checks
 
-    def agreement(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene) -> Agreement:
-        """The agreements of the render at ``T_cam_obj`` with ``scene`` (which needs depth)."""
+    def agreement(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene, tolerance_scale: float = 1.0) -> Agreement:
+        """The agreements of the render at ``T_cam_obj`` with ``scene`` (which needs depth),
+        with the class's depth tolerance times ``tolerance_scale`` (module doc)."""
         depth = scene.require_depth("verification")
         r = self.checks.render(class_id, T_cam_obj, scene.K, scene.size, color=True)
         if r.bbox[2] == 0:
             return Agreement(0.0, 0.0, 0.0, 0.0, 0.0)
-        tol = self.checks.tolerance(class_id)
+        tol = self.checks.tolerance(class_id) * float(tolerance_scale)
         d = visible_depth(r, depth, tol)
         color = math.nan
         if self.checks.colored[class_id]:
@@ -118,9 +126,9 @@ class Verification:
         c[~np.isfinite(c)] = 0.0
         return float(c.sum()) / max(float(seen.sum()), MIN_VISIBLE_SHARE * len(theta))
 
-    def rescore(self, h: PoseHypothesis, scene: Scene) -> PoseHypothesis:
+    def rescore(self, h: PoseHypothesis, scene: Scene, tolerance_scale: float = 1.0) -> PoseHypothesis:
         """Set ``h``'s agreements and its verification score (module doc), in place."""
-        a = self.agreement(h.class_id, h.T_cam_obj, scene)
+        a = self.agreement(h.class_id, h.T_cam_obj, scene, tolerance_scale)
         h.depth_fraction, h.edge_score = a.depth, a.edges
         if not math.isnan(a.color):
             h.color_fraction = a.color

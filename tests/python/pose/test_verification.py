@@ -104,6 +104,21 @@ def test_verification_prefers_the_true_pose_and_ignores_the_occluded_part(cat):
         est.verification.agreement("cat", T, Scene(color, None, K))
 
 
+def test_the_screening_tolerance_keeps_a_seed_a_few_degrees_off_within_reach(cat):
+    det, mesh, views = cat
+    est = pm.PoseEstimator(det, {"cat": mesh})
+    T = views[5]
+    color, depth, _ = _frame(mesh, T)
+    scene = Scene(color, depth, K)
+    off = T.copy()  # a seed 12 degrees off about the vertical axis through the object
+    off[:3, :3] = rodrigues(np.array([0.0, 1.0, 0.0]), np.radians(12.0)) @ T[:3, :3]
+    tight = est.verification.agreement("cat", off, scene)
+    wide = est.verification.agreement("cat", off, scene, tolerance_scale=3.0)
+    assert wide.depth > tight.depth + 0.1
+    # the true pose agrees either way
+    assert est.verification.agreement("cat", T, scene, tolerance_scale=3.0).depth > 0.95
+
+
 def test_known_instances_with_depth_verifies_several_views(cat):
     det, mesh, views = cat
     T = views[11].copy()
@@ -127,6 +142,8 @@ def test_known_instances_with_depth_verifies_several_views(cat):
         ("verify_refine", 1.5),
         ("verify_max_icp_rotation_deg", 0.0),
         ("verify_flips", "yes"),
+        ("verify_screen_tolerance", 0.0),
+        ("verify_screen_tolerance", float("nan")),
     ],
 )
 def test_bad_verification_settings(cat, field, value):
