@@ -119,7 +119,8 @@ class PoseEstimator:
         ``targets={class_id: n}`` is the known-instances mode (BOP's task since 2019): only
         the listed classes are searched, each keeps its own candidates (a strong match of one
         class cannot crowd out another), and at most ``n`` hypotheses of each are returned.
-        With ``depth``, each class's best ``n + verify_candidates`` seeds are screened by the
+        With ``depth``, matches down to ``verify_threshold`` (or ``threshold`` if lower) are
+        taken unless ``threshold`` is given here, and each class's best ``n + verify_candidates`` seeds are screened by the
         occlusion-aware verification (:mod:`.verify`);
         the best ``n + verify_refine`` of them are refined with ICP and verified again,
         with ``verify_flips`` the best ``n`` also turned half a turn about the model's axes
@@ -241,9 +242,11 @@ class PoseEstimator:
         verify: bool = False,
     ) -> Dict[int, List[PoseHypothesis]]:
         """Steps 1-5 for the frame; with ``wanted``, per class, keeping ``n + extra`` of each
-        (``verify``: the best seeds without NMS, which the depth verification then does)."""
+        (``verify``: the best seeds without NMS, which the depth verification then does, from
+        matches down to the lower of ``threshold`` and ``verify_threshold``)."""
         s = self.settings
-        thr = s.threshold if threshold is None else float(threshold)
+        default = min(s.threshold, s.verify_threshold) if verify else s.threshold
+        thr = default if threshold is None else float(threshold)
         match_depth = scene.depth if "depth_normal" in self.detector.modalities else None
         searched = list(wanted) if wanted is not None else (list(class_ids) if class_ids else None)
         matches = self.detector.match(

@@ -41,11 +41,12 @@ class EstimatorSettings:
     dense edge search (0: off). Depth refinement: ``max_refine`` hypotheses,
     ``icp_max_distance`` (metres; default 10 % of the diameter, at least 1 cm),
     ``refine_points`` model points, ICP rejected beyond ``max_icp_rotation_deg``.
-    Known instances with depth: each class's best ``n + verify_candidates`` seeds are
-    screened by the verification (with the depth tolerance widened ``verify_screen_tolerance``
-    times: an unrefined seed need only be within ICP's reach), its best ``n + verify_refine``
-    refined (ICP may turn them
-    by up to ``verify_max_icp_rotation_deg``: the verification, not the turn, judges the
+    Known instances with depth: matches down to the similarity ``verify_threshold`` (percent;
+    or ``threshold`` if lower: the verification, not the similarity, rejects false ones);
+    each class's best ``n + verify_candidates`` seeds are screened by the verification (with
+    the depth tolerance widened ``verify_screen_tolerance`` times: an unrefined seed need
+    only be within ICP's reach), its best ``n + verify_refine`` refined (ICP may turn them by
+    up to ``verify_max_icp_rotation_deg``: the verification, not the turn, judges the
     result) and verified again; with ``verify_flips``, each class's best ``n`` are also
     tried turned by half a turn about each axis of the model frame (refined and verified
     alike) before the best ``n`` are kept.
@@ -69,15 +70,18 @@ class EstimatorSettings:
     support_plane: bool = False
     rest_axes: Mapping[str, Sequence[float]] = field(default_factory=dict)
     max_support_tilt_deg: float = 15.0
-    verify_candidates: int = 32
+    verify_candidates: int = 64
     verify_refine: int = 8
     verify_max_icp_rotation_deg: float = 45.0
     verify_screen_tolerance: float = 3.0
+    verify_threshold: float = 75.0
     verify_flips: bool = True
 
     def __post_init__(self):
-        if not (isinstance(self.threshold, numbers.Real) and 0 <= self.threshold <= 100):
-            raise ValueError(f"threshold: expected a percentage in [0, 100], got {self.threshold!r}")
+        for name in ("threshold", "verify_threshold"):
+            value = getattr(self, name)
+            if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 <= value <= 100):
+                raise ValueError(f"{name}: expected a percentage in [0, 100], got {value!r}")
         _fraction("min_depth_fraction", self.min_depth_fraction)
         _fraction("min_color_fraction", self.min_color_fraction)
         _positive("nms_radius", self.nms_radius, "a positive fraction of the diameter")
@@ -117,6 +121,7 @@ class EstimatorSettings:
             "max_support_tilt_deg",
             "verify_max_icp_rotation_deg",
             "verify_screen_tolerance",
+            "verify_threshold",
         ):
             object.__setattr__(self, name, float(getattr(self, name)))
         integers = ("max_matches", "max_align", "max_refine", "edge_refine", "refine_points")

@@ -101,3 +101,34 @@ def test_targets_and_class_ids_are_exclusive(two_classes):
     color = np.zeros((SIZE[1], SIZE[0], 3), np.uint8)
     with pytest.raises(ValueError, match="targets and class_ids"):
         pm.PoseEstimator(det, meshes).estimate(color, None, K, targets={"ape": 1}, class_ids=["ape"])
+
+
+class _RecordingDetector:
+    """A detector that records the thresholds it is asked to match at."""
+
+    def __init__(self, det):
+        self._det, self.thresholds = det, []
+
+    def __getattr__(self, name):
+        return getattr(self._det, name)
+
+    def match(self, *args, threshold, **kwargs):
+        self.thresholds.append(threshold)
+        return self._det.match(*args, threshold=threshold, **kwargs)
+
+
+def test_verified_known_instances_match_down_to_the_verify_threshold(two_classes):
+    det, meshes, views = two_classes
+    color = _compose([(meshes["ape"], views[7])])
+    depth = np.full((SIZE[1], SIZE[0]), 900, np.uint16)
+    est = pm.PoseEstimator(det, meshes, threshold=80.0, verify_threshold=65.0)
+    est.detector = rec = _RecordingDetector(det)
+    est.estimate(color, depth, K, targets={"ape": 1})  # verified: the lower threshold
+    est.estimate(color, None, K, targets={"ape": 1})  # no depth, no verification
+    est.estimate(color, depth, K)  # open world
+    est.estimate(color, depth, K, targets={"ape": 1}, threshold=90.0)  # given: as given
+    assert rec.thresholds == [65.0, 80.0, 80.0, 90.0]
+    lower = pm.PoseEstimator(det, meshes, threshold=60.0, verify_threshold=65.0)
+    lower.detector = rec = _RecordingDetector(det)
+    lower.estimate(color, depth, K, targets={"ape": 1})  # never above the general threshold
+    assert rec.thresholds == [60.0]

@@ -144,6 +144,8 @@ def test_known_instances_with_depth_verifies_several_views(cat):
         ("verify_flips", "yes"),
         ("verify_screen_tolerance", 0.0),
         ("verify_screen_tolerance", float("nan")),
+        ("verify_threshold", 101.0),
+        ("verify_threshold", float("nan")),
     ],
 )
 def test_bad_verification_settings(cat, field, value):
