@@ -2,7 +2,7 @@
 
 Orientation (eq. 3.6-3.9): the matched set's registered ``T_cam_obj`` composed with the
 residual in-plane roll theta_p, estimated from the template's unquantised gradient
-orientations against the scene's (``_core.align_corner_and_roll``, the corner searched a
+orientations against the scene's (``_core.align_corners_and_rolls``, the corner searched a
 few pixels around the match). Position (eq. 3.26): the features' depths stored at
 registration minus their offsets to the virtual origin give the origin's depth in the new
 frame (``_core.depth_from_features``); the origin lies on the ray through its pixel
@@ -73,10 +73,16 @@ class RegisteredPoseEstimator:
         corner = np.array([m.x, m.y], dtype=np.float64)
         roll = 0.0
         if len(g.grad_xy) >= 3:
-            c, roll, _ = _core.align_corner_and_roll(
-                scene.angles, g.grad_xy, g.grad_angle, g.pivot, corner, ALIGN_RADIUS_PX, ROLL_ITERATIONS
+            cs, rolls, _ = _core.align_corners_and_rolls(
+                scene.doubled,
+                [g.grad_xy],
+                [g.grad_angle],
+                g.pivot[None],
+                corner[None],
+                ALIGN_RADIUS_PX,
+                ROLL_ITERATIONS,
             )
-            corner, roll = np.asarray(c, dtype=np.float64), float(roll)
+            corner, roll = np.asarray(cs[0], dtype=np.float64), float(rolls[0])
         z, fraction = float("nan"), float("nan")
         if scene.depth is not None and len(g.depth_xy):
             zs, inside = sample_image(scene.depth, rotate_about(g.depth_xy, g.pivot, roll) + corner)

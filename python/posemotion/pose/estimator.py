@@ -7,7 +7,7 @@ is its own object:
 1. **Orientation** (eq. 3.6-3.9): the matched template set's training pose composed with
    the residual in-plane roll theta_p, from the template's unquantised feature orientations
    against the scene's, with the box corner searched within a few pixels
-   (``_core.align_corner_and_roll``, section 3.4.3).
+   (``_core.align_corners_and_rolls``, section 3.4.3).
 2. **Translation**: with depth, eq. 3.26 (:class:`~posemotion.pose.checks.HypothesisChecks`);
    without, the template's distance (LINEMOD matches at one scale), scaled by the
    focal-length ratio (``_core.pose_from_match``).
@@ -120,8 +120,9 @@ class PoseEstimator:
         the listed classes are searched, each keeps its own candidates (a strong match of one
         class cannot crowd out another), and at most ``n`` hypotheses of each are returned.
         With ``depth``, matches down to ``verify_threshold`` (or ``threshold`` if lower) are
-        taken unless ``threshold`` is given here, and each class's best ``n + verify_candidates`` seeds are screened by the
-        occlusion-aware verification (:mod:`.verify`);
+        taken unless ``threshold`` is given here, and each class's best
+        ``n + verify_candidates`` seeds are screened by the occlusion-aware verification
+        (:mod:`.verify`);
         the best ``n + verify_refine`` of them are refined with ICP and verified again,
         with ``verify_flips`` the best ``n`` also turned half a turn about the model's axes
         (module doc), before the best ``n`` are kept."""

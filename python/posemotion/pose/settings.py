@@ -80,7 +80,7 @@ class EstimatorSettings:
     def __post_init__(self):
         for name in ("threshold", "verify_threshold"):
             value = getattr(self, name)
-            if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 <= value <= 100):
+            if not (isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 <= float(value) <= 100):
                 raise ValueError(f"{name}: expected a percentage in [0, 100], got {value!r}")
         _fraction("min_depth_fraction", self.min_depth_fraction)
         _fraction("min_color_fraction", self.min_color_fraction)
