@@ -99,12 +99,12 @@ CornerRoll search(const Sample& sample, cv::Size size, const std::vector<cv::Poi
   };
   CornerRoll best;
   best.corner = corner;
-  // The fixed point at corner c from the roll `start`: (roll, quality; -1 = undefined).
-  auto scan = [&](cv::Point2d centre, int rad, double start) {
+  // Every corner within `rad` of `centre`: the roll's fixed point from 0, and its quality.
+  auto scan = [&](cv::Point2d centre, int rad) {
     for (int dy = -rad; dy <= rad; ++dy) {
       for (int dx = -rad; dx <= rad; ++dx) {
         const cv::Point2d c(centre.x + dx, centre.y + dy);
-        double theta = start;
+        double theta = 0.0;
         RollEstimate r;
         bool ok = false;
         for (int it = 0; it < roll_iterations; ++it) {
@@ -123,14 +123,8 @@ CornerRoll search(const Sample& sample, cv::Size size, const std::vector<cv::Poi
       }
     }
   };
-  // The match's corner from roll 0; every other corner starts from the best roll so far
-  // (the object's roll hardly changes over a few pixels of shift, so the fixed point is
-  // reached in one or two steps instead of four to six).
-  scan(corner, 0, 0.0);
-  if (radius > 0) {
-    scan(corner, radius, 0.0);
-    scan(best.corner, 1, 0.0);
-  }
+  scan(corner, radius);
+  if (radius > 0) scan(best.corner, 1);
   return best;
 }
 

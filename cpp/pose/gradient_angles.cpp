@@ -139,10 +139,6 @@ void angle_band(const cv::Mat& color, int64_t min_mag2, const cv::Rect& roi, int
   }
 }
 
-}  // namespace
-
-namespace {
-
 // The angle image (doubled = false) or the doubled-angle image of `roi`, in *into if given.
 cv::Mat orientation_image(const cv::Mat& color, double min_magnitude, cv::Rect roi, bool doubled, cv::Mat* into) {
   check_color(color);
