@@ -51,6 +51,11 @@ py::array_t<uint8_t, py::array::c_style> color_image(const py::array& a) {
   return py::array_t<uint8_t, py::array::c_style>::ensure(a);
 }
 
+// A cv::Mat header on a checked colour image (which must outlive it).
+cv::Mat color_mat(const py::array_t<uint8_t, py::array::c_style>& c) {
+  return cv::Mat(static_cast<int>(c.shape(0)), static_cast<int>(c.shape(1)), CV_8UC3, const_cast<uint8_t*>(c.data()));
+}
+
 }  // namespace
 
 void bind_pose(py::module_& m) {
@@ -71,8 +76,7 @@ void bind_pose(py::module_& m) {
       "gradient_angles_at",
       [](const py::array& color_in, const py::array& pixels, double min_magnitude) {
         const auto color = color_image(color_in);
-        const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
-                          const_cast<uint8_t*>(color.data()));
+        const cv::Mat img = color_mat(color);
         const auto px = to_pixels(pixels);
         std::vector<double> out;
         {
@@ -88,8 +92,7 @@ void bind_pose(py::module_& m) {
       "gradient_angle_image",
       [](const py::array& color_in, double min_magnitude) {
         const auto color = color_image(color_in);
-        const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
-                          const_cast<uint8_t*>(color.data()));
+        const cv::Mat img = color_mat(color);
         py::array_t<double> out({color.shape(0), color.shape(1)});
         cv::Mat into(img.rows, img.cols, CV_64FC1, out.mutable_data());
         {
@@ -105,8 +108,7 @@ void bind_pose(py::module_& m) {
       "gradient_doubled_image",
       [](const py::array& color_in, double min_magnitude) {
         const auto color = color_image(color_in);
-        const cv::Mat img(static_cast<int>(color.shape(0)), static_cast<int>(color.shape(1)), CV_8UC3,
-                          const_cast<uint8_t*>(color.data()));
+        const cv::Mat img = color_mat(color);
         py::array_t<float> out({color.shape(0), color.shape(1), py::ssize_t{2}});
         cv::Mat into(img.rows, img.cols, CV_32FC2, out.mutable_data());
         {
@@ -212,8 +214,7 @@ void bind_pose(py::module_& m) {
       [](const render::Renderer& renderer, const DoubleArray& T, const Eigen::Matrix3d& K, const py::array& color,
          int samples, double grey_saturation, double hue_tolerance_deg, double resolution, int threads) {
         const auto rgb = color_image(color);
-        const cv::Mat image(static_cast<int>(rgb.shape(0)), static_cast<int>(rgb.shape(1)), CV_8UC3,
-                            const_cast<uint8_t*>(rgb.data()));
+        const cv::Mat image = color_mat(rgb);
         const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
         const render::Intrinsics k = render::intrinsics_from_matrix(K);
         const ColorCheckOptions o{samples, grey_saturation, hue_tolerance_deg, resolution};

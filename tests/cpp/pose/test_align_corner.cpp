@@ -20,6 +20,14 @@ cv::Mat texture() {
   cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
   return img;
 }
+
+// Uniform noise blurred over a few pixels (160 x 200): orientations defined almost everywhere.
+cv::Mat blurred_noise() {
+  cv::Mat img(160, 200, CV_8UC3);
+  cv::randu(img, 0, 256);
+  cv::GaussianBlur(img, img, cv::Size(7, 7), 2.0);
+  return img;
+}
 }  // namespace
 
 TEST(AlignCorner, RecoversShiftAndRollOfARotatedTexture) {
@@ -75,9 +83,7 @@ TEST(AlignCorner, NoOrientationsGivesQualityMinusOneAndBadInputThrows) {
 
 TEST(AlignCorner, ManyMatchesOnThreadsGiveWhatEachGivesAlone) {
   using namespace posemotion::pose;
-  cv::Mat img(160, 200, CV_8UC3);
-  cv::randu(img, 0, 256);
-  cv::GaussianBlur(img, img, cv::Size(7, 7), 2.0);
+  const cv::Mat img = blurred_noise();
   const cv::Mat scene = gradient_angle_image(img, 10.0);
   std::vector<std::vector<cv::Point2d>> xy(12);
   std::vector<std::vector<double>> ang(12);
@@ -108,9 +114,7 @@ TEST(AlignCorner, ManyMatchesOnThreadsGiveWhatEachGivesAlone) {
 
 TEST(AlignCorner, DoubledAngleImageGivesTheAngleImagesSearch) {
   using namespace posemotion::pose;
-  cv::Mat img(160, 200, CV_8UC3);
-  cv::randu(img, 0, 256);
-  cv::GaussianBlur(img, img, cv::Size(7, 7), 2.0);
+  const cv::Mat img = blurred_noise();
   const cv::Mat doubled = gradient_doubled_image(img, 10.0);
   const cv::Mat angles = gradient_angle_image(img, 10.0);
   ASSERT_EQ(doubled.type(), CV_32FC2);
