@@ -9,9 +9,10 @@ for the two live-rate cases of the pose-estimation targets.
    Open-world ``estimate(color, depth, K)`` (refinement of the best ``max_refine`` by ICP)
    and known instances ``targets={"cat": n}`` (verification of several views per object).
 2. **RGB only, 8 objects x 2000 sets**: the 20 real frames of tests/data/lmo_sample with the
-   templates ``posemotion evaluate`` trains for them (``dataset_estimator``, colour
-   gradients, 2000 Fibonacci views over the sphere at 0.9 m per object); open-world and
-   known instances (each frame's annotated objects).
+   templates ``posemotion evaluate`` trains for them (``dataset_estimator``'s recipe, colour
+   gradients, at 2000 sets per object: 95 Fibonacci views over elevations -15 to 90 degrees
+   x 3 distances x 7 in-plane angles); open-world and known instances (each frame's
+   annotated objects).
 
 Columns: the median and 90th percentile over the frames of the whole call, the median of
 ``Detector.match`` alone on the same frame (the reference inside the same run: absolute
@@ -123,7 +124,7 @@ def main() -> None:
     rows.append(row(f"RGB-D, 1 object x {sets} sets, known instances", known, match, 50))
 
     lmo = open_dataset(LMO)
-    bop = dataset_estimator(lmo, templates=2000, radius=0.9, cache_dir=args.cache, progress=False)
+    bop = dataset_estimator(lmo, templates=2000, cache_dir=args.cache, progress=False)
     est8 = bop.estimator
     det8 = est8.detector
     open_world, known, match = [], [], []

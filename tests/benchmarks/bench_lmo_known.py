@@ -18,8 +18,10 @@ diameter, 2D projection recall at 5 and 10 px, BOP's AR over MSSD and MSPD (no d
 ms/frame is the whole ``estimate()`` for posemotion and ``cv2.linemod``'s ``match`` alone for
 OpenCV (its poses cost nothing more).
 
-    python tests/benchmarks/bench_lmo_known.py [templates per object (1000)] [radii m (0.9)] [in-plane deg (0)]
-    (radii and in-plane angles comma-separated; the template budget is split over them)
+    python tests/benchmarks/bench_lmo_known.py [templates per object] [radii m] [in-plane deg] [elevation lo,hi deg]
+    (comma-separated; the template budget is split over the radii and in-plane angles; the
+    defaults are ``dataset_estimator``'s: 4200 sets, 0.7,0.9,1.15 m, -45..45 deg in steps of
+    15, elevation -15,90)
 """
 
 import os
@@ -29,7 +31,7 @@ import time
 from pathlib import Path
 
 from posemotion import _core
-from posemotion.app.dataset_estimator import dataset_estimator
+from posemotion.app.dataset_estimator import DEFAULT_ELEVATION, DEFAULT_INPLANE, DEFAULT_RADII, dataset_estimator
 from posemotion.evaluation import evaluate, evaluate_results
 from posemotion.evaluation.bop_results import BopEstimate, scene_id_of
 from posemotion.evaluation.datasets import open_dataset
@@ -59,7 +61,7 @@ def overlap(a, b):
     return max(w, 0) * max(h, 0) / max(min(a[2] * a[3], b[2] * b[3]), 1)
 
 
-def line2d(ds, templates, radii, inplane, cache):
+def line2d(ds, templates, radii, inplane, elevation, cache):
     """OpenCV LINE-2D estimates of every frame (BopEstimate list) and cv2's version."""
     frames = list(ds)
     K = frames[0].K
@@ -67,7 +69,7 @@ def line2d(ds, templates, radii, inplane, cache):
     ids = list(ds.objects)
     meshes = {f"obj_{o:06d}": Mesh.load(ds.model_path(o), scale=0.001) for o in ids}
     n = max(1, templates // (len(radii) * len(inplane)))
-    views = sample_views(n=n, radius=radii, elevation=(-90.0, 90.0), inplane=inplane)
+    views = sample_views(n=n, radius=radii, elevation=elevation, inplane=inplane)
     det = Detector(modalities=("color_gradient",), opencv_parity=True, num_threads=2)
     for name, mesh in meshes.items():
         train_object(det, mesh, name, K, (W, H), views, progress=False)
@@ -106,9 +108,10 @@ def line2d(ds, templates, radii, inplane, cache):
 
 
 def main() -> None:
-    templates = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
-    radii = [float(r) for r in sys.argv[2].split(",")] if len(sys.argv) > 2 else [0.9]
-    inplane = [float(a) for a in sys.argv[3].split(",")] if len(sys.argv) > 3 else [0.0]
+    templates = int(sys.argv[1]) if len(sys.argv) > 1 else 4200
+    radii = [float(r) for r in sys.argv[2].split(",")] if len(sys.argv) > 2 else list(DEFAULT_RADII)
+    inplane = [float(a) for a in sys.argv[3].split(",")] if len(sys.argv) > 3 else list(DEFAULT_INPLANE)
+    elevation = tuple(float(e) for e in sys.argv[4].split(",")) if len(sys.argv) > 4 else DEFAULT_ELEVATION
     ds = open_dataset(str(DATA))
     with tempfile.TemporaryDirectory() as cache:
         cache = os.environ.get("POSEMOTION_CACHE", cache)
@@ -119,6 +122,7 @@ def main() -> None:
                 templates=templates,
                 radius=radii,
                 inplane=inplane,
+                elevation=elevation,
                 cache_dir=cache,
                 progress=False,
                 edge_refine=k,
@@ -128,11 +132,12 @@ def main() -> None:
             rows.append(table_row(f"posemotion, known instances, edge_refine={k}", result))
             print(f"posemotion edge_refine={k}: {time.perf_counter() - t:.1f} s", file=sys.stderr)
         with tempfile.TemporaryDirectory() as work:
-            estimates, version = line2d(ds, templates, radii, inplane, work)
+            estimates, version = line2d(ds, templates, radii, inplane, elevation, work)
         rows.append(table_row(f"OpenCV {version} LINE-2D (cv2.linemod), same renders", evaluate_results(ds, estimates)))
     print(
         f"LM-O sample, 20 frames, RGB only, 8 objects, {templates} template sets per object at "
         f"{', '.join(f'{r:g}' for r in radii)} m, in-plane {', '.join(f'{a:g}' for a in inplane)} deg, "
+        f"elevation {elevation[0]:g} to {elevation[1]:g} deg, "
         f"threshold {THRESHOLD:g} %, known instances"
     )
     print("| method | detected | ADD(-S) 10 % | Proj 5 px | Proj 10 px | AR (MSSD, MSPD) | ms/frame |")

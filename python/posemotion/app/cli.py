@@ -274,6 +274,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
                 dataset,
                 templates=args.templates,
                 radius=args.radius,
+                inplane=args.inplane,
+                elevation=args.elevation,
                 objects=args.objects,
                 cache_dir=args.cache,
                 progress=progress,

@@ -8,6 +8,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 from .. import _core
+from .dataset_estimator import DEFAULT_ELEVATION, DEFAULT_INPLANE, DEFAULT_RADII
 
 __all__ = ["build_parser"]
 
@@ -44,6 +45,7 @@ def _count(minimum: int = 1):
     return _checked(float, lambda v: v == int(v) and v >= minimum, "an integer", f"an integer >= {minimum}", int)
 
 
+_finite = _checked(float, lambda v: True, "a number", "a finite number")
 _fraction = _checked(float, lambda v: 0.0 <= v <= 1.0, "a number in [0, 1]", "a number in [0, 1]")
 _percent = _checked(float, lambda v: 0 < v <= 100, "a percentage", "a percentage in (0, 100]")
 
@@ -224,17 +226,33 @@ def build_parser(commands: Mapping[str, Callable[[argparse.Namespace], int]]) ->
     ev.add_argument(
         "--templates",
         type=_count(1),
-        default=1000,
+        default=4200,
         metavar="N",
-        help="template sets per object (views over the sphere; default: %(default)s)",
+        help="template sets per object, split over the distances and in-plane angles (default: %(default)s)",
     )
     ev.add_argument(
         "--radius",
         type=_positive(float),
         nargs="+",
-        default=[0.9],
+        default=list(DEFAULT_RADII),
         metavar="M",
-        help="training distance(s) in metres; --templates are split over them (default: 0.9)",
+        help=f"training distance(s) in metres (default: {' '.join(f'{r:g}' for r in DEFAULT_RADII)})",
+    )
+    ev.add_argument(
+        "--inplane",
+        type=_finite,
+        nargs="+",
+        default=list(DEFAULT_INPLANE),
+        metavar="DEG",
+        help=f"in-plane angles of the templates, degrees (default: {' '.join(f'{a:g}' for a in DEFAULT_INPLANE)})",
+    )
+    ev.add_argument(
+        "--elevation",
+        type=_finite,
+        nargs=2,
+        default=list(DEFAULT_ELEVATION),
+        metavar=("MIN", "MAX"),
+        help="elevation band of the template views, degrees (default: %(default)s; -90 90 for every side)",
     )
     ev.add_argument(
         "--cache",

@@ -15,30 +15,46 @@ from ..training import train_object
 from . import bearing
 from .detector_cache import cached_detector
 
-__all__ = ["dataset_estimator"]
+__all__ = ["dataset_estimator", "DEFAULT_RADII", "DEFAULT_INPLANE", "DEFAULT_ELEVATION"]
+
+#: Training distances (metres) of a BOP scene's templates: LINEMOD matches at one scale,
+#: within about +-12 % of it, so three distances cover a camera 0.6-1.3 m away (LM-O's test
+#: views lie at 0.35-1.5 m, most of them at 0.65-1.3 m).
+DEFAULT_RADII = (0.7, 0.9, 1.15)
+#: In-plane angles (degrees about the optical axis): a hand-held or arm-mounted camera is
+#: rolled by up to about 50 degrees against the template's upright (95 % of LM-O's test
+#: views); the roll estimate covers the residual between neighbouring angles.
+DEFAULT_INPLANE = (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
+#: View elevations (degrees): a camera above the table, down to slightly below the object's
+#: base plane (LM-O: -14 to 89 degrees).
+DEFAULT_ELEVATION = (-15.0, 90.0)
 
 
 def dataset_estimator(
     dataset,
-    templates: int = 1000,
-    radius=0.9,
+    templates: int = 4200,
+    radius=DEFAULT_RADII,
     objects=None,
     cache_dir: Optional[os.PathLike] = None,
     progress: Optional[bool] = None,
     edge_refine: int = 0,
     threshold: float = 80.0,
-    inplane=(0.0,),
+    inplane=DEFAULT_INPLANE,
+    elevation=DEFAULT_ELEVATION,
     **overrides,
 ):
     """``estimate(color, depth, K, targets=None)`` returning ``{"obj_id", "T_cam_obj", "score"}``
     dicts; ``targets={obj_id: count}`` runs the estimator's known-instances mode.
 
     The bundled bearing frame uses the bearing recipe. A BOP scene gets ``templates``
-    template sets per object: Fibonacci views over the sphere, split evenly over the
+    template sets per object: Fibonacci views over the ``elevation`` band (degrees,
+    ``(min, max)``; ``(-90, 90)`` for objects seen from every side), split evenly over the
     distances ``radius`` (metres, one or several: LINEMOD matches at one scale) and the
     in-plane angles ``inplane`` (degrees about the optical axis, ``sample_views``'
     convention; the roll estimate covers the residual between neighbouring angles),
-    trained with the scene's camera and cached; colour gradients, and depth normals as well
+    trained with the scene's camera and cached. The defaults (``DEFAULT_RADII``,
+    ``DEFAULT_INPLANE``, ``DEFAULT_ELEVATION``: 200 views x 3 distances x 7 rolls) are for
+    a camera looking down at a table from 0.6-1.3 m; colour gradients, and depth normals as well
     when the data set has depth images. ``edge_refine``: the estimator's dense edge
     search on the best k hypotheses; ``threshold``: its LINEMOD similarity threshold
     (percent); further keywords override other fields of its ``EstimatorSettings``. The
@@ -62,6 +78,12 @@ def dataset_estimator(
         raise ValueError(f"inplane: expected in-plane angles in degrees, got {inplane!r}")
     if not radii or not all(r > 0 and math.isfinite(r) for r in radii):
         raise ValueError(f"radius: expected positive distances in metres, got {radius!r}")
+    try:
+        lo, hi = (float(e) for e in elevation)
+    except (TypeError, ValueError):
+        raise ValueError(f"elevation: expected (min_deg, max_deg), got {elevation!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and -90.0 <= lo < hi <= 90.0):
+        raise ValueError(f"elevation: expected -90 <= min < max <= 90 degrees, got {elevation!r}")
     modalities = ("color_gradient",) if first.depth is None else ("color_gradient", "depth_normal")
     settings = {
         "version": 1,
@@ -70,14 +92,14 @@ def dataset_estimator(
         "radius": radii,
         "inplane": angles,
         "size": [W, H],
-        "elevation": [-90.0, 90.0],
+        "elevation": [lo, hi],
         "objects": [int(o) for o in ids],
     }
     meshes = {f"obj_{int(o):06d}": Mesh.load(dataset.model_path(o), scale=0.001) for o in ids}
 
     def train() -> Detector:
         n = max(1, int(templates) // (len(radii) * len(angles)))
-        views = sample_views(n=n, radius=radii, elevation=(-90.0, 90.0), inplane=angles)
+        views = sample_views(n=n, radius=radii, elevation=(lo, hi), inplane=angles)
         det = Detector(modalities=modalities, num_threads=2)
         for name, mesh in meshes.items():
             train_object(det, mesh, name, K, (W, H), views, progress=progress)

@@ -180,6 +180,8 @@ def test_an_internal_error_is_one_line_exit_1_with_a_hint(monkeypatch, capfd, tm
         (["train", "m.ply", "--class-id", "a", "--output", "o.pmd", "--size", "640", "-1"], "--size"),
         (["evaluate", "bearing", "--templates", "2.5"], "--templates: expected an integer"),
         (["evaluate", "bearing", "--radius", "0"], "--radius: expected a positive number"),
+        (["evaluate", "bearing", "--inplane", "nan"], "--inplane: expected a finite number"),
+        (["evaluate", "bearing", "--elevation", "0", "inf"], "--elevation: expected a finite number"),
         (["synthesize", "--scenes", "1", "--output", "o", "--min-visib-fract", "2"], "--min-visib-fract"),
         (["synthesize", "--scenes", "1", "--output", "o", "--distance", "-1", "2"], "--distance"),
     ],

@@ -44,3 +44,12 @@ def test_evaluate_splits_templates_over_distances(tmp_path, capsys):
     capsys.readouterr()
     assert main(["evaluate", LMO, "--objects", "1", "--radius", "-1", "--cache", str(tmp_path)]) == 2
     assert "radius" in capsys.readouterr().err
+
+
+def test_evaluate_takes_inplane_angles_and_an_elevation_band(tmp_path, capsys):
+    base = ["evaluate", LMO, "--objects", "1", "--templates", "8", "--radius", "0.9", "--cache", str(tmp_path)]
+    assert main(base + ["--inplane", "-20", "20", "--elevation", "0", "90", "--quiet"]) == 0
+    capsys.readouterr()
+    assert len(list(tmp_path.glob("bop-*.pmlm"))) == 1
+    assert main(base + ["--elevation", "60", "10"]) == 2
+    assert "elevation: expected -90 <= min < max <= 90" in capsys.readouterr().err

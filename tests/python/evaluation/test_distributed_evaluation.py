@@ -54,7 +54,17 @@ def lmo(tmp_path_factory):
 @pytest.fixture(scope="module")
 def estimator(lmo, tmp_path_factory):
     cache = tmp_path_factory.mktemp("detectors")
-    return dataset_estimator(lmo, templates=60, objects=OBJECTS, cache_dir=cache, progress=False)
+    # 60 views over the sphere at one distance: a few objects found at a test's budget
+    return dataset_estimator(
+        lmo,
+        templates=60,
+        radius=0.9,
+        inplane=(0.0,),
+        elevation=(-90.0, 90.0),
+        objects=OBJECTS,
+        cache_dir=cache,
+        progress=False,
+    )
 
 
 @pytest.fixture(scope="module")
