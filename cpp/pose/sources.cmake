@@ -7,5 +7,6 @@ set(COMPONENT_SOURCES
   inplane_roll.cpp
   nms3d.cpp
   pose_from_match.cpp
+  verify.cpp
 )
 set(COMPONENT_DEPS geometry render)

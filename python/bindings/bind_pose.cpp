@@ -16,6 +16,7 @@
 #include "pose/inplane_roll.hpp"
 #include "pose/nms3d.hpp"
 #include "pose/pose_from_match.hpp"
+#include "pose/verify.hpp"
 
 namespace py = pybind11;
 
@@ -253,6 +254,58 @@ void bind_pose(py::module_& m) {
       py::arg("scene_rgb"), py::arg("model_rgb"), py::arg("grey_saturation") = 0.25,
       py::arg("hue_tolerance_deg") = 30.0,
       "Share of (N, 3) uint8 RGB pixel pairs whose colours agree (both unsaturated, or saturated with close hues).");
+  m.def(
+      "verify_agreements",
+      [](const render::Renderer& renderer, const DoubleArray& T, const Eigen::Matrix3d& K, const py::array& color,
+         const py::array& depth, const py::array& doubled, double tolerance, bool colored, double min_visible_share,
+         int ring_inner, int ring_outer, int threads) {
+        const auto rgb = color_image(color);
+        const cv::Mat image = color_mat(rgb);
+        if (!depth.dtype().is(py::dtype::of<uint16_t>()) || depth.ndim() != 2)
+          throw std::invalid_argument("depth: expected an HxW uint16 image (millimetres), got " + describe(depth));
+        auto d = py::array_t<uint16_t, py::array::c_style>::ensure(depth);
+        const cv::Mat depth_mm(static_cast<int>(d.shape(0)), static_cast<int>(d.shape(1)), CV_16U,
+                               const_cast<uint16_t*>(d.data()));
+        if (doubled.ndim() != 3 || doubled.shape(2) != 2 || !doubled.dtype().is(py::dtype::of<float>()))
+          throw std::invalid_argument("doubled: expected an HxWx2 float32 doubled-angle image, got " +
+                                      describe(doubled));
+        auto a = py::array_t<float, py::array::c_style>::ensure(doubled);
+        const cv::Mat dbl(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), CV_32FC2,
+                          const_cast<float*>(a.data()));
+        const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
+        const render::Intrinsics k = render::intrinsics_from_matrix(K);
+        VerifyOptions o;
+        o.tolerance = tolerance;
+        o.color = colored;
+        o.min_visible_share = min_visible_share;
+        o.ring_inner = ring_inner;
+        o.ring_outer = ring_outer;
+        validate_verify(o);
+        const int n_threads = thread_count(threads, "threads");
+        std::vector<Agreement> out;
+        {
+          py::gil_scoped_release release;
+          out = verify_agreements(renderer, poses, k, image, depth_mm, dbl, o, n_threads);
+        }
+        py::array_t<double> result({static_cast<py::ssize_t>(out.size()), static_cast<py::ssize_t>(5)});
+        auto r = result.mutable_unchecked<2>();
+        for (size_t i = 0; i < out.size(); ++i) {
+          const auto j = static_cast<py::ssize_t>(i);
+          r(j, 0) = out[i].depth;
+          r(j, 1) = out[i].edges;
+          r(j, 2) = out[i].color;
+          r(j, 3) = out[i].visible;
+          r(j, 4) = out[i].silhouette;
+        }
+        return result;
+      },
+      py::arg("renderer"), py::arg("T_cam_obj"), py::arg("K"), py::arg("color"), py::arg("depth"), py::arg("doubled"),
+      py::arg("tolerance"), py::arg("colored") = true, py::arg("min_visible_share") = 0.25, py::arg("ring_inner") = 2,
+      py::arg("ring_outer") = 5, py::arg("threads") = 0,
+      "Occlusion-aware agreements of the render at each of (N, 4, 4) poses with the RGB-D scene (the estimator's "
+      "verification, posemotion.pose.verify) on `threads` threads (0: all) with the GIL released: (N, 5) columns "
+      "depth, edges, colour (NaN when not colored), visible share, silhouette. tolerance in metres; depth HxW "
+      "uint16 mm; doubled the HxWx2 float32 image of gradient_doubled_image.");
   m.def(
       "feature_depth_check",
       [](const py::array& depth, const py::array_t<double, py::array::c_style | py::array::forcecast>& xy,

@@ -470,6 +470,20 @@ def color_agreements(
     resolution: float = 1.0,
     threads: int = 0,
 ) -> npt.NDArray[np.float64]: ...
+def verify_agreements(
+    renderer: Renderer,
+    T_cam_obj: npt.ArrayLike,
+    K: npt.ArrayLike,
+    color: npt.NDArray[np.uint8],
+    depth: npt.NDArray[np.uint16],
+    doubled: npt.NDArray[np.float32],
+    tolerance: float,
+    colored: bool = True,
+    min_visible_share: float = 0.25,
+    ring_inner: int = 2,
+    ring_outer: int = 5,
+    threads: int = 0,
+) -> npt.NDArray[np.float64]: ...
 def color_agreement(
     scene_rgb: npt.NDArray[np.uint8],
     model_rgb: npt.NDArray[np.uint8],

@@ -144,8 +144,8 @@ class PoseEstimator:
                 self.depth_refinement.refine(h, scene, turn)
                 if self.settings.support_plane:
                     self.support.refine(h, scene)
-                if verify:
-                    self.verification.rescore(h, scene)
+            if verify:
+                self.verification.rescore_all(hyps[:n_refine], scene)
             hyps = self.suppress(hyps)
             if verify and wanted is not None and self.settings.verify_flips:
                 hyps = self.suppress(hyps + self._flips(self._keep(hyps, wanted), scene))
@@ -197,8 +197,7 @@ class PoseEstimator:
     def _screened(self, hyps: List[PoseHypothesis], scene: Scene) -> List[PoseHypothesis]:
         """``hyps`` re-scored by the verification with the screening tolerance, best first
         (each class's candidates for ICP)."""
-        for h in hyps:
-            self.verification.rescore(h, scene, self.settings.verify_screen_tolerance)
+        self.verification.rescore_all(hyps, scene, self.settings.verify_screen_tolerance)
         return sorted(hyps, key=lambda h: -h.score)
 
     def _flips(self, hyps: List[PoseHypothesis], scene: Scene) -> List[PoseHypothesis]:
@@ -215,9 +214,10 @@ class PoseEstimator:
                 F[:3, 3] = centre - F[:3, :3] @ centre
                 g = h.copy()
                 g.T_cam_obj = h.T_cam_obj @ F
-                self.depth_refinement.refine(g, scene, self.settings.verify_max_icp_rotation_deg)
-                out.append(self.verification.rescore(g, scene))
-        return out
+                out.append(g)
+        for g in out:
+            self.depth_refinement.refine(g, scene, self.settings.verify_max_icp_rotation_deg)
+        return self.verification.rescore_all(out, scene)
 
     @staticmethod
     def _keep(hyps: List[PoseHypothesis], wanted: Optional[Mapping[str, int]]) -> List[PoseHypothesis]:

@@ -30,6 +30,9 @@ verification score is LINEMOD's similarity / 100 x depth x edges x silhouette: w
 wrong view at the right place contradicts the measured surface along its silhouette and
 misses the scene's edges, while the similarity alone is flat across neighbouring views.
 
+The agreements are computed in C++ (``_core.verify_agreements``): the hypotheses of one
+class in one call on every core, one render each.
+
 Seeds are screened before ICP with the tolerance widened ``tolerance_scale`` times
 (``EstimatorSettings.verify_screen_tolerance``): an unrefined seed is off by up to half
 the template views' spacing and the residual roll, which on a thin object (a glue bottle
@@ -42,14 +45,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Dict, List, Sequence
 
 import numpy as np
 
 from .. import _core
-from .checks import MIN_VISIBLE_SHARE, HypothesisChecks, color_agreement, visible_depth
-from .edges import render_edges
+from .checks import MIN_VISIBLE_SHARE, HypothesisChecks
 from .hypothesis import PoseHypothesis
-from .scene import Scene, sample_image
+from .scene import Scene
 
 __all__ = ["Agreement", "Verification", "SILHOUETTE_RING_PX"]
 
@@ -75,62 +78,55 @@ class Verification:
     def __init__(self, checks: HypothesisChecks):
         self.checks = checks
 
+    def agreements(
+        self, class_id: str, T_cam_obj: Sequence[np.ndarray], scene: Scene, tolerance_scale: float = 1.0
+    ) -> List[Agreement]:
+        """The agreements of the renders at the poses ``T_cam_obj`` of ``class_id`` with
+        ``scene`` (which needs depth), with the class's depth tolerance times
+        ``tolerance_scale`` (module doc); one C++ call on every core."""
+        depth = scene.require_depth("verification")
+        if not len(T_cam_obj):
+            return []
+        rows = _core.verify_agreements(
+            self.checks.check_meshes[class_id].renderer,
+            np.asarray(T_cam_obj, dtype=np.float64).reshape(-1, 4, 4),
+            scene.K,
+            scene.color,
+            depth,
+            scene.doubled,
+            self.checks.tolerance(class_id) * float(tolerance_scale),
+            colored=self.checks.colored[class_id],
+            min_visible_share=MIN_VISIBLE_SHARE,
+            ring_inner=SILHOUETTE_RING_PX[0],
+            ring_outer=SILHOUETTE_RING_PX[1],
+        )
+        return [Agreement(*(float(v) for v in row)) for row in rows]
+
     def agreement(self, class_id: str, T_cam_obj: np.ndarray, scene: Scene, tolerance_scale: float = 1.0) -> Agreement:
         """The agreements of the render at ``T_cam_obj`` with ``scene`` (which needs depth),
         with the class's depth tolerance times ``tolerance_scale`` (module doc)."""
-        depth = scene.require_depth("verification")
-        r = self.checks.render(class_id, T_cam_obj, scene.K, scene.size, color=True)
-        if r.bbox[2] == 0:
-            return Agreement(0.0, 0.0, 0.0, 0.0, 0.0)
-        tol = self.checks.tolerance(class_id) * float(tolerance_scale)
-        d = visible_depth(r, depth, tol)
-        color = math.nan
-        if self.checks.colored[class_id]:
-            x0, y0 = r.offset
-            ys, xs = d.ys[d.seen], d.xs[d.seen]
-            color = color_agreement(scene.color[ys + y0, xs + x0], r.color[ys, xs])
-        edges = self._edges(r, depth, scene, tol)
-        return Agreement(d.share, edges, color, float(d.seen.mean()), self._silhouette(r, depth, tol))
+        return self.agreements(class_id, [T_cam_obj], scene, tolerance_scale)[0]
 
     @staticmethod
-    def _silhouette(r, depth: np.ndarray, tol: float) -> float:
-        """Silhouette agreement (module doc) of the crop render ``r`` with ``depth``."""
-        inner, outer = SILHOUETTE_RING_PX
-        p = outer + 1
-        hh, w = r.mask.shape
-        mask = np.zeros((hh + 2 * p, w + 2 * p), bool)
-        mask[p : p + hh, p : p + w] = r.mask > 0
-        z_model = np.zeros(mask.shape)
-        z_model[p : p + hh, p : p + w] = np.where(r.mask > 0, r.depth, 0.0)
-        ring = _core.dilate_mask(mask, outer) & ~_core.dilate_mask(mask, inner)
-        ys, xs = np.nonzero(ring)
-        x0, y0 = r.offset
-        px = np.stack([xs - p + x0, ys - p + y0], 1)
-        zs = sample_image(depth, px)[0] * 1e-3  # 0 outside the image
-        zm = _core.max_filter(z_model, outer)[ys, xs]
-        known = zs > 0
-        support = known & (zs > zm + tol)
-        contradiction = known & (np.abs(zs - zm) <= tol)
-        n_support = float(support.sum())
-        return n_support / max(n_support + float(contradiction.sum()), MIN_VISIBLE_SHARE * len(xs), 1.0)
-
-    @staticmethod
-    def _edges(r, depth: np.ndarray, scene: Scene, tol: float) -> float:
-        """Edge agreement over the unoccluded edge pixels of the render ``r``."""
-        px, theta, z_edge = render_edges(r)
-        if not len(theta):
-            return 0.0
-        zs = sample_image(depth, px)[0] * 1e-3  # 0 outside the image
-        seen = ~((zs > 0) & (zs < z_edge - tol))
-        c = scene.alignment_at(theta[seen], px[seen])
-        c[~np.isfinite(c)] = 0.0
-        return float(c.sum()) / max(float(seen.sum()), MIN_VISIBLE_SHARE * len(theta))
-
-    def rescore(self, h: PoseHypothesis, scene: Scene, tolerance_scale: float = 1.0) -> PoseHypothesis:
-        """Set ``h``'s agreements and its verification score (module doc), in place."""
-        a = self.agreement(h.class_id, h.T_cam_obj, scene, tolerance_scale)
+    def _apply(h: PoseHypothesis, a: Agreement) -> PoseHypothesis:
         h.depth_fraction, h.edge_score = a.depth, a.edges
         if not math.isnan(a.color):
             h.color_fraction = a.color
         h.score = float(h.similarity / 100.0 * a.depth * a.edges * a.silhouette)
         return h
+
+    def rescore(self, h: PoseHypothesis, scene: Scene, tolerance_scale: float = 1.0) -> PoseHypothesis:
+        """Set ``h``'s agreements and its verification score (module doc), in place."""
+        return self._apply(h, self.agreement(h.class_id, h.T_cam_obj, scene, tolerance_scale))
+
+    def rescore_all(
+        self, hyps: Sequence[PoseHypothesis], scene: Scene, tolerance_scale: float = 1.0
+    ) -> List[PoseHypothesis]:
+        """:meth:`rescore` of every hypothesis, each class's in one call; order kept."""
+        by_class: Dict[str, List[PoseHypothesis]] = {}
+        for h in hyps:
+            by_class.setdefault(h.class_id, []).append(h)
+        for cid, group in by_class.items():
+            for h, a in zip(group, self.agreements(cid, [h.T_cam_obj for h in group], scene, tolerance_scale)):
+                self._apply(h, a)
+        return list(hyps)

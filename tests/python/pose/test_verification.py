@@ -195,3 +195,112 @@ def test_known_instances_with_depth_recovers_the_back_view(cat):
     err = pm.evaluation.metrics.add(best.T_cam_obj, T, V[::10])
     assert err < 0.1 * mesh.diameter
     assert best.score > est.verification.rescore(h.copy(), scene).score
+
+
+# -- the C++ agreements against a numpy statement of the module doc ---------------------
+
+
+def _reference_agreement(checks, class_id, T, scene, tol):
+    """The verification's agreements in numpy, as the module doc states them."""
+    from posemotion.pose.checks import color_agreement, visible_depth
+    from posemotion.pose.edges import render_edges
+    from posemotion.pose.scene import sample_image
+
+    depth = scene.depth
+    r = checks.render(class_id, T, scene.K, scene.size, color=True)
+    if r.bbox[2] == 0:
+        return (0.0, 0.0, 0.0, 0.0, 0.0)
+    d = visible_depth(r, depth, tol)
+    x0, y0 = r.offset
+    ys, xs = d.ys[d.seen], d.xs[d.seen]
+    color = color_agreement(scene.color[ys + y0, xs + x0], r.color[ys, xs])
+    px, theta, z_edge = render_edges(r)
+    edges = 0.0
+    if len(theta):
+        zs = sample_image(depth, px)[0] * 1e-3
+        seen = ~((zs > 0) & (zs < z_edge - tol))
+        c = scene.alignment_at(theta[seen], px[seen])
+        c[~np.isfinite(c)] = 0.0
+        edges = float(c.sum()) / max(float(seen.sum()), MIN_VISIBLE_SHARE * len(theta))
+    inner, outer = 2, 5
+    p = outer + 1
+    hh, w = r.mask.shape
+    mask = np.zeros((hh + 2 * p, w + 2 * p), bool)
+    mask[p : p + hh, p : p + w] = r.mask > 0
+    z_model = np.zeros(mask.shape)
+    z_model[p : p + hh, p : p + w] = np.where(r.mask > 0, r.depth, 0.0)
+
+    def grow(a, radius):  # square (chessboard) dilation / grey maximum, zeros outside
+        out = a.copy()
+        padded = np.pad(a, radius)
+        for dy in range(2 * radius + 1):
+            for dx in range(2 * radius + 1):
+                out = np.maximum(out, padded[dy : dy + a.shape[0], dx : dx + a.shape[1]])
+        return out
+
+    ring = grow(mask, outer) & ~grow(mask, inner)
+    rys, rxs = np.nonzero(ring)
+    zs = sample_image(depth, np.stack([rxs - p + x0, rys - p + y0], 1))[0] * 1e-3
+    zm = grow(z_model, outer)[rys, rxs]
+    known = zs > 0
+    ns = float((known & (zs > zm + tol)).sum())
+    nc = float((known & (np.abs(zs - zm) <= tol)).sum())
+    silhouette = ns / max(ns + nc, MIN_VISIBLE_SHARE * len(rxs), 1.0)
+    return (d.share, edges, color, float(d.seen.mean()), silhouette)
+
+
+def test_the_cpp_agreements_match_the_numpy_statement(cat):
+    det, mesh, views = cat
+    est = pm.PoseEstimator(det, {"cat": mesh})
+    T = views[5]
+    color, depth, mask = _frame(mesh, T)
+    rng = np.random.default_rng(3)
+    hidden = _left_half(mask, 0.4)
+    color[hidden] = (40, 160, 40)
+    depth[hidden] = int(1000 * T[2, 3] - 150)
+    depth[rng.random(depth.shape) < 0.05] = 0  # holes
+    scene = Scene(color, depth, K)
+    poses = [T]
+    for _ in range(11):  # nearby poses: turned, shifted, partly outside the image
+        Q = T.copy()
+        axis = rng.normal(size=3)
+        Q[:3, :3] = rodrigues(axis / np.linalg.norm(axis), np.radians(rng.uniform(0, 25))) @ T[:3, :3]
+        Q[:3, 3] += rng.normal(scale=0.02, size=3)
+        poses.append(Q)
+    edge = T.copy()
+    edge[0, 3] += 0.32  # mostly beyond the right border
+    poses.append(edge)
+    for scale in (1.0, 3.0):
+        tol = est.checks.tolerance("cat") * scale
+        got = est.verification.agreements("cat", poses, scene, tolerance_scale=scale)
+        for Q, a in zip(poses, got):
+            want = _reference_agreement(est.checks, "cat", Q, scene, tol)
+            np.testing.assert_allclose([a.depth, a.edges, a.color, a.visible, a.silhouette], want, atol=1e-9)
+
+
+def test_cpp_agreements_reject_bad_input(cat):
+    det, mesh, views = cat
+    est = pm.PoseEstimator(det, {"cat": mesh})
+    color, depth, _ = _frame(mesh, views[5])
+    scene = Scene(color, depth, K)
+    renderer = est.checks.check_meshes["cat"].renderer
+    T = views[5][None]
+    call = pm._core.verify_agreements
+    with pytest.raises(ValueError, match="tolerance"):
+        call(renderer, T, K, color, depth, scene.doubled, 0.0)
+    with pytest.raises(ValueError, match="tolerance"):
+        call(renderer, T, K, color, depth, scene.doubled, float("nan"))
+    with pytest.raises(ValueError, match="depth"):
+        call(renderer, T, K, color, depth.astype(np.float32), scene.doubled, 0.01)
+    with pytest.raises(ValueError, match="depth"):
+        call(renderer, T, K, color, depth[:-1], scene.doubled, 0.01)
+    with pytest.raises(ValueError, match="doubled"):
+        call(renderer, T, K, color, depth, scene.doubled.astype(np.float64), 0.01)
+    with pytest.raises(ValueError, match="ring"):
+        call(renderer, T, K, color, depth, scene.doubled, 0.01, ring_inner=5, ring_outer=2)
+    with pytest.raises(ValueError, match="min_visible_share"):
+        call(renderer, T, K, color, depth, scene.doubled, 0.01, min_visible_share=1.5)
+    bad = views[5].copy()
+    bad[0, 0] = 2.0
+    with pytest.raises(ValueError, match="T_cam_obj"):
+        call(renderer, bad[None], K, color, depth, scene.doubled, 0.01)
