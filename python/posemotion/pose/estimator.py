@@ -30,7 +30,9 @@ from __future__ import annotations
 import dataclasses
 import logging
 import numbers
+import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
@@ -140,10 +142,7 @@ class PoseEstimator:
         if refine and scene.depth is not None:
             n_refine = len(hyps) if verify else self.settings.max_refine
             turn = self.settings.verify_max_icp_rotation_deg if verify else None
-            for h in hyps[:n_refine]:
-                self.depth_refinement.refine(h, scene, turn)
-                if self.settings.support_plane:
-                    self.support.refine(h, scene)
+            self._refine_all(hyps[:n_refine], scene, turn)
             if verify:
                 self.verification.rescore_all(hyps[:n_refine], scene)
             hyps = self.suppress(hyps)
@@ -215,9 +214,33 @@ class PoseEstimator:
                 g = h.copy()
                 g.T_cam_obj = h.T_cam_obj @ F
                 out.append(g)
-        for g in out:
-            self.depth_refinement.refine(g, scene, self.settings.verify_max_icp_rotation_deg)
+        self._refine_all(out, scene, self.settings.verify_max_icp_rotation_deg, support=False)
         return self.verification.rescore_all(out, scene)
+
+    def _refine_all(
+        self, hyps: Sequence[PoseHypothesis], scene: Scene, turn: Optional[float], support: bool = True
+    ) -> None:
+        """Depth refinement of each of ``hyps`` in place (ICP turns up to ``turn`` degrees),
+        then the support plane when enabled and ``support``. The hypotheses are independent
+        and the renders and ICP run in C++ with the GIL released, so they are spread over
+        the detector's matcher threads; the results do not depend on the thread count."""
+        plane = support and self.settings.support_plane
+
+        def one(h: PoseHypothesis) -> None:
+            self.depth_refinement.refine(h, scene, turn)
+            if plane:
+                self.support.refine(h, scene)
+
+        wanted = int(getattr(self.detector, "num_threads", 1) or 0) or (os.cpu_count() or 1)
+        threads = max(1, min(len(hyps), wanted))
+        if threads == 1:
+            for h in hyps:
+                one(h)
+            return
+        if plane:
+            scene.doubled  # noqa: B018 -- computed once here, not by every thread
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            list(pool.map(one, hyps))
 
     @staticmethod
     def _keep(hyps: List[PoseHypothesis], wanted: Optional[Mapping[str, int]]) -> List[PoseHypothesis]:
