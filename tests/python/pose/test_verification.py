@@ -304,3 +304,20 @@ def test_cpp_agreements_reject_bad_input(cat):
     bad[0, 0] = 2.0
     with pytest.raises(ValueError, match="T_cam_obj"):
         call(renderer, bad[None], K, color, depth, scene.doubled, 0.01)
+
+
+def test_refinement_threads_do_not_change_the_result(cat):
+    det, mesh, views = cat
+    T = views[11]
+    color, depth, mask = _frame(mesh, T)
+    hidden = _left_half(mask, 0.3)
+    depth[hidden] = int(1000 * T[2, 3] - 150)
+    est = pm.PoseEstimator(det, {"cat": mesh}, threshold=70.0)
+    out = {}
+    for threads in (1, 2):
+        det.num_threads = threads
+        out[threads] = est.estimate(color, depth, K, targets={"cat": 2})
+    assert len(out[1]) == len(out[2]) >= 1
+    for a, b in zip(out[1], out[2]):
+        assert a.score == b.score and a.template_id == b.template_id
+        np.testing.assert_array_equal(a.T_cam_obj, b.T_cam_obj)
