@@ -7,11 +7,13 @@
   scene within the tolerance somewhere in a 5x5 window (silhouette features sit on depth
   edges, where one pixel of misplacement reads the background).
 * **Colour** (meshes with vertex colours): at up to 200 pixels of the rendered silhouette
-  the scene's hue is compared with the render's. The colour check renders at half the scene's
-  resolution (``COLOR_RESOLUTION``) a mesh clustered at ``COLOR_CELL_FRACTION`` of the
-  diameter: 200 hue samples need neither every pixel nor every face, and on LM-O poses this
-  changes the agreement by 0.015-0.03 on average at a third to a ninth of the full render's
-  time. A pixel agrees when both are unsaturated
+  the scene's hue is compared with the render's. The colour check renders at a quarter of
+  the scene's resolution (``COLOR_RESOLUTION``) a mesh clustered at ``COLOR_CELL_FRACTION``
+  of the diameter: 200 hue samples need neither every pixel nor every face. At half
+  resolution the agreement on LM-O poses changed by 0.015-0.03 on average at a third to a
+  ninth of the full render's time; the quarter left the recalls of the LM-O sample and of
+  the generated RGB-D scenes where they were (``tests/benchmarks``) and takes a sixth less
+  of the RGB known-instances frame than the half. A pixel agrees when both are unsaturated
   (saturation < 0.25: grey, white or black) or both are saturated with hues within 30
   degrees.
 * **Dense depth agreement** (after refinement), occlusion-aware: a rendered model pixel whose
@@ -56,7 +58,7 @@ COLOR_SAMPLES = 200
 CHECK_CELL_FRACTION = 1.0 / 40.0
 #: The colour check's clustering cube (fraction of the diameter) and render scale.
 COLOR_CELL_FRACTION = 1.0 / 20.0
-COLOR_RESOLUTION = 0.5
+COLOR_RESOLUTION = 0.25
 SATURATION_GREY = 0.25
 HUE_TOLERANCE_DEG = 30.0
 
