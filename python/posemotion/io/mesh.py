@@ -55,6 +55,7 @@ class Mesh:
         self._core = core
         self._renderer: Optional[_core.Renderer] = None
         self._diameter: Optional[float] = None
+        self._bounds: Optional[Tuple[np.ndarray, np.ndarray]] = None
         self._vertices = self._frozen(core.vertices)
         self._faces = self._frozen(core.faces)
         self._normals = None if core.normals is None else self._frozen(core.normals)
@@ -151,8 +152,11 @@ class Mesh:
 
     @property
     def bounds(self) -> Tuple[np.ndarray, np.ndarray]:
-        """(min, max) corners of the axis-aligned bounding box, metres."""
-        return self._vertices.min(axis=0), self._vertices.max(axis=0)
+        """(min, max) corners of the axis-aligned bounding box, metres (read-only arrays;
+        computed once: the vertices are frozen)."""
+        if self._bounds is None:
+            self._bounds = (self._frozen(self._vertices.min(axis=0)), self._frozen(self._vertices.max(axis=0)))
+        return self._bounds
 
     def sample_points(self, n: int, seed: int = 0) -> np.ndarray:
         """``n`` points drawn uniformly (by area) on the surface, (n, 3) metres; seeded."""

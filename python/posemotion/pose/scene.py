@@ -19,6 +19,13 @@ __all__ = ["Scene", "MIN_GRADIENT_MAGNITUDE", "render_crop", "sample_image"]
 MIN_GRADIENT_MAGNITUDE = 10.0
 
 
+def _described(a) -> str:
+    """Shape and dtype of an array, the type of anything else (for error messages)."""
+    if isinstance(a, np.ndarray):
+        return f"an array of shape {a.shape} and dtype {a.dtype}"
+    return f"a {type(a).__name__}"
+
+
 class Scene:
     """A validated RGB(-D) frame: ``color`` HxWx3 uint8 RGB, ``depth`` HxW uint16 mm or None,
     ``K`` 3x3. ``doubled`` is the unquantised gradient orientation a of every pixel as its
@@ -28,13 +35,14 @@ class Scene:
 
     def __init__(self, color: np.ndarray, depth: Optional[np.ndarray], K):
         if not isinstance(color, np.ndarray) or color.ndim != 3 or color.shape[2] != 3 or color.dtype != np.uint8:
-            got = f"{getattr(color, 'shape', None)} {getattr(color, 'dtype', type(color).__name__)}"
-            raise ValueError(f"color: expected an HxWx3 uint8 RGB image, got {got}")
+            raise ValueError(f"color: expected an HxWx3 uint8 RGB image, got {_described(color)}")
+        if color.size == 0:
+            raise ValueError(f"color: the image is empty ({color.shape[0]}x{color.shape[1]} pixels)")
         if depth is not None:
             if not isinstance(depth, np.ndarray) or depth.dtype != np.uint16 or depth.shape != color.shape[:2]:
                 raise ValueError(
                     f"depth: expected an HxW uint16 image (mm) of the colour image's size "
-                    f"{color.shape[:2]}, got {getattr(depth, 'shape', None)} {getattr(depth, 'dtype', None)}"
+                    f"{color.shape[:2]}, got {_described(depth)}"
                 )
         if K is None:
             raise ValueError("K: the scene camera matrix is required")

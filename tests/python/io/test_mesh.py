@@ -31,6 +31,8 @@ def test_bop_models_in_metres_match_models_info():
         np.testing.assert_allclose(
             hi - lo, [obj["size_x"] * 1e-3, obj["size_y"] * 1e-3, obj["size_z"] * 1e-3], atol=1e-6
         )
+        # computed once and shared, so read-only: a caller cannot move another's box
+        assert mesh.bounds[0] is lo and not lo.flags.writeable and not hi.flags.writeable
 
 
 def test_scale_is_explicit_and_normals_are_unit():

@@ -130,6 +130,12 @@ def test_bad_input(trained):
         est.estimate(np.zeros((480, 640), np.uint8), None, K)
     with pytest.raises(ValueError, match="depth"):
         est.estimate(np.zeros((480, 640, 3), np.uint8), np.zeros((10, 10), np.uint16), K)
+    with pytest.raises(ValueError, match="color: expected an HxWx3 uint8 RGB image, got a list"):
+        est.estimate(np.zeros((48, 64, 3), np.uint8).tolist(), None, K)
+    with pytest.raises(ValueError, match="color: the image is empty"):
+        est.estimate(np.zeros((0, 640, 3), np.uint8), None, K)
+    with pytest.raises(ValueError, match=r"depth: .* got an array of shape \(480, 640\) and dtype float32"):
+        est.estimate(np.zeros((480, 640, 3), np.uint8), np.zeros((480, 640), np.float32), K)
     with pytest.raises(ValueError, match="K"):
         est.estimate(np.zeros((480, 640, 3), np.uint8), None, None)
     with pytest.raises(ValueError, match="K"):
