@@ -5,13 +5,13 @@
 
 #include <cstring>
 #include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "bindings.hpp"
 #include "geometry/camera.hpp"
+#include "geometry/morphology.hpp"
 #include "geometry/rigid.hpp"
 #include "geometry/se3.hpp"
 #include "pose/color_check.hpp"
@@ -246,25 +246,16 @@ void bind_geometry(py::module_& m) {
         const bool is_bool = mask.dtype().is(py::dtype::of<bool>());
         if ((!is_bool && !mask.dtype().is(py::dtype::of<uint8_t>())) || mask.ndim() != 2)
           throw std::invalid_argument("mask: expected an HxW bool or uint8 array, got " + describe(mask));
-        if (radius < 0) throw std::invalid_argument("radius: must be >= 0, got " + std::to_string(radius));
         require_image_budget(mask, "mask");
         const int H = static_cast<int>(mask.shape(0)), W = static_cast<int>(mask.shape(1));
         const auto m8 = py::array_t<uint8_t, py::array::c_style>::ensure(mask);  // bool is one byte 0/1
         py::array_t<bool> out({static_cast<py::ssize_t>(H), static_cast<py::ssize_t>(W)});
         if (H == 0 || W == 0) return out;
         const cv::Mat src(H, W, CV_8U, const_cast<uint8_t*>(m8.data()));
-        cv::Mat dst(H, W, CV_8U, out.mutable_data());
+        cv::Mat dst(H, W, CV_8U, out.mutable_data());  // the 0/1 bytes of the bool array
         {
           py::gil_scoped_release release;
-          cv::Mat binary;
-          cv::compare(src, 0, binary, cv::CMP_NE);  // 255 where set (a uint8 mask may hold any non-zero value)
-          // A kernel larger than the image changes nothing more: clamp it.
-          const int r = std::min(radius, std::max(H, W));
-          if (r > 0) {
-            const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
-            cv::dilate(binary, binary, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-          }
-          binary.convertTo(dst, CV_8U, 1.0 / 255.0);  // the 0/1 bytes of the bool array
+          geometry::dilate_mask(src, radius, dst);
         }
         return out;
       },
@@ -276,7 +267,6 @@ void bind_geometry(py::module_& m) {
       [](const py::array& image, int radius) {
         if (!image.dtype().is(py::dtype::of<double>()) || image.ndim() != 2)
           throw std::invalid_argument("image: expected an HxW float64 array, got " + describe(image));
-        if (radius < 0) throw std::invalid_argument("radius: must be >= 0, got " + std::to_string(radius));
         require_image_budget(image, "image");
         const int H = static_cast<int>(image.shape(0)), W = static_cast<int>(image.shape(1));
         const auto a = py::array_t<double, py::array::c_style>::ensure(image);
@@ -286,10 +276,7 @@ void bind_geometry(py::module_& m) {
         cv::Mat dst(H, W, CV_64F, out.mutable_data());
         {
           py::gil_scoped_release release;
-          const int r = std::min(radius, std::max(H, W));
-          // The default border value of cv::dilate: pixels outside the image take no part.
-          const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * r + 1, 2 * r + 1));
-          cv::dilate(src, dst, kernel);
+          geometry::max_filter(src, radius, dst);
         }
         return out;
       },
