@@ -9,11 +9,9 @@
 * **Colour** (meshes with vertex colours): at up to 200 pixels of the rendered silhouette
   the scene's hue is compared with the render's. The colour check renders at a quarter of
   the scene's resolution (``COLOR_RESOLUTION``) a mesh clustered at ``COLOR_CELL_FRACTION``
-  of the diameter: 200 hue samples need neither every pixel nor every face. At half
-  resolution the agreement on LM-O poses changed by 0.015-0.03 on average at a third to a
-  ninth of the full render's time; the quarter left the recalls of the LM-O sample and of
-  the generated RGB-D scenes where they were (``tests/benchmarks``) and takes a sixth less
-  of the RGB known-instances frame than the half. A pixel agrees when both are unsaturated
+  of the diameter: 200 hue samples need neither every pixel nor every face, and on RGB-only
+  frames, where the colour renders are most of the work after the match, the quarter costs
+  a sixth less than the half (effects on the recalls in the README). A pixel agrees when both are unsaturated
   (saturation < 0.25: grey, white or black) or both are saturated with hues within 30
   degrees.
 * **Dense depth agreement** (after refinement), occlusion-aware: a rendered model pixel whose
