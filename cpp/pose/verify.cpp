@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
+#include "geometry/morphology.hpp"
 #include "geometry/parallel_for.hpp"
 #include "pose/gradient_angles.hpp"
 
@@ -133,13 +133,10 @@ double silhouette_agreement(const render::RenderResult& r, const cv::Mat& depth,
       z_model.at<double>(y + p, x + p) = r.depth[i];
     }
   }
-  auto square = [](int radius) {
-    return cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * radius + 1, 2 * radius + 1));
-  };
   cv::Mat outer, inner, z_max;
-  cv::dilate(mask, outer, square(o.ring_outer), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-  cv::dilate(mask, inner, square(o.ring_inner), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-  cv::dilate(z_model, z_max, square(o.ring_outer));  // outside pixels take no part
+  geometry::dilate_mask(mask, o.ring_outer, outer);
+  geometry::dilate_mask(mask, o.ring_inner, inner);
+  geometry::max_filter(z_model, o.ring_outer, z_max);  // outside pixels take no part
   size_t ring = 0, support = 0, contradiction = 0;
   for (int y = 0; y < hq; ++y) {
     for (int x = 0; x < wq; ++x) {
