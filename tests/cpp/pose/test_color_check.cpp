@@ -7,22 +7,12 @@
 
 #include "pose/color_check.hpp"
 
+#include "cube_mesh.hpp"
+
 using namespace posemotion;
 using pose::ColorCheckOptions;
 
 namespace {
-// A cube of side 0.1 m with one vertex colour.
-io::Mesh cube(uint8_t r, uint8_t g, uint8_t b) {
-  io::Mesh m;
-  m.vertices.resize(8, 3);
-  for (int i = 0; i < 8; ++i)
-    m.vertices.row(i) << (i & 1 ? 0.05 : -0.05), (i & 2 ? 0.05 : -0.05), (i & 4 ? 0.05 : -0.05);
-  m.faces.resize(12, 3);
-  m.faces << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
-  m.colors.resize(8, 3);
-  for (int i = 0; i < 8; ++i) m.colors.row(i) << r, g, b;
-  return m;
-}
 
 Eigen::Matrix4d at(double x, double z) {
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
@@ -48,7 +38,7 @@ TEST(ColorCheck, PairsAgreeWhenBothAreGreyOrBothSaturatedWithCloseHues) {
 }
 
 TEST(ColorCheck, EachPoseIsJudgedByTheSceneUnderItsOwnSilhouette) {
-  const render::Renderer red(cube(220, 30, 20));
+  const render::Renderer red(test::colored_cube(220, 30, 20));
   cv::Mat scene(240, 320, CV_8UC3, cv::Scalar(30, 200, 40));       // green (RGB order)
   scene(cv::Rect(0, 0, 160, 240)).setTo(cv::Scalar(230, 20, 30));  // red left half
   const std::vector<Eigen::Matrix4d> poses = {at(-0.1, 1.0), at(0.1, 1.0), at(0.0, 1.0), at(5.0, 1.0)};
@@ -73,7 +63,7 @@ TEST(ColorCheck, EachPoseIsJudgedByTheSceneUnderItsOwnSilhouette) {
 }
 
 TEST(ColorCheck, BadOptionsAndImagesAreNamed) {
-  const render::Renderer red(cube(220, 30, 20));
+  const render::Renderer red(test::colored_cube(220, 30, 20));
   const cv::Mat scene(240, 320, CV_8UC3, cv::Scalar(0, 0, 0));
   auto message = [&](ColorCheckOptions o, const cv::Mat& img) {
     try {

@@ -11,22 +11,14 @@
 #include "pose/gradient_angles.hpp"
 #include "pose/verify.hpp"
 
+#include "cube_mesh.hpp"
+
 using namespace posemotion;
 using pose::VerifyOptions;
 
 namespace {
-// A cube of side 0.1 m, red, with its faces shaded differently by the headlight when turned.
-io::Mesh cube() {
-  io::Mesh m;
-  m.vertices.resize(8, 3);
-  for (int i = 0; i < 8; ++i)
-    m.vertices.row(i) << (i & 1 ? 0.05 : -0.05), (i & 2 ? 0.05 : -0.05), (i & 4 ? 0.05 : -0.05);
-  m.faces.resize(12, 3);
-  m.faces << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
-  m.colors.resize(8, 3);
-  for (int i = 0; i < 8; ++i) m.colors.row(i) << 220, 30, 20;
-  return m;
-}
+// The red cube; the headlight shades its faces differently when it is turned.
+io::Mesh cube() { return test::colored_cube(220, 30, 20); }
 
 Eigen::Matrix4d at(double x, double z, double turn = 0.0) {
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
