@@ -153,8 +153,10 @@ std::vector<CornerRoll> align_corners_and_rolls(const cv::Mat& scene_orientation
     check_job(*j.feature_xy, *j.feature_angles, j.pivot, j.corner, radius, roll_iterations);
   }
   std::vector<CornerRoll> out(jobs.size());
-  // Radius-0 jobs take microseconds: threads only pay for searches.
-  const int n_threads = radius > 0 ? geometry::resolve_thread_count(threads, jobs.size()) : 1;
+  // A radius-0 job takes about 15 us: threads pay for searches, or for many such jobs.
+  constexpr size_t kJobsPerThread = 64;
+  const size_t work = radius > 0 ? jobs.size() : jobs.size() / kJobsPerThread;
+  const int n_threads = work > 1 ? geometry::resolve_thread_count(threads, work) : 1;
   const FromAngles from_angles{scene_orientations};
   const FromDoubled from_doubled{scene_orientations};
   geometry::parallel_for_index(jobs.size(), n_threads, [&](size_t i) {
