@@ -46,12 +46,7 @@ double color_agreement(const std::vector<cv::Vec3b>& scene, const std::vector<cv
   hue_saturation(scene, hs, ss);
   hue_saturation(model, hm, sm);
   size_t agree = 0;
-  for (size_t i = 0; i < scene.size(); ++i) {
-    const bool grey_s = ss[i] < o.grey_saturation, grey_m = sm[i] < o.grey_saturation;
-    double dh = std::abs(static_cast<double>(hs[i]) - static_cast<double>(hm[i]));
-    dh = std::min(dh, 360.0 - dh);
-    agree += (grey_s && grey_m) || (!grey_s && !grey_m && dh < o.hue_tolerance_deg);
-  }
+  for (size_t i = 0; i < scene.size(); ++i) agree += colors_agree(hs[i], ss[i], hm[i], sm[i], o);
   return static_cast<double>(agree) / static_cast<double>(scene.size());
 }
 

@@ -7,6 +7,8 @@
 // grey, white or black) or both are saturated with hues within `hue_tolerance_deg`. Hue and
 // saturation are OpenCV's HSV (RGB2HSV on float input: S = (max - min) / max).
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -40,6 +42,16 @@ std::vector<double> color_agreements(const render::Renderer& renderer, const std
 // RGB colours, by COLOR_RGB2HSV on float input at 0..255: H and S do not depend on the
 // input's scale, and OpenCV's FLT_EPSILON guard shifts the hue 255 times less than at 0..1.
 void hue_saturation(const std::vector<cv::Vec3b>& rgb, std::vector<float>& hue, std::vector<float>& saturation);
+
+// Whether two colours, given as hue (degrees) and saturation, agree (the rule above).
+inline bool colors_agree(float hue_a, float saturation_a, float hue_b, float saturation_b,
+                         const ColorCheckOptions& options) {
+  const bool grey_a = saturation_a < options.grey_saturation, grey_b = saturation_b < options.grey_saturation;
+  if (grey_a || grey_b) return grey_a && grey_b;
+  double dh = std::abs(static_cast<double>(hue_a) - static_cast<double>(hue_b));
+  dh = std::min(dh, 360.0 - dh);
+  return dh < options.hue_tolerance_deg;
+}
 
 // The agreement of (N, 3) RGB pixel pairs (the definition above; 0 for none).
 double color_agreement(const std::vector<cv::Vec3b>& scene, const std::vector<cv::Vec3b>& model,

@@ -2,6 +2,7 @@
 set(COMPONENT_SOURCES
   align_corner.cpp
   color_check.cpp
+  color_samples.cpp
   feature_depth.cpp
   gradient_angles.cpp
   inplane_roll.cpp

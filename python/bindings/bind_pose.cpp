@@ -6,12 +6,14 @@
 
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "bindings.hpp"
 #include "pose/align_corner.hpp"
 #include "pose/color_check.hpp"
+#include "pose/color_samples.hpp"
 #include "pose/feature_depth.hpp"
 #include "pose/inplane_roll.hpp"
 #include "pose/nms3d.hpp"
@@ -234,6 +236,47 @@ void bind_pose(py::module_& m) {
       "Colour agreement of the render at each of (N, 4, 4) poses with the HxWx3 uint8 RGB scene, on `threads` "
       "threads (0: all) with the GIL released: (N,) shares of agreeing silhouette samples. resolution in (0, 1]: "
       "the render's scale against the scene.");
+  py::class_<ColorSampleBank>(m, "ColorSampleBank",
+                              "The colour check from surface samples taken once per template set (thread-safe).")
+      .def(
+          py::init([](const render::Renderer& renderer, int samples, double grey_saturation, double hue_tolerance_deg) {
+            return std::make_unique<ColorSampleBank>(
+                renderer, ColorCheckOptions{samples, grey_saturation, hue_tolerance_deg, 1.0});
+          }),
+          py::arg("renderer"), py::arg("samples") = 200, py::arg("grey_saturation") = 0.25,
+          py::arg("hue_tolerance_deg") = 30.0, py::keep_alive<1, 2>())
+      .def(
+          "agreements",
+          [](ColorSampleBank& bank, const py::array_t<int64_t, py::array::c_style | py::array::forcecast>& ids,
+             const DoubleArray& T_train, const DoubleArray& K_train, const DoubleArray& T, const Eigen::Matrix3d& K,
+             const py::array& color, int threads) {
+            if (ids.ndim() != 1) throw std::invalid_argument("template_ids: expected an (N,) integer array");
+            const std::vector<int64_t> keys(ids.data(), ids.data() + ids.shape(0));
+            if (K_train.ndim() != 3 || K_train.shape(1) != 3 || K_train.shape(2) != 3)
+              throw std::invalid_argument("K_train: expected an (N, 3, 3) array of intrinsics, got " +
+                                          describe(K_train));
+            std::vector<render::Intrinsics> kt(static_cast<size_t>(K_train.shape(0)));
+            for (size_t i = 0; i < kt.size(); ++i)
+              kt[i] = render::intrinsics_from_matrix(
+                  Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(K_train.data() + 9 * i));
+            const std::vector<Eigen::Matrix4d> train = pose_stack(T_train, "T_train", "training poses");
+            const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
+            const auto rgb = color_image(color);
+            const cv::Mat image = color_mat(rgb);
+            const render::Intrinsics k = render::intrinsics_from_matrix(K);
+            const int n_threads = thread_count(threads, "threads");
+            std::vector<double> out;
+            {
+              py::gil_scoped_release release;
+              out = bank.agreements(keys, train, kt, poses, k, image, n_threads);
+            }
+            return py::array_t<double>(static_cast<py::ssize_t>(out.size()), out.data());
+          },
+          py::arg("template_ids"), py::arg("T_train"), py::arg("K_train"), py::arg("T_cam_obj"), py::arg("K"),
+          py::arg("color"), py::arg("threads") = 0,
+          "(N,) colour agreements of hypotheses placed at (N, 4, 4) T_cam_obj, each with the samples of its template "
+          "set (learnt at T_train[k] with K_train[k]; taken on first use) against the HxWx3 uint8 RGB scene.")
+      .def("__len__", &ColorSampleBank::size, "Template sets whose samples are held.");
   m.def(
       "color_agreement",
       [](const py::array& scene, const py::array& model, double grey_saturation, double hue_tolerance_deg) {

@@ -459,6 +459,25 @@ def depth_from_features(
     template_origin_depth_mm: float,
     tolerance_mm: float = 15.0,
 ) -> OriginDepth: ...
+
+class ColorSampleBank:
+    """The colour check from surface samples taken once per template set (thread-safe)."""
+
+    def __init__(
+        self, renderer: Renderer, samples: int = 200, grey_saturation: float = 0.25, hue_tolerance_deg: float = 30.0
+    ) -> None: ...
+    def agreements(
+        self,
+        template_ids: npt.ArrayLike,
+        T_train: npt.ArrayLike,
+        K_train: npt.ArrayLike,
+        T_cam_obj: npt.ArrayLike,
+        K: npt.ArrayLike,
+        color: npt.NDArray[np.uint8],
+        threads: int = 0,
+    ) -> npt.NDArray[np.float64]: ...
+    def __len__(self) -> int: ...
+
 def color_agreements(
     renderer: Renderer,
     T_cam_obj: npt.ArrayLike,

@@ -6,14 +6,18 @@
   whose expected depth (training depth shifted to the found origin depth) is met by the
   scene within the tolerance somewhere in a 5x5 window (silhouette features sit on depth
   edges, where one pixel of misplacement reads the background).
-* **Colour** (meshes with vertex colours): at up to 200 pixels of the rendered silhouette
-  the scene's hue is compared with the render's. The colour check renders at a quarter of
-  the scene's resolution (``COLOR_RESOLUTION``) a mesh clustered at ``COLOR_CELL_FRACTION``
-  of the diameter: 200 hue samples need neither every pixel nor every face, and on RGB-only
-  frames, where the colour renders are most of the work after the match, the quarter costs
-  a sixth less than the half (effects on the recalls in the README). A pixel agrees when both are unsaturated
-  (saturation < 0.25: grey, white or black) or both are saturated with hues within 30
-  degrees.
+* **Colour** (meshes with vertex colours): at up to 200 points of the seen surface the
+  scene's hue is compared with the model's. The points are taken once per template set from
+  its training render of a mesh clustered at ``COLOR_CELL_FRACTION`` of the diameter
+  (evenly spread silhouette pixels lifted to the object frame, with their hue and
+  saturation; ``_core.ColorSampleBank``), and each hypothesis projects its set's points: a
+  hypothesis differs from its set's training pose by a roll about the viewing ray, a shift
+  and a distance, which keep the seen surface and its hue, and a render per hypothesis
+  would cost about 40 us, most of the work after the match on RGB-only frames. On 200 ape
+  hypotheses of an LM-O frame the sampled agreement differs from a full-resolution render of
+  the full mesh by 0.013 on average (a render at a quarter of the resolution: by 0.017). A pixel agrees when
+  both are unsaturated (saturation < 0.25: grey, white or black) or both are saturated with
+  hues within 30 degrees.
 * **Dense depth agreement** (after refinement), occlusion-aware: a rendered model pixel whose
   measured depth lies more than the tolerance in front of the model is occluded, not a
   contradiction, and is left out. The agreement is the share of the other model pixels
@@ -35,7 +39,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping, Sequence, Tuple
+from typing import Dict, Mapping, Sequence, Tuple
 
 import numpy as np
 
@@ -54,9 +58,8 @@ MIN_VISIBLE_SHARE = 0.25
 COLOR_SAMPLES = 200
 #: The check meshes' clustering cube, as a fraction of the object's diameter.
 CHECK_CELL_FRACTION = 1.0 / 40.0
-#: The colour check's clustering cube (fraction of the diameter) and render scale.
+#: The colour samples' clustering cube (fraction of the diameter).
 COLOR_CELL_FRACTION = 1.0 / 20.0
-COLOR_RESOLUTION = 0.25
 SATURATION_GREY = 0.25
 HUE_TOLERANCE_DEG = 30.0
 
@@ -118,6 +121,7 @@ class HypothesisChecks:
         self.colored = {c: m.colors is not None for c, m in meshes.items()}
         self.check_meshes = {c: _check_mesh(m, CHECK_CELL_FRACTION) for c, m in meshes.items()}
         self.color_meshes = {c: _check_mesh(m, COLOR_CELL_FRACTION) for c, m in meshes.items()}
+        self._color_banks: Dict[str, "_core.ColorSampleBank"] = {}
 
     def render(self, class_id: str, T_cam_obj: np.ndarray, K: np.ndarray, size, color: bool = False):
         """The cropped render of ``class_id``'s check mesh at ``T_cam_obj`` (module doc)."""
@@ -140,22 +144,34 @@ class HypothesisChecks:
         )
         return float(z), float(fraction)
 
-    def color_fractions(self, class_id: str, T_cam_obj: Sequence[np.ndarray], scene: Scene) -> np.ndarray:
-        """Colour agreement of the render at each pose with the scene (module doc), all in one
-        C++ call on every core (``_core.color_agreements``); NaN for a mesh without colours."""
+    def color_fractions(
+        self,
+        class_id: str,
+        templates: Sequence[Tuple[int, TemplateGeometry]],
+        T_cam_obj: Sequence[np.ndarray],
+        scene: Scene,
+    ) -> np.ndarray:
+        """Colour agreement at each pose with the scene (module doc): hypothesis k is judged by
+        the colour samples of its template set ``templates[k]`` ((template id, geometry)),
+        taken once from the set's training render and kept (``_core.ColorSampleBank``); all
+        in one C++ call on every core. NaN for a mesh without colours."""
         if not self.colored[class_id]:
             return np.full(len(T_cam_obj), np.nan)
         if not len(T_cam_obj):
             return np.zeros(0)
-        return _core.color_agreements(
-            self.color_meshes[class_id].renderer,
+        bank = self._color_banks.get(class_id)
+        if bank is None:
+            renderer = self.color_meshes[class_id].renderer
+            bank = self._color_banks[class_id] = _core.ColorSampleBank(
+                renderer, COLOR_SAMPLES, SATURATION_GREY, HUE_TOLERANCE_DEG
+            )
+        return bank.agreements(
+            np.array([tid for tid, _ in templates], dtype=np.int64),
+            np.array([g.T_cam_obj for _, g in templates], dtype=np.float64).reshape(-1, 4, 4),
+            np.array([g.view.K for _, g in templates], dtype=np.float64).reshape(-1, 3, 3),
             np.asarray(T_cam_obj, dtype=np.float64).reshape(-1, 4, 4),
             scene.K,
             scene.color,
-            COLOR_SAMPLES,
-            SATURATION_GREY,
-            HUE_TOLERANCE_DEG,
-            COLOR_RESOLUTION,
         )
 
     def depth_agreement(

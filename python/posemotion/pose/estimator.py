@@ -344,7 +344,8 @@ class PoseEstimator:
             if h is not None:
                 by_class.setdefault(h.class_id, []).append(h)
         for cid, hyps in by_class.items():
-            for h, c in zip(hyps, self.checks.color_fractions(cid, [h.T_cam_obj for h in hyps], scene)):
+            used = [(h.template_id, self.templates[h.template_id]) for h in hyps]
+            for h, c in zip(hyps, self.checks.color_fractions(cid, used, [h.T_cam_obj for h in hyps], scene)):
                 h.color_fraction = float(c)
         out: List[Optional[PoseHypothesis]] = []
         for h in placed:

@@ -196,6 +196,52 @@ def test_batched_colour_check_equals_the_written_out_rule_on_a_real_frame():
             _core.color_agreements(mesh.renderer, np.array(poses), K, img, resolution=bad)
 
 
+def test_colour_sample_bank_agrees_with_rendering_every_hypothesis():
+    """Hypotheses of a template set learnt at the true pose, moved across the image, rolled
+    about the viewing ray and pushed back: the bank's samples (taken once) give about what a
+    render at each hypothesis gives."""
+    import json
+    from pathlib import Path
+
+    import posemotion as pm
+    from posemotion.geometry import rodrigues
+    from posemotion.io import image as imageio
+
+    data = Path(__file__).resolve().parents[2] / "data" / "lmo_sample"
+    img = imageio.read_color(data / "rgb" / "000003.png")
+    K = np.array(json.loads((data / "scene_camera.json").read_text())["3"]["cam_K"]).reshape(3, 3)
+    gt = next(g for g in json.loads((data / "scene_gt.json").read_text())["3"] if g["obj_id"] == 1)
+    mesh = pm.Mesh.load(data / "models" / "obj_000001.ply", scale=0.001)
+    T0 = np.eye(4)
+    T0[:3, :3] = np.reshape(gt["cam_R_m2c"], (3, 3))
+    T0[:3, 3] = np.asarray(gt["cam_t_m2c"]) * 1e-3
+    rng = np.random.default_rng(4)
+    poses = [T0]
+    for _ in range(15):
+        R = np.eye(4)
+        R[:3, :3] = rodrigues([0.0, 0.0, 1.0], rng.uniform(-0.8, 0.8))  # a roll about the optical axis
+        T = R @ T0
+        T[:3, 3] += [rng.normal(0, 0.05), rng.normal(0, 0.05), rng.uniform(0, 0.3)]
+        poses.append(T)
+    n = len(poses)
+    bank = _core.ColorSampleBank(mesh.renderer)
+    ids, T_train, K_train = np.zeros(n, np.int64), np.repeat(T0[None], n, 0), np.repeat(K[None], n, 0)
+    got = bank.agreements(ids, T_train, K_train, np.array(poses), K, img, threads=2)
+    want = _core.color_agreements(mesh.renderer, np.array(poses), K, img)
+    assert len(bank) == 1 and got.shape == (n,)
+    assert np.abs(got - want).max() < 0.1 and np.abs(got - want).mean() < 0.04, (got, want)
+    assert np.corrcoef(got, want)[0, 1] > 0.9 and got.std() > 0.05  # it follows the pose, not a constant
+    np.testing.assert_array_equal(bank.agreements(ids, T_train, K_train, np.array(poses), K, img, threads=1), got)
+    with pytest.raises(ValueError, match="K_train"):
+        bank.agreements(ids, T_train, K_train[:, :2], np.array(poses), K, img)
+    with pytest.raises(ValueError, match="one of each per hypothesis"):
+        bank.agreements(ids[:3], T_train, K_train, np.array(poses), K, img)
+    with pytest.raises(ValueError, match="color"):
+        bank.agreements(ids, T_train, K_train, np.array(poses), K, img[..., 0])
+    with pytest.raises(ValueError, match="samples"):
+        _core.ColorSampleBank(mesh.renderer, samples=0)
+
+
 def test_scene_alignment_is_the_absolute_cosine_to_the_scene_orientation():
     from posemotion.pose.scene import Scene
 
