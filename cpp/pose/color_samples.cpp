@@ -100,6 +100,13 @@ std::vector<double> ColorSampleBank::agreements(const std::vector<int64_t>& temp
     throw std::invalid_argument("color: expected an HxWx3 uint8 RGB image");
   render::validate_intrinsics(K);
   for (const render::Intrinsics& k : K_train) render::validate_intrinsics(k);
+  auto require_finite = [](const std::vector<Eigen::Matrix4d>& poses, const char* name) {
+    for (size_t k = 0; k < poses.size(); ++k)
+      if (!poses[k].allFinite())
+        throw std::invalid_argument(std::string(name) + ": pose " + std::to_string(k) + " has NaN or infinite entries");
+  };
+  require_finite(T_train, "T_train");
+  require_finite(T_cam_obj, "T_cam_obj");
 
   // 1. the sets not yet held, each once (the first hypothesis that names it gives its pose)
   std::vector<size_t> missing;

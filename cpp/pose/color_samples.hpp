@@ -54,8 +54,8 @@ class ColorSampleBank {
   // 2 (cx + 1/2) x 2 (cy + 1/2) pixels, sampled at half its resolution) placed at
   // T_cam_obj[k] in the scene. Samples of
   // sets not yet held are taken first. Both steps run on `threads` threads (<= 0: all);
-  // the result does not depend on it. Throws std::invalid_argument on mismatched sizes or
-  // a scene that is not CV_8UC3.
+  // the result does not depend on it. Throws std::invalid_argument on mismatched sizes, a
+  // pose or camera with NaN or infinite entries, or a scene that is not CV_8UC3.
   std::vector<double> agreements(const std::vector<int64_t>& template_ids, const std::vector<Eigen::Matrix4d>& T_train,
                                  const std::vector<render::Intrinsics>& K_train,
                                  const std::vector<Eigen::Matrix4d>& T_cam_obj, const render::Intrinsics& K,

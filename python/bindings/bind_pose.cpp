@@ -247,18 +247,27 @@ void bind_pose(py::module_& m) {
           py::arg("hue_tolerance_deg") = 30.0, py::keep_alive<1, 2>())
       .def(
           "agreements",
-          [](ColorSampleBank& bank, const py::array_t<int64_t, py::array::c_style | py::array::forcecast>& ids,
-             const DoubleArray& T_train, const DoubleArray& K_train, const DoubleArray& T, const Eigen::Matrix3d& K,
-             const py::array& color, int threads) {
-            if (ids.ndim() != 1) throw std::invalid_argument("template_ids: expected an (N,) integer array");
+          [](ColorSampleBank& bank, const py::array& template_ids, const DoubleArray& T_train,
+             const DoubleArray& K_train, const DoubleArray& T, const Eigen::Matrix3d& K, const py::array& color,
+             int threads) {
+            const char kind = template_ids.dtype().kind();
+            if (template_ids.ndim() != 1 || (kind != 'i' && kind != 'u'))
+              throw std::invalid_argument("template_ids: expected an (N,) integer array, got " +
+                                          describe(template_ids));
+            const auto ids = py::array_t<int64_t, py::array::c_style | py::array::forcecast>::ensure(template_ids);
             const std::vector<int64_t> keys(ids.data(), ids.data() + ids.shape(0));
             if (K_train.ndim() != 3 || K_train.shape(1) != 3 || K_train.shape(2) != 3)
               throw std::invalid_argument("K_train: expected an (N, 3, 3) array of intrinsics, got " +
                                           describe(K_train));
             std::vector<render::Intrinsics> kt(static_cast<size_t>(K_train.shape(0)));
-            for (size_t i = 0; i < kt.size(); ++i)
-              kt[i] = render::intrinsics_from_matrix(
-                  Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(K_train.data() + 9 * i));
+            for (size_t i = 0; i < kt.size(); ++i) {
+              try {
+                kt[i] = render::intrinsics_from_matrix(
+                    Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(K_train.data() + 9 * i));
+              } catch (const std::invalid_argument& e) {  // "K: ..." of the i-th camera
+                throw std::invalid_argument("K_train[" + std::to_string(i) + "]" + std::string(e.what()).substr(1));
+              }
+            }
             const std::vector<Eigen::Matrix4d> train = pose_stack(T_train, "T_train", "training poses");
             const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
             const auto rgb = color_image(color);

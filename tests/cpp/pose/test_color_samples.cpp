@@ -145,3 +145,22 @@ TEST(ColorSampleBank, BadInputsAreNamed) {
   EXPECT_EQ(message({1}, {render::Intrinsics{0.0, 500.0, 160.0, 120.0, 0.0}}, scene).rfind("K", 0), 0u);
   EXPECT_EQ(bank.size(), 0u);
 }
+
+TEST(ColorSampleBank, NonFinitePosesAreNamed) {
+  const render::Renderer bar(red_green_bar());
+  const cv::Mat scene = red_left_green_right();
+  pose::ColorSampleBank bank(bar, ColorCheckOptions{});
+  Eigen::Matrix4d bad = at(0.0, 1.0);
+  bad(0, 0) = std::nan("");
+  auto message = [&](const Eigen::Matrix4d& train, const Eigen::Matrix4d& pose) {
+    try {
+      bank.agreements({1}, {train}, {kK}, {pose}, kK, scene, 1);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  EXPECT_EQ(message(bad, at(0.0, 1.0)), "T_train: pose 0 has NaN or infinite entries");
+  EXPECT_EQ(message(at(0.0, 1.0), bad), "T_cam_obj: pose 0 has NaN or infinite entries");
+  EXPECT_EQ(bank.size(), 0u);
+}

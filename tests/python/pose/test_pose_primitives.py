@@ -240,6 +240,12 @@ def test_colour_sample_bank_agrees_with_rendering_every_hypothesis():
         bank.agreements(ids, T_train, K_train, np.array(poses), K, img[..., 0])
     with pytest.raises(ValueError, match="samples"):
         _core.ColorSampleBank(mesh.renderer, samples=0)
+    with pytest.raises(ValueError, match="template_ids: expected an"):
+        bank.agreements(ids + 0.5, T_train, K_train, np.array(poses), K, img)
+    with pytest.raises(ValueError, match=r"K_train\[0\]: intrinsics"):
+        bank.agreements(ids, T_train, np.full_like(K_train, np.inf), np.array(poses), K, img)
+    with pytest.raises(ValueError, match="T_train: pose 0"):
+        bank.agreements(ids, np.full_like(T_train, np.nan), K_train, np.array(poses), K, img)
 
 
 def test_scene_alignment_is_the_absolute_cosine_to_the_scene_orientation():
