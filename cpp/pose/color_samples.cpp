@@ -8,10 +8,6 @@
 #include "geometry/parallel_for.hpp"
 
 namespace posemotion::pose {
-namespace {
-// The scale of the training render the bank samples (a quarter of the pixels).
-constexpr double kSampleScale = 0.5;
-}  // namespace
 
 ColorSamples sample_surface_colors(const render::Renderer& renderer, const Eigen::Matrix4d& T_cam_obj,
                                    const render::Intrinsics& K, int width, int height, int samples) {
@@ -119,10 +115,10 @@ std::vector<double> ColorSampleBank::agreements(const std::vector<int64_t>& temp
   std::vector<ColorSamples> taken(missing.size());
   geometry::parallel_for_index(missing.size(), geometry::resolve_thread_count(threads, missing.size()), [&](size_t i) {
     const size_t k = missing[i];
-    // The training camera at kSampleScale (pixel centres: u' = s (u + 1/2) - 1/2): the
-    // samples are exact surface points whatever the scale, and 200 of them need far fewer
-    // pixels than a full-resolution silhouette has.
-    const double s = kSampleScale;
+    // The training camera at options.resolution (pixel centres: u' = s (u + 1/2) - 1/2):
+    // the samples are exact surface points whatever the scale, and 200 of them need fewer
+    // pixels than a full-resolution silhouette has (a smaller scale costs less to take).
+    const double s = options_.resolution;
     render::Intrinsics ks = K_train[k];
     ks.fx *= s;
     ks.fy *= s;

@@ -42,8 +42,8 @@ double sampled_color_agreement(const ColorSamples& samples, const Eigen::Matrix4
                                const render::Intrinsics& K, const cv::Mat& scene_rgb, const ColorCheckOptions& options);
 
 // The samples of each template set of one model, taken on first use and kept.
-// Thread-safe. `options.resolution` is not used (samples are taken at the training
-// camera's full resolution).
+// Thread-safe. `options.resolution` is the scale of the training render they are taken
+// from (0.5: a quarter of the pixels).
 class ColorSampleBank {
  public:
   // Throws std::invalid_argument (validate_color_check) for bad options.
@@ -51,7 +51,7 @@ class ColorSampleBank {
 
   // The agreement of each hypothesis k: the samples of template set `template_ids[k]`
   // (learnt at T_train[k] with the camera K_train[k], whose image is taken as
-  // 2 (cx + 1/2) x 2 (cy + 1/2) pixels, sampled at half its resolution) placed at
+  // 2 (cx + 1/2) x 2 (cy + 1/2) pixels, rendered at options.resolution) placed at
   // T_cam_obj[k] in the scene. Samples of
   // sets not yet held are taken first. Both steps run on `threads` threads (<= 0: all);
   // the result does not depend on it. Throws std::invalid_argument on mismatched sizes, a

@@ -238,13 +238,14 @@ void bind_pose(py::module_& m) {
       "the render's scale against the scene.");
   py::class_<ColorSampleBank>(m, "ColorSampleBank",
                               "The colour check from surface samples taken once per template set (thread-safe).")
-      .def(
-          py::init([](const render::Renderer& renderer, int samples, double grey_saturation, double hue_tolerance_deg) {
-            return std::make_unique<ColorSampleBank>(
-                renderer, ColorCheckOptions{samples, grey_saturation, hue_tolerance_deg, 1.0});
-          }),
-          py::arg("renderer"), py::arg("samples") = 200, py::arg("grey_saturation") = 0.25,
-          py::arg("hue_tolerance_deg") = 30.0, py::keep_alive<1, 2>())
+      .def(py::init([](const render::Renderer& renderer, int samples, double grey_saturation, double hue_tolerance_deg,
+                       double resolution) {
+             return std::make_unique<ColorSampleBank>(
+                 renderer, ColorCheckOptions{samples, grey_saturation, hue_tolerance_deg, resolution});
+           }),
+           py::arg("renderer"), py::arg("samples") = 200, py::arg("grey_saturation") = 0.25,
+           py::arg("hue_tolerance_deg") = 30.0, py::arg("resolution") = 1.0, py::keep_alive<1, 2>(),
+           "resolution in (0, 1]: the scale of the training renders the samples are taken from.")
       .def(
           "agreements",
           [](ColorSampleBank& bank, const py::array& template_ids, const DoubleArray& T_train,

@@ -400,6 +400,7 @@ def icp_projective(
     kernel_scale: float = 0.01,
     min_correspondences: int = 10,
     num_threads: int = 0,
+    passes: Optional[Sequence[float]] = None,
 ) -> IcpResult: ...
 def depth_to_points(
     depth: np.ndarray, K: npt.ArrayLike, depth_scale: float = 0.001, organized: bool = False
@@ -464,7 +465,12 @@ class ColorSampleBank:
     """The colour check from surface samples taken once per template set (thread-safe)."""
 
     def __init__(
-        self, renderer: Renderer, samples: int = 200, grey_saturation: float = 0.25, hue_tolerance_deg: float = 30.0
+        self,
+        renderer: Renderer,
+        samples: int = 200,
+        grey_saturation: float = 0.25,
+        hue_tolerance_deg: float = 30.0,
+        resolution: float = 1.0,
     ) -> None: ...
     def agreements(
         self,

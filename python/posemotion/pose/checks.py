@@ -58,8 +58,12 @@ MIN_VISIBLE_SHARE = 0.25
 COLOR_SAMPLES = 200
 #: The check meshes' clustering cube, as a fraction of the object's diameter.
 CHECK_CELL_FRACTION = 1.0 / 40.0
-#: The colour samples' clustering cube (fraction of the diameter).
+#: The colour samples' clustering cube (fraction of the diameter) and training-render scale.
+#: On the LM-O sample (known instances, proj 10 px), 200 samples at the scales 1 / 0.5 / 0.25
+#: gave 0.193 / 0.173 / 0.173 and 400 at 0.5 gave 0.187: three instances of 150, the noise of
+#: which pixels are sampled; 100 samples gave 0.153.
 COLOR_CELL_FRACTION = 1.0 / 20.0
+COLOR_SAMPLE_RESOLUTION = 1.0
 SATURATION_GREY = 0.25
 HUE_TOLERANCE_DEG = 30.0
 
@@ -163,7 +167,7 @@ class HypothesisChecks:
         if bank is None:
             renderer = self.color_meshes[class_id].renderer
             bank = self._color_banks[class_id] = _core.ColorSampleBank(
-                renderer, COLOR_SAMPLES, SATURATION_GREY, HUE_TOLERANCE_DEG
+                renderer, COLOR_SAMPLES, SATURATION_GREY, HUE_TOLERANCE_DEG, COLOR_SAMPLE_RESOLUTION
             )
         return bank.agreements(
             np.array([tid for tid, _ in templates], dtype=np.int64),
