@@ -420,17 +420,30 @@ cv::Rect projective_region(const Points& source, const Eigen::Matrix3d& K, const
 IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
                          const Eigen::Matrix4d& T_init, const IcpOptions& options, int window,
                          const Points* source_normals) {
+  return icp_projective_passes(source, depth, K, depth_scale, T_init, options, {1.0}, window, source_normals);
+}
+
+IcpResult icp_projective_passes(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K,
+                                double depth_scale, const Eigen::Matrix4d& T_init, const IcpOptions& options,
+                                const std::vector<double>& passes, int window, const Points* source_normals) {
   validate_options(options);
   if (options.method == IcpMethod::kGicp)
     throw std::invalid_argument(
         "method: 'gicp' is not available for projective ICP (it needs "
         "target covariances); use point_to_plane or icp() on the points");
+  if (passes.empty()) throw std::invalid_argument("passes: expected at least one pass");
+  for (double f : passes)
+    if (!(std::isfinite(f) && f > 0.0))
+      throw std::invalid_argument("passes: expected positive finite fractions of max_distance, got " +
+                                  std::to_string(f));
   require_cloud(source, "source");
   if (window < 0 || window > 10) throw std::invalid_argument("window: must be in [0, 10] pixels");
   if (source_normals) require_normals(*source_normals, source.rows(), "source_normals", true);
   // Only the region the source can reach is back-projected and gets normals: a whole
   // 640x480 frame per call costs more than the ICP itself on an object of a few thousand
-  // pixels. The region is the source's box at T_init plus a margin for the motion.
+  // pixels. The region is the source's box at T_init plus a margin for the motion; the
+  // passes share it (the margin covers what one pass moves), and the normals of one depth
+  // jump (measured: about 1 ms of a 2 ms pass on a 15 cm object).
   const bool image = !depth.empty() && depth.dims == 2;  // else depth_to_points says what is wrong
   const cv::Rect roi = image ? projective_region(source, K, T_init, depth.cols, depth.rows, window) : cv::Rect();
   Eigen::Matrix3d K_roi = K;
@@ -446,10 +459,6 @@ IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen
         "source_normals: required by the symmetric objective and by "
         "max_normal_angle < pi");
   if (!needs_source_normals) source_normals = nullptr;
-  Points normals;
-  if (needs_target_normals)
-    normals = estimate_normals_organized(organized, H, W, Eigen::Vector3d::Zero(),
-                                         std::max(4.0 * options.max_distance, 0.05));
   const double fx = K_roi(0, 0), fy = K_roi(1, 1), cx = K_roi(0, 2), cy = K_roi(1, 2), s = K_roi(0, 1);
   auto associate = [&](const Eigen::Vector3d& p, double max_d2, Eigen::Index* j, double* d2) {
     if (!(p.z() > 0.0)) return false;
@@ -478,8 +487,28 @@ IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen
     *d2 = best;
     return true;
   };
-  return run_icp(source, source_normals, organized, needs_target_normals ? &normals : nullptr, associate, T_init,
-                 options, nullptr);  // window search: no caching
+  Points normals;
+  double normals_jump = -1.0;  // the depth jump `normals` were estimated with
+  IcpResult result;
+  Eigen::Matrix4d T = T_init;
+  int iterations = 0;
+  for (double fraction : passes) {
+    IcpOptions o = options;
+    o.max_distance = options.max_distance * fraction;
+    if (needs_target_normals) {
+      const double jump = std::max(4.0 * o.max_distance, 0.05);
+      if (jump != normals_jump) {
+        normals = estimate_normals_organized(organized, H, W, Eigen::Vector3d::Zero(), jump);
+        normals_jump = jump;
+      }
+    }
+    result = run_icp(source, source_normals, organized, needs_target_normals ? &normals : nullptr, associate, T, o,
+                     nullptr);  // window search: no caching
+    T = result.T_target_source;
+    iterations += result.iterations;
+  }
+  result.iterations = iterations;
+  return result;
 }
 
 }  // namespace posemotion::icp

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "icp/covariance.hpp"
 #include "icp/point_types.hpp"
@@ -91,5 +92,17 @@ cv::Rect projective_region(const Points& source, const Eigen::Matrix3d& K, const
 IcpResult icp_projective(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K, double depth_scale,
                          const Eigen::Matrix4d& T_init, const IcpOptions& options, int window = 1,
                          const Points* source_normals = nullptr);
+
+// Projective ICP in passes with shrinking (or any) correspondence gates: pass i runs
+// `options` with max_distance x passes[i] from the previous pass's result (the first from
+// T_init), as successive icp_projective calls would, except that the depth region is taken
+// once at T_init and back-projected once, and target normals are estimated once per
+// distinct depth jump. The result is the last pass's, with `iterations` summed over the
+// passes. A pass that fails (too few correspondences) throws as icp_projective does.
+// Throws std::invalid_argument for no passes or a fraction that is not positive and finite.
+IcpResult icp_projective_passes(const Points& source, const cv::Mat& depth, const Eigen::Matrix3d& K,
+                                double depth_scale, const Eigen::Matrix4d& T_init, const IcpOptions& options,
+                                const std::vector<double>& passes, int window = 1,
+                                const Points* source_normals = nullptr);
 
 }  // namespace posemotion::icp

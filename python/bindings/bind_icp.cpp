@@ -192,7 +192,7 @@ void bind_icp(py::module_& m) {
          double depth_scale, const std::string& method, int window, int max_iterations, double max_distance,
          const py::object& source_normals, double max_normal_angle, double rotation_tolerance,
          double translation_tolerance, const std::string& kernel, double kernel_scale, int min_correspondences,
-         int num_threads) {
+         int num_threads, const py::object& passes) {
         const icp::IcpOptions o =
             make_options(method, max_iterations, max_distance, max_normal_angle, rotation_tolerance,
                          translation_tolerance, kernel, kernel_scale, min_correspondences, num_threads, 20);
@@ -201,15 +201,26 @@ void bind_icp(py::module_& m) {
         const Eigen::Matrix3d Km = matrix_of<3, 3>(K, "K");
         const Eigen::Matrix4d T0 = matrix_of<4, 4>(T_init, "T_init");
         const auto sn = optional_normals(source_normals, "source_normals");
+        std::vector<double> fractions{1.0};
+        if (!passes.is_none()) {
+          const py::array a = as_numeric_array(passes, "passes");
+          if (a.ndim() != 1)
+            throw std::invalid_argument("passes: expected a sequence of fractions, got " + describe(a));
+          const auto f = DoubleArray::ensure(a);
+          fractions.assign(f.data(), f.data() + f.shape(0));
+        }
         py::gil_scoped_release release;
-        return icp::icp_projective(src, d, Km, depth_scale, T0, o, window, sn ? &*sn : nullptr);
+        return icp::icp_projective_passes(src, d, Km, depth_scale, T0, o, fractions, window, sn ? &*sn : nullptr);
       },
       py::arg("source"), py::arg("depth"), py::arg("K"), py::arg("T_init"), py::arg("depth_scale") = 0.001,
       py::arg("method") = "point_to_plane", py::arg("window") = 1, py::arg("max_iterations") = 30,
       py::arg("max_distance") = 0.02, py::kw_only(), py::arg("source_normals") = py::none(),
       py::arg("max_normal_angle") = kPi, py::arg("rotation_tolerance") = 1e-6, py::arg("translation_tolerance") = 1e-6,
       py::arg("kernel") = "none", py::arg("kernel_scale") = 0.01, py::arg("min_correspondences") = 10,
-      py::arg("num_threads") = 0, "Projective ICP of source points against a depth image; result is T_cam_source.");
+      py::arg("num_threads") = 0, py::arg("passes") = py::none(),
+      "Projective ICP of source points against a depth image; result is T_cam_source. passes: fractions of "
+      "max_distance, one pass each from the previous result (the depth region and its normals are shared; "
+      "iterations are summed); default one pass.");
 
   m.def(
       "depth_to_points",

@@ -27,7 +27,8 @@ from .scene import Scene, render_crop
 
 __all__ = ["DepthRefinement"]
 
-#: Correspondence gates of the ICP passes, as fractions of the class's gate.
+#: Correspondence gates of the ICP passes, as fractions of the class's gate (one
+#: ``_core.icp_projective`` call: the passes share the depth region and its normals).
 ICP_GATE_SCHEDULE = (1.0, 0.5, 0.25)
 
 
@@ -92,17 +93,14 @@ class DepthRefinement:
         src = self.visible_model_points(h.class_id, T1, scene.K, scene.size, depth)
         if len(src) >= 10:
             gate = self.settings.icp_distance_for(self.checks.diameter[h.class_id])
-            T, res = T1, None
-            for scale in ICP_GATE_SCHEDULE:
-                try:
-                    res = _core.icp_projective(
-                        src, depth, scene.K, T, max_distance=gate * scale, window=2, max_iterations=15
-                    )
-                except ValueError:
-                    res = None
-                    break
-                T = res.T_target_source
+            try:
+                res = _core.icp_projective(
+                    src, depth, scene.K, T1, max_distance=gate, window=2, max_iterations=15, passes=ICP_GATE_SCHEDULE
+                )
+            except ValueError:  # a pass without enough correspondences
+                res = None
             if res is not None:
+                T = res.T_target_source
                 h.icp_rmse, h.icp_fitness = float(res.rmse), float(res.fitness)
                 frac2, _ = self.checks.depth_agreement(h.class_id, T, depth, scene.K)
                 turn = math.degrees(rotation_angle(T, T1))

@@ -228,6 +228,53 @@ TEST(IcpProjective, DepthOutsideTheRegionDoesNotChangeTheResult) {
   EXPECT_LT(rotation_error_deg(a.T_target_source, T_cam_obj), 1.0) << a.reason;
 }
 
+TEST(IcpProjective, PassesMatchSuccessiveCallsAndSumTheirIterations) {
+  // Gates 20, 10 and 5 mm in one call against three calls, each from the previous result:
+  // the shared region and normals change nothing while the object stays inside the margin.
+  icp::Points obj = bunny_small();
+  obj = obj.rowwise() - obj.colwise().mean();
+  Eigen::Matrix4d T_cam_obj = Eigen::Matrix4d::Identity();
+  T_cam_obj.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  T_cam_obj.topRightCorner<3, 1>() = Eigen::Vector3d(0.03, 0.01, 0.55);
+  const icp::Points cam =
+      (obj * T_cam_obj.topLeftCorner<3, 3>().transpose()).rowwise() + T_cam_obj.topRightCorner<3, 1>().transpose();
+  const Eigen::Matrix3d K = kinect_K();
+  const cv::Mat depth = render_depth(cam, K, 480, 640, 2);
+  std::mt19937 rng(9);
+  const Eigen::Matrix4d T_init = perturb(T_cam_obj, T_cam_obj.topRightCorner<3, 1>(), 6.0 * M_PI / 180.0, 0.006, rng);
+  icp::IcpOptions o;
+  o.max_iterations = 15;
+  o.max_distance = 0.02;
+  const std::vector<double> passes = {1.0, 0.5, 0.25};
+  Eigen::Matrix4d T = T_init;
+  int iterations = 0;
+  icp::IcpResult last;
+  for (double f : passes) {
+    icp::IcpOptions p = o;
+    p.max_distance = o.max_distance * f;
+    last = icp::icp_projective(obj, depth, K, 1.0, T, p, 2);
+    T = last.T_target_source;
+    iterations += last.iterations;
+  }
+  const icp::IcpResult joint = icp::icp_projective_passes(obj, depth, K, 1.0, T_init, o, passes, 2);
+  EXPECT_LT((joint.T_target_source - last.T_target_source).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(joint.iterations, iterations);
+  EXPECT_NEAR(joint.rmse, last.rmse, 1e-12);
+  EXPECT_EQ(joint.num_correspondences, last.num_correspondences);
+  EXPECT_LT(rotation_error_deg(joint.T_target_source, T_cam_obj), 1.0) << joint.reason;
+  // one pass of 1.0 is icp_projective
+  const icp::IcpResult one = icp::icp_projective_passes(obj, depth, K, 1.0, T_init, o, {1.0}, 2);
+  EXPECT_EQ(one.T_target_source, icp::icp_projective(obj, depth, K, 1.0, T_init, o, 2).T_target_source);
+  for (const std::vector<double>& bad : {std::vector<double>{}, {1.0, 0.0}, {-0.5}, {std::nan("")}}) {
+    try {
+      icp::icp_projective_passes(obj, depth, K, 1.0, T_init, o, bad, 2);
+      ADD_FAILURE() << "no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("passes:", 0), 0u) << e.what();
+    }
+  }
+}
+
 TEST(IcpBadInput, ThrowsNamingTheArgument) {
   const icp::Points good = bunny_small();
   const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();

@@ -160,6 +160,17 @@ def test_projective_icp_recovers_pose_from_depth():
     res = pm.icp_projective(src, depth, K, T0, window=2, max_iterations=40, max_distance=0.03)
     rot, trans = errors(res.T_target_source, T_true)
     assert rot < 0.3 and trans < 0.002, (rot, trans, res)
+    # passes: one call with shrinking gates is the same as successive calls
+    T, its = T0, 0
+    for f in (1.0, 0.5, 0.25):
+        step = pm.icp_projective(src, depth, K, T, window=2, max_iterations=2, max_distance=0.03 * f)
+        T, its = step.T_target_source, its + step.iterations
+    joint = pm.icp_projective(src, depth, K, T0, window=2, max_iterations=2, max_distance=0.03, passes=[1, 0.5, 0.25])
+    np.testing.assert_allclose(joint.T_target_source, T, atol=1e-9)
+    assert joint.iterations == its and its > 2  # more than one pass ran
+    for bad in ([], [1.0, -0.5], [[1.0]], ["a"]):
+        with pytest.raises(ValueError, match="passes"):
+            pm.icp_projective(src, depth, K, T0, passes=bad)
 
 
 @pytest.mark.parametrize(
