@@ -13,11 +13,11 @@
   saturation; ``_core.ColorSampleBank``), and each hypothesis projects its set's points: a
   hypothesis differs from its set's training pose by a roll about the viewing ray, a shift
   and a distance, which keep the seen surface and its hue, and a render per hypothesis
-  would cost about 40 us, most of the work after the match on RGB-only frames. On 200 ape
-  hypotheses of an LM-O frame the sampled agreement differs from a full-resolution render of
-  the full mesh by 0.013 on average (a render at a quarter of the resolution: by 0.017). A pixel agrees when
-  both are unsaturated (saturation < 0.25: grey, white or black) or both are saturated with
-  hues within 30 degrees.
+  would cost several times more, most of the work after the match on RGB-only frames. The
+  sampled agreement is as close to a full-resolution render of the full mesh as a render of
+  the clustered mesh at a quarter resolution (``tests/benchmarks/bench_color_check.py``). A
+  pixel agrees when both are unsaturated (saturation < 0.25: grey, white or black) or both
+  are saturated with hues within 30 degrees.
 * **Dense depth agreement** (after refinement), occlusion-aware: a rendered model pixel whose
   measured depth lies more than the tolerance in front of the model is occluded, not a
   contradiction, and is left out. The agreement is the share of the other model pixels
@@ -58,12 +58,11 @@ MIN_VISIBLE_SHARE = 0.25
 COLOR_SAMPLES = 200
 #: The check meshes' clustering cube, as a fraction of the object's diameter.
 CHECK_CELL_FRACTION = 1.0 / 40.0
-#: The colour samples' clustering cube (fraction of the diameter) and training-render scale.
-#: On the LM-O sample (known instances, proj 10 px), 200 samples at the scales 1 / 0.5 / 0.25
-#: gave 0.193 / 0.173 / 0.173 and 400 at 0.5 gave 0.187: three instances of 150, the noise of
-#: which pixels are sampled; 100 samples gave 0.153.
+#: The colour samples' clustering cube (fraction of the diameter) and training-render scale:
+#: at half resolution the samples agree with a full render of the full mesh as closely as at
+#: full resolution and cost half as much to take (``tests/benchmarks/bench_color_check.py``).
 COLOR_CELL_FRACTION = 1.0 / 20.0
-COLOR_SAMPLE_RESOLUTION = 1.0
+COLOR_SAMPLE_RESOLUTION = 0.5
 SATURATION_GREY = 0.25
 HUE_TOLERANCE_DEG = 30.0
 
