@@ -50,44 +50,49 @@ double color_agreement(const std::vector<cv::Vec3b>& scene, const std::vector<cv
   return static_cast<double>(agree) / static_cast<double>(scene.size());
 }
 
+render::RenderOptions color_render_options(int width, int height) {
+  render::RenderOptions ro;
+  ro.width = width;
+  ro.height = height;
+  ro.auto_cull = true;
+  ro.normals = false;
+  ro.color = true;
+  return ro;
+}
+
+std::vector<int> spread_silhouette(const render::RenderResult& r, int samples) {
+  std::vector<int> silhouette;
+  for (size_t i = 0; i < r.mask.size(); ++i)
+    if (r.mask[i]) silhouette.push_back(static_cast<int>(i));
+  const size_t n = silhouette.size(), m = std::min<size_t>(n, static_cast<size_t>(std::max(samples, 0)));
+  std::vector<int> out(m);
+  for (size_t j = 0; j < m; ++j) out[j] = silhouette[m == 1 ? 0 : j * (n - 1) / (m - 1)];
+  return out;
+}
+
 std::vector<double> color_agreements(const render::Renderer& renderer, const std::vector<Eigen::Matrix4d>& T_cam_obj,
                                      const render::Intrinsics& K, const cv::Mat& scene_rgb,
                                      const ColorCheckOptions& options, int threads) {
   validate_color_check(options);
   if (scene_rgb.type() != CV_8UC3 || scene_rgb.empty())
     throw std::invalid_argument("color: expected an HxWx3 uint8 RGB image");
-  // Render pixel centres at scale s: u' = s (u + 0.5) - 0.5 for a scene coordinate u.
   const double s = options.resolution;
-  render::Intrinsics Ks = K;
-  Ks.fx *= s;
-  Ks.fy *= s;
-  Ks.skew *= s;
-  Ks.cx = s * (K.cx + 0.5) - 0.5;
-  Ks.cy = s * (K.cy + 0.5) - 0.5;
-  render::RenderOptions ro;
-  ro.width = std::max(1, static_cast<int>(std::ceil(s * scene_rgb.cols)));
-  ro.height = std::max(1, static_cast<int>(std::ceil(s * scene_rgb.rows)));
+  const render::Intrinsics Ks = render::scaled_intrinsics(K, s);
+  const render::RenderOptions ro = color_render_options(std::max(1, static_cast<int>(std::ceil(s * scene_rgb.cols))),
+                                                        std::max(1, static_cast<int>(std::ceil(s * scene_rgb.rows))));
   auto scene_x = [&](int x) { return std::min(scene_rgb.cols - 1, static_cast<int>(std::floor((x + 0.5) / s))); };
   auto scene_y = [&](int y) { return std::min(scene_rgb.rows - 1, static_cast<int>(std::floor((y + 0.5) / s))); };
-  ro.auto_cull = true;
-  ro.normals = false;
-  ro.color = true;
   render::validate_options(ro);
   render::validate_intrinsics(Ks);
   std::vector<double> out(T_cam_obj.size(), 0.0);
   geometry::parallel_for_index(T_cam_obj.size(), geometry::resolve_thread_count(threads, T_cam_obj.size()),
                                [&](size_t k) {
                                  const render::RenderResult r = renderer.render(T_cam_obj[k], Ks, ro);
-                                 std::vector<int> silhouette;  // crop indices, row-major
-                                 for (size_t i = 0; i < r.mask.size(); ++i)
-                                   if (r.mask[i]) silhouette.push_back(static_cast<int>(i));
-                                 const size_t n = silhouette.size();
-                                 if (n == 0) return;
-                                 const size_t m = std::min<size_t>(n, static_cast<size_t>(options.samples));
-                                 std::vector<cv::Vec3b> scene(m), model(m);
-                                 for (size_t j = 0; j < m; ++j) {
-                                   const size_t i = m == 1 ? 0 : j * (n - 1) / (m - 1);  // evenly spread
-                                   const int p = silhouette[i];
+                                 const std::vector<int> picked = spread_silhouette(r, options.samples);
+                                 if (picked.empty()) return;
+                                 std::vector<cv::Vec3b> scene(picked.size()), model(picked.size());
+                                 for (size_t j = 0; j < picked.size(); ++j) {
+                                   const int p = picked[j];
                                    const int x = p % r.width, y = p / r.width;
                                    const uint8_t* c = &r.color[3 * static_cast<size_t>(p)];
                                    model[j] = cv::Vec3b(c[0], c[1], c[2]);

@@ -38,6 +38,14 @@ std::vector<double> color_agreements(const render::Renderer& renderer, const std
                                      const render::Intrinsics& K, const cv::Mat& scene_rgb,
                                      const ColorCheckOptions& options, int threads);
 
+// The render options of the colour check for a width x height image: colour, shaded, no
+// normals, back faces culled when the mesh allows.
+render::RenderOptions color_render_options(int width, int height);
+
+// Crop indices (row-major) of up to `samples` pixels of r's silhouette, evenly spread over
+// the silhouette in row-major order (all of them when it has fewer).
+std::vector<int> spread_silhouette(const render::RenderResult& r, int samples);
+
 // OpenCV's hue (degrees, [0, 360); 0 for greys) and saturation ((max - min) / max) of 8-bit
 // RGB colours, by COLOR_RGB2HSV on float input at 0..255: H and S do not depend on the
 // input's scale, and OpenCV's FLT_EPSILON guard shifts the hue 255 times less than at 0..1.

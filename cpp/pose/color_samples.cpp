@@ -11,27 +11,16 @@ namespace posemotion::pose {
 
 ColorSamples sample_surface_colors(const render::Renderer& renderer, const Eigen::Matrix4d& T_cam_obj,
                                    const render::Intrinsics& K, int width, int height, int samples) {
-  render::RenderOptions ro;
-  ro.width = width;
-  ro.height = height;
-  ro.auto_cull = true;
-  ro.normals = false;
-  ro.color = true;
-  const render::RenderResult r = renderer.render(T_cam_obj, K, ro);
-  std::vector<int> silhouette;  // crop indices, row-major
-  for (size_t i = 0; i < r.mask.size(); ++i)
-    if (r.mask[i]) silhouette.push_back(static_cast<int>(i));
+  const render::RenderResult r = renderer.render(T_cam_obj, K, color_render_options(width, height));
+  const std::vector<int> picked = spread_silhouette(r, samples);  // as the render-based check
   ColorSamples out;
-  const size_t n = silhouette.size();
-  if (n == 0 || samples < 1) return out;
-  const size_t m = std::min<size_t>(n, static_cast<size_t>(samples));
+  if (picked.empty()) return out;
   const Eigen::Matrix3d R_obj_cam = T_cam_obj.topLeftCorner<3, 3>().transpose();
   const Eigen::Vector3d t = T_cam_obj.topRightCorner<3, 1>();
-  std::vector<cv::Vec3b> rgb(m);
-  out.points_obj.resize(m);
-  for (size_t j = 0; j < m; ++j) {
-    const size_t i = m == 1 ? 0 : j * (n - 1) / (m - 1);  // evenly spread, as the render-based check
-    const int p = silhouette[i];
+  std::vector<cv::Vec3b> rgb(picked.size());
+  out.points_obj.resize(picked.size());
+  for (size_t j = 0; j < picked.size(); ++j) {
+    const int p = picked[j];
     const double u = p % r.width + r.x0, v = p / r.width + r.y0, z = r.depth[static_cast<size_t>(p)];
     // the pixel centre's ray at the rendered depth (camera.hpp's projection inverted)
     const double y = z * (v - K.cy) / K.fy;
@@ -115,16 +104,10 @@ std::vector<double> ColorSampleBank::agreements(const std::vector<int64_t>& temp
   std::vector<ColorSamples> taken(missing.size());
   geometry::parallel_for_index(missing.size(), geometry::resolve_thread_count(threads, missing.size()), [&](size_t i) {
     const size_t k = missing[i];
-    // The training camera at options.resolution (pixel centres: u' = s (u + 1/2) - 1/2):
-    // the samples are exact surface points whatever the scale, and 200 of them need fewer
-    // pixels than a full-resolution silhouette has (a smaller scale costs less to take).
-    const double s = options_.resolution;
-    render::Intrinsics ks = K_train[k];
-    ks.fx *= s;
-    ks.fy *= s;
-    ks.skew *= s;
-    ks.cx = s * (ks.cx + 0.5) - 0.5;
-    ks.cy = s * (ks.cy + 0.5) - 0.5;
+    // The training camera at options.resolution: the samples are exact surface points
+    // whatever the scale, and 200 of them need fewer pixels than a full-resolution
+    // silhouette has (a smaller scale costs less to take).
+    const render::Intrinsics ks = render::scaled_intrinsics(K_train[k], options_.resolution);
     const int width = std::max(1, static_cast<int>(std::ceil(2.0 * (ks.cx + 0.5)))),
               height = std::max(1, static_cast<int>(std::ceil(2.0 * (ks.cy + 0.5))));
     taken[i] = sample_surface_colors(renderer_, T_train[k], ks, width, height, options_.samples);

@@ -16,4 +16,9 @@ struct Intrinsics {
 // for non-finite entries, fx or fy <= 0, or a last two rows other than the above.
 Intrinsics intrinsics_from_matrix(const Eigen::Matrix3d& K);
 
+// The camera of an image resampled by `scale` (0.5: half the width and height): pixel
+// centres map as u' = scale (u + 1/2) - 1/2, so a point projects to the same place of the
+// picture whatever the scale.
+Intrinsics scaled_intrinsics(const Intrinsics& K, double scale);
+
 }  // namespace posemotion::render

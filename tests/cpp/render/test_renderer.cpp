@@ -385,3 +385,17 @@ TEST(Renderer, BadInputNamesTheArgument) {
   m.faces(0, 0) = 99;
   EXPECT_NE(error_of([&] { Renderer{m}; }).rfind("faces:", 0), std::string::npos);
 }
+
+TEST(Intrinsics, ScaledCameraSeesAPointAtTheSamePlaceOfThePicture) {
+  // u' = s (u + 1/2) - 1/2: the same fraction of the image's width, with skew.
+  const Intrinsics K{500.0, 480.0, 319.5, 239.5, 2.0};
+  const Eigen::Vector3d p(0.12, -0.07, 1.3);
+  auto project = [&](const Intrinsics& k) {
+    return Eigen::Vector2d((k.fx * p.x() + k.skew * p.y()) / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy);
+  };
+  for (double s : {1.0, 0.5, 0.25}) {
+    const Eigen::Vector2d full = project(K), scaled = project(render::scaled_intrinsics(K, s));
+    EXPECT_NEAR(scaled.x(), s * (full.x() + 0.5) - 0.5, 1e-12);
+    EXPECT_NEAR(scaled.y(), s * (full.y() + 0.5) - 0.5, 1e-12);
+  }
+}
