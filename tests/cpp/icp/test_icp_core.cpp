@@ -42,6 +42,26 @@ cv::Mat render_depth(const icp::Points& P, const Eigen::Matrix3d& K, int H, int 
   return depth;
 }
 
+// The bunny centred on its mean (object frame), turned half a turn about x and moved to
+// `t` metres in the camera frame, and the 640 x 480 depth image the Kinect camera takes.
+struct SeenBunny {
+  icp::Points obj;
+  Eigen::Matrix4d T_cam_obj;
+  cv::Mat depth;
+};
+
+SeenBunny seen_bunny(const Eigen::Vector3d& t) {
+  SeenBunny b;
+  b.obj = bunny_small();
+  b.obj = b.obj.rowwise() - b.obj.colwise().mean();
+  b.T_cam_obj = Eigen::Matrix4d::Identity();
+  b.T_cam_obj.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  b.T_cam_obj.topRightCorner<3, 1>() = t;
+  const icp::Points cam = (b.obj * b.T_cam_obj.topLeftCorner<3, 3>().transpose()).rowwise() + t.transpose();
+  b.depth = render_depth(cam, kinect_K(), 480, 640, 2);
+  return b;
+}
+
 TEST(DepthToPoints, BackProjectsThroughK) {
   cv::Mat depth(4, 5, CV_16U, cv::Scalar(0));
   depth.at<uint16_t>(1, 2) = 1000;
@@ -157,15 +177,11 @@ TEST(Icp, ResultDoesNotDependOnThreadCount) {
 TEST(IcpProjective, RecoversThePoseAgainstARenderedDepthImage) {
   // Target: a depth image of the bunny 0.5 m in front of the camera; source: the bunny
   // points in their own frame. Projective ICP must recover T_cam_obj.
-  icp::Points obj = bunny_small();
-  obj = obj.rowwise() - obj.colwise().mean();
-  Eigen::Matrix4d T_cam_obj = Eigen::Matrix4d::Identity();
-  T_cam_obj.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  T_cam_obj.topRightCorner<3, 1>() = Eigen::Vector3d(0.01, -0.02, 0.5);
-  const icp::Points cam =
-      (obj * T_cam_obj.topLeftCorner<3, 3>().transpose()).rowwise() + T_cam_obj.topRightCorner<3, 1>().transpose();
+  const SeenBunny seen = seen_bunny(Eigen::Vector3d(0.01, -0.02, 0.5));
+  const icp::Points& obj = seen.obj;
+  const Eigen::Matrix4d& T_cam_obj = seen.T_cam_obj;
+  const cv::Mat& depth = seen.depth;
   const Eigen::Matrix3d K = kinect_K();
-  const cv::Mat depth = render_depth(cam, K, 480, 640, 2);
   // Only the surface the camera sees can match: keep the visible object points.
   std::mt19937 rng(3);
   const Eigen::Matrix4d T_init = perturb(T_cam_obj, T_cam_obj.topRightCorner<3, 1>(), 5.0 * M_PI / 180.0, 0.005, rng);
@@ -204,15 +220,11 @@ TEST(IcpProjective, ReadsOnlyTheRegionTheSourceCanReach) {
 
 TEST(IcpProjective, DepthOutsideTheRegionDoesNotChangeTheResult) {
   // Clutter far from the object (beyond the region) must not change the registration.
-  icp::Points obj = bunny_small();
-  obj = obj.rowwise() - obj.colwise().mean();
-  Eigen::Matrix4d T_cam_obj = Eigen::Matrix4d::Identity();
-  T_cam_obj.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  T_cam_obj.topRightCorner<3, 1>() = Eigen::Vector3d(-0.1, 0.0, 0.6);
-  const icp::Points cam =
-      (obj * T_cam_obj.topLeftCorner<3, 3>().transpose()).rowwise() + T_cam_obj.topRightCorner<3, 1>().transpose();
+  const SeenBunny seen = seen_bunny(Eigen::Vector3d(-0.1, 0.0, 0.6));
+  const icp::Points& obj = seen.obj;
+  const Eigen::Matrix4d& T_cam_obj = seen.T_cam_obj;
+  const cv::Mat& depth = seen.depth;
   const Eigen::Matrix3d K = kinect_K();
-  const cv::Mat depth = render_depth(cam, K, 480, 640, 2);
   cv::Mat cluttered = depth.clone();
   cluttered(cv::Rect(560, 0, 80, 480)).setTo(0.3);  // a wall at the far right edge
   std::mt19937 rng(5);
@@ -231,15 +243,11 @@ TEST(IcpProjective, DepthOutsideTheRegionDoesNotChangeTheResult) {
 TEST(IcpProjective, PassesMatchSuccessiveCallsAndSumTheirIterations) {
   // Gates 20, 10 and 5 mm in one call against three calls, each from the previous result:
   // the shared region and normals change nothing while the object stays inside the margin.
-  icp::Points obj = bunny_small();
-  obj = obj.rowwise() - obj.colwise().mean();
-  Eigen::Matrix4d T_cam_obj = Eigen::Matrix4d::Identity();
-  T_cam_obj.topLeftCorner<3, 3>() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  T_cam_obj.topRightCorner<3, 1>() = Eigen::Vector3d(0.03, 0.01, 0.55);
-  const icp::Points cam =
-      (obj * T_cam_obj.topLeftCorner<3, 3>().transpose()).rowwise() + T_cam_obj.topRightCorner<3, 1>().transpose();
+  const SeenBunny seen = seen_bunny(Eigen::Vector3d(0.03, 0.01, 0.55));
+  const icp::Points& obj = seen.obj;
+  const Eigen::Matrix4d& T_cam_obj = seen.T_cam_obj;
+  const cv::Mat& depth = seen.depth;
   const Eigen::Matrix3d K = kinect_K();
-  const cv::Mat depth = render_depth(cam, K, 480, 640, 2);
   std::mt19937 rng(9);
   const Eigen::Matrix4d T_init = perturb(T_cam_obj, T_cam_obj.topRightCorner<3, 1>(), 6.0 * M_PI / 180.0, 0.006, rng);
   icp::IcpOptions o;

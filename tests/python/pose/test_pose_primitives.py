@@ -154,13 +154,13 @@ def _color_reference(scene, r, samples=200):
     return float(((grey_s & grey_m) | (~grey_s & ~grey_m & (dh < 30.0))).mean())
 
 
-def test_batched_colour_check_equals_the_written_out_rule_on_a_real_frame():
+def _lmo_ape_in_frame_3():
+    """(colour image, K, ape mesh in metres, its annotated T_cam_obj) of LM-O sample frame 3."""
     import json
     from pathlib import Path
 
     import posemotion as pm
     from posemotion.io import image as imageio
-    from posemotion.pose.scene import render_crop
 
     data = Path(__file__).resolve().parents[2] / "data" / "lmo_sample"
     img = imageio.read_color(data / "rgb" / "000003.png")
@@ -170,6 +170,13 @@ def test_batched_colour_check_equals_the_written_out_rule_on_a_real_frame():
     T0 = np.eye(4)
     T0[:3, :3] = np.reshape(gt["cam_R_m2c"], (3, 3))
     T0[:3, 3] = np.asarray(gt["cam_t_m2c"]) * 1e-3
+    return img, K, mesh, T0
+
+
+def test_batched_colour_check_equals_the_written_out_rule_on_a_real_frame():
+    from posemotion.pose.scene import render_crop
+
+    img, K, mesh, T0 = _lmo_ape_in_frame_3()
     rng = np.random.default_rng(2)
     poses = [T0]
     for _ in range(11):
@@ -200,21 +207,9 @@ def test_colour_sample_bank_agrees_with_rendering_every_hypothesis():
     """Hypotheses of a template set learnt at the true pose, moved across the image, rolled
     about the viewing ray and pushed back: the bank's samples (taken once) give about what a
     render at each hypothesis gives."""
-    import json
-    from pathlib import Path
-
-    import posemotion as pm
     from posemotion.geometry import rodrigues
-    from posemotion.io import image as imageio
 
-    data = Path(__file__).resolve().parents[2] / "data" / "lmo_sample"
-    img = imageio.read_color(data / "rgb" / "000003.png")
-    K = np.array(json.loads((data / "scene_camera.json").read_text())["3"]["cam_K"]).reshape(3, 3)
-    gt = next(g for g in json.loads((data / "scene_gt.json").read_text())["3"] if g["obj_id"] == 1)
-    mesh = pm.Mesh.load(data / "models" / "obj_000001.ply", scale=0.001)
-    T0 = np.eye(4)
-    T0[:3, :3] = np.reshape(gt["cam_R_m2c"], (3, 3))
-    T0[:3, 3] = np.asarray(gt["cam_t_m2c"]) * 1e-3
+    img, K, mesh, T0 = _lmo_ape_in_frame_3()
     rng = np.random.default_rng(4)
     poses = [T0]
     for _ in range(15):
