@@ -3,6 +3,7 @@ set(COMPONENT_SOURCES
   align_corner.cpp
   color_check.cpp
   color_samples.cpp
+  depth_refine.cpp
   feature_depth.cpp
   gradient_angles.cpp
   inplane_roll.cpp
@@ -10,4 +11,4 @@ set(COMPONENT_SOURCES
   pose_from_match.cpp
   verify.cpp
 )
-set(COMPONENT_DEPS geometry render)
+set(COMPONENT_DEPS geometry render icp)

@@ -1,5 +1,6 @@
 // Bindings of the pose component (cpp/pose): pose from a LINEMOD match, in-plane roll,
-// position from depth (eq. 3.26) and 3-D non-maximum suppression.
+// position from depth (eq. 3.26), 3-D non-maximum suppression, the colour checks, the
+// verification and the depth refinement of hypotheses.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -14,6 +15,7 @@
 #include "pose/align_corner.hpp"
 #include "pose/color_check.hpp"
 #include "pose/color_samples.hpp"
+#include "pose/depth_refine.hpp"
 #include "pose/feature_depth.hpp"
 #include "pose/inplane_roll.hpp"
 #include "pose/nms3d.hpp"
@@ -24,6 +26,8 @@ namespace py = pybind11;
 
 namespace posemotion::bindings {
 namespace {
+
+constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
 
 std::vector<cv::Point> to_pixels(const py::array_t<int, py::array::c_style | py::array::forcecast>& px) {
   if (px.ndim() != 2 || px.shape(1) != 2) throw std::invalid_argument("pixels: expected an (N, 2) array of (x, y)");
@@ -359,6 +363,105 @@ void bind_pose(py::module_& m) {
       "verification, posemotion.pose.verify) on `threads` threads (0: all) with the GIL released: (N, 5) columns "
       "depth, edges, colour (NaN when not colored), visible share, silhouette. tolerance in metres; depth HxW "
       "uint16 mm; doubled the HxWx2 float32 image of gradient_doubled_image.");
+  m.def(
+      "refine_depth",
+      [](const render::Renderer& check, const render::Renderer& model, const DoubleArray& T, const Eigen::Matrix3d& K,
+         const py::array& depth, double tolerance, double gate, const std::vector<double>& gate_schedule,
+         int model_points, int window, int max_iterations, double max_turn_deg, int ray_shift_iterations,
+         double min_visible_share, int threads) {
+        if (!depth.dtype().is(py::dtype::of<uint16_t>()) || depth.ndim() != 2 || depth.shape(0) == 0 ||
+            depth.shape(1) == 0)
+          throw std::invalid_argument("depth: expected a non-empty HxW uint16 image (millimetres), got " +
+                                      describe(depth));
+        require_image_budget(depth, "depth");
+        auto d = py::array_t<uint16_t, py::array::c_style>::ensure(depth);
+        const cv::Mat depth_mm(static_cast<int>(d.shape(0)), static_cast<int>(d.shape(1)), CV_16U,
+                               const_cast<uint16_t*>(d.data()));
+        const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
+        DepthRefineOptions o;
+        o.tolerance = tolerance;
+        o.gate = gate;
+        o.gate_schedule = gate_schedule;
+        o.model_points = model_points;
+        o.window = window;
+        o.max_iterations = max_iterations;
+        o.max_turn_rad = max_turn_deg * kRadiansPerDegree;
+        o.ray_shift_iterations = ray_shift_iterations;
+        o.min_visible_share = min_visible_share;
+        if (!(std::isfinite(max_turn_deg) && max_turn_deg > 0.0))
+          throw std::invalid_argument("max_turn_deg: expected a positive angle in degrees, got " +
+                                      std::to_string(max_turn_deg));
+        validate_depth_refine(o);
+        render::intrinsics_from_matrix(K);  // names a bad K before any work
+        const int n_threads = thread_count(threads, "threads");
+        std::vector<DepthRefinement> out;
+        {
+          py::gil_scoped_release release;
+          out = refine_depth(check, model, poses, K, depth_mm, o, n_threads);
+        }
+        const auto n = static_cast<py::ssize_t>(out.size());
+        py::array_t<double> poses_out({n, static_cast<py::ssize_t>(4), static_cast<py::ssize_t>(4)});
+        py::array_t<double> fraction(n), rmse(n), fitness(n);
+        py::array_t<bool> accepted(n);
+        auto P = poses_out.mutable_unchecked<3>();
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const DepthRefinement& r = out[static_cast<size_t>(i)];
+          for (int a = 0; a < 4; ++a)
+            for (int b = 0; b < 4; ++b) P(i, a, b) = r.T_cam_obj(a, b);
+          fraction.mutable_at(i) = r.depth_fraction;
+          accepted.mutable_at(i) = r.icp_accepted;
+          rmse.mutable_at(i) = r.icp_ran ? r.icp_rmse : std::numeric_limits<double>::quiet_NaN();
+          fitness.mutable_at(i) = r.icp_ran ? r.icp_fitness : std::numeric_limits<double>::quiet_NaN();
+        }
+        py::dict result;
+        result["T_cam_obj"] = poses_out;
+        result["depth_fraction"] = fraction;
+        result["icp_accepted"] = accepted;
+        result["icp_rmse"] = rmse;
+        result["icp_fitness"] = fitness;
+        return result;
+      },
+      py::arg("check"), py::arg("model"), py::arg("T_cam_obj"), py::arg("K"), py::arg("depth"), py::arg("tolerance"),
+      py::arg("gate"), py::arg("gate_schedule") = std::vector<double>{1.0, 0.5, 0.25}, py::arg("model_points") = 1000,
+      py::arg("window") = 2, py::arg("max_iterations") = 15, py::arg("max_turn_deg") = 10.0,
+      py::arg("ray_shift_iterations") = 2, py::arg("min_visible_share") = 0.25, py::arg("threads") = 0,
+      "Depth refinement (posemotion.pose.refine) of each of (N, 4, 4) poses against the HxW uint16 depth (mm) on "
+      "`threads` threads (0: all) with the GIL released: `check` renders the depth comparisons, `model` the ICP "
+      "source. tolerance and gate in metres. A dict of arrays: T_cam_obj (N, 4, 4), depth_fraction, icp_accepted, "
+      "icp_rmse and icp_fitness (NaN where ICP did not run).");
+  m.def(
+      "visible_model_points",
+      [](const render::Renderer& model, const Eigen::Matrix4d& T, const Eigen::Matrix3d& K, std::pair<int, int> size,
+         const py::object& depth, double tolerance, int max_points) {
+        if (!T.allFinite()) throw std::invalid_argument("T_cam_obj: expected a finite 4x4 pose");
+        render::intrinsics_from_matrix(K);
+        if (size.first <= 0 || size.second <= 0)
+          throw std::invalid_argument("size: expected positive (width, height), got (" + std::to_string(size.first) +
+                                      ", " + std::to_string(size.second) + ")");
+        cv::Mat depth_mm;
+        py::array_t<uint16_t, py::array::c_style> d;
+        if (!depth.is_none()) {
+          const py::array a = py::array::ensure(depth);
+          if (!a || !a.dtype().is(py::dtype::of<uint16_t>()) || a.ndim() != 2 || a.shape(0) != size.second ||
+              a.shape(1) != size.first)
+            throw std::invalid_argument("depth: expected an HxW uint16 image (millimetres) of size " +
+                                        std::to_string(size.first) + " x " + std::to_string(size.second) + ", got " +
+                                        (a ? describe(a) : std::string("a non-array")));
+          d = py::array_t<uint16_t, py::array::c_style>::ensure(a);
+          depth_mm = cv::Mat(static_cast<int>(d.shape(0)), static_cast<int>(d.shape(1)), CV_16U,
+                             const_cast<uint16_t*>(d.data()));
+        }
+        if (!(std::isfinite(tolerance) && tolerance > 0.0))
+          throw std::invalid_argument("tolerance: expected a positive distance in metres, got " +
+                                      std::to_string(tolerance));
+        py::gil_scoped_release release;
+        return visible_model_points(model, T, K, size.first, size.second, depth_mm, tolerance, max_points);
+      },
+      py::arg("model"), py::arg("T_cam_obj"), py::arg("K"), py::arg("size"), py::arg("depth") = py::none(),
+      py::arg("tolerance") = 0.01, py::arg("max_points") = 1000,
+      "(M, 3) model points (object frame, metres) of the surface rendered at T_cam_obj in a (width, height) image, "
+      "spread evenly down to max_points; with the HxW uint16 depth (mm), those hidden by more than tolerance "
+      "(metres) are left out.");
   m.def(
       "feature_depth_check",
       [](const py::array& depth, const py::array_t<double, py::array::c_style | py::array::forcecast>& xy,

@@ -509,6 +509,32 @@ def verify_agreements(
     ring_outer: int = 5,
     threads: int = 0,
 ) -> npt.NDArray[np.float64]: ...
+def refine_depth(
+    check: Renderer,
+    model: Renderer,
+    T_cam_obj: npt.ArrayLike,
+    K: npt.ArrayLike,
+    depth: npt.NDArray[np.uint16],
+    tolerance: float,
+    gate: float,
+    gate_schedule: Sequence[float] = ...,
+    model_points: int = 1000,
+    window: int = 2,
+    max_iterations: int = 15,
+    max_turn_deg: float = 10.0,
+    ray_shift_iterations: int = 2,
+    min_visible_share: float = 0.25,
+    threads: int = 0,
+) -> Dict[str, npt.NDArray[Any]]: ...
+def visible_model_points(
+    model: Renderer,
+    T_cam_obj: npt.ArrayLike,
+    K: npt.ArrayLike,
+    size: Tuple[int, int],
+    depth: Optional[npt.NDArray[np.uint16]] = None,
+    tolerance: float = 0.01,
+    max_points: int = 1000,
+) -> npt.NDArray[np.float64]: ...
 def color_agreement(
     scene_rgb: npt.NDArray[np.uint8],
     model_rgb: npt.NDArray[np.uint8],

@@ -220,27 +220,20 @@ class PoseEstimator:
     def _refine_all(
         self, hyps: Sequence[PoseHypothesis], scene: Scene, turn: Optional[float], support: bool = True
     ) -> None:
-        """Depth refinement of each of ``hyps`` in place (ICP turns up to ``turn`` degrees),
-        then the support plane when enabled and ``support``. The hypotheses are independent
-        and the renders and ICP run in C++ with the GIL released, so they are spread over
-        the detector's matcher threads; the results do not depend on the thread count."""
-        plane = support and self.settings.support_plane
-
-        def one(h: PoseHypothesis) -> None:
-            self.depth_refinement.refine(h, scene, turn)
-            if plane:
-                self.support.refine(h, scene)
-
-        wanted = int(getattr(self.detector, "num_threads", 1) or 0) or (os.cpu_count() or 1)
-        threads = max(1, min(len(hyps), wanted))
-        if threads == 1:
-            for h in hyps:
-                one(h)
+        """Depth refinement of each of ``hyps`` in place (ICP turns up to ``turn`` degrees;
+        each class's in one C++ call on the detector's matcher threads), then the support
+        plane when enabled and ``support`` (the hypotheses spread over as many Python
+        threads: its renders and ICP release the GIL). The results do not depend on the
+        thread count."""
+        if not hyps:
             return
-        if plane:
-            scene.doubled  # noqa: B018 -- computed once here, not by every thread
-        with ThreadPoolExecutor(max_workers=threads) as pool:
-            list(pool.map(one, hyps))
+        threads = int(getattr(self.detector, "num_threads", 1) or 0) or (os.cpu_count() or 1)
+        self.depth_refinement.refine_all(hyps, scene, turn, threads)
+        if not (support and self.settings.support_plane):
+            return
+        scene.doubled  # noqa: B018 -- computed once here, not by every thread
+        with ThreadPoolExecutor(max_workers=max(1, min(len(hyps), threads))) as pool:
+            list(pool.map(lambda h: self.support.refine(h, scene), hyps))
 
     @staticmethod
     def _keep(hyps: List[PoseHypothesis], wanted: Optional[Mapping[str, int]]) -> List[PoseHypothesis]:

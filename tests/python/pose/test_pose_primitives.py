@@ -259,3 +259,50 @@ def test_scene_alignment_is_the_absolute_cosine_to_the_scene_orientation():
     np.testing.assert_array_equal(np.isnan(got), np.isnan(want))
     assert np.isfinite(want).sum() > 200
     np.testing.assert_allclose(got[np.isfinite(want)], want[np.isfinite(want)], atol=1e-3)
+
+
+def test_depth_refinement_finds_a_displaced_ape_again_and_names_bad_input():
+    """The LM-O ape rendered into a depth frame in front of a wall: displaced starts come back
+    to the rendered pose; one call for many poses gives what one call each gives."""
+    from posemotion.geometry import rodrigues, rotation_angle_deg
+    from posemotion.render import render
+
+    _, K, mesh, T0 = _lmo_ape_in_frame_3()
+    r = render(mesh, T0, K, (640, 480), normals=False, color=False)
+    depth = np.where(r.mask, r.depth_mm, np.uint16(1400)).astype(np.uint16)
+    rng = np.random.default_rng(5)
+    starts = []
+    for _ in range(8):
+        T = T0.copy()
+        axis = rng.normal(size=3)
+        T[:3, :3] = rodrigues(axis / np.linalg.norm(axis), np.radians(4.0)) @ T0[:3, :3]
+        T[:3, 3] += rng.normal(0, 0.004, 3)
+        starts.append(T)
+    args = (mesh.renderer, mesh.renderer, np.array(starts), K, depth, 0.008, 0.01)
+    got = _core.refine_depth(*args, max_turn_deg=45.0, threads=2)
+    assert got["icp_accepted"].all() and (got["depth_fraction"] > 0.9).all(), got
+    for T in got["T_cam_obj"]:
+        assert np.linalg.norm(T[:3, 3] - T0[:3, 3]) < 2e-3 and rotation_angle_deg(T, T0) < 1.5
+    one = [_core.refine_depth(*args[:2], T[None], *args[3:], max_turn_deg=45.0) for T in starts]
+    np.testing.assert_array_equal(np.array([o["T_cam_obj"][0] for o in one]), got["T_cam_obj"])
+    np.testing.assert_array_equal([o["depth_fraction"][0] for o in one], got["depth_fraction"])
+    with pytest.raises(ValueError, match="depth: expected a non-empty HxW uint16"):
+        _core.refine_depth(*args[:4], depth.astype(np.float32), 0.008, 0.01)
+    with pytest.raises(ValueError, match="T_cam_obj"):
+        _core.refine_depth(mesh.renderer, mesh.renderer, np.array(starts)[:, :3], K, depth, 0.008, 0.01)
+    with pytest.raises(ValueError, match="tolerance"):
+        _core.refine_depth(*args[:5], -1.0, 0.01)
+    with pytest.raises(ValueError, match="gate_schedule"):
+        _core.refine_depth(*args, gate_schedule=[1.0, float("nan")])
+    with pytest.raises(ValueError, match="max_turn_deg"):
+        _core.refine_depth(*args, max_turn_deg=0.0)
+    with pytest.raises(ValueError, match="K"):
+        _core.refine_depth(*args[:3], np.zeros((3, 3)), depth, 0.008, 0.01)
+    bad = np.array(starts)
+    bad[2, 0, 3] = np.nan
+    with pytest.raises(ValueError, match="T_cam_obj"):
+        _core.refine_depth(mesh.renderer, mesh.renderer, bad, K, depth, 0.008, 0.01)
+    seen = _core.visible_model_points(mesh.renderer, T0, K, (640, 480), depth, 0.008, 500)
+    assert seen.shape == (500, 3) and np.abs(seen).max() < 0.6 * mesh.diameter
+    with pytest.raises(ValueError, match="depth: expected an HxW uint16 image"):
+        _core.visible_model_points(mesh.renderer, T0, K, (320, 240), depth)
