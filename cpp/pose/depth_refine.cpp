@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -74,7 +75,8 @@ DepthRefinement refine_one(const render::Renderer& check, const render::Renderer
   DepthRefinement out;
   const Eigen::Matrix4d T1 = ray_shift(check, T0, K_render, depth, o);
   out.T_cam_obj = T1;
-  out.depth_fraction = agreement_at(check, T1, K_render, depth, o);
+  out.depth_fraction =
+      o.compare_agreement ? agreement_at(check, T1, K_render, depth, o) : std::numeric_limits<double>::quiet_NaN();
   const icp::Points source =
       visible_model_points(model, T1, K, depth.cols, depth.rows, depth, o.tolerance, o.model_points);
   if (source.rows() < 10) return out;
@@ -93,9 +95,11 @@ DepthRefinement refine_one(const render::Renderer& check, const render::Renderer
   out.icp_rmse = res.rmse;
   out.icp_fitness = res.fitness;
   const Eigen::Matrix4d& T = res.T_target_source;
-  const double fraction = agreement_at(check, T, K_render, depth, o);
   const double turn = geometry::rotation_angle(T.topLeftCorner<3, 3>(), T1.topLeftCorner<3, 3>());
-  if (fraction >= out.depth_fraction && turn <= o.max_turn_rad) {
+  if (turn > o.max_turn_rad) return out;
+  const double fraction =
+      o.compare_agreement ? agreement_at(check, T, K_render, depth, o) : std::numeric_limits<double>::quiet_NaN();
+  if (!o.compare_agreement || fraction >= out.depth_fraction) {
     out.T_cam_obj = T;
     out.depth_fraction = fraction;
     out.icp_accepted = true;

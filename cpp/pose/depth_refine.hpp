@@ -32,6 +32,9 @@ struct DepthRefineOptions {
   double max_turn_rad = 0.17453292519943295;          // largest ICP turn kept (10 degrees)
   int ray_shift_iterations = 2;
   double min_visible_share = 0.25;  // the depth share's smallest denominator (verify.hpp)
+  // false: step 3 checks the turn only, and depth_fraction is left NaN (two renders fewer,
+  // for a refinement whose result is verified anyway)
+  bool compare_agreement = true;
 };
 
 struct DepthRefinement {

@@ -524,6 +524,7 @@ def refine_depth(
     max_turn_deg: float = 10.0,
     ray_shift_iterations: int = 2,
     min_visible_share: float = 0.25,
+    compare_agreement: bool = True,
     threads: int = 0,
 ) -> Dict[str, npt.NDArray[Any]]: ...
 def visible_model_points(

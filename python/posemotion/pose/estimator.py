@@ -18,7 +18,11 @@ is its own object:
    **support plane** (``support_plane``) when enabled, and NMS again.
 
 In the known-instances mode with depth the candidates are verified (``verify``) before and
-after ICP, and with ``verify_flips`` each class's best are also tried turned by half a turn
+after ICP. ICP runs in two grades: every screened seed gets a coarse refinement (one pass,
+few points and iterations) and is verified, and only each class's best few are then refined
+fully from there (``verify_fine``): the coarse grade is a third of the cost and ranks the
+seeds about as well, and the full refinement starting from its result ends closer than
+from the seed. With ``verify_flips`` each class's best are also tried turned by half a turn
 about each axis of the model frame (``_flips``): a view and its back view often have
 mirrored, nearly identical silhouettes (a can, a driller or a duck seen from the front or
 from behind), which LINEMOD's similarity cannot tell apart and ICP cannot turn into each
@@ -57,8 +61,12 @@ log = logging.getLogger(__name__)
 #: Fixed-point iterations of the roll estimate and the corner search radius (pixels).
 ROLL_ITERATIONS = 6
 ALIGN_RADIUS_PX = 3
-#: The half turns of ``verify_flips``: about the model frame's x, y and z axes.
+#: The half turns of ``verify_flips``: about the model frame's x, y and z axes. The best
+#: turn of a hypothesis is refined fully only when, refined coarsely, it scores at least
+#: ``FLIP_PROMISE`` of its parent (measured on the generated benchmark: about a third fall
+#: short, and one of the 41 turns that beat their parent after the full refinement).
 FLIP_AXES = np.eye(3)
+FLIP_PROMISE = 0.5
 
 
 def _check_inputs(detector, meshes) -> Dict[str, Mesh]:
@@ -125,8 +133,9 @@ class PoseEstimator:
         taken unless ``threshold`` is given here, and each class's best
         ``n + verify_candidates`` seeds are screened by the occlusion-aware verification
         (:mod:`.verify`);
-        the best ``n + verify_refine`` of them are refined with ICP and verified again,
-        with ``verify_flips`` the best ``n`` also turned half a turn about the model's axes
+        the best ``n + verify_refine`` of them are refined coarsely with ICP and verified
+        again, the best ``n + verify_fine`` of those refined fully and verified, with
+        ``verify_flips`` the best ``n`` also turned half a turn about the model's axes
         (module doc), before the best ``n`` are kept."""
         t0 = time.perf_counter()
         scene = Scene(color, depth, K)
@@ -140,11 +149,10 @@ class PoseEstimator:
             screened = {c: n + self.settings.verify_refine for c, n in wanted.items()}
             hyps = self._keep(self._screened(hyps, scene), screened)
         if refine and scene.depth is not None:
-            n_refine = len(hyps) if verify else self.settings.max_refine
-            turn = self.settings.verify_max_icp_rotation_deg if verify else None
-            self._refine_all(hyps[:n_refine], scene, turn)
-            if verify:
-                self.verification.rescore_all(hyps[:n_refine], scene)
+            if verify and wanted is not None:
+                hyps = self._refine_verified(hyps, scene, wanted)
+            else:
+                self._refine_all(hyps[: self.settings.max_refine], scene, None)
             hyps = self.suppress(hyps)
             if verify and wanted is not None and self.settings.verify_flips:
                 hyps = self.suppress(hyps + self._flips(self._keep(hyps, wanted), scene))
@@ -199,10 +207,9 @@ class PoseEstimator:
         self.verification.rescore_all(hyps, scene, self.settings.verify_screen_tolerance)
         return sorted(hyps, key=lambda h: -h.score)
 
-    def _flips(self, hyps: List[PoseHypothesis], scene: Scene) -> List[PoseHypothesis]:
+    def _flipped(self, hyps: List[PoseHypothesis]) -> List[PoseHypothesis]:
         """Each of ``hyps`` turned by half a turn about each of ``FLIP_AXES`` through the
-        centre of its model's bounding box, refined like the screened candidates (ICP turns up
-        to ``verify_max_icp_rotation_deg``) and verified; each keeps its parent's similarity."""
+        centre of its model's bounding box; each keeps its parent's similarity."""
         out = []
         for h in hyps:
             lo, hi = self.meshes[h.class_id].bounds
@@ -214,11 +221,15 @@ class PoseEstimator:
                 g = h.copy()
                 g.T_cam_obj = h.T_cam_obj @ F
                 out.append(g)
-        self._refine_all(out, scene, self.settings.verify_max_icp_rotation_deg, support=False)
-        return self.verification.rescore_all(out, scene)
+        return out
 
     def _refine_all(
-        self, hyps: Sequence[PoseHypothesis], scene: Scene, turn: Optional[float], support: bool = True
+        self,
+        hyps: Sequence[PoseHypothesis],
+        scene: Scene,
+        turn: Optional[float],
+        support: bool = True,
+        coarse: bool = False,
     ) -> None:
         """Depth refinement of each of ``hyps`` in place (ICP turns up to ``turn`` degrees;
         each class's in one C++ call on the detector's matcher threads), then the support
@@ -228,12 +239,39 @@ class PoseEstimator:
         if not hyps:
             return
         threads = int(getattr(self.detector, "num_threads", 1) or 0) or (os.cpu_count() or 1)
-        self.depth_refinement.refine_all(hyps, scene, turn, threads)
+        self.depth_refinement.refine_all(hyps, scene, turn, threads, coarse=coarse)
         if not (support and self.settings.support_plane):
             return
         scene.doubled  # noqa: B018 -- computed once here, not by every thread
         with ThreadPoolExecutor(max_workers=max(1, min(len(hyps), threads))) as pool:
             list(pool.map(lambda h: self.support.refine(h, scene), hyps))
+
+    def _refine_verified(
+        self, hyps: List[PoseHypothesis], scene: Scene, wanted: Mapping[str, int]
+    ) -> List[PoseHypothesis]:
+        """The screened seeds ``hyps`` refined coarsely and verified, then each class's best
+        ``n + verify_fine`` of them refined fully from there and verified again: those, best
+        first (the coarse refinement only ranks)."""
+        turn = self.settings.verify_max_icp_rotation_deg
+        self._refine_all(hyps, scene, turn, support=False, coarse=True)
+        ranked = sorted(self.verification.rescore_all(hyps, scene), key=lambda h: -h.score)
+        best = self._keep(ranked, {c: n + self.settings.verify_fine for c, n in wanted.items()})
+        self._refine_all(best, scene, turn)
+        return sorted(self.verification.rescore_all(best, scene), key=lambda h: -h.score)
+
+    def _flips(self, hyps: List[PoseHypothesis], scene: Scene) -> List[PoseHypothesis]:
+        """Each of ``hyps`` turned half a turn about each model axis (``_flipped``), refined
+        coarsely and verified; the best of each one's turns, when it scores at least
+        ``FLIP_PROMISE`` of its parent, refined fully and verified again: those."""
+        turn = self.settings.verify_max_icp_rotation_deg
+        flips = self._flipped(hyps)
+        self._refine_all(flips, scene, turn, support=False, coarse=True)
+        self.verification.rescore_all(flips, scene)
+        k = len(FLIP_AXES)
+        best = [max(flips[i * k : (i + 1) * k], key=lambda g: g.score) for i in range(len(hyps))]
+        promising = [g for g, h in zip(best, hyps) if g.score >= FLIP_PROMISE * h.score]
+        self._refine_all(promising, scene, turn, support=False)
+        return self.verification.rescore_all(promising, scene)
 
     @staticmethod
     def _keep(hyps: List[PoseHypothesis], wanted: Optional[Mapping[str, int]]) -> List[PoseHypothesis]:

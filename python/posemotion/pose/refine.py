@@ -35,6 +35,11 @@ ICP_GATE_SCHEDULE = (1.0, 0.5, 0.25)
 ICP_WINDOW_PX = 2
 ICP_ITERATIONS = 15
 RAY_SHIFT_ITERATIONS = 2
+#: The coarse refinement (``refine_all(coarse=True)``): one pass at the full gate, of at
+#: most this many iterations, on at most this many model points.
+COARSE_GATE_SCHEDULE = (1.0,)
+COARSE_ITERATIONS = 6
+COARSE_POINTS = 300
 
 
 class DepthRefinement:
@@ -68,10 +73,17 @@ class DepthRefinement:
         return self.refine_all([h], scene, max_turn_deg)[0]
 
     def refine_all(
-        self, hyps: Sequence[PoseHypothesis], scene: Scene, max_turn_deg: Optional[float] = None, threads: int = 0
+        self,
+        hyps: Sequence[PoseHypothesis],
+        scene: Scene,
+        max_turn_deg: Optional[float] = None,
+        threads: int = 0,
+        coarse: bool = False,
     ) -> List[PoseHypothesis]:
         """:meth:`refine` of each of ``hyps`` in place, each class's in one C++ call on
-        ``threads`` threads (0: all cores; the results do not depend on it); order kept."""
+        ``threads`` threads (0: all cores; the results do not depend on it); order kept.
+        ``coarse``: a cheaper ICP (``COARSE_*``: one pass, fewer iterations and points),
+        good enough to rank hypotheses before the full refinement of the best."""
         max_turn = self.settings.max_icp_rotation_deg if max_turn_deg is None else float(max_turn_deg)
         depth = scene.require_depth("depth refinement")
         by_class: Dict[str, List[PoseHypothesis]] = {}
@@ -86,13 +98,14 @@ class DepthRefinement:
                 depth,
                 self.checks.tolerance(cid),
                 self.settings.icp_distance_for(self.checks.diameter[cid]),
-                list(ICP_GATE_SCHEDULE),
-                self.settings.refine_points,
+                list(COARSE_GATE_SCHEDULE if coarse else ICP_GATE_SCHEDULE),
+                min(COARSE_POINTS, self.settings.refine_points) if coarse else self.settings.refine_points,
                 ICP_WINDOW_PX,
-                ICP_ITERATIONS,
+                COARSE_ITERATIONS if coarse else ICP_ITERATIONS,
                 max_turn,
                 RAY_SHIFT_ITERATIONS,
                 MIN_VISIBLE_SHARE,
+                not coarse,  # a coarse result is verified anyway: no agreement renders
                 threads,
             )
             for i, h in enumerate(group):
@@ -101,7 +114,7 @@ class DepthRefinement:
                     h.icp_rmse, h.icp_fitness = float(r["icp_rmse"][i]), float(r["icp_fitness"][i])
                 if r["icp_accepted"][i]:
                     h.icp_accepted = True
-                if not math.isnan(h.depth_fraction):
+                if not math.isnan(h.depth_fraction) and not math.isnan(r["depth_fraction"][i]):
                     h.depth_fraction = float(r["depth_fraction"][i])
                 h.score = self.checks.score(h)
         return list(hyps)

@@ -45,9 +45,10 @@ class EstimatorSettings:
     or ``threshold`` if lower: the verification, not the similarity, rejects false ones);
     each class's best ``n + verify_candidates`` seeds are screened by the verification (with
     the depth tolerance widened ``verify_screen_tolerance`` times: an unrefined seed need
-    only be within ICP's reach), its best ``n + verify_refine`` refined (ICP may turn them by
-    up to ``verify_max_icp_rotation_deg``: the verification, not the turn, judges the
-    result) and verified again; with ``verify_flips``, each class's best ``n`` are also
+    only be within ICP's reach), its best ``n + verify_refine`` refined coarsely (ICP may
+    turn them by up to ``verify_max_icp_rotation_deg``: the verification, not the turn,
+    judges the result) and verified again, and the best ``n + verify_fine`` of those
+    refined fully and verified; with ``verify_flips``, each class's best ``n`` are also
     tried turned by half a turn about each axis of the model frame (refined and verified
     alike) before the best ``n`` are kept.
     Support plane: ``support_plane`` with ``rest_axes`` ({class_id: axis in the object
@@ -76,6 +77,7 @@ class EstimatorSettings:
     verify_screen_tolerance: float = 3.0
     verify_threshold: float = 75.0
     verify_flips: bool = True
+    verify_fine: int = 2
 
     def __post_init__(self):
         for name in ("threshold", "verify_threshold"):
@@ -93,6 +95,7 @@ class EstimatorSettings:
             ("refine_points", 10),
             ("verify_candidates", 0),
             ("verify_refine", 0),
+            ("verify_fine", 0),
         ):
             _integer(name, getattr(self, name), lo)
         for name in ("depth_tolerance", "icp_max_distance"):
@@ -125,7 +128,7 @@ class EstimatorSettings:
         ):
             object.__setattr__(self, name, float(getattr(self, name)))
         integers = ("max_matches", "max_align", "max_refine", "edge_refine", "refine_points")
-        for name in integers + ("verify_candidates", "verify_refine"):
+        for name in integers + ("verify_candidates", "verify_refine", "verify_fine"):
             object.__setattr__(self, name, int(getattr(self, name)))
         object.__setattr__(self, "score_checks", bool(self.score_checks))
         object.__setattr__(self, "support_plane", bool(self.support_plane))

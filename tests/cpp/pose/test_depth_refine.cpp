@@ -74,6 +74,27 @@ TEST(DepthRefine, FindsTheCubeAgainFromADisplacedStart) {
   EXPECT_LT(r.icp_rmse, 2e-3);
 }
 
+TEST(DepthRefine, WithoutComparingAgreementsIcpIsJudgedByItsTurnAlone) {
+  const render::Renderer cube(test::colored_cube(200, 200, 200));
+  const Eigen::Matrix4d truth = at_pose(0.01, -0.005, 0.9, 0.4);
+  const cv::Mat depth = scene_depth(cube, truth, 1.3);
+  const Eigen::Matrix4d start = at_pose(0.016, -0.001, 0.915, 0.45, 0.47);
+  DepthRefineOptions o = options();
+  o.compare_agreement = false;
+  o.gate_schedule = {1.0};  // the estimator's coarse grade: one pass, few points and iterations
+  o.model_points = 300;
+  o.max_iterations = 6;
+  const auto coarse = pose::refine_depth(cube, cube, {start}, kK, depth, o, 1)[0];
+  EXPECT_TRUE(coarse.icp_accepted);
+  EXPECT_TRUE(std::isnan(coarse.depth_fraction));
+  EXPECT_LT((coarse.T_cam_obj.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm(), 4e-3);
+  // the full grade from the coarse result ends where it ends from the start, or closer
+  const auto fine = pose::refine_depth(cube, cube, {coarse.T_cam_obj}, kK, depth, options(), 1)[0];
+  EXPECT_LT((fine.T_cam_obj.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm(), 1.5e-3);
+  o.max_turn_rad = 1e-12;  // a turn beyond the limit is refused whatever the agreement
+  EXPECT_FALSE(pose::refine_depth(cube, cube, {start}, kK, depth, o, 1)[0].icp_accepted);
+}
+
 TEST(DepthRefine, TheRayShiftMovesAlongTheViewingRayWhenIcpIsRefused) {
   const render::Renderer cube(test::colored_cube(200, 200, 200));
   const Eigen::Matrix4d truth = at_pose(0.05, 0.02, 1.0, 0.3);

@@ -140,6 +140,7 @@ def test_known_instances_with_depth_verifies_several_views(cat):
     [
         ("verify_candidates", -1),
         ("verify_refine", 1.5),
+        ("verify_fine", -1),
         ("verify_max_icp_rotation_deg", 0.0),
         ("verify_flips", "yes"),
         ("verify_screen_tolerance", 0.0),
@@ -189,9 +190,10 @@ def test_known_instances_with_depth_recovers_the_back_view(cat):
     est = pm.PoseEstimator(det, {"cat": mesh}, threshold=70.0)
     scene = Scene(color, depth, K)
     h = pm.PoseHypothesis("cat", back.copy(), 0.0, 0, similarity=90.0)
+    h.score = est.verification.rescore(h.copy(), scene).score
     turned = est._flips([h], scene)
-    assert len(turned) == 3
-    best = max(turned, key=lambda g: g.score)
+    assert len(turned) == 1  # the best of the three turns, refined fully
+    best = turned[0]
     err = pm.evaluation.metrics.add(best.T_cam_obj, T, V[::10])
     assert err < 0.1 * mesh.diameter
     assert best.score > est.verification.rescore(h.copy(), scene).score
