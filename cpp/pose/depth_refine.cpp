@@ -59,6 +59,7 @@ Eigen::Matrix4d ray_shift(const render::Renderer& check, Eigen::Matrix4d T, cons
     for (double v : d)
       if (std::abs(v - m) <= o.tolerance) near.push_back(v);
     const double shift = near.empty() ? 0.0 : median(near);
+    if (std::abs(shift) > o.max_ray_shift) break;  // the median lies on something else
     T.topRightCorner<3, 1>() *= (T(2, 3) + shift) / T(2, 3);
   }
   return T;
@@ -184,6 +185,9 @@ void validate_depth_refine(const DepthRefineOptions& o) {
   if (o.ray_shift_iterations < 0)
     throw std::invalid_argument("ray_shift_iterations: expected at least 0, got " +
                                 std::to_string(o.ray_shift_iterations));
+  if (!(o.max_ray_shift > 0.0))  // NaN fails too
+    throw std::invalid_argument("max_ray_shift: expected a positive distance in metres, got " +
+                                std::to_string(o.max_ray_shift));
   if (!(o.min_visible_share >= 0.0 && o.min_visible_share <= 1.0))
     throw std::invalid_argument("min_visible_share: expected a share in [0, 1], got " +
                                 std::to_string(o.min_visible_share));

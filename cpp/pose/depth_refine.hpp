@@ -5,7 +5,8 @@
 //  1. Shift along the viewing ray: `ray_shift_iterations` times, the check render's median
 //     depth residual over the pixels with depth, taken again over the residuals within the
 //     tolerance of that median (so an occluder does not drag it), scales the translation
-//     (eq. 3.26 over the whole visible surface; the image position is kept).
+//     (eq. 3.26 over the whole visible surface; the image position is kept), unless it
+//     exceeds `max_ray_shift`.
 //  2. Projective point-to-plane ICP (icp::icp_projective_passes, shrinking gates) of the
 //     model surface seen at the shifted pose that the scene does not hide: the model
 //     render's pixels, minus those whose scene depth lies more than the tolerance in front,
@@ -14,6 +15,7 @@
 //     does not drop and the turn is at most `max_turn_rad`: on smooth or noisy depth ICP
 //     slides, and the template's orientation is then the better one.
 #include <Eigen/Core>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -31,6 +33,9 @@ struct DepthRefineOptions {
   int max_iterations = 15;                            // per ICP pass
   double max_turn_rad = 0.17453292519943295;          // largest ICP turn kept (10 degrees)
   int ray_shift_iterations = 2;
+  // A larger shift is not made: the median then lies on something else, such as an occluder
+  // hiding most of the object (metres; the estimator passes half the object's diameter).
+  double max_ray_shift = std::numeric_limits<double>::infinity();
   double min_visible_share = 0.25;  // the depth share's smallest denominator (verify.hpp)
   // false: step 3 checks the turn only, and depth_fraction is left NaN (two renders fewer,
   // for a refinement whose result is verified anyway)
@@ -48,7 +53,8 @@ struct DepthRefinement {
 // Throws std::invalid_argument naming the field: a tolerance, gate or turn that is not
 // positive and finite, an empty schedule or a fraction that is not positive and finite,
 // fewer than 10 model points, a window outside [0, 10], max_iterations < 1,
-// ray_shift_iterations < 0 or a share outside [0, 1].
+// ray_shift_iterations < 0, a max_ray_shift that is not positive (infinity allowed) or a
+// share outside [0, 1].
 void validate_depth_refine(const DepthRefineOptions& options);
 
 // The occlusion-aware depth agreement of a render with `scene_depth` (CV_16UC1 mm): the

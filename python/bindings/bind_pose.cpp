@@ -368,7 +368,7 @@ void bind_pose(py::module_& m) {
       [](const render::Renderer& check, const render::Renderer& model, const DoubleArray& T, const Eigen::Matrix3d& K,
          const py::array& depth, double tolerance, double gate, const std::vector<double>& gate_schedule,
          int model_points, int window, int max_iterations, double max_turn_deg, int ray_shift_iterations,
-         double min_visible_share, bool compare_agreement, int threads) {
+         double min_visible_share, bool compare_agreement, double max_ray_shift, int threads) {
         if (!depth.dtype().is(py::dtype::of<uint16_t>()) || depth.ndim() != 2 || depth.shape(0) == 0 ||
             depth.shape(1) == 0)
           throw std::invalid_argument("depth: expected a non-empty HxW uint16 image (millimetres), got " +
@@ -389,6 +389,7 @@ void bind_pose(py::module_& m) {
         o.ray_shift_iterations = ray_shift_iterations;
         o.min_visible_share = min_visible_share;
         o.compare_agreement = compare_agreement;
+        o.max_ray_shift = max_ray_shift;
         if (!(std::isfinite(max_turn_deg) && max_turn_deg > 0.0))
           throw std::invalid_argument("max_turn_deg: expected a positive angle in degrees, got " +
                                       std::to_string(max_turn_deg));
@@ -426,12 +427,13 @@ void bind_pose(py::module_& m) {
       py::arg("gate"), py::arg("gate_schedule") = std::vector<double>{1.0, 0.5, 0.25}, py::arg("model_points") = 1000,
       py::arg("window") = 2, py::arg("max_iterations") = 15, py::arg("max_turn_deg") = 10.0,
       py::arg("ray_shift_iterations") = 2, py::arg("min_visible_share") = 0.25, py::arg("compare_agreement") = true,
-      py::arg("threads") = 0,
+      py::arg("max_ray_shift") = std::numeric_limits<double>::infinity(), py::arg("threads") = 0,
       "Depth refinement (posemotion.pose.refine) of each of (N, 4, 4) poses against the HxW uint16 depth (mm) on "
       "`threads` threads (0: all) with the GIL released: `check` renders the depth comparisons, `model` the ICP "
       "source. tolerance and gate in metres. A dict of arrays: T_cam_obj (N, 4, 4), depth_fraction, icp_accepted, "
       "icp_rmse and icp_fitness (NaN where ICP did not run). compare_agreement=False: ICP is kept when it turns "
-      "at most max_turn_deg, without comparing depth agreements (depth_fraction NaN).");
+      "at most max_turn_deg, without comparing depth agreements (depth_fraction NaN). A ray shift beyond "
+      "max_ray_shift (metres) is not made.");
   m.def(
       "visible_model_points",
       [](const render::Renderer& model, const Eigen::Matrix4d& T, const Eigen::Matrix3d& K, std::pair<int, int> size,

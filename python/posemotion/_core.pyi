@@ -525,6 +525,7 @@ def refine_depth(
     ray_shift_iterations: int = 2,
     min_visible_share: float = 0.25,
     compare_agreement: bool = True,
+    max_ray_shift: float = ...,
     threads: int = 0,
 ) -> Dict[str, npt.NDArray[Any]]: ...
 def visible_model_points(

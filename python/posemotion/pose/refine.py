@@ -35,6 +35,9 @@ ICP_GATE_SCHEDULE = (1.0, 0.5, 0.25)
 ICP_WINDOW_PX = 2
 ICP_ITERATIONS = 15
 RAY_SHIFT_ITERATIONS = 2
+#: The largest ray shift made, as a fraction of the object's diameter: beyond it the median
+#: residual lies on something else (an occluder hiding most of the object).
+MAX_RAY_SHIFT_DIAMETERS = 0.5
 #: The coarse refinement (``refine_all(coarse=True)``): one pass at the full gate, of at
 #: most this many iterations, on at most this many model points.
 COARSE_GATE_SCHEDULE = (1.0,)
@@ -106,6 +109,7 @@ class DepthRefinement:
                 RAY_SHIFT_ITERATIONS,
                 MIN_VISIBLE_SHARE,
                 not coarse,  # a coarse result is verified anyway: no agreement renders
+                MAX_RAY_SHIFT_DIAMETERS * self.checks.diameter[cid],
                 threads,
             )
             for i, h in enumerate(group):

@@ -130,6 +130,21 @@ TEST(DepthRefine, AnOccluderIsLeftOutOfTheSourceAndTheAgreement) {
   EXPECT_GT(r.depth_fraction, 0.9);  // the hidden half is neither support nor contradiction
 }
 
+TEST(DepthRefine, AShiftOntoAnOccluderHidingMostOfTheObjectIsNotMade) {
+  const render::Renderer cube(test::colored_cube(200, 200, 200));
+  const Eigen::Matrix4d truth = at_pose(0.0, 0.0, 1.0, 0.4);
+  const cv::Mat hidden = scene_depth(cube, truth, 1.5, kW / 2 - 10);  // most of the cube behind the plate
+  const Eigen::Matrix4d start = at_pose(0.004, 0.003, 1.008, 0.42);
+  DepthRefineOptions o = options();
+  const auto unbounded = pose::refine_depth(cube, cube, {start}, kK, hidden, o, 1)[0];
+  EXPECT_LT(unbounded.T_cam_obj(2, 3), 0.7);  // the median residual lies on the plate 0.5 m away
+  o.max_ray_shift = 0.085;                    // half the cube's diameter
+  const auto bounded = pose::refine_depth(cube, cube, {start}, kK, hidden, o, 1)[0];
+  // it stays at the cube (a third of it seen: ICP gains little), no nearer than the start
+  const double start_error = (start.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm();
+  EXPECT_LE((bounded.T_cam_obj.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm(), start_error);
+}
+
 TEST(DepthRefine, ModelPointsAreOnTheSurfaceAndSpreadDownToTheLimit) {
   const render::Renderer cube(test::colored_cube(200, 200, 200));
   const Eigen::Matrix4d T = at_pose(0.0, 0.0, 0.8, 0.7);
@@ -227,6 +242,9 @@ TEST(DepthRefine, BadOptionsAndInputsAreNamed) {
   o = options();
   o.min_visible_share = 1.5;
   expect_named(o, "min_visible_share");
+  o = options();
+  o.max_ray_shift = 0.0;
+  expect_named(o, "max_ray_shift");
   EXPECT_THROW(pose::refine_depth(cube, cube, {at_pose(0, 0, 0.9, 0)}, kK, cv::Mat(), options(), 1),
                std::invalid_argument);
   EXPECT_THROW(pose::refine_depth(cube, cube, {at_pose(0, 0, 0.9, 0)}, kK, cv::Mat(kH, kW, CV_32FC1), options(), 1),
