@@ -28,10 +28,11 @@ double median(std::vector<double> v) {
   return 0.5 * (lower + upper);
 }
 
-render::RenderOptions depth_only(const cv::Mat& depth) {
+// The renders of steps 1-3: depth and mask only, back faces culled when the mesh allows.
+render::RenderOptions depth_only(int width, int height) {
   render::RenderOptions o;
-  o.width = depth.cols;
-  o.height = depth.rows;
+  o.width = width;
+  o.height = height;
   o.auto_cull = true;
   o.normals = false;
   o.color = false;
@@ -41,7 +42,7 @@ render::RenderOptions depth_only(const cv::Mat& depth) {
 // Step 1: T moved along its viewing ray onto the measured surface.
 Eigen::Matrix4d ray_shift(const render::Renderer& check, Eigen::Matrix4d T, const render::Intrinsics& K,
                           const cv::Mat& depth, const DepthRefineOptions& o) {
-  const render::RenderOptions ro = depth_only(depth);
+  const render::RenderOptions ro = depth_only(depth.cols, depth.rows);
   std::vector<double> d, near;
   for (int it = 0; it < o.ray_shift_iterations; ++it) {
     const render::RenderResult r = check.render(T, K, ro);
@@ -67,7 +68,7 @@ Eigen::Matrix4d ray_shift(const render::Renderer& check, Eigen::Matrix4d T, cons
 
 double agreement_at(const render::Renderer& check, const Eigen::Matrix4d& T, const render::Intrinsics& K,
                     const cv::Mat& depth, const DepthRefineOptions& o) {
-  return depth_share(check.render(T, K, depth_only(depth)), depth, o.tolerance, o.min_visible_share);
+  return depth_share(check.render(T, K, depth_only(depth.cols, depth.rows)), depth, o.tolerance, o.min_visible_share);
 }
 
 DepthRefinement refine_one(const render::Renderer& check, const render::Renderer& model, const Eigen::Matrix4d& T0,
@@ -119,13 +120,7 @@ icp::Points visible_model_points(const render::Renderer& model, const Eigen::Mat
       (scene_depth.type() != CV_16UC1 || scene_depth.cols != width || scene_depth.rows != height))
     throw std::invalid_argument("depth: expected an HxW uint16 image (millimetres) of the image size");
   if (max_points < 1) throw std::invalid_argument("max_points: expected at least 1, got " + std::to_string(max_points));
-  render::RenderOptions ro;
-  ro.width = width;
-  ro.height = height;
-  ro.auto_cull = true;
-  ro.normals = false;
-  ro.color = false;
-  const render::RenderResult r = model.render(T_cam_obj, render::intrinsics_from_matrix(K), ro);
+  const render::RenderResult r = model.render(T_cam_obj, render::intrinsics_from_matrix(K), depth_only(width, height));
   std::vector<double> u, v, z;
   for (int y = 0; y < r.height; ++y)
     for (int x = 0; x < r.width; ++x) {

@@ -29,6 +29,23 @@ namespace {
 
 constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
 
+// An HxW uint16 depth array (millimetres) seen as a CV_16UC1 cv::Mat without a copy; `array`
+// keeps the (C-contiguous) data alive while `mat` is used.
+struct DepthView {
+  py::array_t<uint16_t, py::array::c_style> array;
+  cv::Mat mat;
+};
+
+DepthView depth_view(const py::array& depth) {
+  if (!depth.dtype().is(py::dtype::of<uint16_t>()) || depth.ndim() != 2 || depth.shape(0) == 0 || depth.shape(1) == 0)
+    throw std::invalid_argument("depth: expected a non-empty HxW uint16 image (millimetres), got " + describe(depth));
+  require_image_budget(depth, "depth");
+  DepthView v{py::array_t<uint16_t, py::array::c_style>::ensure(depth), cv::Mat()};
+  v.mat = cv::Mat(static_cast<int>(v.array.shape(0)), static_cast<int>(v.array.shape(1)), CV_16U,
+                  const_cast<uint16_t*>(v.array.data()));
+  return v;
+}
+
 std::vector<cv::Point> to_pixels(const py::array_t<int, py::array::c_style | py::array::forcecast>& px) {
   if (px.ndim() != 2 || px.shape(1) != 2) throw std::invalid_argument("pixels: expected an (N, 2) array of (x, y)");
   std::vector<cv::Point> out(static_cast<size_t>(px.shape(0)));
@@ -318,11 +335,8 @@ void bind_pose(py::module_& m) {
          int ring_inner, int ring_outer, int threads) {
         const auto rgb = color_image(color);
         const cv::Mat image = color_mat(rgb);
-        if (!depth.dtype().is(py::dtype::of<uint16_t>()) || depth.ndim() != 2)
-          throw std::invalid_argument("depth: expected an HxW uint16 image (millimetres), got " + describe(depth));
-        auto d = py::array_t<uint16_t, py::array::c_style>::ensure(depth);
-        const cv::Mat depth_mm(static_cast<int>(d.shape(0)), static_cast<int>(d.shape(1)), CV_16U,
-                               const_cast<uint16_t*>(d.data()));
+        const DepthView d = depth_view(depth);
+        const cv::Mat& depth_mm = d.mat;
         if (doubled.ndim() != 3 || doubled.shape(2) != 2 || !doubled.dtype().is(py::dtype::of<float>()))
           throw std::invalid_argument("doubled: expected an HxWx2 float32 doubled-angle image, got " +
                                       describe(doubled));
@@ -369,14 +383,8 @@ void bind_pose(py::module_& m) {
          const py::array& depth, double tolerance, double gate, const std::vector<double>& gate_schedule,
          int model_points, int window, int max_iterations, double max_turn_deg, int ray_shift_iterations,
          double min_visible_share, bool compare_agreement, double max_ray_shift, int threads) {
-        if (!depth.dtype().is(py::dtype::of<uint16_t>()) || depth.ndim() != 2 || depth.shape(0) == 0 ||
-            depth.shape(1) == 0)
-          throw std::invalid_argument("depth: expected a non-empty HxW uint16 image (millimetres), got " +
-                                      describe(depth));
-        require_image_budget(depth, "depth");
-        auto d = py::array_t<uint16_t, py::array::c_style>::ensure(depth);
-        const cv::Mat depth_mm(static_cast<int>(d.shape(0)), static_cast<int>(d.shape(1)), CV_16U,
-                               const_cast<uint16_t*>(d.data()));
+        const DepthView d = depth_view(depth);
+        const cv::Mat& depth_mm = d.mat;
         const std::vector<Eigen::Matrix4d> poses = pose_stack(T, "T_cam_obj", "poses");
         DepthRefineOptions o;
         o.tolerance = tolerance;
@@ -443,19 +451,16 @@ void bind_pose(py::module_& m) {
         if (size.first <= 0 || size.second <= 0)
           throw std::invalid_argument("size: expected positive (width, height), got (" + std::to_string(size.first) +
                                       ", " + std::to_string(size.second) + ")");
-        cv::Mat depth_mm;
-        py::array_t<uint16_t, py::array::c_style> d;
+        DepthView d;
         if (!depth.is_none()) {
           const py::array a = py::array::ensure(depth);
-          if (!a || !a.dtype().is(py::dtype::of<uint16_t>()) || a.ndim() != 2 || a.shape(0) != size.second ||
-              a.shape(1) != size.first)
+          if (!a || a.ndim() != 2 || a.shape(0) != size.second || a.shape(1) != size.first)
             throw std::invalid_argument("depth: expected an HxW uint16 image (millimetres) of size " +
                                         std::to_string(size.first) + " x " + std::to_string(size.second) + ", got " +
                                         (a ? describe(a) : std::string("a non-array")));
-          d = py::array_t<uint16_t, py::array::c_style>::ensure(a);
-          depth_mm = cv::Mat(static_cast<int>(d.shape(0)), static_cast<int>(d.shape(1)), CV_16U,
-                             const_cast<uint16_t*>(d.data()));
+          d = depth_view(a);
         }
+        const cv::Mat& depth_mm = d.mat;
         if (!(std::isfinite(tolerance) && tolerance > 0.0))
           throw std::invalid_argument("tolerance: expected a positive distance in metres, got " +
                                       std::to_string(tolerance));
@@ -471,12 +476,8 @@ void bind_pose(py::module_& m) {
       "feature_depth_check",
       [](const py::array& depth, const py::array_t<double, py::array::c_style | py::array::forcecast>& xy,
          const std::vector<double>& feature_depth_mm, double z_train_mm, double tolerance_mm, int window) {
-        if (!depth.dtype().is(py::dtype::of<uint16_t>()) || depth.ndim() != 2)
-          throw std::invalid_argument("depth: expected an HxW uint16 image (millimetres), got " + describe(depth));
-        require_image_budget(depth, "depth");
-        auto d = py::array_t<uint16_t, py::array::c_style>::ensure(depth);
-        const cv::Mat image(static_cast<int>(d.shape(0)), static_cast<int>(d.shape(1)), CV_16U,
-                            const_cast<uint16_t*>(d.data()));
+        const DepthView d = depth_view(depth);
+        const cv::Mat& image = d.mat;
         const std::vector<cv::Point2d> points = to_points2d(xy, "xy");
         FeatureDepthCheck c{};
         {
